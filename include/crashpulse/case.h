@@ -1,0 +1,108 @@
+/*
+ * crashpulse/case.h — one collision case: two vehicles, a contact law,
+ * braking, solver settings, and the optional targets and published values
+ * that the comparison models and reports use. Plain data, SI units inside.
+ *
+ * Vehicle 1 is the struck car (in front), vehicle 2 the striking car behind
+ * it; x points forward; v2 - v1 > 0 is required (MODEL.md).
+ *
+ *     cp_case c;
+ *     cp_case_default(&c);              // the paper's test without braking
+ *     c.struck.brake = 0.35;            // Table 1, struck car braked
+ *     if (cp_case_validate(&c, &err) != CP_OK) ...
+ *
+ * Reading cases from INI files lives in the io layer (crashpulse/caseio.h).
+ */
+#ifndef CRASHPULSE_CASE_H
+#define CRASHPULSE_CASE_H
+
+#include "crashpulse/status.h"
+
+#define CP_NAME_MAX 64
+#define CP_TITLE_MAX 160
+#define CP_NOTES_MAX 2048
+
+/* g used when a case does not set one. */
+#define CP_G_STANDARD 9.80665
+
+/* An optional number: set is nonzero when the case gives a value. */
+typedef struct cp_opt {
+    int set;
+    double value;
+} cp_opt;
+
+typedef struct cp_vehicle {
+    char name[CP_NAME_MAX];
+    double mass;  /* kg, > 0 */
+    double speed; /* m/s at first contact */
+    double brake; /* Coulomb drag coefficient f >= 0; 0 = no braking */
+} cp_vehicle;
+
+/* Paper Eq 6, 7: F = c_d(t) sgn(d') |d'|^b d^c + k d^a, with
+ * c_d(t) = cd for t <= t_p and cd (t/t_p)^d after peak compression. */
+typedef struct cp_contact {
+    double k;  /* N/m^a */
+    double cd; /* N s^b / m^(b+c) */
+    double a, b, c, d;
+} cp_contact;
+
+typedef enum cp_integrator {
+    CP_INTEGRATOR_ARKODE = 0, /* adaptive ERK with root finding (default) */
+    CP_INTEGRATOR_RKG         /* fixed-step Runge-Kutta-Gill, as the paper */
+} cp_integrator;
+
+typedef struct cp_sim_opts {
+    double t_end;   /* s, end of the run (after separation, for the plots) */
+    double sample;  /* s, sampling interval of the histories */
+    double rtol;    /* relative tolerance */
+    double atol;    /* absolute tolerance (scaled per state by the engine) */
+    long max_steps; /* step limit of one run */
+    cp_integrator integrator;
+    double rkg_step; /* s, step of the Runge-Kutta-Gill integrator */
+} cp_sim_opts;
+
+/* Measured values of a test (Table 1 "experiment" column). */
+typedef struct cp_experiment {
+    cp_opt v10, v20, dv1, dv2, dt, e, pf;
+} cp_experiment;
+
+/* Values the paper publishes for this scenario, for the report's notes. */
+typedef struct cp_published {
+    cp_opt dt, e, dv1, dv2, pf, impulse;       /* nonlinear simulation */
+    cp_opt peak_accel1_g, peak_accel2_g;       /* g */
+    cp_opt mom_dt, mom_e, mom_dv1, mom_dv2, mom_pf; /* impulse & momentum */
+    cp_opt lin_b_dt_nominal, lin_b_e_nominal;  /* Fig 7 curve B, Eq 2-3 */
+} cp_published;
+
+typedef struct cp_case {
+    char name[CP_NAME_MAX];   /* scenario name ("base" for the base case) */
+    char title[CP_TITLE_MAX];
+    char notes[CP_NOTES_MAX];
+    double g; /* m/s^2 */
+    cp_vehicle struck;   /* vehicle 1 */
+    cp_vehicle striking; /* vehicle 2 */
+    cp_contact contact;
+    cp_opt linear_dt, linear_e;     /* targets of linear curves A and B */
+    cp_opt momentum_dt, momentum_e; /* impulse & momentum; default: nonlinear run */
+    cp_experiment experiment;
+    cp_published published;
+    cp_sim_opts sim;
+} cp_case;
+
+/* The paper's test without braking: struck 1287 kg at rest, striking 1637 kg
+ * at 1.08 m/s, k = 73 kN/m, cd = 96 kN s/m^2, a = b = c = 1, d = 3, with the
+ * default solver settings. */
+void cp_case_default(cp_case *c);
+
+/* Default solver settings (t_end 0.6 s, sample 0.5 ms, rtol 1e-8, ...). */
+void cp_sim_opts_default(cp_sim_opts *o);
+
+/* Check every value is finite and in range (masses, stiffness > 0; damping,
+ * drag >= 0; exponents in a sane range; v2 > v1; solver settings).  The
+ * message names the offending key as "section.key". */
+cp_status cp_case_validate(const cp_case *c, cp_error *err);
+
+/* Effective mass m1 m2 / (m1 + m2), kg. */
+double cp_case_mbar(const cp_case *c);
+
+#endif

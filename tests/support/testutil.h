@@ -1,0 +1,27 @@
+/* testutil.h — helpers shared by the test programs (cmocka). */
+#ifndef CP_TESTUTIL_H
+#define CP_TESTUTIL_H
+
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+/* Assert |got - want| <= rel * |want| (or <= rel when want == 0), printing
+ * both values and the relative error on failure. */
+#define assert_rel(got, want, rel) cp_assert_rel((got), (want), (rel), #got, __FILE__, __LINE__)
+/* Assert |got - want| <= tol. */
+#define assert_near(got, want, tol) cp_assert_near((got), (want), (tol), #got, __FILE__, __LINE__)
+
+void cp_assert_rel(double got, double want, double rel, const char *expr,
+                   const char *file, int line);
+void cp_assert_near(double got, double want, double tol, const char *expr,
+                    const char *file, int line);
+
+/* Directory of the source tree's tests/ (for data files), from the build. */
+const char *cp_test_dir(void);
+/* Path of the crashpulse binary under test ($CP_BIN, else build/crashpulse). */
+const char *cp_test_bin(void);
+
+#endif
