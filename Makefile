@@ -18,10 +18,11 @@ BUILD   ?= build
 CSTD    := -std=c11
 WARN    := -Wall -Wextra -Werror -Wpedantic -Wshadow -Wstrict-prototypes \
            -Wmissing-prototypes -Wpointer-arith -Wcast-qual -Wvla \
-           -Wformat=2 -Wundef -Wdouble-promotion -Wno-error=double-promotion
+           -Wformat=2 -Wno-format-truncation -Wundef -Wdouble-promotion -Wno-error=double-promotion
 OPT     ?= -O2 -g
 CPPFLAGS += -Iinclude -Isrc -D_POSIX_C_SOURCE=200809L \
-            -DCP_VERSION=\"$(VERSION)\" -DCP_GIT_REV=\"$(GIT_REV)\"
+            -DCP_VERSION=\"$(VERSION)\" -DCP_GIT_REV=\"$(GIT_REV)\" \
+            -DCP_DATA_DIR=\"$(CURDIR)\"
 PKG_CFLAGS := $(shell pkg-config --cflags cairo freetype2 2>/dev/null)
 PKG_LIBS   := $(shell pkg-config --libs cairo freetype2 2>/dev/null)
 CFLAGS  += $(CSTD) $(WARN) $(OPT) $(PKG_CFLAGS) $(EXTRA_CFLAGS)

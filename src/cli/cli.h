@@ -1,0 +1,54 @@
+/* cli.h — the crashpulse subcommands and the option handling they share. */
+#ifndef CP_CLI_H
+#define CP_CLI_H
+
+#include <stddef.h>
+
+#include "crashpulse/caseio.h"
+#include "crashpulse/status.h"
+
+/* Exit codes (README): 0 success, 1 failure inside (solver, library), 2 bad
+ * input (case, option, value, unit, unwritable output). */
+enum { CP_EXIT_OK = 0, CP_EXIT_FAILURE = 1, CP_EXIT_USAGE = 2 };
+
+#define CP_CLI_MAX_SETS 256
+
+/* Options every case-driven command takes: [CASE] [--scenario NAME|all]
+ * [--set K=V]... */
+typedef struct cp_cli_case {
+    const char *case_path;  /* NULL: built-in default (or the command's own) */
+    const char *scenario;   /* NULL: the command's default */
+    const char *sets[CP_CLI_MAX_SETS];
+    size_t n_sets;
+} cp_cli_case;
+
+/* Try to consume argv[*i] (and its value) as a shared case option or the
+ * positional CASE. Returns 1 when consumed (and advances *i past it), 0 when
+ * the argument is not one of them, -1 on a usage error (already printed). */
+int cp_cli_case_arg(cp_cli_case *o, int argc, char **argv, int *i);
+
+/* Load the case set and select scenarios: "all", a name, or (NULL) the given
+ * default name or the base case. sel receives indices into cs->cases, *n_sel
+ * their count (sel must hold cs->n entries; allocated here, caller frees).
+ * Returns an exit code; messages are printed. */
+int cp_cli_load(const cp_cli_case *o, const char *default_scenario,
+                cp_caseset *cs, size_t **sel, size_t *n_sel);
+
+/* Print "crashpulse: <msg>" on stderr and return the exit code of err. */
+int cp_cli_fail(const cp_error *err);
+/* Print a usage error on stderr (with a hint to --help) and return 2. */
+int cp_cli_usage(const char *cmd, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+/* Parse a strictly positive decimal number option value. Returns 0 on success. */
+int cp_cli_parse_double(const char *cmd, const char *opt, const char *text, double *out);
+
+int cp_cmd_simulate(int argc, char **argv);
+int cp_cmd_fit(int argc, char **argv);
+int cp_cmd_plot(int argc, char **argv);
+int cp_cmd_figures(int argc, char **argv);
+int cp_cmd_report(int argc, char **argv);
+
+#endif
