@@ -86,11 +86,11 @@ $(BIN): $(OBJ_CLI) $(LIB)
 
 # --- tests ------------------------------------------------------------------
 # tests/test_<layer>_<module>.c links the layers it may use: engine tests the
-# engine only, io tests io+engine, plot tests plot only, report and cli tests
-# everything. The runner prints the closing "N passed, N failed" line.
+# engine only, io tests io+engine, plot tests plot+io (the engine archive
+# only for fileio's status helpers), report and cli tests everything. The runner prints the closing "N passed, N failed" line.
 layer_libs = $(if $(filter test_engine_%,$(1)),$(BUILD)/libcp_engine.a,\
              $(if $(filter test_io_%,$(1)),$(BUILD)/libcp_io.a $(BUILD)/libcp_engine.a,\
-             $(if $(filter test_plot_%,$(1)),$(BUILD)/libcp_plot.a,\
+             $(if $(filter test_plot_%,$(1)),$(BUILD)/libcp_plot.a $(BUILD)/libcp_io.a $(BUILD)/libcp_engine.a,\
              $(LIB))))
 
 $(BUILD)/obj/tests/%.o: tests/%.c | $(DEPS_STAMP)
