@@ -11,7 +11,7 @@
 # runs `make deps` when one is missing (see scripts in .ci/deps).
 
 VERSION := 0.1.0
-GIT_REV := $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
+GIT_REV := $(shell git describe --always --dirty --abbrev=12 2>/dev/null || echo unknown)
 
 CC      ?= cc
 BUILD   ?= build
@@ -80,6 +80,12 @@ $(LIB): $(OBJ_ALL)
 	@mkdir -p $(@D)
 	@rm -f $@
 	$(AR) rcs $@ $^
+
+# The git revision is compiled into the program and the reports: rebuild the
+# objects that print it whenever it changes.
+REV_STAMP := $(BUILD)/rev.stamp
+$(shell mkdir -p $(BUILD) && (echo '$(GIT_REV)' | cmp -s - $(REV_STAMP) || echo '$(GIT_REV)' > $(REV_STAMP)))
+$(OBJ_CLI) $(OBJ_report): $(REV_STAMP)
 
 $(BIN): $(OBJ_CLI) $(LIB)
 	$(CC) $(LDFLAGS) $(OBJ_CLI) $(LIB) $(LDLIBS) -o $@

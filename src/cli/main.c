@@ -1,13 +1,50 @@
-/* main.c — crashpulse command-line entry point (placeholder until the CLI lands). */
+/* main.c — crashpulse command-line entry point: dispatch to a subcommand. */
 #include <stdio.h>
 #include <string.h>
 
+#include "cli/cli.h"
+
+static const struct {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;
+} commands[] = {
+    {"simulate", cp_cmd_simulate, "simulate a case: Table 1 layout, JSON or CSV"},
+    {"fit", cp_cmd_fit, "find k and cd for a target contact duration and restitution"},
+    {"plot", cp_cmd_plot, "draw one figure of a case to PNG, PDF or SVG"},
+    {"figures", cp_cmd_figures, "regenerate the paper's figures"},
+    {"report", cp_cmd_report, "write a PDF expert report for a case"},
+};
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: crashpulse COMMAND [OPTIONS]\n"
+               "       crashpulse --version | --help\n\ncommands:\n");
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        fprintf(f, "  %-10s %s\n", commands[i].name, commands[i].summary);
+    fprintf(f, "\n'crashpulse COMMAND --help' describes a command.\n"
+               "Exit status: 0 success, 1 failure inside (solver, library), 2 bad input.\n");
+}
+
 int main(int argc, char **argv)
 {
-    if (argc > 1 && strcmp(argv[1], "--version") == 0) {
-        printf("crashpulse %s (%s)\n", CP_VERSION, CP_GIT_REV);
-        return 0;
+    if (argc < 2) {
+        usage(stderr);
+        return CP_EXIT_USAGE;
     }
-    fprintf(stderr, "crashpulse: no command yet\n");
-    return 2;
+    if (strcmp(argv[1], "--version") == 0 || strcmp(argv[1], "version") == 0) {
+        printf("crashpulse %s (git %s)\n", CP_VERSION, CP_GIT_REV);
+        return CP_EXIT_OK;
+    }
+    if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
+        strcmp(argv[1], "help") == 0) {
+        usage(stdout);
+        return CP_EXIT_OK;
+    }
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (strcmp(argv[1], commands[i].name) == 0)
+            return commands[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "crashpulse: unknown command '%s'\n", argv[1]);
+    usage(stderr);
+    return CP_EXIT_USAGE;
 }

@@ -1,0 +1,107 @@
+/* cmd_fit.c — `crashpulse fit`: reconstruction of k and cd from a target
+ * contact duration and restitution (MODEL.md "Reconstruction"). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/cli.h"
+#include "crashpulse/fit.h"
+#include "crashpulse/output.h"
+#include "crashpulse/units.h"
+
+static void help(void)
+{
+    printf("usage: crashpulse fit --dt T --e E [CASE] [--scenario NAME] [--set K=V]...\n"
+           "                      [--format table|json]\n\n"
+           "Find the stiffness k and damping cd of the nonlinear contact model for which\n"
+           "the simulated collision has contact duration T (s) and restitution E, with\n"
+           "the masses, speeds, braking and exponents a, b, c, d of the case (default:\n"
+           "the paper's test without braking).\n\n"
+           "  --dt T          target contact duration, s (bare number or with unit: \"186 ms\")\n"
+           "  --e E           target coefficient of restitution, 0 < E < 1\n"
+           "  --format FMT    table (default) or json: {\"k\", \"cd\", \"dt\", \"e\", ...} in SI\n");
+}
+
+int cp_cmd_fit(int argc, char **argv)
+{
+    cp_cli_case opt = {0};
+    const char *format = "table", *dt_text = NULL, *e_text = NULL;
+    for (int i = 1; i < argc;) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            help();
+            return CP_EXIT_OK;
+        }
+        const char **slot = NULL;
+        size_t len = 0;
+        if (strncmp(a, "--dt", 4) == 0 && (a[4] == '\0' || a[4] == '='))
+            slot = &dt_text, len = 4;
+        else if (strncmp(a, "--e", 3) == 0 && (a[3] == '\0' || a[3] == '='))
+            slot = &e_text, len = 3;
+        else if (strncmp(a, "--format", 8) == 0 && (a[8] == '\0' || a[8] == '='))
+            slot = &format, len = 8;
+        if (slot) {
+            if (a[len] == '=') {
+                *slot = a + len + 1;
+                i++;
+            } else if (i + 1 < argc) {
+                *slot = argv[i + 1];
+                i += 2;
+            } else {
+                return cp_cli_usage("fit", "%s needs a value", a);
+            }
+            continue;
+        }
+        int r = cp_cli_case_arg(&opt, argc, argv, &i);
+        if (r < 0)
+            return CP_EXIT_USAGE;
+        if (r == 0)
+            return cp_cli_usage("fit", "unknown option '%s'", a);
+    }
+    if (!dt_text || !e_text)
+        return cp_cli_usage("fit", "both --dt and --e are required");
+    int json;
+    if (strcmp(format, "table") == 0)
+        json = 0;
+    else if (strcmp(format, "json") == 0)
+        json = 1;
+    else
+        return cp_cli_usage("fit", "--format: expected table or json, found '%s'", format);
+
+    cp_caseset cs;
+    size_t *sel, n_sel;
+    int rc = cp_cli_load(&opt, NULL, &cs, &sel, &n_sel);
+    if (rc != CP_EXIT_OK)
+        return rc;
+    const cp_case *c = &cs.cases[sel[0]];
+    cp_error err;
+    cp_error_clear(&err);
+    double dt, e;
+    cp_status st = cp_units_parse(dt_text, CP_DIM_TIME, c->g, &dt, &err);
+    if (st != CP_OK)
+        cp_error_prefix(&err, "--dt: ");
+    if (st == CP_OK && (st = cp_units_parse(e_text, CP_DIM_NONE, c->g, &e, &err)) != CP_OK)
+        cp_error_prefix(&err, "--e: ");
+    if (st == CP_OK && !(dt > 0.0 && dt <= 10.0))
+        st = cp_error_set(&err, CP_ERR_INPUT, "--dt: expected a duration in (0, 10] s, found %s",
+                          dt_text);
+    if (st == CP_OK && !(e > 0.0 && e < 1.0))
+        st = cp_error_set(&err, CP_ERR_INPUT, "--e: expected a restitution in (0, 1), found %s",
+                          e_text);
+    cp_solver *solver = NULL;
+    cp_fit fit;
+    memset(&fit, 0, sizeof fit);
+    if (st == CP_OK)
+        st = cp_solver_new(&solver, &err);
+    if (st == CP_OK)
+        st = cp_fit_solve(solver, c, dt, e, &fit, &err);
+    if (st == CP_OK)
+        st = cp_output_fit(stdout, c, &fit, json, &err);
+    if (st == CP_OK && (fflush(stdout) != 0 || ferror(stdout)))
+        st = cp_error_set(&err, CP_ERR_IO, "cannot write to standard output");
+    rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
+    cp_solver_free(solver);
+    free(sel);
+    cp_caseset_free(&cs);
+    return rc;
+}

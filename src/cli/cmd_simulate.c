@@ -1,0 +1,101 @@
+/* cmd_simulate.c — `crashpulse simulate`: every model of the paper for the
+ * selected scenarios, printed as the Table 1 layout, JSON or CSV. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/cli.h"
+#include "crashpulse/analysis.h"
+#include "crashpulse/output.h"
+
+static void help(void)
+{
+    printf("usage: crashpulse simulate [CASE] [--scenario NAME|all] [--set SECTION.KEY=VALUE]...\n"
+           "                           [--format table|json|csv]\n\n"
+           "Simulate the case (default: the paper's test without braking) with the\n"
+           "nonlinear model, linear curves A and B and impulse & momentum.\n\n"
+           "  CASE               case file (INI); see README 'Case files'\n"
+           "  --scenario NAME    scenario of the case file, or 'all' (default: the base case)\n"
+           "  --set K=V          override a key, e.g. --set struck.brake=0.35\n"
+           "                     --set contact.k=\"5000 lb/ft\"; repeatable\n"
+           "  --format FMT       table (default), json (SI, README 'JSON output'),\n"
+           "                     csv (time histories of the nonlinear run)\n");
+}
+
+int cp_cmd_simulate(int argc, char **argv)
+{
+    cp_cli_case opt = {0};
+    const char *format = "table";
+    for (int i = 1; i < argc;) {
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            help();
+            return CP_EXIT_OK;
+        }
+        int r = cp_cli_case_arg(&opt, argc, argv, &i);
+        if (r < 0)
+            return CP_EXIT_USAGE;
+        if (r > 0)
+            continue;
+        if (strcmp(argv[i], "--format") == 0 && i + 1 < argc) {
+            format = argv[i + 1];
+            i += 2;
+        } else if (strncmp(argv[i], "--format=", 9) == 0) {
+            format = argv[i] + 9;
+            i++;
+        } else {
+            return cp_cli_usage("simulate", "unknown option '%s'", argv[i]);
+        }
+    }
+    int fmt;
+    if (strcmp(format, "table") == 0)
+        fmt = 0;
+    else if (strcmp(format, "json") == 0)
+        fmt = 1;
+    else if (strcmp(format, "csv") == 0)
+        fmt = 2;
+    else
+        return cp_cli_usage("simulate", "--format: expected table, json or csv, found '%s'",
+                            format);
+
+    cp_caseset cs;
+    size_t *sel, n_sel;
+    int rc = cp_cli_load(&opt, NULL, &cs, &sel, &n_sel);
+    if (rc != CP_EXIT_OK)
+        return rc;
+
+    cp_error err;
+    cp_error_clear(&err);
+    cp_solver *solver = NULL;
+    cp_analysis *an = calloc(n_sel, sizeof *an);
+    const cp_analysis **ptrs = calloc(n_sel, sizeof *ptrs);
+    size_t done = 0;
+    cp_status st = (an && ptrs) ? cp_solver_new(&solver, &err)
+                                : cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
+    for (size_t k = 0; st == CP_OK && k < n_sel; k++) {
+        cp_analysis_init(&an[k]);
+        done = k + 1;
+        st = cp_analyze(solver, &cs.cases[sel[k]], fmt == 2 ? CP_SIM_HISTORY : 0, &an[k], &err);
+        if (st != CP_OK)
+            cp_error_prefix(&err, "scenario %s: ", cs.cases[sel[k]].name);
+        ptrs[k] = &an[k];
+    }
+    if (st == CP_OK) {
+        if (fmt == 0)
+            st = cp_output_table(stdout, ptrs, n_sel, &err);
+        else if (fmt == 1)
+            st = cp_output_json(stdout, ptrs, n_sel, &err);
+        else
+            st = cp_output_csv(stdout, ptrs, n_sel, &err);
+        if (st == CP_OK && (fflush(stdout) != 0 || ferror(stdout)))
+            st = cp_error_set(&err, CP_ERR_IO, "cannot write to standard output");
+    }
+    rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
+    for (size_t k = 0; k < done; k++)
+        cp_analysis_free(&an[k]);
+    free(an);
+    free(ptrs);
+    cp_solver_free(solver);
+    free(sel);
+    cp_caseset_free(&cs);
+    return rc;
+}

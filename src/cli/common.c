@@ -1,0 +1,160 @@
+/* common.c — option handling shared by the case-driven commands (cli.h). */
+#include "cli/cli.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int cp_cli_fail(const cp_error *err)
+{
+    fprintf(stderr, "crashpulse: %s\n", err->msg[0] ? err->msg : cp_status_str(err->status));
+    return cp_status_exit_code(err->status);
+}
+
+int cp_cli_usage(const char *cmd, const char *fmt, ...)
+{
+    va_list ap;
+    fprintf(stderr, "crashpulse %s: ", cmd);
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "\n(see 'crashpulse %s --help')\n", cmd);
+    return CP_EXIT_USAGE;
+}
+
+int cp_cli_parse_double(const char *cmd, const char *opt, const char *text, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(text, &end);
+    if (end == text || *end != '\0' || errno != 0 || !isfinite(v)) {
+        cp_cli_usage(cmd, "%s: expected a number, found '%s'", opt, text);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+/* Value of an option given as "--opt VALUE" or "--opt=VALUE". */
+static const char *opt_value(const char *name, int argc, char **argv, int *i, int *matched)
+{
+    size_t n = strlen(name);
+    const char *a = argv[*i];
+    *matched = 0;
+    if (strncmp(a, name, n) != 0)
+        return NULL;
+    if (a[n] == '=') {
+        *matched = 1;
+        return a + n + 1;
+    }
+    if (a[n] != '\0')
+        return NULL;
+    *matched = 1;
+    if (*i + 1 >= argc)
+        return NULL;
+    (*i)++;
+    return argv[*i];
+}
+
+int cp_cli_case_arg(cp_cli_case *o, int argc, char **argv, int *i)
+{
+    int m;
+    const char *v;
+    const char *cmd = argv[0];
+    if ((v = opt_value("--set", argc, argv, i, &m)) || m) {
+        if (!v) {
+            cp_cli_usage(cmd, "--set needs a value: --set section.key=value");
+            return -1;
+        }
+        if (!strchr(v, '=')) {
+            cp_cli_usage(cmd, "--set %s: expected section.key=value", v);
+            return -1;
+        }
+        if (o->n_sets >= CP_CLI_MAX_SETS) {
+            cp_cli_usage(cmd, "more than %d --set options", CP_CLI_MAX_SETS);
+            return -1;
+        }
+        o->sets[o->n_sets++] = v;
+        (*i)++;
+        return 1;
+    }
+    if ((v = opt_value("--scenario", argc, argv, i, &m)) || m) {
+        if (!v) {
+            cp_cli_usage(cmd, "--scenario needs a name (or 'all')");
+            return -1;
+        }
+        o->scenario = v;
+        (*i)++;
+        return 1;
+    }
+    const char *a = argv[*i];
+    if (a[0] != '-' || strcmp(a, "-") == 0) {
+        if (o->case_path) {
+            cp_cli_usage(cmd, "more than one case file: '%s' and '%s'", o->case_path, a);
+            return -1;
+        }
+        o->case_path = a;
+        (*i)++;
+        return 1;
+    }
+    return 0;
+}
+
+/* Names of all scenarios, for an error message. */
+static void list_names(const cp_caseset *cs, char *buf, size_t n)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (size_t k = 0; k < cs->n && used + 2 < n; k++) {
+        int w = snprintf(buf + used, n - used, "%s%s", k ? ", " : "", cs->cases[k].name);
+        if (w < 0)
+            break;
+        used += (size_t)w;
+    }
+}
+
+int cp_cli_load(const cp_cli_case *o, const char *default_scenario, cp_caseset *cs,
+                size_t **sel, size_t *n_sel)
+{
+    cp_error err;
+    *sel = NULL;
+    *n_sel = 0;
+    if (cp_caseset_load(cs, o->case_path, o->sets, o->n_sets, &err) != CP_OK)
+        return cp_cli_fail(&err);
+    size_t *idx = calloc(cs->n, sizeof *idx);
+    if (!idx) {
+        cp_caseset_free(cs);
+        cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
+        return cp_cli_fail(&err);
+    }
+    const char *want = o->scenario ? o->scenario : default_scenario;
+    if (want && strcmp(want, "all") == 0) {
+        for (size_t k = 0; k < cs->n; k++)
+            idx[k] = k;
+        *n_sel = cs->n;
+    } else if (want) {
+        size_t k;
+        for (k = 0; k < cs->n; k++)
+            if (strcmp(cs->cases[k].name, want) == 0)
+                break;
+        if (k == cs->n) {
+            char names[1024];
+            list_names(cs, names, sizeof names);
+            fprintf(stderr, "crashpulse: %s: no scenario named '%s' (scenarios: %s, or all)\n",
+                    cs->source, want, names);
+            free(idx);
+            cp_caseset_free(cs);
+            return CP_EXIT_USAGE;
+        }
+        idx[0] = k;
+        *n_sel = 1;
+    } else {
+        idx[0] = 0;
+        *n_sel = 1;
+    }
+    *sel = idx;
+    return CP_EXIT_OK;
+}
