@@ -8,7 +8,8 @@
 #   make deps       install the Debian packages crashpulse needs
 #
 # Dependencies come from Debian packages only; `make` checks them first and
-# runs `make deps` when one is missing (see scripts in .ci/deps).
+# runs `make deps` when one is missing (the package list is in .ci/deps).
+# PKG_* are expanded lazily, after the dependency check has run.
 
 VERSION := 0.1.0
 GIT_REV := $(shell git describe --always --dirty --abbrev=12 2>/dev/null || echo unknown)
@@ -23,8 +24,8 @@ OPT     ?= -O2 -g
 CPPFLAGS += -Iinclude -Isrc -D_POSIX_C_SOURCE=200809L \
             -DCP_VERSION=\"$(VERSION)\" -DCP_GIT_REV=\"$(GIT_REV)\" \
             -DCP_DATA_DIR=\"$(CURDIR)\"
-PKG_CFLAGS := $(shell pkg-config --cflags cairo freetype2 2>/dev/null)
-PKG_LIBS   := $(shell pkg-config --libs cairo freetype2 2>/dev/null)
+PKG_CFLAGS = $(shell pkg-config --cflags cairo freetype2 2>/dev/null)
+PKG_LIBS   = $(shell pkg-config --libs cairo freetype2 2>/dev/null)
 CFLAGS  += $(CSTD) $(WARN) $(OPT) $(PKG_CFLAGS) $(EXTRA_CFLAGS)
 LDLIBS  += -lsundials_arkode -lsundials_nvecserial -linih -ljansson -lhpdf \
            $(PKG_LIBS) -lcrypto -lm
