@@ -1,0 +1,1138 @@
+/* caseio.c — case files (INI, read with libinih), scenarios and
+ * command-line overrides (see caseio.h; every key is in the README).
+ *
+ * Loading happens in two steps so that every value is parsed with the case's
+ * final g, wherever g is set (top of the file, a scenario, the command line):
+ *   1. read: the file is split into assignments (key, text, file:line), one
+ *      list for the base case and one per [scenario NAME]; keys and sections
+ *      are checked here, so unknown ones are reported with their line.
+ *   2. build: each case starts from the defaults, takes every "g" first, then
+ *      every other assignment in order (base, scenario, command line), each
+ *      parsed with its unit. A weight becomes a mass with that g.
+ *
+ * Scenarios and measured values: a scenario changes the physics of the base
+ * test, so the base's [experiment], [paper], [linear] and [momentum] values
+ * (measurements of that test, published results for it and targets derived
+ * from it) do not carry over to a scenario unless it says
+ * `inherit = experiment, paper, ...`. Everything else is inherited.
+ *
+ * Line numbers: Debian's libinih calls the handler without a line number, so
+ * the reader given to ini_parse_stream counts lines itself; the handler runs
+ * right after the reader returned its line. The reader also reads section
+ * headers itself, so that an empty or unknown section is still seen.
+ */
+#include "crashpulse/caseio.h"
+
+#include <ctype.h>
+#include <ini.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "crashpulse/fileio.h"
+#include "crashpulse/units.h"
+
+/* ---- the keys ------------------------------------------------------------ */
+
+typedef enum cio_kind {
+    CIO_G,       /* gravity: an acceleration, "1 g" is standard gravity */
+    CIO_NAME,    /* case name (base only) */
+    CIO_STR,     /* char array of size `size` */
+    CIO_NUM,     /* double of dimension dim */
+    CIO_OPT,     /* cp_opt of dimension dim */
+    CIO_OPT_IN_G,/* cp_opt holding an acceleration in units of the case's g */
+    CIO_MASS,    /* vehicle mass: a mass or a weight */
+    CIO_WEIGHT,  /* vehicle mass given as a weight only */
+    CIO_LONG,    /* long integer */
+    CIO_INTEGRATOR
+} cio_kind;
+
+typedef struct cio_key {
+    const char *section; /* "" for the top level */
+    const char *name;
+    cio_kind kind;
+    cp_dim dim;
+    size_t off;  /* offset of the field in cp_case */
+    size_t size; /* CIO_STR: size of the array */
+} cio_key;
+
+#define OFF(m) offsetof(cp_case, m)
+#define SZ(m) sizeof(((cp_case *)0)->m)
+#define VEHICLE_KEYS(sec, v)                                                       \
+    {sec, "name", CIO_STR, CP_DIM_NONE, OFF(v.name), SZ(v.name)},                  \
+    {sec, "mass", CIO_MASS, CP_DIM_MASS, OFF(v.mass), 0},                          \
+    {sec, "weight", CIO_WEIGHT, CP_DIM_FORCE, OFF(v.mass), 0},                     \
+    {sec, "speed", CIO_NUM, CP_DIM_SPEED, OFF(v.speed), 0},                        \
+    {sec, "brake", CIO_NUM, CP_DIM_NONE, OFF(v.brake), 0}
+
+static const cio_key cio_keys[] = {
+    {"", "g", CIO_G, CP_DIM_ACCEL, OFF(g), 0},
+    {"case", "name", CIO_NAME, CP_DIM_NONE, OFF(name), SZ(name)},
+    {"case", "title", CIO_STR, CP_DIM_NONE, OFF(title), SZ(title)},
+    {"case", "notes", CIO_STR, CP_DIM_NONE, OFF(notes), SZ(notes)},
+    VEHICLE_KEYS("struck", struck),
+    VEHICLE_KEYS("striking", striking),
+    {"contact", "k", CIO_NUM, CP_DIM_STIFFNESS, OFF(contact.k), 0},
+    {"contact", "cd", CIO_NUM, CP_DIM_DAMPING, OFF(contact.cd), 0},
+    {"contact", "a", CIO_NUM, CP_DIM_NONE, OFF(contact.a), 0},
+    {"contact", "b", CIO_NUM, CP_DIM_NONE, OFF(contact.b), 0},
+    {"contact", "c", CIO_NUM, CP_DIM_NONE, OFF(contact.c), 0},
+    {"contact", "d", CIO_NUM, CP_DIM_NONE, OFF(contact.d), 0},
+    {"linear", "dt", CIO_OPT, CP_DIM_TIME, OFF(linear_dt), 0},
+    {"linear", "e", CIO_OPT, CP_DIM_NONE, OFF(linear_e), 0},
+    {"momentum", "dt", CIO_OPT, CP_DIM_TIME, OFF(momentum_dt), 0},
+    {"momentum", "e", CIO_OPT, CP_DIM_NONE, OFF(momentum_e), 0},
+    {"experiment", "v10", CIO_OPT, CP_DIM_SPEED, OFF(experiment.v10), 0},
+    {"experiment", "v20", CIO_OPT, CP_DIM_SPEED, OFF(experiment.v20), 0},
+    {"experiment", "dv1", CIO_OPT, CP_DIM_SPEED, OFF(experiment.dv1), 0},
+    {"experiment", "dv2", CIO_OPT, CP_DIM_SPEED, OFF(experiment.dv2), 0},
+    {"experiment", "dt", CIO_OPT, CP_DIM_TIME, OFF(experiment.dt), 0},
+    {"experiment", "e", CIO_OPT, CP_DIM_NONE, OFF(experiment.e), 0},
+    {"experiment", "pf", CIO_OPT, CP_DIM_IMPULSE, OFF(experiment.pf), 0},
+    {"paper", "dt", CIO_OPT, CP_DIM_TIME, OFF(published.dt), 0},
+    {"paper", "e", CIO_OPT, CP_DIM_NONE, OFF(published.e), 0},
+    {"paper", "dv1", CIO_OPT, CP_DIM_SPEED, OFF(published.dv1), 0},
+    {"paper", "dv2", CIO_OPT, CP_DIM_SPEED, OFF(published.dv2), 0},
+    {"paper", "pf", CIO_OPT, CP_DIM_IMPULSE, OFF(published.pf), 0},
+    {"paper", "impulse", CIO_OPT, CP_DIM_IMPULSE, OFF(published.impulse), 0},
+    {"paper", "peak_accel1", CIO_OPT_IN_G, CP_DIM_ACCEL, OFF(published.peak_accel1_g), 0},
+    {"paper", "peak_accel2", CIO_OPT_IN_G, CP_DIM_ACCEL, OFF(published.peak_accel2_g), 0},
+    {"paper", "momentum_dt", CIO_OPT, CP_DIM_TIME, OFF(published.mom_dt), 0},
+    {"paper", "momentum_e", CIO_OPT, CP_DIM_NONE, OFF(published.mom_e), 0},
+    {"paper", "momentum_dv1", CIO_OPT, CP_DIM_SPEED, OFF(published.mom_dv1), 0},
+    {"paper", "momentum_dv2", CIO_OPT, CP_DIM_SPEED, OFF(published.mom_dv2), 0},
+    {"paper", "momentum_pf", CIO_OPT, CP_DIM_IMPULSE, OFF(published.mom_pf), 0},
+    {"paper", "linear_b_dt_nominal", CIO_OPT, CP_DIM_TIME, OFF(published.lin_b_dt_nominal), 0},
+    {"paper", "linear_b_e_nominal", CIO_OPT, CP_DIM_NONE, OFF(published.lin_b_e_nominal), 0},
+    {"sim", "end", CIO_NUM, CP_DIM_TIME, OFF(sim.t_end), 0},
+    {"sim", "sample", CIO_NUM, CP_DIM_TIME, OFF(sim.sample), 0},
+    {"sim", "rtol", CIO_NUM, CP_DIM_NONE, OFF(sim.rtol), 0},
+    {"sim", "atol", CIO_NUM, CP_DIM_NONE, OFF(sim.atol), 0},
+    {"sim", "max_steps", CIO_LONG, CP_DIM_NONE, OFF(sim.max_steps), 0},
+    {"sim", "integrator", CIO_INTEGRATOR, CP_DIM_NONE, OFF(sim.integrator), 0},
+    {"sim", "rkg_step", CIO_NUM, CP_DIM_TIME, OFF(sim.rkg_step), 0},
+};
+#define CIO_NKEYS (sizeof cio_keys / sizeof cio_keys[0])
+
+static const char *const cio_sections[] = {
+    "case", "struck", "striking", "contact", "linear", "momentum", "experiment", "paper", "sim",
+};
+#define CIO_NSECTIONS (sizeof cio_sections / sizeof cio_sections[0])
+
+/* Sections a scenario starts without unless it inherits them (see top). */
+static const char *const cio_inheritable[] = {"experiment", "paper", "linear", "momentum"};
+#define CIO_NINHERIT (sizeof cio_inheritable / sizeof cio_inheritable[0])
+
+static int cio_is_mass_key(const cio_key *k)
+{
+    return k->kind == CIO_MASS || k->kind == CIO_WEIGHT;
+}
+
+static void cio_key_full(const cio_key *k, char *buf, size_t n)
+{
+    if (k->section[0])
+        snprintf(buf, n, "%s.%s", k->section, k->name);
+    else
+        snprintf(buf, n, "%s", k->name);
+}
+
+static const cio_key *cio_find_key(const char *section, const char *name)
+{
+    for (size_t i = 0; i < CIO_NKEYS; i++)
+        if (strcmp(cio_keys[i].section, section) == 0 && strcmp(cio_keys[i].name, name) == 0)
+            return &cio_keys[i];
+    return NULL;
+}
+
+/* "struck.brake" or "g". */
+static const cio_key *cio_find_full(const char *full)
+{
+    const char *dot = strchr(full, '.');
+    if (!dot)
+        return cio_find_key("", full);
+    char sec[32];
+    size_t n = (size_t)(dot - full);
+    if (n >= sizeof sec)
+        return NULL;
+    memcpy(sec, full, n);
+    sec[n] = '\0';
+    if (!sec[0])
+        return NULL;
+    return cio_find_key(sec, dot + 1);
+}
+
+/* ---- suggestions: the closest valid name by edit distance --------------- */
+
+static size_t cio_edit_distance(const char *a, const char *b)
+{
+    size_t la = strlen(a), lb = strlen(b);
+    if (la > 63 || lb > 63)
+        return SIZE_MAX;
+    size_t row[64];
+    for (size_t j = 0; j <= lb; j++)
+        row[j] = j;
+    for (size_t i = 1; i <= la; i++) {
+        size_t diag = row[0];
+        row[0] = i;
+        for (size_t j = 1; j <= lb; j++) {
+            size_t up = row[j];
+            size_t cost = tolower((unsigned char)a[i - 1]) == tolower((unsigned char)b[j - 1]) ? 0 : 1;
+            size_t best = diag + cost;
+            if (up + 1 < best)
+                best = up + 1;
+            if (row[j - 1] + 1 < best)
+                best = row[j - 1] + 1;
+            row[j] = best;
+            diag = up;
+        }
+    }
+    return row[lb];
+}
+
+typedef struct cio_suggest {
+    const char *want;
+    char best[64];
+    size_t dist;
+} cio_suggest;
+
+static void cio_suggest_init(cio_suggest *s, const char *want)
+{
+    s->want = want;
+    s->best[0] = '\0';
+    s->dist = SIZE_MAX;
+}
+
+static void cio_suggest_offer(cio_suggest *s, const char *cand)
+{
+    size_t d = cio_edit_distance(s->want, cand);
+    if (d < s->dist) {
+        s->dist = d;
+        snprintf(s->best, sizeof s->best, "%s", cand);
+    }
+}
+
+/* " did you mean 'x'?" when the best candidate is close enough, else "". */
+static const char *cio_suggest_text(const cio_suggest *s, char *buf, size_t n)
+{
+    size_t len = strlen(s->best);
+    size_t limit = len <= 2 ? 1 : len <= 5 ? 2 : 3;
+    if (s->best[0] && s->dist <= limit)
+        snprintf(buf, n, "; did you mean '%s'?", s->best);
+    else
+        buf[0] = '\0';
+    return buf;
+}
+
+/* ---- assignments ---------------------------------------------------------- */
+
+typedef struct cio_assign {
+    const cio_key *key;
+    char *value;             /* owned */
+    int line;                /* > 0: file line; 0: command line */
+    const char *cli;         /* the --set text when line == 0 */
+    char scope[CP_NAME_MAX]; /* command line "NAME:key=value": the case it is for */
+} cio_assign;
+
+typedef struct cio_list {
+    cio_assign *v;
+    size_t n, cap;
+} cio_list;
+
+static void cio_list_free(cio_list *l)
+{
+    for (size_t i = 0; i < l->n; i++)
+        free(l->v[i].value);
+    free(l->v);
+    memset(l, 0, sizeof *l);
+}
+
+static cp_status cio_list_add(cio_list *l, const cio_key *k, const char *value, int line,
+                              const char *cli, cp_error *err)
+{
+    if (l->n == l->cap) {
+        size_t cap = l->cap ? 2 * l->cap : 16;
+        cio_assign *nv = realloc(l->v, cap * sizeof *nv);
+        if (!nv)
+            return cp_error_set(err, CP_ERR_NOMEM, "out of memory reading the case");
+        l->v = nv;
+        l->cap = cap;
+    }
+    cio_assign *a = &l->v[l->n];
+    memset(a, 0, sizeof *a);
+    a->value = strdup(value);
+    if (!a->value)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory reading the case");
+    a->key = k;
+    a->line = line;
+    a->cli = cli;
+    l->n++;
+    return CP_OK;
+}
+
+typedef struct cio_scenario {
+    char name[CP_NAME_MAX];
+    int line;
+    unsigned inherit; /* bit i: cio_inheritable[i] */
+    int inherit_line;
+    cio_list sets;
+} cio_scenario;
+
+/* ---- one value into a case ------------------------------------------------ */
+
+/* What building a case remembers for the checks at its end. */
+typedef struct cio_track {
+    unsigned given;     /* CIO_GIVEN_* bits */
+    int k_unit_line, cd_unit_line;     /* > 0 or -1 (command line) when given with a unit */
+    char k_unit[32], cd_unit[32];
+} cio_track;
+
+enum {
+    CIO_GIVEN_M1 = 1u << 0, CIO_GIVEN_M2 = 1u << 1, CIO_GIVEN_V1 = 1u << 2,
+    CIO_GIVEN_V2 = 1u << 3, CIO_GIVEN_K = 1u << 4, CIO_GIVEN_CD = 1u << 5
+};
+
+static int cio_is_bare_number(const char *text)
+{
+    double v;
+    return cp_units_parse(text, CP_DIM_NONE, CP_G_STANDARD, &v, NULL) == CP_OK;
+}
+
+/* The unit part of a value with a number, for messages ("73 kN/m" -> "kN/m"). */
+static void cio_unit_part(const char *text, char *buf, size_t n)
+{
+    const char *p = text;
+    while (*p && (isdigit((unsigned char)*p) || strchr("+-.eE \t", *p)))
+        p++;
+    snprintf(buf, n, "%s", p);
+}
+
+static cp_status cio_set_string(char *dst, size_t size, const char *value, cp_error *err)
+{
+    size_t n = strlen(value);
+    if (n >= size)
+        return cp_error_set(err, CP_ERR_INPUT, "text too long (%zu bytes, at most %zu)", n,
+                            size - 1);
+    memcpy(dst, value, n + 1);
+    return CP_OK;
+}
+
+static int cio_name_ok(const char *s)
+{
+    if (!*s)
+        return 0;
+    for (; *s; s++)
+        if (!isalnum((unsigned char)*s) && !strchr("_-.+", *s))
+            return 0;
+    return 1;
+}
+
+/* Parse value for key k into case c (with the case's current g); messages
+ * say what was expected and found, the caller adds where. */
+static cp_status cio_set(cp_case *c, const cio_key *k, const char *value, cio_track *t,
+                         int line, cp_error *err)
+{
+    char *field = (char *)c + k->off;
+    double v = 0.0;
+    cp_status st;
+    switch (k->kind) {
+    case CIO_G:
+        /* "1 g" means standard gravity here, not the case's own g. */
+        if ((st = cp_units_parse(value, CP_DIM_ACCEL, CP_G_STANDARD, &v, err)) != CP_OK)
+            return st;
+        c->g = v;
+        return CP_OK;
+    case CIO_NAME:
+        if (!cio_name_ok(value))
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "expected a name of letters, digits and _ - . +, found \"%s\"",
+                                value);
+        return cio_set_string(field, k->size, value, err);
+    case CIO_STR:
+        return cio_set_string(field, k->size, value, err);
+    case CIO_NUM:
+        if ((st = cp_units_parse(value, k->dim, c->g, &v, err)) != CP_OK)
+            return st;
+        memcpy(field, &v, sizeof v);
+        break;
+    case CIO_OPT:
+    case CIO_OPT_IN_G: {
+        if ((st = cp_units_parse(value, k->dim, c->g, &v, err)) != CP_OK)
+            return st;
+        cp_opt o = {1, k->kind == CIO_OPT_IN_G ? v / c->g : v};
+        memcpy(field, &o, sizeof o);
+        break;
+    }
+    case CIO_MASS:
+        if ((st = cp_units_parse(value, CP_DIM_MASS, c->g, &v, err)) != CP_OK)
+            return st;
+        memcpy(field, &v, sizeof v);
+        break;
+    case CIO_WEIGHT:
+        if ((st = cp_units_parse(value, CP_DIM_FORCE, c->g, &v, err)) != CP_OK)
+            return cp_error_prefix(err, "a weight: ");
+        v /= c->g; /* m = W / g */
+        memcpy(field, &v, sizeof v);
+        break;
+    case CIO_LONG: {
+        if ((st = cp_units_parse(value, CP_DIM_NONE, c->g, &v, err)) != CP_OK)
+            return st;
+        if (!(v >= 1.0 && v <= 1e9) || v != (double)(long)v)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "expected a whole number in [1, 1e9], found \"%s\"", value);
+        long l = (long)v;
+        memcpy(field, &l, sizeof l);
+        break;
+    }
+    case CIO_INTEGRATOR: {
+        cp_integrator in;
+        if (strcmp(value, "arkode") == 0)
+            in = CP_INTEGRATOR_ARKODE;
+        else if (strcmp(value, "rkg") == 0)
+            in = CP_INTEGRATOR_RKG;
+        else
+            return cp_error_set(err, CP_ERR_INPUT, "expected arkode or rkg, found \"%s\"",
+                                value);
+        memcpy(field, &in, sizeof in);
+        break;
+    }
+    }
+    if (t) {
+        if (k->off == OFF(struck.mass))
+            t->given |= CIO_GIVEN_M1;
+        else if (k->off == OFF(striking.mass))
+            t->given |= CIO_GIVEN_M2;
+        else if (k->off == OFF(struck.speed))
+            t->given |= CIO_GIVEN_V1;
+        else if (k->off == OFF(striking.speed))
+            t->given |= CIO_GIVEN_V2;
+        else if (k->off == OFF(contact.k) || k->off == OFF(contact.cd)) {
+            int is_k = k->off == OFF(contact.k);
+            t->given |= is_k ? CIO_GIVEN_K : CIO_GIVEN_CD;
+            int *ul = is_k ? &t->k_unit_line : &t->cd_unit_line;
+            char *u = is_k ? t->k_unit : t->cd_unit;
+            if (cio_is_bare_number(value)) {
+                *ul = 0;
+            } else {
+                *ul = line > 0 ? line : -1;
+                cio_unit_part(value, u, sizeof t->k_unit);
+            }
+        }
+    }
+    return CP_OK;
+}
+
+cp_status cp_case_set(cp_case *c, const char *key, const char *value, cp_error *err)
+{
+    const cio_key *k = cio_find_full(key);
+    if (!k) {
+        cio_suggest s;
+        cio_suggest_init(&s, key);
+        char full[64], hint[96];
+        for (size_t i = 0; i < CIO_NKEYS; i++) {
+            cio_key_full(&cio_keys[i], full, sizeof full);
+            cio_suggest_offer(&s, full);
+        }
+        return cp_error_set(err, CP_ERR_INPUT, "%s: unknown key%s", key,
+                            cio_suggest_text(&s, hint, sizeof hint));
+    }
+    cp_status st = cio_set(c, k, value, NULL, 0, err);
+    if (st != CP_OK)
+        return cp_error_prefix(err, "%s: ", key);
+    return CP_OK;
+}
+
+/* ---- reading the file ------------------------------------------------------ */
+
+typedef struct cio_reader {
+    const char *path;
+    const char *buf;
+    size_t len, pos;
+    int lineno;
+    int continuation; /* the current line continues the previous value */
+    int cont_ok;      /* the previous line set title or notes */
+
+    /* Where the lines go: the base list, or scenario[cur_scen]. */
+    char section[CP_NAME_MAX + 16]; /* "" top level, "struck", ..., or "scenario" */
+    int in_scenario;
+    size_t cur_scen;
+    int section_line;
+
+    cio_list base;
+    cio_scenario *scen;
+    size_t n_scen, cap_scen;
+    int base_name_line;
+
+    cp_status st;
+    int err_line;
+    cp_error *err;
+} cio_reader;
+
+static int cio_fail(cio_reader *r, cp_status st, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/* Record the first error (at the current line) and stop the parse. */
+static int cio_fail(cio_reader *r, cp_status st, const char *fmt, ...)
+{
+    if (r->st != CP_OK)
+        return 0;
+    char msg[CP_ERROR_MSG_MAX];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    r->st = st;
+    r->err_line = r->lineno;
+    cp_error_set(r->err, st, "%s:%d: %s", r->path, r->lineno, msg);
+    return 0;
+}
+
+static void cio_trim(char *s)
+{
+    size_t n = strlen(s);
+    while (n > 0 && isspace((unsigned char)s[n - 1]))
+        s[--n] = '\0';
+    size_t i = 0;
+    while (isspace((unsigned char)s[i]))
+        i++;
+    if (i)
+        memmove(s, s + i, n - i + 1);
+}
+
+/* A "[...]" line: check the section and make it current. */
+static int cio_section_line(cio_reader *r, const char *line)
+{
+    const char *close = strchr(line, ']');
+    if (!close)
+        return cio_fail(r, CP_ERR_INPUT, "malformed section header \"%s\": expected ']'", line);
+    for (const char *p = close + 1; *p; p++) {
+        if (*p == ';' || *p == '#')
+            break;
+        if (!isspace((unsigned char)*p))
+            return cio_fail(r, CP_ERR_INPUT, "unexpected text after the section header \"%s\"",
+                            line);
+    }
+    char name[CP_NAME_MAX + 32];
+    size_t n = (size_t)(close - line - 1);
+    if (n >= sizeof name)
+        return cio_fail(r, CP_ERR_INPUT, "section name too long");
+    memcpy(name, line + 1, n);
+    name[n] = '\0';
+    cio_trim(name);
+    r->section_line = r->lineno;
+    r->cont_ok = 0;
+
+    if (strncmp(name, "scenario", 8) == 0 && (name[8] == '\0' || isspace((unsigned char)name[8]))) {
+        char *sn = name + 8;
+        cio_trim(sn);
+        if (!*sn)
+            return cio_fail(r, CP_ERR_INPUT,
+                            "[scenario] needs a name: write [scenario NAME]");
+        if (!cio_name_ok(sn))
+            return cio_fail(r, CP_ERR_INPUT,
+                            "scenario name \"%s\": expected letters, digits and _ - . + only",
+                            sn);
+        if (strlen(sn) >= CP_NAME_MAX)
+            return cio_fail(r, CP_ERR_INPUT, "scenario name \"%s\" is longer than %d bytes",
+                            sn, CP_NAME_MAX - 1);
+        for (size_t i = 0; i < r->n_scen; i++)
+            if (strcmp(r->scen[i].name, sn) == 0)
+                return cio_fail(r, CP_ERR_INPUT,
+                                "duplicate scenario '%s' (first defined at line %d)", sn,
+                                r->scen[i].line);
+        if (r->n_scen == r->cap_scen) {
+            size_t cap = r->cap_scen ? 2 * r->cap_scen : 8;
+            cio_scenario *ns = realloc(r->scen, cap * sizeof *ns);
+            if (!ns)
+                return cio_fail(r, CP_ERR_NOMEM, "out of memory");
+            r->scen = ns;
+            r->cap_scen = cap;
+        }
+        cio_scenario *s = &r->scen[r->n_scen];
+        memset(s, 0, sizeof *s);
+        snprintf(s->name, sizeof s->name, "%s", sn);
+        s->line = r->lineno;
+        r->cur_scen = r->n_scen++;
+        r->in_scenario = 1;
+        snprintf(r->section, sizeof r->section, "scenario %s", sn);
+        return 1;
+    }
+    for (size_t i = 0; i < CIO_NSECTIONS; i++)
+        if (strcmp(name, cio_sections[i]) == 0) {
+            r->in_scenario = 0;
+            snprintf(r->section, sizeof r->section, "%s", name);
+            return 1;
+        }
+    cio_suggest s;
+    cio_suggest_init(&s, name);
+    for (size_t i = 0; i < CIO_NSECTIONS; i++)
+        cio_suggest_offer(&s, cio_sections[i]);
+    cio_suggest_offer(&s, "scenario");
+    char hint[96];
+    cio_suggest_text(&s, hint, sizeof hint);
+    return cio_fail(r, CP_ERR_INPUT,
+                    "unknown section [%s]%s (sections: case, struck, striking, contact, "
+                    "linear, momentum, experiment, paper, sim, scenario NAME)",
+                    name, hint);
+}
+
+/* fgets-style reader over the file in memory (see the top comment). */
+static char *cio_read_line(char *str, int num, void *stream)
+{
+    cio_reader *r = stream;
+    if (r->st != CP_OK || r->pos >= r->len || num < 4)
+        return NULL;
+    const char *start = r->buf + r->pos;
+    const char *nl = memchr(start, '\n', r->len - r->pos);
+    size_t n = nl ? (size_t)(nl - start) : r->len - r->pos;
+    r->pos += n + (nl ? 1 : 0);
+    r->lineno++;
+    r->continuation = 0;
+    if (r->lineno == 1 && n >= 3 && memcmp(start, "\xEF\xBB\xBF", 3) == 0) {
+        start += 3; /* UTF-8 byte order mark */
+        n -= 3;
+    }
+    if (n + 2 > (size_t)num) {
+        cio_fail(r, CP_ERR_INPUT, "line too long (%zu characters, at most %d); continue long "
+                 "notes on indented lines", n, num - 3);
+        return NULL;
+    }
+    size_t lead = 0;
+    while (lead < n && (start[lead] == ' ' || start[lead] == '\t'))
+        lead++;
+    const char *body = start + lead;
+    size_t bn = n - lead;
+    while (bn > 0 && isspace((unsigned char)body[bn - 1]))
+        bn--;
+
+    if (bn == 0 || body[0] == ';' || body[0] == '#') {
+        r->cont_ok = 0; /* blank lines and comments end a continued value */
+        memcpy(str, "\n", 2);
+        return str;
+    }
+    if (body[0] == '[') {
+        char line[1024];
+        size_t k = bn < sizeof line - 1 ? bn : sizeof line - 1;
+        memcpy(line, body, k);
+        line[k] = '\0';
+        if (!cio_section_line(r, line))
+            return NULL;
+        /* inih still sees the header, so that its own state follows. */
+    } else if (lead > 0 && r->cont_ok) {
+        r->continuation = 1;
+        memcpy(str, start, n);
+        str[n] = '\n';
+        str[n + 1] = '\0';
+        return str;
+    }
+    /* Indentation means nothing else: hand inih the line without it. */
+    memcpy(str, body, bn);
+    str[bn] = '\n';
+    str[bn + 1] = '\0';
+    return str;
+}
+
+static const char *cio_scenario_keys[] = {"title", "notes", "inherit"};
+
+/* Unknown key: the message with the closest valid key of where it was. */
+static int cio_unknown_key(cio_reader *r, const char *name)
+{
+    cio_suggest s;
+    cio_suggest_init(&s, name);
+    char full[64], hint[96];
+    if (r->in_scenario) {
+        for (size_t i = 0; i < sizeof cio_scenario_keys / sizeof cio_scenario_keys[0]; i++)
+            cio_suggest_offer(&s, cio_scenario_keys[i]);
+        for (size_t i = 0; i < CIO_NKEYS; i++) {
+            if (strcmp(cio_keys[i].section, "case") == 0)
+                continue;
+            cio_key_full(&cio_keys[i], full, sizeof full);
+            cio_suggest_offer(&s, full);
+        }
+        return cio_fail(r, CP_ERR_INPUT,
+                        "[%s] %s: unknown key%s (a scenario takes title, notes, inherit and "
+                        "overrides written section.key, e.g. struck.brake)",
+                        r->section, name, cio_suggest_text(&s, hint, sizeof hint));
+    }
+    if (!r->section[0]) {
+        const char *home = NULL;
+        for (size_t i = 0; i < CIO_NKEYS; i++)
+            if (strcmp(cio_keys[i].name, name) == 0 && cio_keys[i].section[0]) {
+                home = cio_keys[i].section;
+                break;
+            }
+        if (home)
+            return cio_fail(r, CP_ERR_INPUT,
+                            "%s: key outside any section; it belongs under [%s]", name, home);
+        for (size_t i = 0; i < CIO_NKEYS; i++)
+            if (!cio_keys[i].section[0])
+                cio_suggest_offer(&s, cio_keys[i].name);
+        return cio_fail(r, CP_ERR_INPUT,
+                        "%s: unknown key before the first section (only g goes there)%s", name,
+                        cio_suggest_text(&s, hint, sizeof hint));
+    }
+    char valid[512] = "";
+    for (size_t i = 0; i < CIO_NKEYS; i++)
+        if (strcmp(cio_keys[i].section, r->section) == 0) {
+            cio_suggest_offer(&s, cio_keys[i].name);
+            size_t l = strlen(valid);
+            snprintf(valid + l, sizeof valid - l, "%s%s", l ? ", " : "", cio_keys[i].name);
+        }
+    return cio_fail(r, CP_ERR_INPUT, "%s.%s: unknown key%s (keys of [%s]: %s)", r->section,
+                    name, cio_suggest_text(&s, hint, sizeof hint), r->section, valid);
+}
+
+/* Strip a "#" comment that follows white space (';' is inih's own). */
+static void cio_strip_hash_comment(char *v)
+{
+    for (char *p = v; *p; p++)
+        if (*p == '#' && p > v && isspace((unsigned char)p[-1])) {
+            *p = '\0';
+            cio_trim(v);
+            return;
+        }
+}
+
+static int cio_add(cio_reader *r, cio_list *l, const cio_key *k, const char *value)
+{
+    /* One value per key (and one of mass or weight) per section. */
+    char full[64];
+    cio_key_full(k, full, sizeof full);
+    for (size_t i = 0; i < l->n; i++) {
+        const cio_key *o = l->v[i].key;
+        if (o == k || (cio_is_mass_key(k) && cio_is_mass_key(o) && o->off == k->off)) {
+            char ofull[64];
+            cio_key_full(o, ofull, sizeof ofull);
+            if (o == k)
+                return cio_fail(r, CP_ERR_INPUT, "%s: duplicate key (first given at line %d)",
+                                full, l->v[i].line);
+            return cio_fail(r, CP_ERR_INPUT,
+                            "%s: the %s car's mass is already given by %s at line %d; give "
+                            "one of mass or weight", full, k->section, ofull, l->v[i].line);
+        }
+    }
+    cp_error e;
+    if (cio_list_add(l, k, value, r->lineno, NULL, &e) != CP_OK)
+        return cio_fail(r, e.status, "%s", e.msg);
+    return 1;
+}
+
+static int cio_append(cio_reader *r, cio_list *l, const char *more)
+{
+    if (l->n == 0)
+        return cio_fail(r, CP_ERR_INPUT, "indented line continues no value");
+    cio_assign *a = &l->v[l->n - 1];
+    const char *sep = a->key->off == OFF(notes) ? "\n" : " ";
+    size_t n = strlen(a->value), m = strlen(more);
+    char *nv = realloc(a->value, n + m + 2);
+    if (!nv)
+        return cio_fail(r, CP_ERR_NOMEM, "out of memory");
+    memcpy(nv + n, sep, 1);
+    memcpy(nv + n + 1, more, m + 1);
+    a->value = nv;
+    return 1;
+}
+
+static int cio_inherit(cio_reader *r, cio_scenario *s, const char *value)
+{
+    if (s->inherit_line)
+        return cio_fail(r, CP_ERR_INPUT, "inherit: duplicate key (first given at line %d)",
+                        s->inherit_line);
+    s->inherit_line = r->lineno;
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", value);
+    char *save = NULL;
+    for (char *tok = strtok_r(buf, ", \t", &save); tok; tok = strtok_r(NULL, ", \t", &save)) {
+        size_t i;
+        for (i = 0; i < CIO_NINHERIT; i++)
+            if (strcmp(tok, cio_inheritable[i]) == 0)
+                break;
+        if (i < CIO_NINHERIT) {
+            s->inherit |= 1u << i;
+            continue;
+        }
+        cio_suggest sg;
+        cio_suggest_init(&sg, tok);
+        for (i = 0; i < CIO_NINHERIT; i++)
+            cio_suggest_offer(&sg, cio_inheritable[i]);
+        char hint[96];
+        return cio_fail(r, CP_ERR_INPUT,
+                        "[%s] inherit: unknown section '%s'%s (expected a list of experiment, "
+                        "paper, linear, momentum)", r->section, tok,
+                        cio_suggest_text(&sg, hint, sizeof hint));
+    }
+    return 1;
+}
+
+static int cio_handler(void *user, const char *section, const char *name, const char *value)
+{
+    (void)section; /* the reader keeps its own (inih truncates long names) */
+    cio_reader *r = user;
+    if (r->st != CP_OK)
+        return 0;
+    char v[1024];
+    snprintf(v, sizeof v, "%s", value);
+
+    if (r->continuation) {
+        cio_list *l = r->in_scenario ? &r->scen[r->cur_scen].sets : &r->base;
+        return cio_append(r, l, v);
+    }
+    r->cont_ok = 0;
+
+    if (r->in_scenario) {
+        cio_scenario *s = &r->scen[r->cur_scen];
+        if (strcmp(name, "inherit") == 0)
+            return cio_inherit(r, s, v);
+        const cio_key *k;
+        if (strcmp(name, "title") == 0 || strcmp(name, "notes") == 0) {
+            k = cio_find_key("case", name);
+            r->cont_ok = 1;
+        } else {
+            k = cio_find_full(name);
+            if (k && strcmp(k->section, "case") == 0)
+                k = NULL; /* a scenario's own title and notes are plain keys */
+            if (!k)
+                return cio_unknown_key(r, name);
+            cio_strip_hash_comment(v);
+        }
+        return cio_add(r, &s->sets, k, v);
+    }
+    const cio_key *k = cio_find_key(r->section, name);
+    if (!k)
+        return cio_unknown_key(r, name);
+    if (k->kind == CIO_STR && strcmp(k->section, "case") == 0)
+        r->cont_ok = 1;
+    else
+        cio_strip_hash_comment(v);
+    if (k->kind == CIO_NAME)
+        r->base_name_line = r->lineno;
+    return cio_add(r, &r->base, k, v);
+}
+
+/* Text of line n of buf, for the message about a line inih rejected. */
+static void cio_line_text(const char *buf, size_t len, int n, char *out, size_t size)
+{
+    const char *p = buf, *end = buf + len;
+    for (int i = 1; i < n && p < end; i++) {
+        const char *nl = memchr(p, '\n', (size_t)(end - p));
+        p = nl ? nl + 1 : end;
+    }
+    const char *nl = memchr(p, '\n', (size_t)(end - p));
+    size_t k = nl ? (size_t)(nl - p) : (size_t)(end - p);
+    if (k >= size)
+        k = size - 1;
+    memcpy(out, p, k);
+    out[k] = '\0';
+    cio_trim(out);
+}
+
+/* ---- building the cases ---------------------------------------------------- */
+
+/* Which assignments of a list a case takes. */
+typedef struct cio_source {
+    const cio_list *list;
+    int is_base_of_scenario; /* skip [case] and non-inherited sections */
+    unsigned inherit;
+    const char *scope;       /* command line: take global ones and those for scope */
+} cio_source;
+
+static int cio_takes(const cio_source *src, const cio_assign *a)
+{
+    if (src->scope && a->scope[0] && strcmp(a->scope, src->scope) != 0)
+        return 0;
+    if (!src->is_base_of_scenario)
+        return 1;
+    if (strcmp(a->key->section, "case") == 0)
+        return 0;
+    for (size_t i = 0; i < CIO_NINHERIT; i++)
+        if (strcmp(a->key->section, cio_inheritable[i]) == 0)
+            return (src->inherit >> i) & 1u;
+    return 1;
+}
+
+static cp_status cio_where(cp_error *err, const char *path, const cio_assign *a)
+{
+    char full[64];
+    cio_key_full(a->key, full, sizeof full);
+    if (a->line > 0)
+        return cp_error_prefix(err, "%s:%d: %s: ", path, a->line, full);
+    return cp_error_prefix(err, "--set '%s': ", a->cli);
+}
+
+/* Defaults of a case read from a file: the solver settings, standard gravity
+ * and the neutral exponents a = b = c = 1, d = 0. Masses, speeds, k and cd
+ * have no default and must be given. */
+static void cio_file_defaults(cp_case *c)
+{
+    memset(c, 0, sizeof *c);
+    snprintf(c->name, sizeof c->name, "base");
+    c->g = CP_G_STANDARD;
+    snprintf(c->struck.name, sizeof c->struck.name, "struck car");
+    snprintf(c->striking.name, sizeof c->striking.name, "striking car");
+    c->contact.a = c->contact.b = c->contact.c = 1.0;
+    c->contact.d = 0.0;
+    cp_sim_opts_default(&c->sim);
+}
+
+static cp_status cio_build(cp_case *c, int from_file, const char *path, const cio_source *src,
+                           size_t n_src, cp_error *err)
+{
+    cio_track t;
+    memset(&t, 0, sizeof t);
+    if (from_file)
+        cio_file_defaults(c);
+    else
+        cp_case_default(c);
+    cp_status st;
+    /* Pass 1: g, wherever it is set; pass 2: everything else with that g. */
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t s = 0; s < n_src; s++)
+            for (size_t i = 0; i < src[s].list->n; i++) {
+                const cio_assign *a = &src[s].list->v[i];
+                if ((a->key->kind == CIO_G) != (pass == 0) || !cio_takes(&src[s], a))
+                    continue;
+                if ((st = cio_set(c, a->key, a->value, &t, a->line, err)) != CP_OK)
+                    return cio_where(err, path ? path : "", a);
+            }
+    if (from_file) {
+        static const struct { unsigned bit; const char *key, *what; } need[] = {
+            {CIO_GIVEN_M1, "struck.mass", "the struck car's mass (kg, lb) or weight (N, kN, lbf)"},
+            {CIO_GIVEN_M2, "striking.mass", "the striking car's mass (kg, lb) or weight (N, kN, lbf)"},
+            {CIO_GIVEN_V1, "struck.speed", "the struck car's speed at first contact"},
+            {CIO_GIVEN_V2, "striking.speed", "the striking car's speed at first contact"},
+            {CIO_GIVEN_K, "contact.k", "the contact stiffness k"},
+            {CIO_GIVEN_CD, "contact.cd", "the contact damping coefficient cd"},
+        };
+        for (size_t i = 0; i < sizeof need / sizeof need[0]; i++)
+            if (!(t.given & need[i].bit))
+                return cp_error_set(err, CP_ERR_INPUT, "%s: %s is missing: give %s", path,
+                                    need[i].key, need[i].what);
+    }
+    /* Units name N/m and N s/m^2: they mean what they say only for a = 1 and
+     * b = c = 1; other exponents need the coefficient in SI. */
+    if (t.k_unit_line != 0 && c->contact.a != 1.0) {
+        char where[64] = "--set";
+        if (t.k_unit_line > 0)
+            snprintf(where, sizeof where, "line %d", t.k_unit_line);
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "%s: contact.k: the unit '%s' (%s) is a stiffness for a = 1; with "
+                            "a = %g give k as a bare SI number in N/m^a", path ? path : "case",
+                            t.k_unit, where, c->contact.a);
+    }
+    if (t.cd_unit_line != 0 && (c->contact.b != 1.0 || c->contact.c != 1.0)) {
+        char where[64] = "--set";
+        if (t.cd_unit_line > 0)
+            snprintf(where, sizeof where, "line %d", t.cd_unit_line);
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "%s: contact.cd: the unit '%s' (%s) is a damping coefficient for "
+                            "b = c = 1; with b = %g, c = %g give cd as a bare SI number in "
+                            "N s^b/m^(b+c)", path ? path : "case", t.cd_unit, where,
+                            c->contact.b, c->contact.c);
+    }
+    return CP_OK;
+}
+
+/* "[NAME:]section.key=value" from the command line. */
+static cp_status cio_parse_sets(cio_list *l, const char *const *sets, size_t n, cp_error *err)
+{
+    for (size_t i = 0; i < n; i++) {
+        const char *s = sets[i];
+        const char *eq = s ? strchr(s, '=') : NULL;
+        if (!eq)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "--set '%s': expected section.key=value (e.g. struck.brake=0.35)",
+                                s ? s : "");
+        char key[160];
+        size_t kn = (size_t)(eq - s);
+        if (kn >= sizeof key)
+            return cp_error_set(err, CP_ERR_INPUT, "--set '%s': key too long", s);
+        memcpy(key, s, kn);
+        key[kn] = '\0';
+        cio_trim(key);
+        char scope[CP_NAME_MAX] = "";
+        char *colon = strchr(key, ':');
+        char *kp = key;
+        if (colon) {
+            *colon = '\0';
+            cio_trim(key);
+            if (!cio_name_ok(key) || strlen(key) >= sizeof scope)
+                return cp_error_set(err, CP_ERR_INPUT,
+                                    "--set '%s': expected NAME:section.key=value with a "
+                                    "scenario NAME", s);
+            snprintf(scope, sizeof scope, "%s", key);
+            kp = colon + 1;
+            cio_trim(kp);
+        }
+        const cio_key *k = cio_find_full(kp);
+        if (k && k->kind == CIO_NAME)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "--set '%s': case.name can only be set in the file's [case] "
+                                "section", s);
+        if (!k) {
+            cio_suggest sg;
+            cio_suggest_init(&sg, kp);
+            char full[64], hint[96];
+            for (size_t j = 0; j < CIO_NKEYS; j++) {
+                cio_key_full(&cio_keys[j], full, sizeof full);
+                cio_suggest_offer(&sg, full);
+            }
+            return cp_error_set(err, CP_ERR_INPUT, "--set '%s': unknown key '%s'%s", s, kp,
+                                cio_suggest_text(&sg, hint, sizeof hint));
+        }
+        char value[1024];
+        snprintf(value, sizeof value, "%s", eq + 1);
+        cio_trim(value);
+        cp_status st = cio_list_add(l, k, value, 0, s, err);
+        if (st != CP_OK)
+            return st;
+        snprintf(l->v[l->n - 1].scope, sizeof l->v[l->n - 1].scope, "%s", scope);
+    }
+    return CP_OK;
+}
+
+static void cio_reader_free(cio_reader *r)
+{
+    cio_list_free(&r->base);
+    for (size_t i = 0; i < r->n_scen; i++)
+        cio_list_free(&r->scen[i].sets);
+    free(r->scen);
+    r->scen = NULL;
+    r->n_scen = 0;
+}
+
+static cp_status cio_read(cio_reader *r, const char *path, cp_error *err)
+{
+    char *data = NULL;
+    size_t len = 0;
+    cp_status st = cp_read_file(path, &data, &len, err);
+    if (st != CP_OK)
+        return st;
+    if (memchr(data, '\0', len)) {
+        free(data);
+        return cp_error_set(err, CP_ERR_INPUT, "%s: not a text file (contains NUL bytes)", path);
+    }
+    r->path = path;
+    r->buf = data;
+    r->len = len;
+    r->err = err;
+    r->st = CP_OK;
+    int rc = ini_parse_stream(cio_read_line, r, cio_handler, r);
+    st = r->st;
+    if (rc > 0 && (st == CP_OK || rc < r->err_line)) {
+        /* A line inih could not read: no '=' or ':', or a broken header. */
+        char text[160];
+        cio_line_text(data, len, rc, text, sizeof text);
+        st = cp_error_set(err, CP_ERR_INPUT,
+                          "%s:%d: malformed line \"%s\": expected key = value, [section] or a "
+                          "comment (; or #)", path, rc, text);
+    } else if (rc < 0 && st == CP_OK) {
+        st = cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory reading the case", path);
+    }
+    free(data);
+    r->buf = NULL;
+    return st;
+}
+
+static const char *cio_base_name(const cio_list *base)
+{
+    const char *name = "base";
+    for (size_t i = 0; i < base->n; i++)
+        if (base->v[i].key->kind == CIO_NAME)
+            name = base->v[i].value;
+    return name;
+}
+
+cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *sets,
+                          size_t n_sets, cp_error *err)
+{
+    memset(out, 0, sizeof *out);
+    cio_list cli;
+    memset(&cli, 0, sizeof cli);
+    cio_reader r;
+    memset(&r, 0, sizeof r);
+    cp_status st = cio_parse_sets(&cli, sets, n_sets, err);
+    if (st == CP_OK && path)
+        st = cio_read(&r, path, err);
+    const char *src_name = path ? path : "(built-in default)";
+    const char *base_name = path ? cio_base_name(&r.base) : "base";
+
+    /* Names: unique, and every scoped --set names a case. */
+    for (size_t i = 0; st == CP_OK && i < r.n_scen; i++)
+        if (strcmp(r.scen[i].name, base_name) == 0)
+            st = cp_error_set(err, CP_ERR_INPUT,
+                              "%s:%d: scenario '%s' has the name of the base case (case.name, "
+                              "line %d)", path, r.scen[i].line, base_name, r.base_name_line);
+    for (size_t i = 0; st == CP_OK && i < cli.n; i++) {
+        if (!cli.v[i].scope[0] || strcmp(cli.v[i].scope, base_name) == 0)
+            continue;
+        size_t j;
+        for (j = 0; j < r.n_scen; j++)
+            if (strcmp(r.scen[j].name, cli.v[i].scope) == 0)
+                break;
+        if (j == r.n_scen) {
+            char names[512];
+            int off = snprintf(names, sizeof names, "%s", base_name);
+            for (size_t k = 0; k < r.n_scen && off > 0 && (size_t)off < sizeof names; k++)
+                off += snprintf(names + off, sizeof names - (size_t)off, ", %s", r.scen[k].name);
+            st = cp_error_set(err, CP_ERR_INPUT, "--set '%s': no case named '%s' in %s (cases: %s)",
+                              cli.v[i].cli, cli.v[i].scope, src_name, names);
+        }
+    }
+
+    if (st == CP_OK) {
+        out->n = 1 + r.n_scen;
+        out->cases = calloc(out->n, sizeof *out->cases);
+        if (!out->cases)
+            st = cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+    }
+    if (st == CP_OK) {
+        cio_source base_src[2] = {{&r.base, 0, 0, NULL}, {&cli, 0, 0, base_name}};
+        st = cio_build(&out->cases[0], path != NULL, path, base_src, 2, err);
+        if (st == CP_OK) {
+            cp_case *c = &out->cases[0];
+            snprintf(c->name, sizeof c->name, "%s", base_name);
+            if ((st = cp_case_validate(c, err)) != CP_OK)
+                cp_error_prefix(err, "%s: case '%s': ", src_name, c->name);
+        }
+    }
+    for (size_t i = 0; st == CP_OK && i < r.n_scen; i++) {
+        const cio_scenario *s = &r.scen[i];
+        cio_source src[3] = {{&r.base, 1, s->inherit, NULL},
+                             {&s->sets, 0, 0, NULL},
+                             {&cli, 0, 0, s->name}};
+        cp_case *c = &out->cases[1 + i];
+        st = cio_build(c, 1, path, src, 3, err);
+        if (st == CP_OK) {
+            snprintf(c->name, sizeof c->name, "%s", s->name);
+            if ((st = cp_case_validate(c, err)) != CP_OK)
+                cp_error_prefix(err, "%s: scenario '%s' (line %d): ", src_name, s->name, s->line);
+        }
+    }
+    if (st == CP_OK)
+        snprintf(out->source, sizeof out->source, "%s", src_name);
+    else
+        cp_caseset_free(out);
+    cio_list_free(&cli);
+    cio_reader_free(&r);
+    return st;
+}
+
+void cp_caseset_free(cp_caseset *cs)
+{
+    if (!cs)
+        return;
+    free(cs->cases);
+    memset(cs, 0, sizeof *cs);
+}
+
+const cp_case *cp_caseset_find(const cp_caseset *cs, const char *name)
+{
+    for (size_t i = 0; cs && name && i < cs->n; i++)
+        if (strcmp(cs->cases[i].name, name) == 0)
+            return &cs->cases[i];
+    return NULL;
+}
