@@ -15,15 +15,25 @@ typedef struct cp_analysis {
     cp_case input;        /* copy of the case analysed */
     cp_run nonlinear;
     cp_linear lin_a, lin_b;
+    int have_lin_a;       /* 0 when the linear target is not a valid dt, e (see lin_a_msg) */
+    char lin_a_msg[256];
     int have_lin_b;       /* 0 when curve B could not be found (see lin_b_msg) */
     char lin_b_msg[256];
     cp_momentum momentum;
 } cp_analysis;
 
 void cp_analysis_init(cp_analysis *a);
-void cp_analysis_free(cp_analysis *a);
+void cp_analysis_free(cp_analysis *a); /* frees the runs; init before reuse */
 
-/* Run all models of case c. flags: CP_SIM_HISTORY to keep time histories. */
+/* Run all models of case c. flags: CP_SIM_HISTORY to keep time histories.
+ * Targets of curves A and B: the case's linear.dt / linear.e when set, else
+ * the experiment's dt / e, else the nonlinear run's. Impulse and momentum:
+ * momentum.dt / momentum.e when set, else the nonlinear run's (Table 1).
+ * A linear curve that cannot be made for its target (curve B not found, or a
+ * target restitution outside (0, 1), as with a braked test's measured e)
+ * clears have_lin_a / have_lin_b with the reason; the analysis still
+ * succeeds. *out must be initialised (cp_analysis_init); it owns the runs,
+ * also after a failure: release with cp_analysis_free. */
 cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
                      cp_analysis *out, cp_error *err);
 

@@ -1,0 +1,385 @@
+/*
+ * fit.c — reconstruction (MODEL.md "Reconstruction"): k and cd such that
+ * the nonlinear run of a case, its exponents a, b, c, d fixed, has a target
+ * contact duration dt and restitution e.
+ *
+ * Scaling. Without braking the crush obeys
+ *     mbar d'' = -(cd (t/t_p)^d' d'^b d^c + k d^a),  d(0) = 0, d'(0) = v0
+ * (d' the exponent of Eq 7 only after t_p). With d = v0 tau X, t = tau T
+ * and tau^(a+1) = mbar v0^(1-a) / k this becomes X'' = -(Pi X'^b X^c + X^a),
+ * X'(0) = 1, with the single group
+ *     Pi = (cd / k) v0^(b+c-a) tau^(c-a)
+ * (t/t_p is scale free). So e depends on Pi alone and dt = tau T(Pi): the
+ * unbraked fit is a 1-D root find of e(Pi) = e_target followed by choosing
+ * tau, hence k, for dt. For a = b = c = 1 this is Pi = cd v0 / k, the xi of
+ * the Hunt-Crossley limit.
+ *
+ * Method. (1) Bracket e(Pi) - e_target in ln Pi from Pi = 1 and solve it by
+ * the Illinois variant of regula falsi on the unbraked case; a target that
+ * no Pi in [1e-12, 1e12] reaches is CP_ERR_UNREACHABLE with the range seen.
+ * (2) Newton in (ln k, ln cd) on r = (ln(dt/dt_target), e - e_target) for
+ * the real case (braking included), finite-difference Jacobian, backtracking
+ * on |r|. Without braking (1) already solves it and (2) confirms it in one
+ * run; with braking (2) does the work, and when it stalls the braking is
+ * switched on in stages (continuation), each stage starting from the last.
+ * One cp_solver and one cp_run serve every run of the fit.
+ */
+#include "crashpulse/fit.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "crashpulse/run.h"
+
+/* Converged when |ln(dt/dt_t)| and |e - e_t| are both below this; a stall
+ * below FIT_ACCEPT is the integrator's noise floor, not a failure. */
+#define FIT_TOL 1e-9
+#define FIT_ACCEPT 1e-7
+#define FIT_MAX_NEWTON 40
+#define FIT_MAX_BACKTRACK 12
+#define FIT_FD_STEP 1e-6
+#define FIT_LNPI_RANGE 27.6 /* |ln Pi| <= 27.6: Pi in about [1e-12, 1e12] */
+
+typedef struct fit_ctx {
+    cp_solver *s;
+    cp_case work; /* the case whose k, cd are varied */
+    cp_run run;   /* reused by every run */
+    double dt_t, e_t;
+    int sims;
+    cp_error *err;
+} fit_ctx;
+
+/* Run the work case with k, cd; dt and e of the run. */
+static cp_status run_at(fit_ctx *x, double k, double cd, double *dt, double *e)
+{
+    x->work.contact.k = k;
+    x->work.contact.cd = cd;
+    x->sims++;
+    cp_status st = cp_simulate(x->s, &x->work, CP_SIM_CONTACT_ONLY, &x->run, x->err);
+    if (st != CP_OK)
+        return st;
+    *dt = x->run.dt;
+    *e = x->run.e;
+    if (!(isfinite(*dt) && *dt > 0.0 && isfinite(*e)))
+        return cp_error_set(x->err, CP_ERR_SOLVER,
+                            "fit: the run with k = %.6g, cd = %.6g has no contact duration",
+                            k, cd);
+    return CP_OK;
+}
+
+/* Residual in the Newton variables (ln k, ln cd). */
+static cp_status residual(fit_ctx *x, const double p[2], double r[2], double *dt,
+                          double *e)
+{
+    double dt_, e_;
+    cp_status st = run_at(x, exp(p[0]), exp(p[1]), &dt_, &e_);
+    if (st != CP_OK)
+        return st;
+    r[0] = log(dt_ / x->dt_t);
+    r[1] = e_ - x->e_t;
+    if (dt)
+        *dt = dt_;
+    if (e)
+        *e = e_;
+    return CP_OK;
+}
+
+static double rnorm(const double r[2])
+{
+    return fmax(fabs(r[0]), fabs(r[1]));
+}
+
+/* Safeguarded Newton from p (updated in place). Returns CP_OK on convergence,
+ * CP_ERR_UNREACHABLE (message in x->err) when it stalls, or a run's error. */
+static cp_status newton(fit_ctx *x, double p[2], cp_fit *out)
+{
+    double r[2], dt = 0.0, e = 0.0;
+    cp_status st = residual(x, p, r, &dt, &e);
+    if (st != CP_OK)
+        return st;
+    int it;
+    for (it = 0; it < FIT_MAX_NEWTON; it++) {
+        if (fabs(r[0]) <= FIT_TOL && fabs(r[1]) <= FIT_TOL)
+            break;
+        /* Forward-difference Jacobian in the log variables. */
+        double J[2][2];
+        for (int j = 0; j < 2; j++) {
+            double q[2] = {p[0], p[1]}, rq[2];
+            q[j] += FIT_FD_STEP;
+            if ((st = residual(x, q, rq, NULL, NULL)) != CP_OK)
+                return st;
+            J[0][j] = (rq[0] - r[0]) / FIT_FD_STEP;
+            J[1][j] = (rq[1] - r[1]) / FIT_FD_STEP;
+        }
+        double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
+        double scale = fabs(J[0][0] * J[1][1]) + fabs(J[0][1] * J[1][0]);
+        if (!(fabs(det) > 1e-12 * scale) || !isfinite(det)) {
+            if (rnorm(r) <= FIT_ACCEPT)
+                break;
+            return cp_error_set(x->err, CP_ERR_UNREACHABLE,
+                                "fit: dt and e stopped responding independently to k and cd "
+                                "(singular Jacobian) at k = %.6g, cd = %.6g, where dt = %.6g s, "
+                                "e = %.6g",
+                                exp(p[0]), exp(p[1]), dt, e);
+        }
+        double step[2] = {-(J[1][1] * r[0] - J[0][1] * r[1]) / det,
+                          -(-J[1][0] * r[0] + J[0][0] * r[1]) / det};
+        /* At most a factor e^2 per iteration in k or cd. */
+        double big = fmax(fabs(step[0]), fabs(step[1]));
+        if (big > 2.0) {
+            step[0] *= 2.0 / big;
+            step[1] *= 2.0 / big;
+        }
+        double lam = 1.0, n0 = rnorm(r);
+        int accepted = 0;
+        for (int b = 0; b < FIT_MAX_BACKTRACK; b++, lam *= 0.5) {
+            double q[2] = {p[0] + lam * step[0], p[1] + lam * step[1]}, rq[2], dq, eq;
+            st = residual(x, q, rq, &dq, &eq);
+            if (st == CP_ERR_NOMEM)
+                return st;
+            if (st != CP_OK)
+                continue; /* the run failed out there: a shorter step */
+            if (rnorm(rq) < (1.0 - 1e-4 * lam) * n0) {
+                p[0] = q[0];
+                p[1] = q[1];
+                r[0] = rq[0];
+                r[1] = rq[1];
+                dt = dq;
+                e = eq;
+                accepted = 1;
+                break;
+            }
+        }
+        if (!accepted) {
+            if (n0 <= FIT_ACCEPT)
+                break;
+            return cp_error_set(x->err, CP_ERR_UNREACHABLE,
+                                "fit: no k, cd found for dt = %.6g s, e = %.6g with these "
+                                "exponents; the closest run (k = %.6g N/m^a, cd = %.6g) has "
+                                "dt = %.6g s, e = %.6g",
+                                x->dt_t, x->e_t, exp(p[0]), exp(p[1]), dt, e);
+        }
+    }
+    if (it == FIT_MAX_NEWTON && rnorm(r) > FIT_ACCEPT)
+        return cp_error_set(x->err, CP_ERR_UNREACHABLE,
+                            "fit: no convergence in %d iterations for dt = %.6g s, e = %.6g; "
+                            "last run (k = %.6g, cd = %.6g) has dt = %.6g s, e = %.6g",
+                            FIT_MAX_NEWTON, x->dt_t, x->e_t, exp(p[0]), exp(p[1]), dt, e);
+    out->k = exp(p[0]);
+    out->cd = exp(p[1]);
+    out->dt = dt;
+    out->e = e;
+    out->iterations = it;
+    return CP_OK;
+}
+
+/* Newton with braking switched on in stages when the direct solve stalls. */
+static cp_status newton_continued(fit_ctx *x, const cp_case *c, double p[2], cp_fit *out)
+{
+    double p0[2] = {p[0], p[1]};
+    cp_error keep;
+    cp_error_clear(&keep);
+    cp_error *user = x->err;
+    cp_status st = newton(x, p, out);
+    int braked = c->struck.brake > 0.0 || c->striking.brake > 0.0;
+    if (st == CP_OK || st == CP_ERR_NOMEM || !braked)
+        return st;
+    if (user)
+        keep = *user;
+    p[0] = p0[0];
+    p[1] = p0[1];
+    static const double stage[] = {0.25, 0.5, 0.75, 1.0};
+    for (size_t i = 0; i < sizeof stage / sizeof stage[0]; i++) {
+        x->work.struck.brake = stage[i] * c->struck.brake;
+        x->work.striking.brake = stage[i] * c->striking.brake;
+        if ((st = newton(x, p, out)) != CP_OK)
+            break;
+    }
+    x->work.struck.brake = c->struck.brake;
+    x->work.striking.brake = c->striking.brake;
+    if (st != CP_OK && st != CP_ERR_NOMEM && user)
+        *user = keep; /* the direct attempt's message names the full case */
+    return st;
+}
+
+static cp_status check_target(const cp_case *c, double dt, double e, cp_error *err)
+{
+    if (!(isfinite(dt) && dt > 0.0))
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "fit: expected a target contact duration > 0 s, found %g", dt);
+    if (!isfinite(e))
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "fit: expected a finite target restitution, found %g", e);
+    if (e >= 1.0)
+        return cp_error_set(err, CP_ERR_UNREACHABLE,
+                            "fit: a restitution of %g cannot be reached: the contact law only "
+                            "dissipates energy, so e < 1 (e -> 1 as cd -> 0)", e);
+    if (e <= 0.0)
+        return cp_error_set(err, CP_ERR_UNREACHABLE,
+                            "fit: a restitution of %g cannot be reached: e > 0 for every finite "
+                            "damping (e -> 0 only as cd -> infinity)", e);
+    cp_case v = *c;
+    v.contact.k = 1.0; /* ignored by the fit; any valid value */
+    v.contact.cd = 1.0;
+    return cp_case_validate(&v, err);
+}
+
+/* The work case: c with enough simulated time for the target duration. */
+static void setup(fit_ctx *x, cp_solver *s, const cp_case *c, double dt, double e,
+                  cp_error *err)
+{
+    x->s = s;
+    x->work = *c;
+    cp_run_init(&x->run);
+    x->dt_t = dt;
+    x->e_t = e;
+    x->sims = 0;
+    x->err = err;
+    if (x->work.sim.t_end < 20.0 * dt)
+        x->work.sim.t_end = fmin(100.0, 20.0 * dt);
+    if (x->work.sim.sample < x->work.sim.t_end / 1e6)
+        x->work.sim.sample = x->work.sim.t_end / 1e6;
+}
+
+cp_status cp_fit_solve_from(cp_solver *s, const cp_case *c, double dt, double e,
+                            double k0, double cd0, cp_fit *out, cp_error *err)
+{
+    memset(out, 0, sizeof *out);
+    cp_status st = check_target(c, dt, e, err);
+    if (st != CP_OK)
+        return st;
+    if (!(isfinite(k0) && k0 > 0.0 && isfinite(cd0) && cd0 > 0.0))
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "fit: expected a start k0, cd0 > 0, found %g, %g", k0, cd0);
+    fit_ctx x;
+    setup(&x, s, c, dt, e, err);
+    double p[2] = {log(k0), log(cd0)};
+    st = newton_continued(&x, c, p, out);
+    out->simulations = x.sims;
+    cp_run_free(&x.run);
+    return st;
+}
+
+/* Scales of the unbraked problem: tau for a given k, and cd for Pi, k. */
+typedef struct fit_scale {
+    double mbar, v0, a, b, c;
+} fit_scale;
+
+static double scale_k(const fit_scale *q, double tau)
+{
+    return q->mbar * pow(q->v0, 1.0 - q->a) / pow(tau, q->a + 1.0);
+}
+
+static double scale_cd(const fit_scale *q, double pi, double k, double tau)
+{
+    return pi * k * pow(q->v0, q->a - q->b - q->c) * pow(tau, q->a - q->c);
+}
+
+/* e of the unbraked run at ln Pi = y (tau fixed), and its T = dt / tau. */
+static cp_status e_of(fit_ctx *x, const fit_scale *q, double tau, double y, double *e,
+                      double *T)
+{
+    double k = scale_k(q, tau);
+    double dt;
+    cp_status st = run_at(x, k, scale_cd(q, exp(y), k, tau), &dt, e);
+    if (st == CP_OK)
+        *T = dt / tau;
+    return st;
+}
+
+cp_status cp_fit_solve(cp_solver *s, const cp_case *c, double dt, double e,
+                       cp_fit *out, cp_error *err)
+{
+    memset(out, 0, sizeof *out);
+    cp_status st = check_target(c, dt, e, err);
+    if (st != CP_OK)
+        return st;
+    fit_ctx x;
+    setup(&x, s, c, dt, e, err);
+    x.work.struck.brake = 0.0;
+    x.work.striking.brake = 0.0;
+
+    fit_scale q = {cp_case_mbar(c), c->striking.speed - c->struck.speed, c->contact.a,
+                   c->contact.b, c->contact.c};
+    double tau = dt / 3.0; /* any tau would do; this keeps runs near dt long */
+
+    /* (1) Bracket e(Pi) = e_t in y = ln Pi; e falls as Pi grows. */
+    double ya = 0.0, ea, Ta;
+    if ((st = e_of(&x, &q, tau, ya, &ea, &Ta)) != CP_OK)
+        goto done;
+    double yb = ya, eb = ea, Tb = Ta;
+    double e_hi = ea, e_lo = ea; /* range of e seen */
+    double dir = ea > e ? 1.0 : -1.0; /* more damping if e is too high */
+    double stepy = 1.5;
+    int bracketed = (ea == e);
+    cp_error trail;
+    cp_error_clear(&trail);
+    while (!bracketed) {
+        ya = yb;
+        ea = eb;
+        Ta = Tb;
+        yb = ya + dir * stepy;
+        if (fabs(yb) > FIT_LNPI_RANGE)
+            break;
+        x.err = &trail;
+        st = e_of(&x, &q, tau, yb, &eb, &Tb);
+        x.err = err;
+        if (st == CP_ERR_NOMEM)
+            goto done;
+        if (st != CP_OK)
+            break; /* the model cannot be run further out: edge of the range */
+        e_hi = fmax(e_hi, eb);
+        e_lo = fmin(e_lo, eb);
+        bracketed = (eb - e) * (ea - e) <= 0.0;
+        stepy *= 1.5;
+    }
+    if (!bracketed) {
+        st = cp_error_set(err, CP_ERR_UNREACHABLE,
+                          "fit: a restitution of %.6g cannot be reached with exponents "
+                          "a = %g, b = %g, c = %g, d = %g at a closing speed of %.6g m/s: "
+                          "runs without braking reach only e in [%.4g, %.4g]%s%s",
+                          e, c->contact.a, c->contact.b, c->contact.c, c->contact.d, q.v0,
+                          e_lo, e_hi, trail.status != CP_OK ? "; beyond that: " : "",
+                          trail.status != CP_OK ? trail.msg : "");
+        goto done;
+    }
+    /* Illinois regula falsi on g(y) = e(y) - e_t, bracket [ya, yb]. */
+    double ga = ea - e, gb = eb - e, y = yb, Ty = Tb;
+    if (ga == 0.0) {
+        y = ya;
+        Ty = Ta;
+    } else if (gb != 0.0) {
+        for (int i = 0; i < 60; i++) {
+            y = yb - gb * (yb - ya) / (gb - ga);
+            double ey;
+            if ((st = e_of(&x, &q, tau, y, &ey, &Ty)) != CP_OK)
+                goto done;
+            double gy = ey - e;
+            if (fabs(gy) <= 0.1 * FIT_TOL || fabs(yb - ya) < 1e-13)
+                break;
+            if (gy * gb < 0.0) {
+                ya = yb;
+                ga = gb;
+            } else {
+                ga *= 0.5; /* Illinois: halve the retained end's weight */
+            }
+            yb = y;
+            gb = gy;
+        }
+    }
+    /* tau for the target duration, then k and cd of this Pi. */
+    double tau_t = dt / Ty;
+    double k0 = scale_k(&q, tau_t);
+    double cd0 = scale_cd(&q, exp(y), k0, tau_t);
+
+    /* (2) Newton on the real case. */
+    x.work.struck.brake = c->struck.brake;
+    x.work.striking.brake = c->striking.brake;
+    double p[2] = {log(k0), log(cd0)};
+    st = newton_continued(&x, c, p, out);
+done:
+    out->simulations = x.sims;
+    cp_run_free(&x.run);
+    return st;
+}
