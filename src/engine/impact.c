@@ -1,0 +1,188 @@
+/* impact.c — equations of motion and modes of the impact (see impact.h). */
+#include "engine/impact.h"
+
+#include <math.h>
+
+void cp_impact_setup(cp_impact *im, const cp_case *c)
+{
+    cp_law_init(&im->law, &c->contact);
+    im->m[0] = c->struck.mass;
+    im->m[1] = c->striking.mass;
+    im->drag[0] = c->struck.brake * c->g;
+    im->drag[1] = c->striking.brake * c->g;
+    im->fmax[0] = im->drag[0] * im->m[0];
+    im->fmax[1] = im->drag[1] * im->m[1];
+    im->contact = 0;
+    im->t0c = 0.0;
+    im->tau_p = 0.0;
+    for (int i = 0; i < 2; i++) {
+        im->veh[i] = CP_VEH_FREE;
+        im->sgn[i] = 1.0;
+    }
+}
+
+static double contact_cd(const cp_impact *im, double t, double *rate)
+{
+    return cp_law_cd(&im->law, t - im->t0c, im->tau_p, rate);
+}
+
+/* Contact force with the current mode (0 out of contact). */
+static double force_at(const cp_impact *im, double t, const double *y)
+{
+    if (!im->contact)
+        return 0.0;
+    double cdt = contact_cd(im, t, NULL);
+    return cp_law_force(&im->law, cdt, y[CP_Y_X2] - y[CP_Y_X1], y[CP_Y_V2] - y[CP_Y_V1]);
+}
+
+/* Paper Eq 4, 5: m1 x1'' = F - F_B1, m2 x2'' = -F - F_B2. */
+static void accelerations(const cp_impact *im, double force, double *a1, double *a2)
+{
+    double other[2] = {force, -force};
+    double a[2];
+    for (int i = 0; i < 2; i++) {
+        switch (im->veh[i]) {
+        case CP_VEH_STUCK: a[i] = 0.0; break;
+        case CP_VEH_SLIDE: a[i] = other[i] / im->m[i] - im->sgn[i] * im->drag[i]; break;
+        default: a[i] = other[i] / im->m[i]; break;
+        }
+    }
+    *a1 = a[0];
+    *a2 = a[1];
+}
+
+void cp_impact_start(cp_impact *im, const double *y0)
+{
+    im->contact = 1;
+    im->t0c = 0.0;
+    im->tau_p = 0.0;
+    double f0 = force_at(im, 0.0, y0);
+    double other[2] = {f0, -f0};
+    double v[2] = {y0[CP_Y_V1], y0[CP_Y_V2]};
+    for (int i = 0; i < 2; i++) {
+        if (im->drag[i] == 0.0) {
+            im->veh[i] = CP_VEH_FREE;
+        } else if (v[i] != 0.0) {
+            im->veh[i] = CP_VEH_SLIDE;
+            im->sgn[i] = v[i] > 0.0 ? 1.0 : -1.0;
+        } else if (fabs(other[i]) <= im->fmax[i]) {
+            im->veh[i] = CP_VEH_STUCK;
+        } else {
+            /* a linear law starts at F = c_L d' > 0, which may already
+             * overcome static friction */
+            im->veh[i] = CP_VEH_SLIDE;
+            im->sgn[i] = other[i] > 0.0 ? 1.0 : -1.0;
+        }
+    }
+}
+
+int cp_impact_rhs(const cp_impact *im, double t, const double *y, double *ydot)
+{
+    double f = 0.0, wd = 0.0;
+    if (im->contact) {
+        double cdt = contact_cd(im, t, NULL);
+        double d = y[CP_Y_X2] - y[CP_Y_X1], dd = y[CP_Y_V2] - y[CP_Y_V1];
+        f = cp_law_force(&im->law, cdt, d, dd);
+        wd = cp_law_damping_power(&im->law, cdt, d, dd);
+    }
+    double a1, a2;
+    accelerations(im, f, &a1, &a2);
+    ydot[CP_Y_X1] = y[CP_Y_V1];
+    ydot[CP_Y_V1] = a1;
+    ydot[CP_Y_X2] = y[CP_Y_V2];
+    ydot[CP_Y_V2] = a2;
+    ydot[CP_Y_P] = f;
+    ydot[CP_Y_WD] = wd;
+    return isfinite(f) && isfinite(wd) && isfinite(y[CP_Y_X1]) && isfinite(y[CP_Y_X2])
+                   && isfinite(y[CP_Y_V1]) && isfinite(y[CP_Y_V2])
+               ? 0
+               : -1;
+}
+
+void cp_impact_roots(const cp_impact *im, double t, const double *y, double *g)
+{
+    double d = y[CP_Y_X2] - y[CP_Y_X1], dd = y[CP_Y_V2] - y[CP_Y_V1];
+    double v[2] = {y[CP_Y_V1], y[CP_Y_V2]};
+    for (int r = 0; r < CP_NROOT; r++)
+        g[r] = 1.0;
+    double f = 0.0;
+    if (im->contact) {
+        double rate;
+        double cdt = contact_cd(im, t, &rate);
+        f = cp_law_force(&im->law, cdt, d, dd);
+        g[CP_R_DDELTA] = dd;
+        g[CP_R_FORCE] = cp_law_force_per_crush(&im->law, cdt, d, dd);
+        g[CP_R_CRUSH] = d;
+        double a1, a2;
+        accelerations(im, f, &a1, &a2);
+        double fr = cp_law_force_rate(&im->law, cdt, rate, d, dd, a2 - a1);
+        /* atan keeps the sign and maps the +-inf of exponents below 1 */
+        g[CP_R_PEAKF] = isnan(fr) ? 1.0 : atan(fr / (im->law.k * 1e-3));
+    } else {
+        /* Would the law push again? As for a new impact: c_d = cd. */
+        g[CP_R_FORCE] = cp_law_force_per_crush(&im->law, im->law.cd, d, dd);
+        g[CP_R_CRUSH] = d;
+    }
+    for (int i = 0; i < 2; i++) {
+        if (im->veh[i] == CP_VEH_SLIDE)
+            g[CP_R_VEH1 + i] = v[i];
+        else if (im->veh[i] == CP_VEH_STUCK && im->contact)
+            g[CP_R_VEH1 + i] = fabs(f) - im->fmax[i];
+    }
+}
+
+void cp_impact_root_dirs(const cp_impact *im, int *dir)
+{
+    for (int r = 0; r < CP_NROOT; r++)
+        dir[r] = 0;
+    if (im->contact) {
+        dir[CP_R_DDELTA] = -1;
+        dir[CP_R_FORCE] = -1;
+        dir[CP_R_CRUSH] = -1;
+        dir[CP_R_PEAKF] = -1;
+    } else {
+        dir[CP_R_FORCE] = 1;
+        dir[CP_R_CRUSH] = 1;
+    }
+    for (int i = 0; i < 2; i++) {
+        if (im->veh[i] == CP_VEH_SLIDE)
+            dir[CP_R_VEH1 + i] = im->sgn[i] > 0.0 ? -1 : 1;
+        else if (im->veh[i] == CP_VEH_STUCK && im->contact)
+            dir[CP_R_VEH1 + i] = 1;
+    }
+}
+
+void cp_impact_eval(const cp_impact *im, double t, const double *y, cp_impact_point *p)
+{
+    p->force = force_at(im, t, y);
+    accelerations(im, p->force, &p->a1, &p->a2);
+    p->delta = y[CP_Y_X2] - y[CP_Y_X1];
+    p->ddelta = y[CP_Y_V2] - y[CP_Y_V1];
+}
+
+cp_event_kind cp_impact_vehicle_event(cp_impact *im, int i, double t, double *y)
+{
+    double f = force_at(im, t, y);
+    double other = i == 0 ? f : -f;
+    int vi = i == 0 ? CP_Y_V1 : CP_Y_V2;
+    if (im->veh[i] == CP_VEH_STUCK) {
+        im->veh[i] = CP_VEH_SLIDE;
+        im->sgn[i] = other > 0.0 ? 1.0 : -1.0;
+        return CP_EV_BREAKAWAY;
+    }
+    /* Speed reached 0: static friction holds while the other forces stay
+     * within f m g (MODEL.md); otherwise it slides on the other way. */
+    y[vi] = 0.0;
+    if (fabs(other) <= im->fmax[i]) {
+        im->veh[i] = CP_VEH_STUCK;
+        return CP_EV_STOP;
+    }
+    im->veh[i] = CP_VEH_SLIDE;
+    im->sgn[i] = other > 0.0 ? 1.0 : -1.0;
+    return CP_EV_REVERSE;
+}
+
+int cp_impact_at_rest(const cp_impact *im, int i)
+{
+    return im->veh[i] == CP_VEH_STUCK;
+}

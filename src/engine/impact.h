@@ -1,0 +1,79 @@
+/*
+ * impact.h — the equations of motion of two vehicles in a rear-end impact
+ * (paper Eq 4, 5 with the contact law of Eq 6, 7), written as a piecewise
+ * smooth ODE whose pieces ("modes") are switched at located events. Private
+ * to the engine; shared by the ARKODE driver and the Runge-Kutta-Gill
+ * cross-check.
+ *
+ * State y: x1, v1, x2, v2 (vehicle 1 struck, in front; vehicle 2 striking),
+ * plus two quadratures: P = int F dt and W_d = int (damping force) d' dt.
+ *
+ * A mode says whether the bumpers are in contact and, for each vehicle,
+ * whether it rolls freely (no braking), slides against Coulomb drag in a
+ * fixed direction, or sticks at rest. No sgn(v) appears in the right-hand
+ * side: the direction of drag is part of the mode (MODEL.md "Braking").
+ *
+ * Root functions (fixed set, unused ones held at a constant 1):
+ *   CP_R_DDELTA  d' = 0 during contact (peak compression, crush maxima)
+ *   CP_R_FORCE   F / d^min(a,c) = 0: force back to 0 (down) in contact;
+ *                after separation (up) the law would push again
+ *   CP_R_CRUSH   d = 0: crush back to zero (down), or closing again (up)
+ *   CP_R_PEAKF   dF/dt = 0 during contact (force maxima; no mode change)
+ *   CP_R_VEH1/2  sliding: speed reaches 0; sticking: |force| exceeds f m g
+ */
+#ifndef CP_ENGINE_IMPACT_H
+#define CP_ENGINE_IMPACT_H
+
+#include "crashpulse/case.h"
+#include "crashpulse/run.h"
+#include "engine/contact.h"
+
+enum { CP_Y_X1, CP_Y_V1, CP_Y_X2, CP_Y_V2, CP_Y_P, CP_Y_WD, CP_NSTATE };
+enum { CP_R_DDELTA, CP_R_FORCE, CP_R_CRUSH, CP_R_PEAKF, CP_R_VEH1, CP_R_VEH2, CP_NROOT };
+
+typedef enum cp_veh_mode {
+    CP_VEH_FREE = 0, /* no braking (f = 0) */
+    CP_VEH_SLIDE,    /* sliding, drag against the direction in sgn */
+    CP_VEH_STUCK     /* at rest, held by static friction */
+} cp_veh_mode;
+
+typedef struct cp_impact {
+    cp_law law;
+    double m[2];    /* masses, kg (index 0 = vehicle 1) */
+    double drag[2]; /* f_i g, m/s^2 */
+    double fmax[2]; /* f_i m_i g, N */
+    /* the mode */
+    int contact;    /* bumpers in contact */
+    double t0c;     /* start of the current contact, s */
+    double tau_p;   /* peak compression time after t0c, <= 0 before it */
+    cp_veh_mode veh[2];
+    double sgn[2];  /* direction of sliding, +1 or -1 */
+} cp_impact;
+
+/* Constants from case c (validated) and the mode at first contact, given the
+ * initial state y0 (which has v exactly 0 for a vehicle that starts stuck). */
+void cp_impact_setup(cp_impact *im, const cp_case *c);
+void cp_impact_start(cp_impact *im, const double *y0);
+
+/* Right-hand side; returns 0, or -1 when a value is not finite. */
+int cp_impact_rhs(const cp_impact *im, double t, const double *y, double *ydot);
+
+/* Root functions and their directions for the current mode. */
+void cp_impact_roots(const cp_impact *im, double t, const double *y, double *g);
+void cp_impact_root_dirs(const cp_impact *im, int *dir);
+
+/* Contact force (0 out of contact), accelerations, crush and its rate. */
+typedef struct cp_impact_point {
+    double force, a1, a2, delta, ddelta;
+} cp_impact_point;
+void cp_impact_eval(const cp_impact *im, double t, const double *y, cp_impact_point *p);
+
+/* Vehicle i (0 or 1) reached speed 0 while sliding, or its static friction
+ * limit while stuck: choose the new mode from the force balance, zeroing its
+ * speed in y when it comes to rest. Returns the event kind recorded. */
+cp_event_kind cp_impact_vehicle_event(cp_impact *im, int i, double t, double *y);
+
+/* Nonzero if vehicle i is held at rest. */
+int cp_impact_at_rest(const cp_impact *im, int i);
+
+#endif

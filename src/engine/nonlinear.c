@@ -1,0 +1,586 @@
+/*
+ * nonlinear.c — cp_simulate: the nonlinear impact model (paper Eq 4-7,
+ * MODEL.md) integrated with SUNDIALS ARKODE ERKStep, every event located by
+ * root finding.
+ *
+ * The ODE is piecewise smooth (engine/impact.h): at each located event the
+ * mode changes (peak compression, end of contact, a vehicle stopping,
+ * sticking, breaking loose or reversing, a second impact) and the integrator
+ * is restarted there with ERKStepReInit, so no step ever straddles a
+ * discontinuity of the right-hand side. The same driver can use the paper's
+ * fixed-step Runge-Kutta-Gill method (engine/rkg.h) as a cross-check.
+ *
+ * Results are taken at the end of the first contact; the run then continues
+ * (vehicles sliding to rest) up to the case's end time unless the caller
+ * asked for the contact only.
+ */
+#include "crashpulse/model.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <arkode/arkode_erkstep.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+
+#include "engine/impact.h"
+#include "engine/rkg.h"
+
+/* A contact that has not ended by the case's end time is followed up to
+ * this time, so that dt is always the true contact duration. */
+#define CP_T_HARD_LIMIT 100.0
+/* Mode changes allowed in one run before it is declared chattering. */
+#define CP_MAX_RESTARTS 2000
+
+struct cp_solver {
+    SUNContext ctx;
+    void *ark;       /* ERKStep memory */
+    N_Vector y;      /* state, reused for every run */
+    N_Vector atol;   /* per-state absolute tolerances */
+    cp_impact im;    /* the model of the current run (ARKODE user data) */
+    cp_rkg rkg;      /* Runge-Kutta-Gill work space */
+    int use_rkg;
+    int rhs_bad;     /* the right-hand side met a non-finite value */
+    char lib_msg[256]; /* last message of the SUNDIALS error handler */
+};
+
+/* --- ARKODE callbacks ---------------------------------------------------- */
+
+static int ark_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
+{
+    cp_solver *s = user;
+    if (cp_impact_rhs(&s->im, t, NV_DATA_S(y), NV_DATA_S(ydot)) != 0) {
+        s->rhs_bad = 1;
+        return -1;
+    }
+    return 0;
+}
+
+static int ark_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *user)
+{
+    cp_solver *s = user;
+    cp_impact_roots(&s->im, t, NV_DATA_S(y), g);
+    return 0;
+}
+
+static void ark_err(int code, const char *module, const char *function, char *msg,
+                    void *user)
+{
+    cp_solver *s = user;
+    (void)code;
+    (void)module;
+    snprintf(s->lib_msg, sizeof s->lib_msg, "%s: %s", function, msg);
+}
+
+cp_status cp_solver_new(cp_solver **out, cp_error *err)
+{
+    *out = NULL;
+    cp_solver *s = calloc(1, sizeof *s);
+    if (!s)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory creating the solver");
+    if (SUNContext_Create(NULL, &s->ctx) != 0) {
+        free(s);
+        return cp_error_set(err, CP_ERR_SOLVER, "cannot create the SUNDIALS context");
+    }
+    s->y = N_VNew_Serial(CP_NSTATE, s->ctx);
+    s->atol = N_VNew_Serial(CP_NSTATE, s->ctx);
+    if (!s->y || !s->atol) {
+        cp_solver_free(s);
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory creating the solver vectors");
+    }
+    N_VConst(0.0, s->y);
+    N_VConst(1e-12, s->atol);
+    s->ark = ERKStepCreate(ark_rhs, 0.0, s->y, s->ctx);
+    if (!s->ark) {
+        cp_solver_free(s);
+        return cp_error_set(err, CP_ERR_SOLVER, "cannot create the ARKODE ERKStep integrator");
+    }
+    /* Dormand-Prince 5(4): fewer steps than the default order-4 table at
+     * the tolerances used here, and a good dense output for root finding. */
+    int flag = 0;
+    flag |= ERKStepSetUserData(s->ark, s);
+    flag |= ERKStepSetErrHandlerFn(s->ark, ark_err, s);
+    flag |= ERKStepSetTableNum(s->ark, ARKODE_DORMAND_PRINCE_7_4_5);
+    flag |= ERKStepRootInit(s->ark, CP_NROOT, ark_roots);
+    flag |= ERKStepSetNoInactiveRootWarn(s->ark);
+    flag |= ERKStepSStolerances(s->ark, 1e-8, 1e-12);
+    if (flag != 0) {
+        cp_solver_free(s);
+        return cp_error_set(err, CP_ERR_SOLVER, "cannot configure the ARKODE integrator (%s)",
+                            s->lib_msg);
+    }
+    *out = s;
+    return CP_OK;
+}
+
+void cp_solver_free(cp_solver *s)
+{
+    if (!s)
+        return;
+    cp_rkg_free(&s->rkg);
+    if (s->ark)
+        ERKStepFree(&s->ark);
+    if (s->atol)
+        N_VDestroy(s->atol);
+    if (s->y)
+        N_VDestroy(s->y);
+    if (s->ctx)
+        SUNContext_Free(&s->ctx);
+    free(s);
+}
+
+/* --- the integrator behind the driver ------------------------------------ */
+
+static cp_status backend_restart(cp_solver *s, double t0, const double *y0, double h0,
+                                 cp_error *err)
+{
+    if (s->use_rkg)
+        return cp_rkg_restart(&s->rkg, &s->im, t0, y0, err);
+    double *yd = NV_DATA_S(s->y);
+    memcpy(yd, y0, CP_NSTATE * sizeof *yd);
+    int dir[CP_NROOT];
+    cp_impact_root_dirs(&s->im, dir);
+    int flag = ERKStepReInit(s->ark, ark_rhs, t0, s->y);
+    flag |= ERKStepSetRootDirection(s->ark, dir);
+    flag |= ERKStepSetInitStep(s->ark, h0);
+    if (flag != 0)
+        return cp_error_set(err, CP_ERR_SOLVER,
+                            "cannot restart the ARKODE integrator at t = %.9g s (%s)", t0,
+                            s->lib_msg);
+    return CP_OK;
+}
+
+/* Advance towards tout; *hit is set when a root stopped the integration. */
+static cp_status backend_advance(cp_solver *s, double tout, long max_steps, double *t,
+                                 double *y, int *roots, int *hit, cp_error *err)
+{
+    if (s->use_rkg)
+        return cp_rkg_advance(&s->rkg, tout, max_steps, t, y, roots, hit, err);
+    ERKStepSetMaxNumSteps(s->ark, max_steps > 0 ? max_steps : 1);
+    sunrealtype tret = *t;
+    int flag = ERKStepEvolve(s->ark, tout, s->y, &tret, ARK_NORMAL);
+    *t = tret;
+    memcpy(y, NV_DATA_S(s->y), CP_NSTATE * sizeof *y);
+    *hit = 0;
+    if (flag == ARK_ROOT_RETURN) {
+        *hit = 1;
+        ERKStepGetRootInfo(s->ark, roots);
+        return CP_OK;
+    }
+    if (flag >= 0)
+        return CP_OK;
+    if (s->rhs_bad)
+        return cp_error_set(err, CP_ERR_SOLVER,
+                            "the contact force or a state became non-finite near t = %.9g s "
+                            "(check the contact law's coefficients and exponents)",
+                            tret);
+    if (flag == ARK_TOO_MUCH_WORK)
+        return cp_error_set(err, CP_ERR_SOLVER,
+                            "step limit (sim.max_steps = %ld) reached at t = %.9g s",
+                            max_steps, tret);
+    return cp_error_set(err, CP_ERR_SOLVER, "ARKODE failed at t = %.9g s: %s (%s)", tret,
+                        ERKStepGetReturnFlagName(flag), s->lib_msg);
+}
+
+static long backend_steps(cp_solver *s)
+{
+    if (s->use_rkg)
+        return cp_rkg_steps(&s->rkg);
+    long n = 0;
+    ERKStepGetNumSteps(s->ark, &n);
+    return n;
+}
+
+static double backend_last_step(cp_solver *s)
+{
+    if (s->use_rkg)
+        return 0.0;
+    sunrealtype h = 0.0;
+    ERKStepGetLastStep(s->ark, &h);
+    return h;
+}
+
+/* --- histories ----------------------------------------------------------- */
+
+static int hist_reserve(cp_history *h, size_t need)
+{
+    if (need <= h->cap)
+        return 0;
+    size_t cap = h->cap ? h->cap : 256;
+    while (cap < need)
+        cap *= 2;
+    double **arr[] = {&h->t, &h->x1, &h->v1, &h->a1, &h->x2,
+                      &h->v2, &h->a2, &h->delta, &h->ddelta, &h->force};
+    for (size_t i = 0; i < sizeof arr / sizeof arr[0]; i++) {
+        double *p = realloc(*arr[i], cap * sizeof *p);
+        if (!p)
+            return -1;
+        *arr[i] = p;
+    }
+    h->cap = cap;
+    return 0;
+}
+
+static cp_status hist_push(cp_history *h, double t, const double *y, const cp_impact_point *p,
+                           cp_error *err)
+{
+    if (hist_reserve(h, h->n + 1) != 0)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory recording the time history");
+    size_t i = h->n++;
+    h->t[i] = t;
+    h->x1[i] = y[CP_Y_X1];
+    h->v1[i] = y[CP_Y_V1];
+    h->a1[i] = p->a1;
+    h->x2[i] = y[CP_Y_X2];
+    h->v2[i] = y[CP_Y_V2];
+    h->a2[i] = p->a2;
+    h->delta[i] = p->delta;
+    h->ddelta[i] = p->ddelta;
+    h->force[i] = p->force;
+    return CP_OK;
+}
+
+/* --- bookkeeping of one run ---------------------------------------------- */
+
+typedef struct run_state {
+    const cp_case *c;
+    cp_impact *im;
+    cp_run *out;
+    /* friction accounting per mode segment, over the first contact */
+    double seg_t, seg_x[2], seg_p;
+    double pf[2], wf;
+    int ended;     /* first contact over: results are final */
+    int at_rest;   /* both vehicles held at rest: nothing moves any more */
+} run_state;
+
+static void add_event(cp_run *r, cp_event_kind kind, int vehicle, double t)
+{
+    if (r->n_events < CP_MAX_EVENTS) {
+        cp_event *e = &r->events[r->n_events++];
+        e->kind = kind;
+        e->vehicle = vehicle;
+        e->t = t;
+    }
+}
+
+static void open_segment(run_state *rs, double t, const double *y)
+{
+    rs->seg_t = t;
+    rs->seg_x[0] = y[CP_Y_X1];
+    rs->seg_x[1] = y[CP_Y_X2];
+    rs->seg_p = y[CP_Y_P];
+}
+
+/* Friction impulse and work of the mode that ends at t (before the mode
+ * changes): sliding drag is f m g, a stuck vehicle is held by exactly the
+ * contact force. */
+static void close_segment(run_state *rs, double t, const double *y)
+{
+    if (rs->ended)
+        return;
+    const cp_impact *im = rs->im;
+    double x[2] = {y[CP_Y_X1], y[CP_Y_X2]};
+    for (int i = 0; i < 2; i++) {
+        if (im->veh[i] == CP_VEH_SLIDE) {
+            rs->pf[i] += im->fmax[i] * (t - rs->seg_t);
+            rs->wf += im->fmax[i] * fabs(x[i] - rs->seg_x[i]);
+        } else if (im->veh[i] == CP_VEH_STUCK && im->contact) {
+            rs->pf[i] += y[CP_Y_P] - rs->seg_p;
+        }
+    }
+}
+
+static void track_peaks(run_state *rs, double t, const cp_impact_point *p)
+{
+    cp_run *r = rs->out;
+    if (p->force > r->peak_force) {
+        r->peak_force = p->force;
+        r->t_peak_force = t;
+    }
+    if (p->delta > r->max_crush)
+        r->max_crush = p->delta;
+    if (p->a1 > r->peak_accel1) {
+        r->peak_accel1 = p->a1;
+        r->t_peak_accel1 = t;
+    }
+    if (p->a2 < r->peak_accel2) {
+        r->peak_accel2 = p->a2;
+        r->t_peak_accel2 = t;
+    }
+}
+
+static void finalize(run_state *rs, double t, const double *y, cp_end_reason why)
+{
+    const cp_case *c = rs->c;
+    cp_run *r = rs->out;
+    double v1 = c->struck.speed, v2 = c->striking.speed;
+    double m1 = c->struck.mass, m2 = c->striking.mass;
+    r->dt = t;
+    r->end_reason = why;
+    r->V1 = y[CP_Y_V1];
+    r->V2 = y[CP_Y_V2];
+    r->dv1 = r->V1 - v1;
+    r->dv2 = r->V2 - v2;
+    r->e = -(r->V2 - r->V1) / (v2 - v1);
+    r->impulse = y[CP_Y_P];
+    r->pf1 = rs->pf[0];
+    r->pf2 = rs->pf[1];
+    r->t_p = rs->im->tau_p;
+    r->avg_accel1 = r->dv1 / t;
+    r->avg_accel2 = r->dv2 / t;
+    /* a zero average (a car braked to rest) has no meaningful ratio */
+    r->ratio1 = r->avg_accel1 != 0.0 ? r->peak_accel1 / r->avg_accel1 : 0.0;
+    r->ratio2 = r->avg_accel2 != 0.0 ? r->peak_accel2 / r->avg_accel2 : 0.0;
+    double ke0 = 0.5 * (m1 * v1 * v1 + m2 * v2 * v2);
+    double ke1 = 0.5 * (m1 * r->V1 * r->V1 + m2 * r->V2 * r->V2);
+    r->ke_lost = ke0 - ke1;
+    r->friction_work = rs->wf;
+    r->contact_dissipated = y[CP_Y_WD];
+    r->elastic_stored = cp_law_elastic_energy(&rs->im->law, y[CP_Y_X2] - y[CP_Y_X1]);
+    rs->ended = 1;
+}
+
+static void reset_run(cp_run *r)
+{
+    cp_history h = r->hist;
+    memset(r, 0, sizeof *r);
+    r->hist = h;
+    r->hist.n = 0;
+    r->peak_force = -HUGE_VAL;
+    r->peak_accel1 = -HUGE_VAL;
+    r->peak_accel2 = HUGE_VAL;
+}
+
+/* Handle the roots found at t. *restart is set when the mode changed. */
+static cp_status handle_roots(run_state *rs, double t, double *y, const int *roots,
+                              int *restart)
+{
+    cp_impact *im = rs->im;
+    cp_run *r = rs->out;
+    double d = y[CP_Y_X2] - y[CP_Y_X1];
+    int first_peak = roots[CP_R_DDELTA] && im->contact && im->tau_p <= 0.0;
+    int contact_end = im->contact && (roots[CP_R_FORCE] || roots[CP_R_CRUSH]);
+    /* After separation the law pushes again only where d > 0. */
+    int second = !im->contact && (roots[CP_R_CRUSH] || (roots[CP_R_FORCE] && d > 0.0));
+    int veh[2] = {roots[CP_R_VEH1] != 0, roots[CP_R_VEH2] != 0};
+    *restart = first_peak || contact_end || second || veh[0] || veh[1];
+    if (!*restart)
+        return CP_OK;
+    close_segment(rs, t, y);
+
+    if (first_peak) {
+        im->tau_p = t - im->t0c;
+        add_event(r, CP_EV_PEAK_COMPRESSION, 0, t);
+    }
+    cp_end_reason why = 0;
+    if (contact_end) {
+        why = roots[CP_R_FORCE] ? CP_END_FORCE : CP_END_CRUSH;
+        add_event(r, why == CP_END_FORCE ? CP_EV_SEPARATION : CP_EV_CRUSH_ZERO, 0, t);
+        im->contact = 0;
+    }
+    if (second) {
+        add_event(r, CP_EV_SECOND_IMPACT, 0, t);
+        if (!r->second_impact) {
+            r->second_impact = 1;
+            r->t_second_impact = t;
+        }
+        /* a new impact: its own start and peak compression (Eq 7) */
+        im->contact = 1;
+        im->t0c = t;
+        im->tau_p = 0.0;
+    }
+    for (int i = 0; i < 2; i++)
+        if (veh[i])
+            add_event(r, cp_impact_vehicle_event(im, i, t, y), i + 1, t);
+
+    int both = cp_impact_at_rest(im, 0) && cp_impact_at_rest(im, 1);
+    if (why && !rs->ended)
+        finalize(rs, t, y, why);
+    if (both && im->contact) {
+        /* MODEL.md: both at rest while in contact ends the collision, e = 0 */
+        add_event(r, CP_EV_REST_IN_CONTACT, 0, t);
+        if (!rs->ended)
+            finalize(rs, t, y, CP_END_REST);
+        rs->at_rest = 1;
+    } else if (both) {
+        add_event(r, CP_EV_ALL_AT_REST, 0, t);
+        rs->at_rest = 1;
+    }
+    open_segment(rs, t, y);
+    return CP_OK;
+}
+
+static void atol_scales(const cp_case *c, double atol, double *out)
+{
+    double mbar = cp_case_mbar(c);
+    double v = c->striking.speed - c->struck.speed;
+    double a = c->contact.a;
+    /* time scale of the pulse: mbar v / T ~ k (v T)^a */
+    double tsc = pow(mbar * pow(v, 1.0 - a) / c->contact.k, 1.0 / (a + 1.0));
+    double x = v * tsc;
+    out[CP_Y_X1] = out[CP_Y_X2] = atol * x;
+    out[CP_Y_V1] = out[CP_Y_V2] = atol * v;
+    out[CP_Y_P] = atol * mbar * v;
+    out[CP_Y_WD] = atol * mbar * v * v;
+}
+
+cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *out,
+                      cp_error *err)
+{
+    cp_status st = cp_case_validate(c, err);
+    if (st != CP_OK)
+        return st;
+    reset_run(out);
+    const int want_hist = (flags & CP_SIM_HISTORY) != 0;
+    const int contact_only = (flags & CP_SIM_CONTACT_ONLY) != 0;
+    const double t_end = c->sim.t_end, sample = c->sim.sample;
+
+    cp_impact *im = &s->im;
+    cp_impact_setup(im, c);
+    s->rhs_bad = 0;
+    s->lib_msg[0] = '\0';
+    s->use_rkg = c->sim.integrator == CP_INTEGRATOR_RKG;
+    if (!s->use_rkg) {
+        atol_scales(c, c->sim.atol, NV_DATA_S(s->atol));
+        if (ERKStepSVtolerances(s->ark, c->sim.rtol, s->atol) != 0)
+            return cp_error_set(err, CP_ERR_SOLVER, "cannot set the tolerances (%s)",
+                                s->lib_msg);
+    } else {
+        cp_rkg_setup(&s->rkg, c->sim.rkg_step);
+    }
+
+    double y[CP_NSTATE] = {0.0, c->struck.speed, 0.0, c->striking.speed, 0.0, 0.0};
+    cp_impact_start(im, y);
+    run_state rs = {.c = c, .im = im, .out = out};
+    open_segment(&rs, 0.0, y);
+    double t = 0.0;
+    cp_impact_point pt;
+    cp_impact_eval(im, t, y, &pt);
+    track_peaks(&rs, t, &pt);
+    cp_history *h = &out->hist;
+    long k_next = 1;
+    if (want_hist && (st = hist_push(h, t, y, &pt, err)) != CP_OK)
+        return st;
+    if ((st = backend_restart(s, t, y, 0.0, err)) != CP_OK)
+        return st;
+
+    long steps_done = 0;
+    int restarts = 0;
+    int roots[CP_NROOT];
+    for (;;) {
+        double t_goal;
+        if (!rs.ended)
+            t_goal = t_end > CP_T_HARD_LIMIT ? t_end : CP_T_HARD_LIMIT;
+        else if (contact_only || rs.at_rest)
+            break;
+        else
+            t_goal = t_end;
+        if (t >= t_goal)
+            break;
+        double tout = t_goal;
+        int to_sample = 0;
+        if (want_hist) {
+            double ts = (double)k_next * sample;
+            if (ts <= t_end * (1.0 + 1e-12)) {
+                if (ts > t_end)
+                    ts = t_end;
+                if (ts <= t + 1e-12 * sample) {
+                    /* a sample that coincides with the last event */
+                    cp_impact_eval(im, t, y, &pt);
+                    if ((st = hist_push(h, ts, y, &pt, err)) != CP_OK)
+                        return st;
+                    k_next++;
+                    continue;
+                }
+                if (ts < tout) {
+                    tout = ts;
+                    to_sample = 1;
+                }
+            }
+        }
+        int hit = 0;
+        long budget = c->sim.max_steps - steps_done - backend_steps(s);
+        if (budget <= 0)
+            return cp_error_set(err, CP_ERR_SOLVER,
+                                "step limit (sim.max_steps = %ld) reached at t = %.9g s",
+                                c->sim.max_steps, t);
+        if ((st = backend_advance(s, tout, budget, &t, y, roots, &hit, err)) != CP_OK)
+            return st;
+        if (!hit) {
+            if (to_sample) {
+                cp_impact_eval(im, t, y, &pt);
+                if ((st = hist_push(h, t, y, &pt, err)) != CP_OK)
+                    return st;
+                k_next++;
+            } else if (!rs.ended) {
+                return cp_error_set(err, CP_ERR_SOLVER,
+                                    "the contact had not ended %.6g s after first contact",
+                                    t);
+            }
+            continue;
+        }
+        /* an event: record the state just before it */
+        cp_impact_eval(im, t, y, &pt);
+        if (!rs.ended)
+            track_peaks(&rs, t, &pt);
+        if (roots[CP_R_DDELTA] && im->contact && !rs.ended && pt.delta > out->max_crush)
+            out->max_crush = pt.delta;
+        int restart = 0;
+        double ypre[CP_NSTATE];
+        memcpy(ypre, y, sizeof ypre);
+        if ((st = handle_roots(&rs, t, y, roots, &restart)) != CP_OK)
+            return st;
+        if (!restart)
+            continue;
+        if (++restarts > CP_MAX_RESTARTS)
+            return cp_error_set(err, CP_ERR_SOLVER,
+                                "more than %d events by t = %.9g s: the motion chatters "
+                                "between modes",
+                                CP_MAX_RESTARTS, t);
+        if (want_hist && t <= t_end) {
+            if ((st = hist_push(h, t, ypre, &pt, err)) != CP_OK)
+                return st;
+            cp_impact_eval(im, t, y, &pt);
+            if ((st = hist_push(h, t, y, &pt, err)) != CP_OK)
+                return st;
+        }
+        if (!rs.ended || im->contact) {
+            cp_impact_eval(im, t, y, &pt);
+            if (!rs.ended)
+                track_peaks(&rs, t, &pt);
+        }
+        double h0 = backend_last_step(s);
+        steps_done += backend_steps(s);
+        if (rs.at_rest)
+            break;
+        if ((st = backend_restart(s, t, y, h0, err)) != CP_OK)
+            return st;
+    }
+    steps_done += rs.at_rest ? 0 : backend_steps(s);
+    out->steps = steps_done;
+    if (!rs.ended)
+        return cp_error_set(err, CP_ERR_SOLVER, "the contact did not end");
+
+    if (want_hist && rs.at_rest) {
+        /* nothing moves any more: hold the last state up to the end time */
+        cp_impact_eval(im, t, y, &pt);
+        pt.ddelta = 0.0;
+        for (;; k_next++) {
+            double ts = (double)k_next * sample;
+            if (ts > t_end * (1.0 + 1e-12))
+                break;
+            if (ts < t)
+                continue;
+            if ((st = hist_push(h, ts > t_end ? t_end : ts, y, &pt, err)) != CP_OK)
+                return st;
+        }
+    }
+    if (!isfinite(out->dt) || !isfinite(out->e) || !isfinite(out->impulse)
+        || !isfinite(out->peak_force) || !isfinite(out->ke_lost))
+        return cp_error_set(err, CP_ERR_SOLVER,
+                            "the run produced a non-finite result (dt = %g, e = %g)", out->dt,
+                            out->e);
+    return CP_OK;
+}
