@@ -1,0 +1,943 @@
+/*
+ * render.c — laying out and drawing a figure on a cp_canvas (plot.h).
+ *
+ * Layout: the figure title on top, the caption lines at the bottom, the
+ * panels in a grid between. Each panel's margins are measured from its
+ * actual tick labels, axis labels and title (so nothing is clipped), then
+ * made equal along a column (left, right) and a row (top, bottom) so the
+ * plot areas line up. Ticks depend on the plot size and the margins on the
+ * ticks, so the layout is done twice; the second pass's ticks are drawn.
+ *
+ * Style follows matplotlib's defaults: four spines of 0.8 pt, outward ticks
+ * of 3.5 pt on the bottom and left, tick labels 3.5 pt from the ticks, light
+ * grid lines behind the data, a legend with a translucent white box in the
+ * corner that covers the fewest data.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "plot/figure_impl.h"
+#include "plot/ticks.h"
+
+#define TICK_LEN 3.5
+#define TICK_PAD 3.5
+#define LABEL_PAD 4.0
+#define OUTER_PAD 3.0
+#define HALF_PI 1.57079632679489661923
+
+typedef struct fonts {
+    double tick, label, title, legend, caption, ftitle;
+} fonts;
+
+typedef struct rect {
+    double x, y, w, h;
+} rect;
+
+typedef struct panel_lay {
+    const cp_panel *p;
+    rect cell, area;
+    cp_ticks xt, yt, y2t;
+    int show_x;
+    double xdmin, xdmax;
+    double left, right, top, bottom;
+} panel_lay;
+
+static const cp_color black = {0, 0, 0, 1};
+
+/* --- data ranges ----------------------------------------------------------- */
+
+static void x_range(const cp_panel *p, double *lo, double *hi)
+{
+    double mn = INFINITY, mx = -INFINITY;
+    for (size_t i = 0; i < p->n_series; i++) {
+        const cp_series *s = &p->series[i];
+        for (size_t k = 0; k < s->n; k++)
+            if (isfinite(s->x[k]) && isfinite(s->y[k])) {
+                mn = fmin(mn, s->x[k]);
+                mx = fmax(mx, s->x[k]);
+            }
+    }
+    for (size_t i = 0; i < p->n_annots; i++)
+        if (p->annots[i].kind != CP_ANNOT_TEXT) {
+            mn = fmin(mn, p->annots[i].x);
+            mx = fmax(mx, p->annots[i].x);
+        }
+    *lo = mn;
+    *hi = mx;
+}
+
+/* y range of the data shown inside the x limits. */
+static void y_range(const cp_panel *p, double xlo, double xhi, double *lo, double *hi)
+{
+    double mn = INFINITY, mx = -INFINITY;
+    double tol = 1e-9 * (xhi - xlo);
+    for (size_t i = 0; i < p->n_series; i++) {
+        const cp_series *s = &p->series[i];
+        for (size_t k = 0; k < s->n; k++)
+            if (isfinite(s->x[k]) && isfinite(s->y[k]) && s->x[k] >= xlo - tol &&
+                s->x[k] <= xhi + tol) {
+                mn = fmin(mn, s->y[k]);
+                mx = fmax(mx, s->y[k]);
+            }
+    }
+    for (size_t i = 0; i < p->n_annots; i++)
+        if (p->annots[i].kind == CP_ANNOT_POINT && p->annots[i].x >= xlo - tol &&
+            p->annots[i].x <= xhi + tol) {
+            mn = fmin(mn, p->annots[i].y);
+            mx = fmax(mx, p->annots[i].y);
+        }
+    *lo = mn;
+    *hi = mx;
+}
+
+/* --- ticks ----------------------------------------------------------------- */
+
+static double max_label_width(cp_canvas *cv, const cp_ticks *t, double size)
+{
+    double w = 0.0;
+    char buf[64];
+    for (size_t i = 0; i < t->n; i++)
+        w = fmax(w, cp_canvas_text_width(cv, cp_ticks_label(t, t->v[i], buf, sizeof buf),
+                                         CP_FONT_REGULAR, size));
+    return w;
+}
+
+/* Ticks of an axis of `len` points; horizontal axes also keep labels apart. */
+static void axis_ticks(cp_canvas *cv, const cp_axis_desc *a, double lo, double hi,
+                       double len, double per_tick, int horizontal, double fsize,
+                       cp_ticks *t)
+{
+    int max_ticks = (int)floor(len / per_tick);
+    if (max_ticks > 9)
+        max_ticks = 9;
+    if (max_ticks < 3)
+        max_ticks = 3;
+    for (;;) {
+        if (a->step > 0.0)
+            cp_ticks_fixed(lo, hi, a->step, max_ticks, t);
+        else
+            cp_ticks_compute(lo, hi, max_ticks, t);
+        if (a->step > 0.0 || max_ticks <= 3 || t->n < 2)
+            return;
+        double spacing = len * t->step / (hi - lo);
+        double need = horizontal ? max_label_width(cv, t, fsize) + 0.8 * fsize : 1.3 * fsize;
+        if (spacing >= need)
+            return;
+        max_ticks--;
+    }
+}
+
+static void limits_of(const cp_axis_desc *a, double dmin, double dmax, double *lo, double *hi)
+{
+    if (a->fixed) {
+        *lo = a->lo;
+        *hi = a->hi;
+    } else {
+        cp_ticks_auto_limits(dmin, dmax, a->margin, 1, lo, hi);
+    }
+}
+
+static void make_ticks(cp_canvas *cv, panel_lay *pl, const fonts *f, double pw, double ph)
+{
+    const cp_panel *p = pl->p;
+    double xlo, xhi, ylo, yhi, dmin, dmax;
+    if (p->x.fixed) {
+        xlo = p->x.lo;
+        xhi = p->x.hi;
+    } else {
+        cp_ticks_auto_limits(pl->xdmin, pl->xdmax, p->x.margin, 1, &xlo, &xhi);
+    }
+    axis_ticks(cv, &p->x, xlo, xhi, pw, 3.0 * f->tick, 1, f->tick, &pl->xt);
+    y_range(p, xlo, xhi, &dmin, &dmax);
+    limits_of(&p->y, dmin, dmax, &ylo, &yhi);
+    axis_ticks(cv, &p->y, ylo, yhi, ph, 2.2 * f->tick, 0, f->tick, &pl->yt);
+    if (p->y2_factor != 0.0) {
+        double a = ylo * p->y2_factor, b = yhi * p->y2_factor;
+        cp_axis_desc auto_axis;
+        memset(&auto_axis, 0, sizeof auto_axis);
+        axis_ticks(cv, &auto_axis, fmin(a, b), fmax(a, b), ph, 2.2 * f->tick, 0, f->tick,
+                   &pl->y2t);
+    }
+}
+
+/* --- margins ----------------------------------------------------------------- */
+
+static double text_h(cp_canvas *cv, cp_font_face face, double size, double *asc,
+                     double *desc)
+{
+    double a = 0.0, d = 0.0;
+    cp_canvas_font_extents(cv, face, size, &a, &d);
+    if (asc)
+        *asc = a;
+    if (desc)
+        *desc = d;
+    return a + d;
+}
+
+static void measure(cp_canvas *cv, panel_lay *pl, const fonts *f)
+{
+    const cp_panel *p = pl->p;
+    double tick_h = text_h(cv, CP_FONT_REGULAR, f->tick, NULL, NULL);
+    double label_h = text_h(cv, CP_FONT_REGULAR, f->label, NULL, NULL);
+    double title_h = text_h(cv, CP_FONT_REGULAR, f->title, NULL, NULL);
+    char buf[64];
+
+    pl->left = TICK_LEN + TICK_PAD + max_label_width(cv, &pl->yt, f->tick) + OUTER_PAD;
+    if (p->y.label)
+        pl->left += LABEL_PAD + label_h;
+    double first_half = 0.0, last_half = 0.0;
+    if (pl->show_x && pl->xt.n > 0) {
+        first_half = 0.5 * cp_canvas_text_width(
+                               cv, cp_ticks_label(&pl->xt, pl->xt.v[0], buf, sizeof buf),
+                               CP_FONT_REGULAR, f->tick);
+        last_half = 0.5 * cp_canvas_text_width(
+                              cv, cp_ticks_label(&pl->xt, pl->xt.v[pl->xt.n - 1], buf, sizeof buf),
+                              CP_FONT_REGULAR, f->tick);
+    }
+    pl->left = fmax(pl->left, first_half + OUTER_PAD);
+    if (p->y2_factor != 0.0) {
+        pl->right = TICK_LEN + TICK_PAD + max_label_width(cv, &pl->y2t, f->tick) + OUTER_PAD;
+        if (p->y2_label)
+            pl->right += LABEL_PAD + label_h;
+    } else {
+        pl->right = fmax(10.0, last_half + OUTER_PAD);
+    }
+    if (pl->show_x) {
+        pl->bottom = TICK_LEN + TICK_PAD + tick_h + OUTER_PAD;
+        if (p->x.label || pl->xt.exp10)
+            pl->bottom += LABEL_PAD + label_h;
+    } else {
+        pl->bottom = TICK_LEN + 4.0;
+    }
+    pl->top = p->title ? title_h + 6.0 : 6.0;
+    if (pl->yt.exp10 || (p->y2_factor != 0.0 && pl->y2t.exp10))
+        pl->top = fmax(pl->top, tick_h + 6.0);
+}
+
+/* --- caption ------------------------------------------------------------------ */
+
+#define MAX_CAPTION_LINES 6
+
+/* Greedy word wrap of text into at most MAX_CAPTION_LINES lines of width w.
+ * starts[i], lens[i] index the text. Returns the line count. */
+static size_t wrap(cp_canvas *cv, const char *text, double size, double w,
+                   size_t *starts, size_t *lens)
+{
+    size_t nlines = 0, pos = 0, total = strlen(text);
+    char *tmp = malloc(total + 1);
+    if (!tmp)
+        return 0;
+    while (pos < total && nlines < MAX_CAPTION_LINES) {
+        while (text[pos] == ' ')
+            pos++;
+        size_t best = 0, end = pos;
+        while (end <= total) {
+            size_t next = end;
+            while (next < total && text[next] != ' ')
+                next++;
+            memcpy(tmp, text + pos, next - pos);
+            tmp[next - pos] = '\0';
+            if (best > 0 && cp_canvas_text_width(cv, tmp, CP_FONT_REGULAR, size) > w)
+                break;
+            best = next - pos;
+            if (next >= total)
+                break;
+            end = next + 1;
+        }
+        if (best == 0)
+            break;
+        starts[nlines] = pos;
+        lens[nlines] = best;
+        nlines++;
+        pos += best;
+    }
+    free(tmp);
+    return nlines;
+}
+
+/* --- drawing helpers --------------------------------------------------------- */
+
+static void set_dash_for(cp_canvas *cv, cp_line_style ls, double w)
+{
+    /* matplotlib's dash patterns, scaled by the line width. */
+    double d[4];
+    switch (ls) {
+    case CP_LINE_DASHED:
+        d[0] = 3.7 * w;
+        d[1] = 1.6 * w;
+        cp_canvas_set_dash(cv, d, 2, 0.0);
+        break;
+    case CP_LINE_DOTTED:
+        d[0] = 1.0 * w;
+        d[1] = 1.65 * w;
+        cp_canvas_set_dash(cv, d, 2, 0.0);
+        break;
+    case CP_LINE_DASHDOT:
+        d[0] = 6.4 * w;
+        d[1] = 1.6 * w;
+        d[2] = 1.0 * w;
+        d[3] = 1.6 * w;
+        cp_canvas_set_dash(cv, d, 4, 0.0);
+        break;
+    default: cp_canvas_set_dash(cv, NULL, 0, 0.0); break;
+    }
+}
+
+static double map_x(const panel_lay *pl, double x)
+{
+    return pl->area.x + (x - pl->xt.lo) / (pl->xt.hi - pl->xt.lo) * pl->area.w;
+}
+
+static double map_y(const panel_lay *pl, double y)
+{
+    return pl->area.y + pl->area.h - (y - pl->yt.lo) / (pl->yt.hi - pl->yt.lo) * pl->area.h;
+}
+
+/* Liang-Barsky: clip segment (x0,y0)-(x1,y1) to r; 0 when outside. */
+static int clip_segment(const rect *r, double *x0, double *y0, double *x1, double *y1)
+{
+    double t0 = 0.0, t1 = 1.0, dx = *x1 - *x0, dy = *y1 - *y0;
+    double pv[4] = {-dx, dx, -dy, dy};
+    double qv[4] = {*x0 - r->x, r->x + r->w - *x0, *y0 - r->y, r->y + r->h - *y0};
+    for (int i = 0; i < 4; i++) {
+        if (pv[i] == 0.0) {
+            if (qv[i] < 0.0)
+                return 0;
+        } else {
+            double t = qv[i] / pv[i];
+            if (pv[i] < 0.0) {
+                if (t > t1)
+                    return 0;
+                if (t > t0)
+                    t0 = t;
+            } else {
+                if (t < t0)
+                    return 0;
+                if (t < t1)
+                    t1 = t;
+            }
+        }
+    }
+    double ax = *x0 + t0 * dx, ay = *y0 + t0 * dy;
+    double bx = *x0 + t1 * dx, by = *y0 + t1 * dy;
+    *x0 = ax;
+    *y0 = ay;
+    *x1 = bx;
+    *y1 = by;
+    return 1;
+}
+
+static void draw_marker(cp_canvas *cv, cp_marker m, double x, double y, double size)
+{
+    double r = 0.5 * size;
+    switch (m) {
+    case CP_MARKER_CIRCLE: cp_canvas_circle(cv, x, y, r); break;
+    case CP_MARKER_SQUARE: cp_canvas_rectangle(cv, x - r, y - r, 2 * r, 2 * r); break;
+    case CP_MARKER_TRIANGLE:
+        cp_canvas_move_to(cv, x, y - r);
+        cp_canvas_line_to(cv, x + r * 0.866, y + 0.5 * r);
+        cp_canvas_line_to(cv, x - r * 0.866, y + 0.5 * r);
+        cp_canvas_close_path(cv);
+        break;
+    default: return;
+    }
+    cp_canvas_fill(cv);
+}
+
+static void draw_series(cp_canvas *cv, const panel_lay *pl, const cp_series *s)
+{
+    /* Clip in device space to a slightly larger box first, so that far-away
+     * points never reach the backend as huge coordinates. */
+    rect box = {pl->area.x - 10, pl->area.y - 10, pl->area.w + 20, pl->area.h + 20};
+    cp_canvas_set_color(cv, s->st.color);
+    cp_canvas_set_line_width(cv, s->st.width);
+    set_dash_for(cv, s->st.line, s->st.width);
+    int have_prev = 0, pen = 0, drawn = 0;
+    double px = 0, py = 0, ex = 0, ey = 0;
+    for (size_t k = 0; k < s->n; k++) {
+        if (!isfinite(s->x[k]) || !isfinite(s->y[k])) {
+            have_prev = 0;
+            pen = 0;
+            continue;
+        }
+        double x = map_x(pl, s->x[k]), y = map_y(pl, s->y[k]);
+        if (have_prev) {
+            double x0 = px, y0 = py, x1 = x, y1 = y;
+            if (clip_segment(&box, &x0, &y0, &x1, &y1)) {
+                if (!pen || x0 != ex || y0 != ey)
+                    cp_canvas_move_to(cv, x0, y0);
+                cp_canvas_line_to(cv, x1, y1);
+                pen = 1;
+                drawn = 1;
+                ex = x1;
+                ey = y1;
+            } else {
+                pen = 0;
+            }
+        }
+        px = x;
+        py = y;
+        have_prev = 1;
+    }
+    if (drawn)
+        cp_canvas_stroke(cv);
+    cp_canvas_set_dash(cv, NULL, 0, 0.0);
+    if (s->st.marker != CP_MARKER_NONE) {
+        size_t every = s->st.marker_every ? s->st.marker_every : 1;
+        for (size_t k = 0; k < s->n; k += every) {
+            if (!isfinite(s->x[k]) || !isfinite(s->y[k]))
+                continue;
+            double x = map_x(pl, s->x[k]), y = map_y(pl, s->y[k]);
+            if (x >= box.x && x <= box.x + box.w && y >= box.y && y <= box.y + box.h)
+                draw_marker(cv, s->st.marker, x, y, s->st.marker_size);
+        }
+    }
+}
+
+static int overlaps(const rect *a, const rect *b)
+{
+    return a->x < b->x + b->w && b->x < a->x + a->w && a->y < b->y + b->h &&
+           b->y < a->y + a->h;
+}
+
+/* Boxes of annotation labels already placed in a panel (for the legend). */
+#define MAX_BOXES 64
+typedef struct boxes {
+    rect r[MAX_BOXES];
+    size_t n;
+} boxes;
+
+static void boxes_add(boxes *b, rect r)
+{
+    if (b->n < MAX_BOXES)
+        b->r[b->n++] = r;
+}
+
+static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f, boxes *placed)
+{
+    const cp_panel *p = pl->p;
+    double asc, desc;
+    text_h(cv, CP_FONT_REGULAR, f->legend, &asc, &desc);
+    const rect *A = &pl->area;
+    double dash[2] = {4.0, 2.5};
+    for (size_t i = 0; i < p->n_annots; i++) {
+        const cp_annot *a = &p->annots[i];
+        double x = map_x(pl, a->x);
+        if (a->kind == CP_ANNOT_VLINE) {
+            if (x < A->x - 0.01 || x > A->x + A->w + 0.01)
+                continue;
+            cp_canvas_set_color(cv, a->color);
+            cp_canvas_set_line_width(cv, 0.8);
+            cp_canvas_set_dash(cv, dash, 2, 0.0);
+            cp_canvas_move_to(cv, x, A->y);
+            cp_canvas_line_to(cv, x, A->y + A->h);
+            cp_canvas_stroke(cv);
+            cp_canvas_set_dash(cv, NULL, 0, 0.0);
+            if (!a->text)
+                continue;
+            double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
+            rect r = {x + 3.0, A->y + 3.0, w, asc + desc};
+            if (r.x + r.w > A->x + A->w - 2.0)
+                r.x = x - 3.0 - w;
+            /* Step down below labels already there. */
+            for (int tries = 0; tries < 8; tries++) {
+                int hit = 0;
+                for (size_t j = 0; j < placed->n; j++)
+                    if (overlaps(&r, &placed->r[j]))
+                        hit = 1;
+                if (!hit)
+                    break;
+                r.y += asc + desc + 1.0;
+            }
+            cp_canvas_set_color(cv, a->color);
+            cp_canvas_text(cv, r.x, r.y + asc, a->text, CP_FONT_REGULAR, f->legend, 0.0);
+            boxes_add(placed, r);
+        } else if (a->kind == CP_ANNOT_POINT) {
+            double y = map_y(pl, a->y);
+            if (x < A->x - 0.01 || x > A->x + A->w + 0.01 || y < A->y - 0.01 ||
+                y > A->y + A->h + 0.01)
+                continue;
+            cp_color white = {1, 1, 1, 1};
+            cp_canvas_set_color(cv, white);
+            cp_canvas_circle(cv, x, y, 3.6);
+            cp_canvas_fill(cv);
+            cp_canvas_set_color(cv, a->color);
+            cp_canvas_circle(cv, x, y, 2.6);
+            cp_canvas_fill(cv);
+            boxes_add(placed, (rect){x - 3, y - 3, 6, 6});
+            if (!a->text)
+                continue;
+            double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
+            rect r = {x + 5.0, y - 4.0 - asc - desc, w, asc + desc};
+            if (r.x + r.w > A->x + A->w - 2.0)
+                r.x = x - 5.0 - w;
+            if (r.x < A->x + 2.0)
+                r.x = A->x + 2.0;
+            if (r.y < A->y + 2.0)
+                r.y = y + 4.0;
+            if (r.y + r.h > A->y + A->h - 2.0)
+                r.y = A->y + A->h - 2.0 - r.h;
+            cp_canvas_set_color(cv, black);
+            cp_canvas_text(cv, r.x, r.y + asc, a->text, CP_FONT_REGULAR, f->legend, 0.0);
+            boxes_add(placed, r);
+        } else {
+            double y = map_y(pl, a->y);
+            double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
+            cp_canvas_set_color(cv, a->color);
+            cp_canvas_text(cv, x, y, a->text, CP_FONT_REGULAR, f->legend, 0.0);
+            boxes_add(placed, (rect){x, y - asc, w, asc + desc});
+        }
+    }
+}
+
+/* Number of series segments and annotation boxes the rectangle r covers. */
+static double badness(const panel_lay *pl, const rect *r, const boxes *placed)
+{
+    const cp_panel *p = pl->p;
+    double bad = 0.0;
+    for (size_t i = 0; i < p->n_series; i++) {
+        const cp_series *s = &p->series[i];
+        int have = 0;
+        double px = 0, py = 0;
+        for (size_t k = 0; k < s->n; k++) {
+            if (!isfinite(s->x[k]) || !isfinite(s->y[k])) {
+                have = 0;
+                continue;
+            }
+            double x = map_x(pl, s->x[k]), y = map_y(pl, s->y[k]);
+            if (have) {
+                double x0 = px, y0 = py, x1 = x, y1 = y;
+                if (clip_segment(r, &x0, &y0, &x1, &y1))
+                    bad += 1.0;
+            }
+            px = x;
+            py = y;
+            have = 1;
+        }
+    }
+    for (size_t i = 0; i < p->n_annots; i++)
+        if (p->annots[i].kind == CP_ANNOT_VLINE) {
+            double x = map_x(pl, p->annots[i].x);
+            if (x >= r->x && x <= r->x + r->w)
+                bad += 3.0;
+        }
+    for (size_t j = 0; j < placed->n; j++)
+        if (overlaps(r, &placed->r[j]))
+            bad += 10.0;
+    return bad;
+}
+
+static void draw_legend(cp_canvas *cv, const panel_lay *pl, const fonts *f, const boxes *placed)
+{
+    const cp_panel *p = pl->p;
+    if (p->legend == CP_LEGEND_NONE)
+        return;
+    size_t n = 0;
+    double tw = 0.0;
+    for (size_t i = 0; i < p->n_series; i++)
+        if (p->series[i].label) {
+            n++;
+            tw = fmax(tw, cp_canvas_text_width(cv, p->series[i].label, CP_FONT_REGULAR,
+                                               f->legend));
+        }
+    if (n == 0)
+        return;
+    double asc, desc;
+    text_h(cv, CP_FONT_REGULAR, f->legend, &asc, &desc);
+    double pad = 0.45 * f->legend, sample = 2.0 * f->legend, gap = 0.6 * f->legend;
+    double row = 1.3 * f->legend;
+    rect box = {0, 0, 2 * pad + sample + gap + tw, 2 * pad + (double)n * row - (row - asc - desc)};
+    const rect *A = &pl->area;
+    double inset = 0.5 * f->legend;
+    double left = A->x + inset, right = A->x + A->w - inset - box.w;
+    double top = A->y + inset, bottom = A->y + A->h - inset - box.h;
+    double cx = A->x + 0.5 * (A->w - box.w), cy = A->y + 0.5 * (A->h - box.h);
+    /* Candidate order as matplotlib's "best": upper right first. */
+    double cand[8][2] = {{right, top}, {left, top}, {left, bottom}, {right, bottom},
+                         {right, cy},  {left, cy}, {cx, bottom},  {cx, top}};
+    int first = 0, last = 8;
+    switch (p->legend) {
+    case CP_LEGEND_UPPER_RIGHT: first = 0; last = 1; break;
+    case CP_LEGEND_UPPER_LEFT: first = 1; last = 2; break;
+    case CP_LEGEND_LOWER_LEFT: first = 2; last = 3; break;
+    case CP_LEGEND_LOWER_RIGHT: first = 3; last = 4; break;
+    default: break;
+    }
+    double best = INFINITY;
+    for (int c = first; c < last; c++) {
+        rect r = {cand[c][0], cand[c][1], box.w, box.h};
+        double b = badness(pl, &r, placed);
+        if (b < best) {
+            best = b;
+            box.x = r.x;
+            box.y = r.y;
+        }
+    }
+    cp_color fill = {1, 1, 1, 0.8}, edge = {0.8, 0.8, 0.8, 1};
+    cp_canvas_set_color(cv, fill);
+    cp_canvas_rectangle(cv, box.x, box.y, box.w, box.h);
+    cp_canvas_fill(cv);
+    cp_canvas_set_color(cv, edge);
+    cp_canvas_set_line_width(cv, 0.8);
+    cp_canvas_rectangle(cv, box.x, box.y, box.w, box.h);
+    cp_canvas_stroke(cv);
+    double y = box.y + pad;
+    for (size_t i = 0; i < p->n_series; i++) {
+        const cp_series *s = &p->series[i];
+        if (!s->label)
+            continue;
+        double mid = y + 0.5 * (asc + desc);
+        cp_canvas_set_color(cv, s->st.color);
+        cp_canvas_set_line_width(cv, s->st.width);
+        set_dash_for(cv, s->st.line, s->st.width);
+        cp_canvas_move_to(cv, box.x + pad, mid);
+        cp_canvas_line_to(cv, box.x + pad + sample, mid);
+        cp_canvas_stroke(cv);
+        cp_canvas_set_dash(cv, NULL, 0, 0.0);
+        if (s->st.marker != CP_MARKER_NONE)
+            draw_marker(cv, s->st.marker, box.x + pad + 0.5 * sample, mid, s->st.marker_size);
+        cp_canvas_set_color(cv, black);
+        cp_canvas_text(cv, box.x + pad + sample + gap, y + asc, s->label, CP_FONT_REGULAR,
+                       f->legend, 0.0);
+        y += row;
+    }
+}
+
+static void draw_panel(cp_canvas *cv, const panel_lay *pl, const fonts *f)
+{
+    const cp_panel *p = pl->p;
+    const rect *A = &pl->area;
+    char buf[64];
+    double tasc, tdesc, lasc, ldesc;
+    text_h(cv, CP_FONT_REGULAR, f->tick, &tasc, &tdesc);
+    text_h(cv, CP_FONT_REGULAR, f->label, &lasc, &ldesc);
+
+    /* Grid behind everything. */
+    if (p->grid) {
+        cp_color g = {0.87, 0.87, 0.87, 1};
+        cp_canvas_set_color(cv, g);
+        cp_canvas_set_line_width(cv, 0.5);
+        for (size_t i = 0; i < pl->xt.n; i++) {
+            double x = map_x(pl, pl->xt.v[i]);
+            cp_canvas_move_to(cv, x, A->y);
+            cp_canvas_line_to(cv, x, A->y + A->h);
+        }
+        for (size_t i = 0; i < pl->yt.n; i++) {
+            double y = map_y(pl, pl->yt.v[i]);
+            cp_canvas_move_to(cv, A->x, y);
+            cp_canvas_line_to(cv, A->x + A->w, y);
+        }
+        if (pl->xt.n || pl->yt.n)
+            cp_canvas_stroke(cv);
+    }
+    /* A zero line helps to read signed pulses (accelerations). */
+    if (pl->yt.lo < 0.0 && pl->yt.hi > 0.0) {
+        cp_color z = {0.55, 0.55, 0.55, 1};
+        cp_canvas_set_color(cv, z);
+        cp_canvas_set_line_width(cv, 0.6);
+        cp_canvas_move_to(cv, A->x, map_y(pl, 0.0));
+        cp_canvas_line_to(cv, A->x + A->w, map_y(pl, 0.0));
+        cp_canvas_stroke(cv);
+    }
+
+    boxes placed;
+    placed.n = 0;
+    cp_canvas_clip_push(cv, A->x, A->y, A->w, A->h);
+    for (size_t i = 0; i < p->n_series; i++)
+        draw_series(cv, pl, &p->series[i]);
+    cp_canvas_clip_pop(cv);
+    draw_annotations(cv, pl, f, &placed);
+
+    /* Frame and ticks. */
+    cp_canvas_set_color(cv, black);
+    cp_canvas_set_line_width(cv, 0.8);
+    cp_canvas_rectangle(cv, A->x, A->y, A->w, A->h);
+    cp_canvas_stroke(cv);
+    for (size_t i = 0; i < pl->xt.n; i++) {
+        double x = map_x(pl, pl->xt.v[i]);
+        cp_canvas_move_to(cv, x, A->y + A->h);
+        cp_canvas_line_to(cv, x, A->y + A->h + TICK_LEN);
+    }
+    for (size_t i = 0; i < pl->yt.n; i++) {
+        double y = map_y(pl, pl->yt.v[i]);
+        cp_canvas_move_to(cv, A->x, y);
+        cp_canvas_line_to(cv, A->x - TICK_LEN, y);
+    }
+    if (p->y2_factor != 0.0)
+        for (size_t i = 0; i < pl->y2t.n; i++) {
+            double y = map_y(pl, pl->y2t.v[i] / p->y2_factor);
+            cp_canvas_move_to(cv, A->x + A->w, y);
+            cp_canvas_line_to(cv, A->x + A->w + TICK_LEN, y);
+        }
+    cp_canvas_stroke(cv);
+    if (p->minor) {
+        cp_canvas_set_line_width(cv, 0.6);
+        int any = 0;
+        const cp_ticks *ax[2] = {&pl->xt, &pl->yt};
+        for (int k = 0; k < 2; k++) {
+            const cp_ticks *t = ax[k];
+            if (!(t->minor_step > 0.0) || (t->hi - t->lo) / t->minor_step > 200)
+                continue;
+            long long m0 = (long long)ceil(t->lo / t->minor_step - 1e-9);
+            long long m1 = (long long)floor(t->hi / t->minor_step + 1e-9);
+            for (long long m = m0; m <= m1; m++) {
+                double v = (double)m * t->minor_step;
+                if (k == 0) {
+                    double x = map_x(pl, v);
+                    cp_canvas_move_to(cv, x, A->y + A->h);
+                    cp_canvas_line_to(cv, x, A->y + A->h + 2.0);
+                } else {
+                    double y = map_y(pl, v);
+                    cp_canvas_move_to(cv, A->x, y);
+                    cp_canvas_line_to(cv, A->x - 2.0, y);
+                }
+                any = 1;
+            }
+        }
+        if (any)
+            cp_canvas_stroke(cv);
+    }
+
+    /* Tick labels. */
+    cp_canvas_set_color(cv, black);
+    if (pl->show_x)
+        for (size_t i = 0; i < pl->xt.n; i++) {
+            cp_ticks_label(&pl->xt, pl->xt.v[i], buf, sizeof buf);
+            double w = cp_canvas_text_width(cv, buf, CP_FONT_REGULAR, f->tick);
+            cp_canvas_text(cv, map_x(pl, pl->xt.v[i]) - 0.5 * w,
+                           A->y + A->h + TICK_LEN + TICK_PAD + tasc, buf, CP_FONT_REGULAR,
+                           f->tick, 0.0);
+        }
+    double ymid = 0.5 * (tasc - tdesc);
+    for (size_t i = 0; i < pl->yt.n; i++) {
+        cp_ticks_label(&pl->yt, pl->yt.v[i], buf, sizeof buf);
+        double w = cp_canvas_text_width(cv, buf, CP_FONT_REGULAR, f->tick);
+        cp_canvas_text(cv, A->x - TICK_LEN - TICK_PAD - w, map_y(pl, pl->yt.v[i]) + ymid, buf,
+                       CP_FONT_REGULAR, f->tick, 0.0);
+    }
+    if (p->y2_factor != 0.0)
+        for (size_t i = 0; i < pl->y2t.n; i++) {
+            cp_ticks_label(&pl->y2t, pl->y2t.v[i], buf, sizeof buf);
+            cp_canvas_text(cv, A->x + A->w + TICK_LEN + TICK_PAD,
+                           map_y(pl, pl->y2t.v[i] / p->y2_factor) + ymid, buf, CP_FONT_REGULAR,
+                           f->tick, 0.0);
+        }
+    /* Scale factors (×10ⁿ) once per axis. */
+    if (pl->yt.exp10) {
+        cp_ticks_scale_text(&pl->yt, buf, sizeof buf);
+        cp_canvas_text(cv, A->x, A->y - 3.0 - tdesc, buf, CP_FONT_REGULAR, f->tick, 0.0);
+    }
+    if (p->y2_factor != 0.0 && pl->y2t.exp10) {
+        cp_ticks_scale_text(&pl->y2t, buf, sizeof buf);
+        double w = cp_canvas_text_width(cv, buf, CP_FONT_REGULAR, f->tick);
+        cp_canvas_text(cv, A->x + A->w - w, A->y - 3.0 - tdesc, buf, CP_FONT_REGULAR, f->tick,
+                       0.0);
+    }
+    double xlabel_base = A->y + A->h + TICK_LEN + TICK_PAD + tasc + tdesc + LABEL_PAD + lasc;
+    if (pl->show_x && pl->xt.exp10) {
+        cp_ticks_scale_text(&pl->xt, buf, sizeof buf);
+        double w = cp_canvas_text_width(cv, buf, CP_FONT_REGULAR, f->tick);
+        cp_canvas_text(cv, A->x + A->w - w, xlabel_base, buf, CP_FONT_REGULAR, f->tick, 0.0);
+    }
+
+    /* Axis labels and title. */
+    if (pl->show_x && p->x.label) {
+        double w = cp_canvas_text_width(cv, p->x.label, CP_FONT_REGULAR, f->label);
+        cp_canvas_text(cv, A->x + 0.5 * (A->w - w), xlabel_base, p->x.label, CP_FONT_REGULAR,
+                       f->label, 0.0);
+    }
+    if (p->y.label) {
+        double w = cp_canvas_text_width(cv, p->y.label, CP_FONT_REGULAR, f->label);
+        double lx = A->x - pl->left + OUTER_PAD + lasc;
+        cp_canvas_text(cv, lx, A->y + 0.5 * (A->h + w), p->y.label, CP_FONT_REGULAR, f->label,
+                       HALF_PI);
+    }
+    if (p->y2_factor != 0.0 && p->y2_label) {
+        double w = cp_canvas_text_width(cv, p->y2_label, CP_FONT_REGULAR, f->label);
+        double rx = A->x + A->w + pl->right - OUTER_PAD - ldesc;
+        cp_canvas_text(cv, rx, A->y + 0.5 * (A->h + w), p->y2_label, CP_FONT_REGULAR,
+                       f->label, HALF_PI);
+    }
+    if (p->title) {
+        double w = cp_canvas_text_width(cv, p->title, CP_FONT_REGULAR, f->title);
+        double d;
+        text_h(cv, CP_FONT_REGULAR, f->title, NULL, &d);
+        cp_canvas_text(cv, A->x + 0.5 * (A->w - w), A->y - 6.0 - d + 0.5 * d, p->title,
+                       CP_FONT_REGULAR, f->title, 0.0);
+    }
+    draw_legend(cv, pl, f, &placed);
+}
+
+/* --- the figure ---------------------------------------------------------------- */
+
+cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double y,
+                           double w, double h, cp_error *err)
+{
+    if (!fig || !cv)
+        return cp_error_set(err, CP_ERR_INPUT, "figure render: no figure or canvas");
+    if (!isfinite(x) || !isfinite(y) || !(w >= 36.0) || !(h >= 36.0) || !isfinite(w) ||
+        !isfinite(h))
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "figure render: expected a rectangle of at least 36 x 36 pt, "
+                            "found %g x %g", w, h);
+    size_t np = fig->n_panels;
+    if (np == 0)
+        return cp_error_set(err, CP_ERR_INPUT, "figure render: the figure has no panels");
+    size_t rows = fig->rows ? fig->rows : np, cols = fig->rows ? fig->cols : 1;
+    if (rows * cols < np)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "figure render: a %zux%zu grid cannot hold %zu panels", rows, cols,
+                            np);
+    fonts f;
+    double s = fig->font_scale;
+    f.tick = 9.0 * s;
+    f.label = 10.0 * s;
+    f.title = 10.0 * s;
+    f.legend = 8.5 * s;
+    f.caption = 8.5 * s;
+    f.ftitle = 11.5 * s;
+
+    cp_color white = {1, 1, 1, 1};
+    cp_canvas_set_color(cv, white);
+    cp_canvas_rectangle(cv, x, y, w, h);
+    cp_canvas_fill(cv);
+
+    /* Title and caption bands. */
+    double top_band = 2.0, cap_band = 0.0;
+    double fasc = 0.0, fdesc = 0.0, casc = 0.0, cdesc = 0.0;
+    if (fig->title) {
+        text_h(cv, CP_FONT_BOLD, f.ftitle, &fasc, &fdesc);
+        top_band = fasc + fdesc + 6.0;
+    }
+    size_t starts[MAX_CAPTION_LINES], lens[MAX_CAPTION_LINES], nlines = 0;
+    double cap_row = 1.25 * f.caption;
+    if (fig->caption) {
+        text_h(cv, CP_FONT_REGULAR, f.caption, &casc, &cdesc);
+        nlines = wrap(cv, fig->caption, f.caption, w - 2 * OUTER_PAD - 8.0, starts, lens);
+        cap_band = (double)nlines * cap_row + 4.0;
+    }
+
+    panel_lay *lay = calloc(np, sizeof *lay);
+    if (!lay)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
+    double gx = x + OUTER_PAD, gy = y + top_band, gw = w - 2 * OUTER_PAD,
+           gh = h - top_band - cap_band - OUTER_PAD;
+    double hgap = 8.0, vgap = fig->share_x ? 4.0 : 8.0;
+    double cw = (gw - (double)(cols - 1) * hgap) / (double)cols;
+    double ch = (gh - (double)(rows - 1) * vgap) / (double)rows;
+    for (size_t i = 0; i < np; i++) {
+        panel_lay *pl = &lay[i];
+        size_t r = i / cols, c = i % cols;
+        pl->p = fig->panels[i];
+        pl->cell = (rect){gx + (double)c * (cw + hgap), gy + (double)r * (ch + vgap), cw, ch};
+        pl->show_x = 1;
+        if (fig->share_x) {
+            /* Bottom panel of its column: no panel below it. */
+            pl->show_x = i + cols >= np;
+        }
+        x_range(pl->p, &pl->xdmin, &pl->xdmax);
+    }
+    if (fig->share_x)
+        for (size_t c = 0; c < cols; c++) {
+            double mn = INFINITY, mx = -INFINITY;
+            const cp_panel *fixed = NULL;
+            for (size_t i = c; i < np; i += cols) {
+                mn = fmin(mn, lay[i].xdmin);
+                mx = fmax(mx, lay[i].xdmax);
+                if (lay[i].p->x.fixed && !fixed)
+                    fixed = lay[i].p;
+            }
+            for (size_t i = c; i < np; i += cols) {
+                lay[i].xdmin = fixed ? fixed->x.lo : mn;
+                lay[i].xdmax = fixed ? fixed->x.hi : mx;
+            }
+        }
+
+    /* Two passes: ticks from the plot size, margins from the ticks. */
+    double *mleft = calloc(cols, sizeof *mleft), *mright = calloc(cols, sizeof *mright);
+    double *mtop = calloc(rows, sizeof *mtop), *mbottom = calloc(rows, sizeof *mbottom);
+    cp_status st = CP_OK;
+    if (!mleft || !mright || !mtop || !mbottom) {
+        st = cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
+        goto done;
+    }
+    for (size_t c = 0; c < cols; c++) {
+        mleft[c] = 50.0;
+        mright[c] = 12.0;
+    }
+    for (size_t r = 0; r < rows; r++) {
+        mtop[r] = 8.0;
+        mbottom[r] = 34.0;
+    }
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t i = 0; i < np; i++) {
+            panel_lay *pl = &lay[i];
+            size_t r = i / cols, c = i % cols;
+            double pw = cw - mleft[c] - mright[c], ph = ch - mtop[r] - mbottom[r];
+            make_ticks(cv, pl, &f, fmax(pw, 10.0), fmax(ph, 10.0));
+            measure(cv, pl, &f);
+        }
+        for (size_t c = 0; c < cols; c++)
+            mleft[c] = mright[c] = 0.0;
+        for (size_t r = 0; r < rows; r++)
+            mtop[r] = mbottom[r] = 0.0;
+        for (size_t i = 0; i < np; i++) {
+            size_t r = i / cols, c = i % cols;
+            mleft[c] = fmax(mleft[c], lay[i].left);
+            mright[c] = fmax(mright[c], lay[i].right);
+            mtop[r] = fmax(mtop[r], lay[i].top);
+            mbottom[r] = fmax(mbottom[r], lay[i].bottom);
+        }
+    }
+    for (size_t i = 0; i < np; i++) {
+        panel_lay *pl = &lay[i];
+        size_t r = i / cols, c = i % cols;
+        pl->left = mleft[c];
+        pl->right = mright[c];
+        pl->area = (rect){pl->cell.x + mleft[c], pl->cell.y + mtop[r],
+                          cw - mleft[c] - mright[c], ch - mtop[r] - mbottom[r]};
+        if (pl->area.w < 24.0 || pl->area.h < 16.0) {
+            st = cp_error_set(err, CP_ERR_INPUT,
+                              "figure too small: panel %zu keeps a plot area of %.0f x %.0f pt "
+                              "after its labels; give a larger size",
+                              i + 1, pl->area.w, pl->area.h);
+            goto done;
+        }
+    }
+    for (size_t i = 0; i < np; i++)
+        draw_panel(cv, &lay[i], &f);
+
+    if (fig->title) {
+        double tw = cp_canvas_text_width(cv, fig->title, CP_FONT_BOLD, f.ftitle);
+        cp_canvas_set_color(cv, black);
+        cp_canvas_text(cv, x + 0.5 * (w - tw), y + 3.0 + fasc, fig->title, CP_FONT_BOLD,
+                       f.ftitle, 0.0);
+    }
+    if (nlines > 0) {
+        char *line = malloc(strlen(fig->caption) + 1);
+        if (!line) {
+            st = cp_error_set(err, CP_ERR_NOMEM, "out of memory for a caption");
+            goto done;
+        }
+        cp_color cc = {0.15, 0.15, 0.15, 1};
+        cp_canvas_set_color(cv, cc);
+        double by = y + h - OUTER_PAD - (double)nlines * cap_row + casc;
+        for (size_t k = 0; k < nlines; k++) {
+            memcpy(line, fig->caption + starts[k], lens[k]);
+            line[lens[k]] = '\0';
+            double lw = cp_canvas_text_width(cv, line, CP_FONT_REGULAR, f.caption);
+            double lx = nlines == 1 ? x + 0.5 * (w - lw) : x + OUTER_PAD + 4.0;
+            cp_canvas_text(cv, lx, by + (double)k * cap_row, line, CP_FONT_REGULAR, f.caption,
+                           0.0);
+        }
+        free(line);
+    }
+done:
+    free(mleft);
+    free(mright);
+    free(mtop);
+    free(mbottom);
+    free(lay);
+    return st;
+}
