@@ -863,6 +863,15 @@ static cp_status cio_where(cp_error *err, const char *path, const cio_assign *a)
     return cp_error_prefix(err, "--set '%s': ", a->cli);
 }
 
+/* "file:line: " for a file line, "--set: " for the command line (-1). */
+static void cio_where_text(char *buf, size_t n, const char *path, int line)
+{
+    if (line > 0)
+        snprintf(buf, n, "%s:%d: ", path ? path : "case", line);
+    else
+        snprintf(buf, n, "--set: ");
+}
+
 /* Defaults of a case read from a file: the solver settings, standard gravity
  * and the neutral exponents a = b = c = 1, d = 0. Masses, speeds, k and cd
  * have no default and must be given. */
@@ -915,23 +924,20 @@ static cp_status cio_build(cp_case *c, int from_file, const char *path, const ci
     /* Units name N/m and N s/m^2: they mean what they say only for a = 1 and
      * b = c = 1; other exponents need the coefficient in SI. */
     if (t.k_unit_line != 0 && c->contact.a != 1.0) {
-        char where[64] = "--set";
-        if (t.k_unit_line > 0)
-            snprintf(where, sizeof where, "line %d", t.k_unit_line);
+        char where[CP_PATH_MAX + 32];
+        cio_where_text(where, sizeof where, path, t.k_unit_line);
         return cp_error_set(err, CP_ERR_INPUT,
-                            "%s: contact.k: the unit '%s' (%s) is a stiffness for a = 1; with "
-                            "a = %g give k as a bare SI number in N/m^a", path ? path : "case",
-                            t.k_unit, where, c->contact.a);
+                            "%scontact.k: the unit '%s' is a stiffness for a = 1; with a = %g "
+                            "give k as a bare SI number in N/m^a", where, t.k_unit,
+                            c->contact.a);
     }
     if (t.cd_unit_line != 0 && (c->contact.b != 1.0 || c->contact.c != 1.0)) {
-        char where[64] = "--set";
-        if (t.cd_unit_line > 0)
-            snprintf(where, sizeof where, "line %d", t.cd_unit_line);
+        char where[CP_PATH_MAX + 32];
+        cio_where_text(where, sizeof where, path, t.cd_unit_line);
         return cp_error_set(err, CP_ERR_INPUT,
-                            "%s: contact.cd: the unit '%s' (%s) is a damping coefficient for "
-                            "b = c = 1; with b = %g, c = %g give cd as a bare SI number in "
-                            "N s^b/m^(b+c)", path ? path : "case", t.cd_unit, where,
-                            c->contact.b, c->contact.c);
+                            "%scontact.cd: the unit '%s' is a damping coefficient for b = c = 1; "
+                            "with b = %g, c = %g give cd as a bare SI number in N s^b/m^(b+c)",
+                            where, t.cd_unit, c->contact.b, c->contact.c);
     }
     return CP_OK;
 }
