@@ -174,35 +174,6 @@ static cp_status newton(fit_ctx *x, double p[2], cp_fit *out)
     return CP_OK;
 }
 
-/* Newton with braking switched on in stages when the direct solve stalls. */
-static cp_status newton_continued(fit_ctx *x, const cp_case *c, double p[2], cp_fit *out)
-{
-    double p0[2] = {p[0], p[1]};
-    cp_error keep;
-    cp_error_clear(&keep);
-    cp_error *user = x->err;
-    cp_status st = newton(x, p, out);
-    int braked = c->struck.brake > 0.0 || c->striking.brake > 0.0;
-    if (st == CP_OK || st == CP_ERR_NOMEM || !braked)
-        return st;
-    if (user)
-        keep = *user;
-    p[0] = p0[0];
-    p[1] = p0[1];
-    static const double stage[] = {0.25, 0.5, 0.75, 1.0};
-    for (size_t i = 0; i < sizeof stage / sizeof stage[0]; i++) {
-        x->work.struck.brake = stage[i] * c->struck.brake;
-        x->work.striking.brake = stage[i] * c->striking.brake;
-        if ((st = newton(x, p, out)) != CP_OK)
-            break;
-    }
-    x->work.struck.brake = c->struck.brake;
-    x->work.striking.brake = c->striking.brake;
-    if (st != CP_OK && st != CP_ERR_NOMEM && user)
-        *user = keep; /* the direct attempt's message names the full case */
-    return st;
-}
-
 static cp_status check_target(const cp_case *c, double dt, double e, cp_error *err)
 {
     if (!(isfinite(dt) && dt > 0.0))
@@ -255,38 +226,175 @@ cp_status cp_fit_solve_from(cp_solver *s, const cp_case *c, double dt, double e,
     fit_ctx x;
     setup(&x, s, c, dt, e, err);
     double p[2] = {log(k0), log(cd0)};
-    st = newton_continued(&x, c, p, out);
+    st = newton(&x, p, out);
     out->simulations = x.sims;
     cp_run_free(&x.run);
     return st;
 }
 
-/* Scales of the unbraked problem: tau for a given k, and cd for Pi, k. */
+/* ---- 1-D searches ------------------------------------------------------ */
+
+/* g(y) = value - target of one 1-D search; arg is the search's own data. */
+typedef cp_status (*fit_fn)(fit_ctx *x, void *arg, double y, double *g);
+
+typedef struct root1 {
+    double y, g;    /* the last point run, which is the root when found */
+    double gmin, gmax; /* range of g seen */
+    int found;
+    cp_error edge;  /* why the bracket search stopped, if a run failed */
+} root1;
+
+/* Root of g(y) = 0 for g monotone with the sign of slope: expand a bracket
+ * from y0 in steps growing by 1.5 (within |y - y0| <= span), then Illinois
+ * regula falsi to |g| <= tol. A run failing during the expansion marks the
+ * edge of the usable range (r->edge); r->found = 0 when no bracket exists
+ * there, and the caller words the message. */
+static cp_status root_find(fit_ctx *x, fit_fn f, void *arg, double y0, double step,
+                           double span, double slope, double tol, root1 *r)
+{
+    cp_error *user = x->err;
+    cp_error_clear(&r->edge);
+    r->found = 0;
+    double ya = y0, ga;
+    cp_status st = f(x, arg, ya, &ga);
+    if (st != CP_OK)
+        return st;
+    r->y = ya;
+    r->g = r->gmin = r->gmax = ga;
+    if (fabs(ga) <= tol) {
+        r->found = 1;
+        return CP_OK;
+    }
+    double dir = (ga > 0.0) == (slope > 0.0) ? -1.0 : 1.0;
+    double yb = ya, gb = ga;
+    for (;;) {
+        ya = yb;
+        ga = gb;
+        yb = ya + dir * step;
+        step *= 1.5;
+        if (fabs(yb - y0) > span)
+            return CP_OK;
+        x->err = &r->edge;
+        st = f(x, arg, yb, &gb);
+        x->err = user;
+        if (st == CP_ERR_NOMEM)
+            return cp_error_set(user, st, "%s", r->edge.msg);
+        if (st != CP_OK)
+            return CP_OK; /* cannot be run further out */
+        cp_error_clear(&r->edge);
+        r->y = yb;
+        r->g = gb;
+        r->gmin = fmin(r->gmin, gb);
+        r->gmax = fmax(r->gmax, gb);
+        if (fabs(gb) <= tol) {
+            r->found = 1;
+            return CP_OK;
+        }
+        if ((ga > 0.0) != (gb > 0.0))
+            break;
+    }
+    for (int i = 0; i < 60; i++) {
+        double y = yb - gb * (yb - ya) / (gb - ga);
+        double gy;
+        if ((st = f(x, arg, y, &gy)) != CP_OK)
+            return st;
+        r->y = y;
+        r->g = gy;
+        if (fabs(gy) <= tol || fabs(yb - ya) <= 1e-14 * fmax(1.0, fabs(y)))
+            break;
+        if ((gy > 0.0) != (gb > 0.0)) {
+            ya = yb;
+            ga = gb;
+        } else {
+            ga *= 0.5; /* Illinois: halve the weight of the end kept */
+        }
+        yb = y;
+        gb = gy;
+    }
+    r->found = 1;
+    return CP_OK;
+}
+
+/* ---- scaling (file comment) -------------------------------------------- */
+
 typedef struct fit_scale {
     double mbar, v0, a, b, c;
 } fit_scale;
 
+/* k whose time scale is tau: tau^(a+1) = mbar v0^(1-a) / k. */
 static double scale_k(const fit_scale *q, double tau)
 {
     return q->mbar * pow(q->v0, 1.0 - q->a) / pow(tau, q->a + 1.0);
 }
 
+/* cd of the group Pi for k and its tau. */
 static double scale_cd(const fit_scale *q, double pi, double k, double tau)
 {
     return pi * k * pow(q->v0, q->a - q->b - q->c) * pow(tau, q->a - q->c);
 }
 
-/* e of the unbraked run at ln Pi = y (tau fixed), and its T = dt / tau. */
-static cp_status e_of(fit_ctx *x, const fit_scale *q, double tau, double y, double *e,
-                      double *T)
+/* Phase 1: e(Pi) - e_t of the unbraked run at ln Pi = y, tau fixed. */
+typedef struct pi_search {
+    fit_scale q;
+    double tau;
+    double T; /* dt / tau of the last run */
+} pi_search;
+
+static cp_status pi_fn(fit_ctx *x, void *arg, double y, double *g)
 {
-    double k = scale_k(q, tau);
-    double dt;
-    cp_status st = run_at(x, k, scale_cd(q, exp(y), k, tau), &dt, e);
-    if (st == CP_OK)
-        *T = dt / tau;
-    return st;
+    pi_search *ps = arg;
+    double k = scale_k(&ps->q, ps->tau), dt, e;
+    cp_status st = run_at(x, k, scale_cd(&ps->q, exp(y), k, ps->tau), &dt, &e);
+    if (st != CP_OK)
+        return st;
+    ps->T = dt / ps->tau;
+    *g = e - x->e_t;
+    return CP_OK;
 }
+
+/* Braked search: for ln Pi = y, the tau (hence k) that gives the target
+ * duration, found by an inner 1-D search on ln tau; g = e - e_t there. */
+typedef struct braked_search {
+    fit_scale q;
+    double pi;     /* of the current outer point */
+    double z;      /* ln tau of the last inner solution: next inner start */
+    double k, cd;  /* of the last inner solution */
+} braked_search;
+
+static cp_status tau_fn(fit_ctx *x, void *arg, double z, double *g)
+{
+    braked_search *bs = arg;
+    double tau = exp(z);
+    double k = scale_k(&bs->q, tau), cd = scale_cd(&bs->q, bs->pi, k, tau), dt, e;
+    cp_status st = run_at(x, k, cd, &dt, &e);
+    if (st != CP_OK)
+        return st;
+    bs->k = k;
+    bs->cd = cd;
+    *g = log(dt / x->dt_t);
+    return CP_OK;
+}
+
+static cp_status braked_fn(fit_ctx *x, void *arg, double y, double *g)
+{
+    braked_search *bs = arg;
+    bs->pi = exp(y);
+    root1 r;
+    cp_status st = root_find(x, tau_fn, bs, bs->z, 0.3, 12.0, 1.0, 0.1 * FIT_TOL, &r);
+    if (st != CP_OK)
+        return st;
+    if (!r.found)
+        return cp_error_set(x->err, CP_ERR_UNREACHABLE,
+                            "fit: no stiffness gives dt = %.6g s at Pi = %.6g (durations "
+                            "seen: %.6g to %.6g s)%s%s",
+                            x->dt_t, bs->pi, x->dt_t * exp(r.gmin), x->dt_t * exp(r.gmax),
+                            r.edge.status != CP_OK ? "; " : "", r.edge.msg);
+    bs->z = r.y;
+    *g = x->run.e - x->e_t; /* the inner search's last run is its root */
+    return CP_OK;
+}
+
+/* ---- the fit ----------------------------------------------------------- */
 
 cp_status cp_fit_solve(cp_solver *s, const cp_case *c, double dt, double e,
                        cp_fit *out, cp_error *err)
@@ -297,87 +405,63 @@ cp_status cp_fit_solve(cp_solver *s, const cp_case *c, double dt, double e,
         return st;
     fit_ctx x;
     setup(&x, s, c, dt, e, err);
-    x.work.struck.brake = 0.0;
-    x.work.striking.brake = 0.0;
-
     fit_scale q = {cp_case_mbar(c), c->striking.speed - c->struck.speed, c->contact.a,
                    c->contact.b, c->contact.c};
-    double tau = dt / 3.0; /* any tau would do; this keeps runs near dt long */
+    int braked = c->struck.brake > 0.0 || c->striking.brake > 0.0;
 
-    /* (1) Bracket e(Pi) = e_t in y = ln Pi; e falls as Pi grows. */
-    double ya = 0.0, ea, Ta;
-    if ((st = e_of(&x, &q, tau, ya, &ea, &Ta)) != CP_OK)
+    /* (1) The unbraked problem: e(Pi) = e_t, then tau for dt. */
+    x.work.struck.brake = 0.0;
+    x.work.striking.brake = 0.0;
+    pi_search ps = {q, dt / 3.0, 0.0}; /* any tau would do; dt/3 keeps runs short */
+    root1 r;
+    if ((st = root_find(&x, pi_fn, &ps, 0.0, 1.5, FIT_LNPI_RANGE, -1.0, 0.1 * FIT_TOL,
+                        &r)) != CP_OK)
         goto done;
-    double yb = ya, eb = ea, Tb = Ta;
-    double e_hi = ea, e_lo = ea; /* range of e seen */
-    double dir = ea > e ? 1.0 : -1.0; /* more damping if e is too high */
-    double stepy = 1.5;
-    int bracketed = (ea == e);
-    cp_error trail;
-    cp_error_clear(&trail);
-    while (!bracketed) {
-        ya = yb;
-        ea = eb;
-        Ta = Tb;
-        yb = ya + dir * stepy;
-        if (fabs(yb) > FIT_LNPI_RANGE)
-            break;
-        x.err = &trail;
-        st = e_of(&x, &q, tau, yb, &eb, &Tb);
-        x.err = err;
-        if (st == CP_ERR_NOMEM)
-            goto done;
-        if (st != CP_OK)
-            break; /* the model cannot be run further out: edge of the range */
-        e_hi = fmax(e_hi, eb);
-        e_lo = fmin(e_lo, eb);
-        bracketed = (eb - e) * (ea - e) <= 0.0;
-        stepy *= 1.5;
-    }
-    if (!bracketed) {
+    x.work.struck.brake = c->struck.brake;
+    x.work.striking.brake = c->striking.brake;
+    if (!r.found && !braked) {
         st = cp_error_set(err, CP_ERR_UNREACHABLE,
                           "fit: a restitution of %.6g cannot be reached with exponents "
                           "a = %g, b = %g, c = %g, d = %g at a closing speed of %.6g m/s: "
-                          "runs without braking reach only e in [%.4g, %.4g]%s%s",
+                          "runs reach only e in [%.4g, %.4g]%s%s",
                           e, c->contact.a, c->contact.b, c->contact.c, c->contact.d, q.v0,
-                          e_lo, e_hi, trail.status != CP_OK ? "; beyond that: " : "",
-                          trail.status != CP_OK ? trail.msg : "");
+                          r.gmin + e, r.gmax + e, r.edge.status != CP_OK ? "; beyond that: " : "",
+                          r.edge.msg);
         goto done;
     }
-    /* Illinois regula falsi on g(y) = e(y) - e_t, bracket [ya, yb]. */
-    double ga = ea - e, gb = eb - e, y = yb, Ty = Tb;
-    if (ga == 0.0) {
-        y = ya;
-        Ty = Ta;
-    } else if (gb != 0.0) {
-        for (int i = 0; i < 60; i++) {
-            y = yb - gb * (yb - ya) / (gb - ga);
-            double ey;
-            if ((st = e_of(&x, &q, tau, y, &ey, &Ty)) != CP_OK)
-                goto done;
-            double gy = ey - e;
-            if (fabs(gy) <= 0.1 * FIT_TOL || fabs(yb - ya) < 1e-13)
-                break;
-            if (gy * gb < 0.0) {
-                ya = yb;
-                ga = gb;
-            } else {
-                ga *= 0.5; /* Illinois: halve the retained end's weight */
-            }
-            yb = y;
-            gb = gy;
-        }
+    double p[2] = {0.0, 0.0};
+    if (r.found) {
+        double tau = dt / ps.T;
+        double k0 = scale_k(&q, tau);
+        p[0] = log(k0);
+        p[1] = log(scale_cd(&q, exp(r.y), k0, tau));
+        /* (2) Newton on the real case: one confirming run without braking. */
+        st = newton(&x, p, out);
+        if (st == CP_OK || st == CP_ERR_NOMEM || !braked)
+            goto done;
     }
-    /* tau for the target duration, then k and cd of this Pi. */
-    double tau_t = dt / Ty;
-    double k0 = scale_k(&q, tau_t);
-    double cd0 = scale_cd(&q, exp(y), k0, tau_t);
 
-    /* (2) Newton on the real case. */
-    x.work.struck.brake = c->struck.brake;
-    x.work.striking.brake = c->striking.brake;
-    double p[2] = {log(k0), log(cd0)};
-    st = newton_continued(&x, c, p, out);
+    /* (3) Braking moves the answer too far for Newton from the unbraked
+     * start: search e(Pi) with the duration held at the target by an inner
+     * search on the stiffness, then polish with Newton. */
+    braked_search bs = {q, 1.0, log(dt / 3.0), 0.0, 0.0};
+    cp_error_clear(&r.edge);
+    if ((st = root_find(&x, braked_fn, &bs, 0.0, 1.0, FIT_LNPI_RANGE, -1.0, 0.1 * FIT_TOL,
+                        &r)) != CP_OK)
+        goto done;
+    if (!r.found) {
+        st = cp_error_set(err, CP_ERR_UNREACHABLE,
+                          "fit: a restitution of %.6g cannot be reached with exponents "
+                          "a = %g, b = %g, c = %g, d = %g and this braking: runs lasting "
+                          "%.6g s reach only e in [%.4g, %.4g]%s%s",
+                          e, c->contact.a, c->contact.b, c->contact.c, c->contact.d, dt,
+                          r.gmin + e, r.gmax + e, r.edge.status != CP_OK ? "; beyond that: " : "",
+                          r.edge.msg);
+        goto done;
+    }
+    p[0] = log(bs.k);
+    p[1] = log(bs.cd);
+    st = newton(&x, p, out);
 done:
     out->simulations = x.sims;
     cp_run_free(&x.run);

@@ -163,6 +163,11 @@ static double zeta_for_e(double e)
 cp_status cp_linear_curve_b(cp_solver *s, const cp_case *c, double dt, double e,
                             unsigned flags, cp_linear *out, cp_error *err)
 {
+    if (isfinite(e) && (e >= 1.0 || e <= 0.0))
+        return cp_error_set(err, CP_ERR_UNREACHABLE,
+                            "linear curve B: a restitution of %g cannot be reached: a damper "
+                            "only dissipates energy (e < 1), and e > 0 for any finite damping",
+                            e);
     cp_status st = check_target(dt, e, err);
     if (st != CP_OK)
         return st;

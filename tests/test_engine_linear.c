@@ -1,0 +1,261 @@
+/* test_engine_linear.c — the linear model and curves A and B (linear.h).
+ *
+ * Expected values come from Eq 2-3 as printed in the paper and from the
+ * closed form of the free damped oscillator, derived here independently:
+ * with wn^2 = k/mbar, zeta = c/(2 mbar wn), wd = wn sqrt(1 - zeta^2),
+ *     d(t) = (v0/wd) exp(-zeta wn t) sin(wd t),
+ * the force c d' + k d = -mbar d'' vanishes at the inflection of d(t):
+ * d'' is proportional to sin(wd t - 2 th) with cos th = zeta, so the pulse
+ * ends at wd t = 2 acos(zeta), where d' = -v0 exp(-zeta wn t).
+ */
+#include "support/testutil.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "crashpulse/linear.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+static cp_solver *solver;
+
+static int setup(void **state)
+{
+    (void)state;
+    cp_error err;
+    return cp_solver_new(&solver, &err) == CP_OK ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    cp_solver_free(solver);
+    return 0;
+}
+
+/* Closed form of the unbraked pulse (file comment). */
+static void oscillator_pulse(double k, double c, double mbar, double *dt, double *e)
+{
+    double wn = sqrt(k / mbar), zeta = c / (2.0 * mbar * wn);
+    double wd = wn * sqrt(1.0 - zeta * zeta);
+    *dt = 2.0 * acos(zeta) / wd;
+    *e = exp(-zeta * wn * *dt);
+}
+
+/* Eq 2, 3 written out from the paper for given k, c. */
+static void eq23(double k, double c, double mbar, double *dt, double *e)
+{
+    double wn = sqrt(k / mbar), zeta = c / (2.0 * mbar * wn);
+    *dt = M_PI / (wn * sqrt(1.0 - zeta * zeta));
+    *e = exp(-M_PI * zeta / sqrt(1.0 - zeta * zeta));
+}
+
+static void nominal_matches_eq23(void **state)
+{
+    (void)state;
+    double mbar = 1287.0 * 1637.0 / (1287.0 + 1637.0);
+    double dt, e, dt2, e2;
+    cp_linear_nominal(73e3, 5e3, mbar, &dt, &e);
+    eq23(73e3, 5e3, mbar, &dt2, &e2);
+    assert_rel(dt, dt2, 1e-14);
+    assert_rel(e, e2, 1e-14);
+    /* Undamped: the half period pi sqrt(mbar/k), e = 1. */
+    cp_linear_nominal(73e3, 0.0, mbar, &dt, &e);
+    assert_rel(dt, M_PI * sqrt(mbar / 73e3), 1e-14);
+    assert_rel(e, 1.0, 1e-15);
+}
+
+static void from_nominal_round_trip(void **state)
+{
+    (void)state;
+    double mbar = 720.5, k, c, dt, e;
+    const double dts[] = {0.08, 0.187, 0.35}, es[] = {0.05, 0.228, 0.7, 0.95};
+    for (size_t i = 0; i < 3; i++)
+        for (size_t j = 0; j < 4; j++) {
+            assert_int_equal(cp_linear_from_nominal(dts[i], es[j], mbar, &k, &c, NULL), CP_OK);
+            eq23(k, c, mbar, &dt, &e);
+            assert_rel(dt, dts[i], 1e-12);
+            assert_rel(e, es[j], 1e-12);
+        }
+    cp_error err;
+    assert_int_equal(cp_linear_from_nominal(0.187, 1.0, mbar, &k, &c, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "restitution"));
+    assert_int_equal(cp_linear_from_nominal(0.187, 0.0, mbar, &k, &c, &err), CP_ERR_INPUT);
+    assert_int_equal(cp_linear_from_nominal(-1.0, 0.2, mbar, &k, &c, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "duration"));
+    assert_int_equal(cp_linear_from_nominal(NAN, 0.2, mbar, &k, &c, &err), CP_ERR_INPUT);
+}
+
+static void linear_case_replaces_law(void **state)
+{
+    (void)state;
+    cp_case c, l;
+    cp_case_default(&c);
+    cp_linear_case(&c, 1e5, 2e3, &l);
+    assert_rel(l.contact.k, 1e5, 0);
+    assert_rel(l.contact.cd, 2e3, 0);
+    assert_rel(l.contact.a, 1.0, 0);
+    assert_rel(l.contact.b, 1.0, 0);
+    assert_rel(l.contact.c, 0.0, 0);
+    assert_rel(l.contact.d, 0.0, 0);
+    assert_rel(l.striking.mass, c.striking.mass, 0);
+    assert_int_equal(cp_case_validate(&l, NULL), CP_OK);
+}
+
+/* Curve A for the paper's Fig 7 target: Eq 2-3 give the target back, and
+ * the simulated pulse is the oscillator's closed form. */
+static void curve_a_paper_target(void **state)
+{
+    (void)state;
+    cp_case c;
+    cp_case_default(&c);
+    double mbar = 1287.0 * 1637.0 / 2924.0, v0 = 1.08;
+    cp_linear a;
+    cp_linear_init(&a);
+    cp_error err;
+    assert_int_equal(cp_linear_curve_a(solver, &c, 0.187, 0.228, CP_SIM_HISTORY, &a, &err),
+                     CP_OK);
+    assert_rel(a.dt_nominal, 0.187, 1e-12); /* Fig 7: "Eq 2 and 3 give 0.187, 0.228" */
+    assert_rel(a.e_nominal, 0.228, 1e-12);
+    double dt, e;
+    eq23(a.k, a.c, mbar, &dt, &e);
+    assert_rel(dt, 0.187, 1e-12);
+    assert_rel(e, 0.228, 1e-12);
+    /* The decay envelope exp(-c t / 2 mbar) over the half period is e:
+     * c = 2 mbar ln(1/e) / dt. */
+    assert_rel(a.c, 2.0 * mbar * log(1.0 / 0.228) / 0.187, 1e-12);
+
+    oscillator_pulse(a.k, a.c, mbar, &dt, &e);
+    assert_rel(a.run.dt, dt, 1e-6);
+    assert_rel(a.run.e, e, 1e-6);
+    assert_int_equal(a.run.end_reason, CP_END_FORCE);
+    /* No braking: P = mbar (1 + e) v0 (MODEL.md, exact). */
+    assert_rel(a.run.impulse, mbar * (1.0 + a.run.e) * v0, 1e-6);
+
+    /* The crush history against d(t) = (v0/wd) exp(-zeta wn t) sin(wd t). */
+    double wn = sqrt(a.k / mbar), zeta = a.c / (2.0 * mbar * wn);
+    double wd = wn * sqrt(1.0 - zeta * zeta), dmax = v0 / wd;
+    size_t checked = 0;
+    for (size_t i = 0; i < a.run.hist.n; i++) {
+        double t = a.run.hist.t[i];
+        if (t < 0.0 || t > a.run.dt)
+            continue;
+        double want = (v0 / wd) * exp(-zeta * wn * t) * sin(wd * t);
+        assert_near(a.run.hist.delta[i], want, 1e-6 * dmax);
+        checked++;
+    }
+    assert_true(checked > 100);
+    cp_linear_free(&a);
+}
+
+/* Damping ratio whose pulse ends with restitution e: zeta q(zeta) = ln(1/e)
+ * with q = 2 acos(zeta)/sqrt(1 - zeta^2), increasing in zeta (bisection). */
+static double zeta_of_pulse_e(double e)
+{
+    double lo = 1e-9, hi = 1.0 - 1e-12;
+    for (int i = 0; i < 200; i++) {
+        double z = 0.5 * (lo + hi);
+        double h = z * 2.0 * acos(z) / sqrt(1.0 - z * z);
+        if (h < log(1.0 / e))
+            lo = z;
+        else
+            hi = z;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* Curve B without braking: the simulated pulse ends at the target, and k, c
+ * are the closed form's. */
+static void curve_b_paper_target(void **state)
+{
+    (void)state;
+    cp_case c;
+    cp_case_default(&c);
+    double mbar = 1287.0 * 1637.0 / 2924.0;
+    cp_linear b;
+    cp_linear_init(&b);
+    cp_error err;
+    assert_int_equal(cp_linear_curve_b(solver, &c, 0.187, 0.228, 0, &b, &err), CP_OK);
+    assert_rel(b.run.dt, 0.187, 1e-6);
+    assert_near(b.run.e, 0.228, 1e-6);
+    assert_int_equal(b.run.end_reason, CP_END_FORCE);
+
+    double zeta = zeta_of_pulse_e(0.228);
+    double wn = 2.0 * acos(zeta) / (0.187 * sqrt(1.0 - zeta * zeta));
+    assert_rel(b.k, mbar * wn * wn, 1e-5);
+    assert_rel(b.c, 2.0 * mbar * zeta * wn, 1e-5);
+    /* Same envelope argument as curve A: c = 2 mbar ln(1/e) / dt. */
+    assert_rel(b.c, 2.0 * mbar * log(1.0 / 0.228) / 0.187, 1e-5);
+
+    /* Eq 2-3 of the result (the paper prints 0.491 s and 0.019 for its
+     * curve B; MODEL.md's definition gives these instead). */
+    double dt, e;
+    eq23(b.k, b.c, mbar, &dt, &e);
+    assert_rel(b.dt_nominal, dt, 1e-12);
+    assert_rel(b.e_nominal, e, 1e-12);
+    assert_true(b.dt_nominal > 0.187);
+    assert_true(b.e_nominal < 0.228);
+    cp_linear_free(&b);
+}
+
+/* Curve B with braking (the striking car braked, as in the paper's Fig 14):
+ * the reported k, c re-simulated give the target. */
+static void curve_b_braked(void **state)
+{
+    (void)state;
+    cp_case c;
+    cp_case_default(&c);
+    c.striking.brake = 0.35;
+    cp_linear b;
+    cp_linear_init(&b);
+    cp_error err;
+    assert_int_equal(cp_linear_curve_b(solver, &c, 0.15, 0.26, 0, &b, &err), CP_OK);
+    cp_case l;
+    cp_linear_case(&c, b.k, b.c, &l);
+    cp_run r;
+    cp_run_init(&r);
+    assert_int_equal(cp_simulate(solver, &l, 0, &r, &err), CP_OK);
+    assert_rel(r.dt, 0.15, 1e-6);
+    assert_near(r.e, 0.26, 1e-6);
+    /* Braking breaks the unbraked closed form: it must differ from it. */
+    double mbar = cp_case_mbar(&c), zeta = zeta_of_pulse_e(0.26);
+    double wn = 2.0 * acos(zeta) / (0.15 * sqrt(1.0 - zeta * zeta));
+    assert_true(fabs(b.k / (mbar * wn * wn) - 1.0) > 1e-3);
+    cp_run_free(&r);
+    cp_linear_free(&b);
+}
+
+static void curve_b_rejects_impossible_targets(void **state)
+{
+    (void)state;
+    cp_case c;
+    cp_case_default(&c);
+    cp_linear b;
+    cp_linear_init(&b);
+    cp_error err;
+    assert_int_equal(cp_linear_curve_b(solver, &c, 0.187, 1.2, 0, &b, &err),
+                     CP_ERR_UNREACHABLE);
+    assert_non_null(strstr(err.msg, "restitution"));
+    assert_int_equal(cp_linear_curve_b(solver, &c, 0.187, 1.0, 0, &b, &err),
+                     CP_ERR_UNREACHABLE);
+    assert_int_equal(cp_linear_curve_b(solver, &c, 0.187, NAN, 0, &b, &err), CP_ERR_INPUT);
+    assert_int_equal(cp_linear_curve_b(solver, &c, 0.0, 0.2, 0, &b, &err), CP_ERR_INPUT);
+    assert_int_equal(cp_linear_curve_a(solver, &c, 0.187, 0.0, 0, &b, &err), CP_ERR_INPUT);
+    cp_linear_free(&b);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(nominal_matches_eq23),
+        cmocka_unit_test(from_nominal_round_trip),
+        cmocka_unit_test(linear_case_replaces_law),
+        cmocka_unit_test(curve_a_paper_target),
+        cmocka_unit_test(curve_b_paper_target),
+        cmocka_unit_test(curve_b_braked),
+        cmocka_unit_test(curve_b_rejects_impossible_targets),
+    };
+    return cmocka_run_group_tests_name("engine_linear", tests, setup, teardown);
+}
