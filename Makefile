@@ -21,7 +21,7 @@ WARN    := -Wall -Wextra -Werror -Wpedantic -Wshadow -Wstrict-prototypes \
            -Wmissing-prototypes -Wpointer-arith -Wcast-qual -Wvla \
            -Wformat=2 -Wno-format-truncation -Wundef -Wdouble-promotion -Wno-error=double-promotion
 OPT     ?= -O2 -g
-CPPFLAGS += -Iinclude -Isrc -D_POSIX_C_SOURCE=200809L \
+CPPFLAGS += -Iinclude -Isrc -D_XOPEN_SOURCE=700 \
             -DCP_VERSION=\"$(VERSION)\" -DCP_GIT_REV=\"$(GIT_REV)\" \
             -DCP_DATA_DIR=\"$(CURDIR)\"
 PKG_CFLAGS = $(shell pkg-config --cflags cairo freetype2 2>/dev/null)
@@ -49,6 +49,13 @@ BENCH_BIN := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
 
 DEPS_STAMP := $(BUILD)/.deps-ok
 
+# `make V=1` shows the full compiler command lines.
+ifeq ($(V),1)
+Q :=
+else
+Q = @echo "  CC      $<";
+endif
+
 .SECONDEXPANSION:
 .SECONDARY:
 .PHONY: all deps test test-asan bench report figures clean check-deps
@@ -67,7 +74,7 @@ $(DEPS_STAMP): .ci/deps
 # --- library and program ----------------------------------------------------
 $(BUILD)/obj/%.o: src/%.c | $(DEPS_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -MMD -MP -c $< -o $@
+	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -MMD -MP -c $< -o $@
 
 define layer_archive
 $(BUILD)/libcp_$(1).a: $(OBJ_$(1))
@@ -102,7 +109,7 @@ layer_libs = $(if $(filter test_engine_%,$(1)),$(BUILD)/libcp_engine.a,\
 
 $(BUILD)/obj/tests/%.o: tests/%.c | $(DEPS_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MMD -MP -c $< -o $@
+	$(Q)$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MMD -MP -c $< -o $@
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $$(call layer_libs,$$*) $(BUILD)/obj/tests/support/testutil.o
 	@mkdir -p $(@D)
@@ -110,7 +117,7 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $$(call layer_libs,$$*) $(BUILD)/obj/te
 
 $(BUILD)/obj/tests/support/%.o: tests/support/%.c | $(DEPS_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MMD -MP -c $< -o $@
+	$(Q)$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MMD -MP -c $< -o $@
 
 test: $(TEST_BIN) $(BIN)
 	@CP_BIN=$(abspath $(BIN)) CP_BUILD=$(abspath $(BUILD)) sh tests/run.sh $(TEST_BIN)
@@ -123,7 +130,7 @@ test-asan:
 # --- benchmarks -------------------------------------------------------------
 $(BUILD)/obj/bench/%.o: bench/%.c | $(DEPS_STAMP)
 	@mkdir -p $(@D)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -MMD -MP -c $< -o $@
+	$(Q)$(CC) $(CPPFLAGS) $(CFLAGS) -MMD -MP -c $< -o $@
 
 $(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(LIB)
 	@mkdir -p $(@D)
