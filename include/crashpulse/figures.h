@@ -1,0 +1,82 @@
+/*
+ * crashpulse/figures.h — the standard figures of crashpulse, built from
+ * engine results (analysis.h) as plot descriptions (plot.h): contact force,
+ * accelerations, velocities, crush, force-crush hysteresis, a three-panel
+ * summary, and the struck car's acceleration across scenarios; and the
+ * simulation side of the paper's figures.
+ *
+ *     const cp_analysis *a[1] = {&an};        // run with CP_SIM_HISTORY
+ *     cp_figure_opts o;
+ *     cp_figure_opts_default(&o);
+ *     o.overlay_linear = 1;
+ *     cp_figure *fig;
+ *     if (cp_figure_build(CP_FIGURE_FORCE, a, 1, &o, &fig, &err) != CP_OK) ...
+ *     double w, h;
+ *     cp_figure_default_size(CP_FIGURE_FORCE, &w, &h);
+ *     cp_cairo_write(fig, "force.png", w, h, 200, &err);
+ *     cp_figure_free(fig);
+ *
+ * Several analyses overlay on one figure: the first solid, the others
+ * dashed, dotted, dash-dotted (as the paper's Fig 14: braking dashed
+ * against no braking solid); colours tell the vehicles apart, or the
+ * analyses where a figure shows one curve each. The figure copies what it
+ * needs: the analyses may be freed once cp_figure_build returns.
+ */
+#ifndef CRASHPULSE_FIGURES_H
+#define CRASHPULSE_FIGURES_H
+
+#include <stddef.h>
+
+#include "crashpulse/analysis.h"
+#include "crashpulse/caseio.h"
+#include "crashpulse/plot.h"
+#include "crashpulse/status.h"
+
+typedef enum cp_figure_kind {
+    CP_FIGURE_FORCE,      /* contact force vs time, events dt and t_p */
+    CP_FIGURE_ACCEL,      /* both accelerations (g; m/s² on the right), peaks marked */
+    CP_FIGURE_VELOCITY,   /* both velocities */
+    CP_FIGURE_CRUSH,      /* crush δ vs time */
+    CP_FIGURE_HYSTERESIS, /* force vs crush during contact */
+    CP_FIGURE_SUMMARY,    /* force, accelerations, velocities stacked */
+    CP_FIGURE_STRUCK_ACCEL_OVERLAY /* struck car's acceleration of each analysis */
+} cp_figure_kind;
+
+#define CP_FIGURE_KIND_COUNT 7
+/* At most this many analyses on one figure. */
+#define CP_FIGURE_MAX_ANALYSES 8
+
+typedef struct cp_figure_opts {
+    int us_units;       /* second scales in US units (lbf, ft/s², mph, in) */
+    int overlay_linear; /* force: linear curves A and B of the first analysis */
+    const char *caption; /* NULL: automatic caption with dt, e, f */
+} cp_figure_opts;
+
+void cp_figure_opts_default(cp_figure_opts *o);
+
+/* Build figure kind from analyses a[0..n-1] (1 <= n <= CP_FIGURE_MAX_ANALYSES),
+ * each with time histories. o NULL: defaults. *out is owned by the caller
+ * (cp_figure_free). CP_ERR_INPUT for a bad kind, count or missing history. */
+cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size_t n,
+                          const cp_figure_opts *o, cp_figure **out, cp_error *err);
+
+/* "force", "accel", "velocity", "crush", "hysteresis", "summary", "overlay". */
+cp_status cp_figure_kind_parse(const char *name, cp_figure_kind *kind, cp_error *err);
+/* The name cp_figure_kind_parse accepts for kind (static string). */
+const char *cp_figure_kind_name(cp_figure_kind kind);
+/* Page size that suits kind, points (6.4 x 4.8 in; the summary 6.4 x 7.2 in). */
+void cp_figure_default_size(cp_figure_kind kind, double *w_pt, double *h_pt);
+
+/* The simulation side of the paper's figures from a case set holding the
+ * scenarios of templates/brach2003.ini (nobrake as its base, struck-braked,
+ * struck-braked-f050, striking-braked, shape-A..shape-D), written as PNG
+ * (at dpi) and PDF into the existing directory dir:
+ *   fig06_force, fig07_linear, fig08_struck_braked_f035,
+ *   fig09_struck_braked_f050, fig10_velocity_struck_braked,
+ *   fig13_pulse_shapes, fig14_striking_braked, fig02_03_restitution_duration.
+ * Each file is written atomically. n_written (may be NULL) receives the
+ * number of files written. */
+cp_status cp_figures_paper(const cp_caseset *cs, const char *dir, double dpi,
+                           size_t *n_written, cp_error *err);
+
+#endif

@@ -1,0 +1,690 @@
+/*
+ * figures.c — the standard figures (figures.h): engine results turned into
+ * plot descriptions, and the simulation side of the paper's figures.
+ *
+ * Units are converted here, at the edge: forces in kN, accelerations in g
+ * (the case's own g), crush in mm, times in s; the second scales are linear
+ * factors (1 lbf = 4.4482216152605 N, 1 ft = 0.3048 m, 1 mph = 0.44704 m/s,
+ * 1 in = 25.4 mm: exact by definition, NIST SP 811 appendix B).
+ */
+#include "crashpulse/figures.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "crashpulse/cairo_out.h"
+#include "crashpulse/fileio.h"
+#include "crashpulse/model.h"
+
+#define LBF_N 4.4482216152605
+#define FT_M 0.3048
+#define MPH_MS 0.44704
+#define MM_PER_IN 25.4
+
+static const cp_line_style by_analysis[4] = {CP_LINE_SOLID, CP_LINE_DASHED, CP_LINE_DOTTED,
+                                             CP_LINE_DASHDOT};
+
+static const char *const kind_names[CP_FIGURE_KIND_COUNT] = {
+    "force", "accel", "velocity", "crush", "hysteresis", "summary", "overlay"};
+
+void cp_figure_opts_default(cp_figure_opts *o)
+{
+    o->us_units = 0;
+    o->overlay_linear = 0;
+    o->caption = NULL;
+}
+
+const char *cp_figure_kind_name(cp_figure_kind kind)
+{
+    return (unsigned)kind < CP_FIGURE_KIND_COUNT ? kind_names[kind] : "unknown";
+}
+
+cp_status cp_figure_kind_parse(const char *name, cp_figure_kind *kind, cp_error *err)
+{
+    for (int i = 0; name && i < CP_FIGURE_KIND_COUNT; i++)
+        if (strcmp(name, kind_names[i]) == 0) {
+            *kind = (cp_figure_kind)i;
+            return CP_OK;
+        }
+    return cp_error_set(err, CP_ERR_INPUT,
+                        "figure '%s': expected force, accel, velocity, crush, hysteresis, "
+                        "summary or overlay",
+                        name ? name : "(none)");
+}
+
+void cp_figure_default_size(cp_figure_kind kind, double *w_pt, double *h_pt)
+{
+    *w_pt = 6.4 * 72.0;
+    *h_pt = (kind == CP_FIGURE_SUMMARY ? 7.2 : 4.8) * 72.0;
+}
+
+/* --- helpers ------------------------------------------------------------------- */
+
+static cp_series_style style(size_t color, size_t analysis)
+{
+    cp_series_style s = cp_series_style_default(color);
+    s.line = by_analysis[analysis % 4];
+    return s;
+}
+
+/* Add points (x[i] * xs, y[i] * ys) for i < n. */
+static cp_status add_scaled(cp_panel *p, const double *x, double xs, const double *y,
+                            double ys, size_t n, const char *label, const cp_series_style *st,
+                            cp_error *err)
+{
+    double *buf = malloc(2 * (n ? n : 1) * sizeof *buf);
+    if (!buf)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a figure series");
+    for (size_t i = 0; i < n; i++) {
+        buf[i] = x[i] * xs;
+        buf[n + i] = y[i] * ys;
+    }
+    cp_status s = cp_panel_add_series(p, buf, buf + n, n, label, st, err);
+    free(buf);
+    return s;
+}
+
+/* Trimmed number: at most `dec` decimals, trailing zeros dropped. */
+static char *num(double v, int dec, char *buf, size_t n)
+{
+    cp_plot_format_number(v, dec, buf, n);
+    if (strchr(buf, '.')) {
+        size_t len = strlen(buf);
+        while (len > 0 && buf[len - 1] == '0')
+            buf[--len] = '\0';
+        if (len > 0 && buf[len - 1] == '.')
+            buf[--len] = '\0';
+    }
+    return buf;
+}
+
+static const char *name_of(const cp_analysis *a)
+{
+    return a->input.name[0] ? a->input.name : "case";
+}
+
+static const char *title_of(const cp_analysis *a)
+{
+    return a->input.title[0] ? a->input.title : name_of(a);
+}
+
+/* Append printf text to a growing caption. */
+static void cat(char *buf, size_t n, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+static void cat(char *buf, size_t n, const char *fmt, ...)
+{
+    size_t len = strlen(buf);
+    if (len + 1 >= n)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf + len, n - len, fmt, ap);
+    va_end(ap);
+}
+
+static void caption_run(char *cap, size_t n, const cp_analysis *a, int with_name)
+{
+    char b1[32], b2[32], b3[32], b4[32];
+    const cp_run *r = &a->nonlinear;
+    if (with_name)
+        cat(cap, n, "%s: ", name_of(a));
+    cat(cap, n, "Δt = %s s, e = %s, f₁ = %s, f₂ = %s", num(r->dt, 3, b1, sizeof b1),
+        num(r->e, 3, b2, sizeof b2), num(a->input.struck.brake, 3, b3, sizeof b3),
+        num(a->input.striking.brake, 3, b4, sizeof b4));
+}
+
+static void caption_contact(char *cap, size_t n, const cp_analysis *a)
+{
+    char b1[32], b2[32], b3[32], b4[32], b5[32], b6[32];
+    const cp_contact *k = &a->input.contact;
+    if (k->a == 1.0 && k->b == 1.0 && k->c == 1.0)
+        cat(cap, n, "; k = %s kN/m, c′d = %s kN·s/m², a = b = c = 1, d = %s",
+            num(k->k / 1e3, 1, b1, sizeof b1), num(k->cd / 1e3, 1, b2, sizeof b2),
+            num(k->d, 2, b3, sizeof b3));
+    else
+        cat(cap, n, "; k = %s, c′d = %s (SI), a = %s, b = %s, c = %s, d = %s",
+            num(k->k, 0, b1, sizeof b1), num(k->cd, 0, b2, sizeof b2),
+            num(k->a, 2, b3, sizeof b3), num(k->b, 2, b4, sizeof b4),
+            num(k->c, 2, b5, sizeof b5), num(k->d, 2, b6, sizeof b6));
+}
+
+/* End of the time axis for a pulse figure: 1.5 x the longest contact, within
+ * the histories. */
+static double pulse_xmax(const cp_analysis *const *a, size_t n)
+{
+    double dt = 0.0, tend = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        const cp_history *h = &a[i]->nonlinear.hist;
+        dt = fmax(dt, a[i]->nonlinear.dt);
+        tend = fmax(tend, h->t[h->n - 1]);
+    }
+    double x = 1.5 * dt;
+    return x > 0.0 && x < tend ? x : tend;
+}
+
+static cp_status event_lines(cp_panel *p, const cp_analysis *const *a, size_t n, int with_tp,
+                             cp_error *err)
+{
+    char b[32], lab[64];
+    for (size_t i = 0; i < n; i++) {
+        const cp_run *r = &a[i]->nonlinear;
+        if (with_tp && n == 1 && r->t_p > 0.0) {
+            snprintf(lab, sizeof lab, "tₚ = %s s", num(r->t_p, 3, b, sizeof b));
+            if (cp_panel_add_vline(p, r->t_p, lab, err) != CP_OK)
+                return err ? err->status : CP_ERR_NOMEM;
+        }
+        if (r->dt > 0.0) {
+            snprintf(lab, sizeof lab, "Δt = %s s", num(r->dt, 3, b, sizeof b));
+            if (cp_panel_add_vline(p, r->dt, lab, err) != CP_OK)
+                return err ? err->status : CP_ERR_NOMEM;
+        }
+    }
+    return CP_OK;
+}
+
+/* --- panels -------------------------------------------------------------------- */
+
+#define TRY(x)                                                                            \
+    do {                                                                                  \
+        cp_status st_ = (x);                                                              \
+        if (st_ != CP_OK)                                                                 \
+            return st_;                                                                   \
+    } while (0)
+
+static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
+                             const cp_figure_opts *o, int events, cp_error *err)
+{
+    TRY(cp_panel_set_labels(p, "Time t (s)", "Contact force F (kN)"));
+    if (o->us_units)
+        TRY(cp_panel_set_y2(p, 1000.0 / LBF_N, "F (lbf)", err));
+    for (size_t i = 0; i < n; i++) {
+        const cp_history *h = &a[i]->nonlinear.hist;
+        cp_series_style st = style(i, i);
+        TRY(add_scaled(p, h->t, 1.0, h->force, 1e-3, h->n,
+                       n == 1 ? "nonlinear (Eq 6, 7)" : name_of(a[i]), &st, err));
+    }
+    if (o->overlay_linear) {
+        const cp_analysis *a0 = a[0];
+        const cp_history *ha = &a0->lin_a.run.hist;
+        cp_series_style st = style(n, 1);
+        if (ha->n > 1)
+            TRY(add_scaled(p, ha->t, 1.0, ha->force, 1e-3, ha->n, "linear A (Eq 2, 3)", &st,
+                           err));
+        const cp_history *hb = &a0->lin_b.run.hist;
+        st = style(n + 1, 3);
+        if (a0->have_lin_b && hb->n > 1)
+            TRY(add_scaled(p, hb->t, 1.0, hb->force, 1e-3, hb->n, "linear B (simulated Δt)",
+                           &st, err));
+    }
+    if (events)
+        TRY(event_lines(p, a, n, 1, err));
+    return CP_OK;
+}
+
+static cp_status accel_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
+                             const cp_figure_opts *o, int events, cp_error *err)
+{
+    double g = a[0]->input.g;
+    TRY(cp_panel_set_labels(p, "Time t (s)", "Acceleration (g)"));
+    if (o->us_units)
+        TRY(cp_panel_set_y2(p, g / FT_M, "Acceleration (ft/s²)", err));
+    else
+        TRY(cp_panel_set_y2(p, g, "Acceleration (m/s²)", err));
+    char lab[CP_NAME_MAX + 32], b[32];
+    for (size_t i = 0; i < n; i++) {
+        const cp_run *r = &a[i]->nonlinear;
+        const cp_history *h = &r->hist;
+        double gi = a[i]->input.g;
+        cp_series_style s1 = style(0, i), s2 = style(1, i);
+        snprintf(lab, sizeof lab, n == 1 ? "struck car (1)" : "struck car, %s", name_of(a[i]));
+        TRY(add_scaled(p, h->t, 1.0, h->a1, 1.0 / gi, h->n, lab, &s1, err));
+        snprintf(lab, sizeof lab, n == 1 ? "striking car (2)" : "striking car, %s",
+                 name_of(a[i]));
+        TRY(add_scaled(p, h->t, 1.0, h->a2, 1.0 / gi, h->n, lab, &s2, err));
+        int label_peaks = n <= 2;
+        snprintf(lab, sizeof lab, "%s g", num(r->peak_accel1 / gi, 2, b, sizeof b));
+        TRY(cp_panel_add_point(p, r->t_peak_accel1, r->peak_accel1 / gi, s1.color,
+                               label_peaks ? lab : NULL, err));
+        snprintf(lab, sizeof lab, "%s g", num(r->peak_accel2 / gi, 2, b, sizeof b));
+        TRY(cp_panel_add_point(p, r->t_peak_accel2, r->peak_accel2 / gi, s2.color,
+                               label_peaks ? lab : NULL, err));
+    }
+    if (events)
+        TRY(event_lines(p, a, n, 0, err));
+    return CP_OK;
+}
+
+static cp_status velocity_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
+                                const cp_figure_opts *o, int events, cp_error *err)
+{
+    TRY(cp_panel_set_labels(p, "Time t (s)", "Velocity (m/s)"));
+    if (o->us_units)
+        TRY(cp_panel_set_y2(p, 1.0 / MPH_MS, "Velocity (mph)", err));
+    char lab[CP_NAME_MAX + 32];
+    for (size_t i = 0; i < n; i++) {
+        const cp_history *h = &a[i]->nonlinear.hist;
+        cp_series_style s1 = style(0, i), s2 = style(1, i);
+        snprintf(lab, sizeof lab, n == 1 ? "struck car (1)" : "struck car, %s", name_of(a[i]));
+        TRY(add_scaled(p, h->t, 1.0, h->v1, 1.0, h->n, lab, &s1, err));
+        snprintf(lab, sizeof lab, n == 1 ? "striking car (2)" : "striking car, %s",
+                 name_of(a[i]));
+        TRY(add_scaled(p, h->t, 1.0, h->v2, 1.0, h->n, lab, &s2, err));
+    }
+    if (events)
+        TRY(event_lines(p, a, n, 0, err));
+    return CP_OK;
+}
+
+static cp_status crush_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
+                             const cp_figure_opts *o, cp_error *err)
+{
+    TRY(cp_panel_set_labels(p, "Time t (s)", "Crush δ = x₂ − x₁ (mm)"));
+    if (o->us_units)
+        TRY(cp_panel_set_y2(p, 1.0 / MM_PER_IN, "δ (in)", err));
+    for (size_t i = 0; i < n; i++) {
+        const cp_history *h = &a[i]->nonlinear.hist;
+        cp_series_style st = style(i, i);
+        TRY(add_scaled(p, h->t, 1.0, h->delta, 1e3, h->n, n == 1 ? NULL : name_of(a[i]), &st,
+                       err));
+    }
+    return event_lines(p, a, n, 1, err);
+}
+
+static cp_status hysteresis_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
+                                  const cp_figure_opts *o, cp_error *err)
+{
+    TRY(cp_panel_set_labels(p, "Crush δ (mm)", "Contact force F (kN)"));
+    TRY(cp_panel_set_margins(p, 0.05, 0.05, err));
+    if (o->us_units)
+        TRY(cp_panel_set_y2(p, 1000.0 / LBF_N, "F (lbf)", err));
+    for (size_t i = 0; i < n; i++) {
+        const cp_run *r = &a[i]->nonlinear;
+        const cp_history *h = &r->hist;
+        size_t m = 0;
+        /* The loop of the contact only: samples up to and including t = dt. */
+        while (m < h->n && h->t[m] <= r->dt * (1.0 + 1e-12))
+            m++;
+        cp_series_style st = style(i, i);
+        TRY(add_scaled(p, h->delta, 1e3, h->force, 1e-3, m, n == 1 ? NULL : name_of(a[i]),
+                       &st, err));
+    }
+    return CP_OK;
+}
+
+static cp_status overlay_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
+                               const cp_figure_opts *o, cp_error *err)
+{
+    double g = a[0]->input.g;
+    TRY(cp_panel_set_labels(p, "Time t (s)", "Struck car acceleration (g)"));
+    if (o->us_units)
+        TRY(cp_panel_set_y2(p, g / FT_M, "Acceleration (ft/s²)", err));
+    else
+        TRY(cp_panel_set_y2(p, g, "Acceleration (m/s²)", err));
+    for (size_t i = 0; i < n; i++) {
+        const cp_history *h = &a[i]->nonlinear.hist;
+        cp_series_style st = style(i, 0);
+        TRY(add_scaled(p, h->t, 1.0, h->a1, 1.0 / a[i]->input.g, h->n, title_of(a[i]), &st,
+                       err));
+    }
+    return CP_OK;
+}
+
+/* --- figures ----------------------------------------------------------------------- */
+
+static cp_status build(cp_figure *fig, cp_figure_kind kind, const cp_analysis *const *a,
+                       size_t n, const cp_figure_opts *o, cp_error *err)
+{
+    cp_panel *p;
+    TRY(cp_figure_add_panel(fig, &p, err));
+    switch (kind) {
+    case CP_FIGURE_FORCE:
+        TRY(force_panel(p, a, n, o, 1, err));
+        TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
+        break;
+    case CP_FIGURE_ACCEL: TRY(accel_panel(p, a, n, o, 1, err)); break;
+    case CP_FIGURE_VELOCITY: TRY(velocity_panel(p, a, n, o, 1, err)); break;
+    case CP_FIGURE_CRUSH:
+        TRY(crush_panel(p, a, n, o, err));
+        TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
+        break;
+    case CP_FIGURE_HYSTERESIS: TRY(hysteresis_panel(p, a, n, o, err)); break;
+    case CP_FIGURE_SUMMARY: {
+        cp_panel *p2, *p3;
+        TRY(cp_figure_add_panel(fig, &p2, err));
+        TRY(cp_figure_add_panel(fig, &p3, err));
+        cp_figure_share_x(fig, 1);
+        TRY(force_panel(p, a, n, o, 1, err));
+        TRY(accel_panel(p2, a, n, o, 0, err));
+        TRY(velocity_panel(p3, a, n, o, 0, err));
+        break;
+    }
+    case CP_FIGURE_STRUCK_ACCEL_OVERLAY: TRY(overlay_panel(p, a, n, o, err)); break;
+    }
+    return CP_OK;
+}
+
+static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_analysis *const *a,
+                         size_t na, const cp_figure_opts *o)
+{
+    cap[0] = '\0';
+    if (na == 1) {
+        cat(cap, n, "%s: ", title_of(a[0]));
+        caption_run(cap, n, a[0], 0);
+        caption_contact(cap, n, a[0]);
+        cat(cap, n, ".");
+    } else {
+        for (size_t i = 0; i < na; i++) {
+            if (i)
+                cat(cap, n, "; ");
+            caption_run(cap, n, a[i], 1);
+        }
+        cat(cap, n, ". Line styles: ");
+        for (size_t i = 0; i < na; i++)
+            cat(cap, n, "%s%s %s", i ? ", " : "", name_of(a[i]),
+                i % 4 == 0 ? "solid" : i % 4 == 1 ? "dashed" : i % 4 == 2 ? "dotted" : "dash-dot");
+        cat(cap, n, ".");
+        if (kind == CP_FIGURE_STRUCK_ACCEL_OVERLAY) {
+            /* One colour per analysis, all solid. */
+            char *ls = strstr(cap, " Line styles: ");
+            if (ls)
+                *ls = '\0';
+        }
+    }
+    if (kind == CP_FIGURE_FORCE && o->overlay_linear) {
+        char b1[32], b2[32], b3[32], b4[32];
+        const cp_linear *la = &a[0]->lin_a, *lb = &a[0]->lin_b;
+        cat(cap, n, " Linear A: k_L = %s kN/m, c_L = %s kN·s/m (Eq 2, 3: Δt = %s s, e = %s).",
+            num(la->k / 1e3, 1, b1, sizeof b1), num(la->c / 1e3, 2, b2, sizeof b2),
+            num(la->dt_nominal, 3, b3, sizeof b3), num(la->e_nominal, 3, b4, sizeof b4));
+        if (a[0]->have_lin_b) {
+            cat(cap, n,
+                " Linear B: k_L = %s kN/m, c_L = %s kN·s/m (Eq 2, 3: Δt = %s s, e = %s",
+                num(lb->k / 1e3, 1, b1, sizeof b1), num(lb->c / 1e3, 2, b2, sizeof b2),
+                num(lb->dt_nominal, 3, b3, sizeof b3), num(lb->e_nominal, 3, b4, sizeof b4));
+            const cp_published *pb = &a[0]->input.published;
+            if (pb->lin_b_dt_nominal.set && pb->lin_b_e_nominal.set)
+                cat(cap, n, "; the paper gives %s s, %s",
+                    num(pb->lin_b_dt_nominal.value, 3, b1, sizeof b1),
+                    num(pb->lin_b_e_nominal.value, 3, b2, sizeof b2));
+            cat(cap, n, ").");
+        } else {
+            cat(cap, n, " Linear B not found: %s.", a[0]->lin_b_msg);
+        }
+    }
+}
+
+cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size_t n,
+                          const cp_figure_opts *o, cp_figure **out, cp_error *err)
+{
+    *out = NULL;
+    cp_figure_opts def;
+    cp_figure_opts_default(&def);
+    if (!o)
+        o = &def;
+    if ((unsigned)kind >= CP_FIGURE_KIND_COUNT)
+        return cp_error_set(err, CP_ERR_INPUT, "figure kind %d: unknown", (int)kind);
+    if (!a || n == 0 || n > CP_FIGURE_MAX_ANALYSES)
+        return cp_error_set(err, CP_ERR_INPUT, "figure %s: expected 1 to %d analyses, found %zu",
+                            kind_names[kind], CP_FIGURE_MAX_ANALYSES, a ? n : 0);
+    for (size_t i = 0; i < n; i++) {
+        if (!a[i])
+            return cp_error_set(err, CP_ERR_INPUT, "figure %s: analysis %zu is missing",
+                                kind_names[kind], i + 1);
+        if (a[i]->nonlinear.hist.n < 2)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "figure %s: scenario %s has no time histories (run it with "
+                                "CP_SIM_HISTORY)",
+                                kind_names[kind], name_of(a[i]));
+    }
+    cp_figure *fig;
+    TRY(cp_figure_new(&fig, err));
+    cp_status st = build(fig, kind, a, n, o, err);
+    if (st == CP_OK && n == 1 && kind != CP_FIGURE_STRUCK_ACCEL_OVERLAY) {
+        static const char *const what[CP_FIGURE_KIND_COUNT] = {
+            "Contact force", "Accelerations", "Velocities", "Crush", "Force against crush",
+            "Force, accelerations and velocities", "Struck car acceleration"};
+        char title[CP_NAME_MAX + 64];
+        snprintf(title, sizeof title, "%s — %s", what[kind], name_of(a[0]));
+        st = cp_figure_set_title(fig, title, err);
+    }
+    if (st == CP_OK) {
+        if (o->caption) {
+            st = cp_figure_set_caption(fig, o->caption, err);
+        } else {
+            size_t cap_n = 4096;
+            char *cap = malloc(cap_n);
+            if (!cap) {
+                st = cp_error_set(err, CP_ERR_NOMEM, "out of memory for a caption");
+            } else {
+                auto_caption(cap, cap_n, kind, a, n, o);
+                st = cp_figure_set_caption(fig, cap, err);
+                free(cap);
+            }
+        }
+    }
+    if (st != CP_OK) {
+        cp_figure_free(fig);
+        return st;
+    }
+    *out = fig;
+    return CP_OK;
+}
+
+/* --- the paper's figures --------------------------------------------------------- */
+
+static cp_status write_both(const cp_figure *fig, const char *dir, const char *stem, double w,
+                            double h, double dpi, size_t *count, cp_error *err)
+{
+    static const char *const ext[2] = {"png", "pdf"};
+    char path[CP_PATH_MAX];
+    for (int k = 0; k < 2; k++) {
+        int len = snprintf(path, sizeof path, "%s/%s.%s", dir, stem, ext[k]);
+        if (len < 0 || (size_t)len >= sizeof path)
+            return cp_error_set(err, CP_ERR_INPUT, "output directory path is too long: %.60s...",
+                                dir);
+        TRY(cp_cairo_write(fig, path, w, h, dpi, err));
+        (*count)++;
+    }
+    return CP_OK;
+}
+
+/* Nonlinear run only, with histories, as an analysis (the linear models and
+ * impulse-momentum are not drawn on these figures). */
+static cp_status run_nonlinear(cp_solver *s, const cp_case *c, cp_analysis *an, cp_error *err)
+{
+    an->input = *c;
+    cp_status st = cp_simulate(s, c, CP_SIM_HISTORY, &an->nonlinear, err);
+    if (st != CP_OK)
+        cp_error_prefix(err, "scenario %s: ", c->name);
+    return st;
+}
+
+static cp_status paper_figure(cp_figure_kind kind, const cp_analysis *const *a, size_t n,
+                              const cp_figure_opts *o, const char *title, const char *dir,
+                              const char *stem, double dpi, size_t *count, cp_error *err)
+{
+    cp_figure *fig;
+    TRY(cp_figure_build(kind, a, n, o, &fig, err));
+    double w, h;
+    cp_figure_default_size(kind, &w, &h);
+    cp_status st = cp_figure_set_title(fig, title, err);
+    if (st == CP_OK)
+        st = write_both(fig, dir, stem, w, h, dpi, count, err);
+    cp_figure_free(fig);
+    return st;
+}
+
+/* Figs 2, 3 trend: e and dt of the no-braking case against closing speed. */
+static cp_status restitution_sweep(cp_solver *s, const cp_case *base, const char *dir,
+                                   double dpi, size_t *count, cp_error *err)
+{
+    enum { NV = 42 };
+    double v[NV], e[NV], dt[NV];
+    cp_run r;
+    cp_run_init(&r);
+    cp_status st = CP_OK;
+    for (int i = 0; i < NV && st == CP_OK; i++) {
+        cp_case c = *base;
+        v[i] = 0.5 + (4.6 - 0.5) * i / (NV - 1);
+        c.struck.speed = 0.0;
+        c.striking.speed = v[i];
+        c.struck.brake = 0.0;
+        c.striking.brake = 0.0;
+        st = cp_simulate(s, &c, CP_SIM_CONTACT_ONLY, &r, err);
+        if (st != CP_OK)
+            cp_error_prefix(err, "closing speed %.2f m/s: ", v[i]);
+        e[i] = r.e;
+        dt[i] = r.dt;
+    }
+    cp_run_free(&r);
+    if (st != CP_OK)
+        return st;
+    cp_figure *fig;
+    TRY(cp_figure_new(&fig, err));
+    cp_panel *pe, *pd;
+    cp_series_style ms = cp_series_style_default(0);
+    ms.marker = CP_MARKER_CIRCLE;
+    ms.marker_size = 4.0;
+    ms.width = 1.2;
+    cp_series_style md = ms;
+    md.color = cp_plot_color(1);
+    char cap[1024], b1[32], b2[32];
+    snprintf(cap, sizeof cap,
+             "Nonlinear model of the test without braking (k = %s kN/m, c′d = %s kN·s/m², "
+             "a = b = c = 1, d = 3), struck car at rest, closing speed 0.5 to 4.6 m/s. "
+             "The paper's tests (Figs 2, 3): e falls with closing speed, roughly 0.6 to 0.2; "
+             "Δt = 0.133 ± 0.031 s.",
+             num(base->contact.k / 1e3, 1, b1, sizeof b1),
+             num(base->contact.cd / 1e3, 1, b2, sizeof b2));
+    if ((st = cp_figure_add_panel(fig, &pe, err)) == CP_OK &&
+        (st = cp_figure_add_panel(fig, &pd, err)) == CP_OK &&
+        (st = cp_figure_set_title(fig, "Restitution and contact duration against closing speed",
+                                  err)) == CP_OK &&
+        (st = cp_figure_set_caption(fig, cap, err)) == CP_OK &&
+        (st = cp_panel_set_labels(pe, "Closing speed v₂ − v₁ (m/s)", "Restitution e")) ==
+            CP_OK &&
+        (st = cp_panel_set_labels(pd, "Closing speed v₂ − v₁ (m/s)", "Contact duration Δt (s)")) ==
+            CP_OK &&
+        (st = cp_panel_set_xlim(pe, 0.0, 5.0, err)) == CP_OK &&
+        (st = cp_panel_set_xlim(pd, 0.0, 5.0, err)) == CP_OK &&
+        (st = cp_panel_add_series(pe, v, e, NV, NULL, &ms, err)) == CP_OK &&
+        (st = cp_panel_add_series(pd, v, dt, NV, NULL, &md, err)) == CP_OK) {
+        cp_figure_share_x(fig, 1);
+        st = write_both(fig, dir, "fig02_03_restitution_duration", 6.4 * 72, 6.0 * 72, dpi,
+                        count, err);
+    }
+    cp_figure_free(fig);
+    return st;
+}
+
+static const cp_case *need(const cp_caseset *cs, const char *name, cp_error *err)
+{
+    const cp_case *c = cp_caseset_find(cs, name);
+    if (!c)
+        cp_error_set(err, CP_ERR_INPUT,
+                     "%s: no scenario '%s'; the paper's figures need the scenarios of "
+                     "templates/brach2003.ini",
+                     cs->source, name);
+    return c;
+}
+
+cp_status cp_figures_paper(const cp_caseset *cs, const char *dir, double dpi,
+                           size_t *n_written, cp_error *err)
+{
+    size_t count = 0;
+    if (n_written)
+        *n_written = 0;
+    struct stat sb;
+    if (!dir || stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        return cp_error_set(err, CP_ERR_IO, "%s: output directory does not exist",
+                            dir ? dir : "(null)");
+    if (access(dir, W_OK) != 0)
+        return cp_error_set(err, CP_ERR_IO, "%s: output directory is not writable", dir);
+    static const char *const names[] = {"struck-braked", "struck-braked-f050",
+                                        "striking-braked", "shape-A", "shape-B", "shape-C",
+                                        "shape-D"};
+    enum { NS = sizeof names / sizeof names[0] };
+    const cp_case *sc[NS];
+    for (int i = 0; i < NS; i++)
+        if (!(sc[i] = need(cs, names[i], err)))
+            return CP_ERR_INPUT;
+
+    cp_solver *s = NULL;
+    cp_analysis base, an[NS];
+    cp_analysis_init(&base);
+    for (int i = 0; i < NS; i++)
+        cp_analysis_init(&an[i]);
+    cp_status st = cp_solver_new(&s, err);
+    if (st == CP_OK)
+        st = cp_analyze(s, &cs->cases[0], CP_SIM_HISTORY, &base, err);
+    for (int i = 0; i < NS && st == CP_OK; i++)
+        st = run_nonlinear(s, sc[i], &an[i], err);
+
+    cp_figure_opts o;
+    cp_figure_opts_default(&o);
+    const cp_analysis *one[1], *two[2], *four[4];
+    if (st == CP_OK) {
+        one[0] = &base;
+        st = paper_figure(CP_FIGURE_FORCE, one, 1, &o,
+                          "Fig 6 — nonlinear contact force, no braking", dir, "fig06_force",
+                          dpi, &count, err);
+    }
+    if (st == CP_OK) {
+        o.overlay_linear = 1;
+        st = paper_figure(CP_FIGURE_FORCE, one, 1, &o,
+                          "Fig 7 — linear curves A and B with the nonlinear pulse", dir,
+                          "fig07_linear", dpi, &count, err);
+        o.overlay_linear = 0;
+    }
+    if (st == CP_OK) {
+        one[0] = &an[0];
+        st = paper_figure(CP_FIGURE_ACCEL, one, 1, &o,
+                          "Fig 8 — struck car braked, f₁ = 0.35: accelerations", dir,
+                          "fig08_struck_braked_f035", dpi, &count, err);
+    }
+    if (st == CP_OK) {
+        one[0] = &an[1];
+        st = paper_figure(CP_FIGURE_ACCEL, one, 1, &o,
+                          "Fig 9 — struck car braked, f₁ = 0.50: accelerations", dir,
+                          "fig09_struck_braked_f050", dpi, &count, err);
+    }
+    if (st == CP_OK) {
+        one[0] = &an[0];
+        st = paper_figure(CP_FIGURE_VELOCITY, one, 1, &o,
+                          "Fig 10 — velocities with the braked struck car, f₁ = 0.35", dir,
+                          "fig10_velocity_struck_braked", dpi, &count, err);
+    }
+    if (st == CP_OK) {
+        for (int i = 0; i < 4; i++)
+            four[i] = &an[3 + i];
+        st = paper_figure(CP_FIGURE_STRUCK_ACCEL_OVERLAY, four, 4, &o,
+                          "Fig 13 — pulse shapes A to D (Table 2)", dir, "fig13_pulse_shapes",
+                          dpi, &count, err);
+    }
+    if (st == CP_OK) {
+        two[0] = &base;
+        two[1] = &an[2];
+        st = paper_figure(CP_FIGURE_ACCEL, two, 2, &o,
+                          "Fig 14 — striking car braked, f₂ = 0.35 (dashed), no braking (solid)",
+                          dir, "fig14_striking_braked", dpi, &count, err);
+    }
+    if (st == CP_OK)
+        st = restitution_sweep(s, &cs->cases[0], dir, dpi, &count, err);
+
+    for (int i = 0; i < NS; i++)
+        cp_analysis_free(&an[i]);
+    cp_analysis_free(&base);
+    cp_solver_free(s);
+    if (n_written)
+        *n_written = count;
+    return st;
+}
