@@ -286,6 +286,8 @@ static void test_csv(void **state)
         "t_s,x1_m,v1_m_s,a1_m_s2,x2_m,v2_m_s,a2_m_s2,delta_m,ddelta_m_s,force_N\n";
     assert_int_equal(strncmp(text, header, strlen(header)), 0);
     assert_int_equal(count_lines(text), h->n + 1);
+    assert_null(strstr(text, ",-0,")); /* a zero is written without sign */
+    assert_null(strstr(text, ",-0\n"));
     /* A row in the middle reads back to the history's values (9 digits). */
     size_t want_row = h->n / 2;
     const char *p = text;

@@ -557,7 +557,9 @@ static void out_csv_text(FILE *f, const char *s)
 
 static void out_csv_num(FILE *f, double v)
 {
-    if (isfinite(v))
+    if (v == 0.0)
+        fputc('0', f); /* also for -0.0: "-0" reads as a sign where there is none */
+    else if (isfinite(v))
         fprintf(f, "%.9g", v);
     /* else an empty field: CSV readers take it as missing */
 }
