@@ -105,12 +105,19 @@ static cp_status newton(fit_ctx *x, double p[2], cp_fit *out)
         /* Forward-difference Jacobian in the log variables. */
         double J[2][2];
         for (int j = 0; j < 2; j++) {
-            double q[2] = {p[0], p[1]}, rq[2];
-            q[j] += FIT_FD_STEP;
-            if ((st = residual(x, q, rq, NULL, NULL)) != CP_OK)
+            double q[2] = {p[0], p[1]}, rq[2], h = FIT_FD_STEP;
+            q[j] += h;
+            st = residual(x, q, rq, NULL, NULL);
+            if (st != CP_OK && st != CP_ERR_NOMEM) {
+                /* The run failed just beside p: difference the other way. */
+                h = -h;
+                q[j] = p[j] + h;
+                st = residual(x, q, rq, NULL, NULL);
+            }
+            if (st != CP_OK)
                 return st;
-            J[0][j] = (rq[0] - r[0]) / FIT_FD_STEP;
-            J[1][j] = (rq[1] - r[1]) / FIT_FD_STEP;
+            J[0][j] = (rq[0] - r[0]) / h;
+            J[1][j] = (rq[1] - r[1]) / h;
         }
         double det = J[0][0] * J[1][1] - J[0][1] * J[1][0];
         double scale = fabs(J[0][0] * J[1][1]) + fabs(J[0][1] * J[1][0]);
