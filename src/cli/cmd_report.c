@@ -1,12 +1,151 @@
-/* cmd_report.c — `crashpulse report` (placeholder until its layer lands). */
+/* cmd_report.c — `crashpulse report`: the PDF expert report of a case file
+ * (every scenario by default), laid out by a template (report.h). */
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
 
 #include "cli/cli.h"
+#include "crashpulse/analysis.h"
+#include "crashpulse/fileio.h"
+#include "crashpulse/report.h"
+
+static void help(void)
+{
+    printf("usage: crashpulse report [CASE] [--template FILE] [--scenario NAME|all]\n"
+           "                         [--set SECTION.KEY=VALUE]... [-o FILE.pdf] [--figures DIR]\n\n"
+           "Write a PDF report of the case: title page with provenance, inputs, the\n"
+           "results in the layout of the paper's Table 1, linear curves A and B,\n"
+           "figures, notes on events and differences from the paper, and a summary.\n\n"
+           "  CASE               case file (default: templates/brach2003.ini)\n"
+           "  --template FILE    report template (default: templates/report-full.tmpl;\n"
+           "                     templates/report-summary.tmpl is a one-page summary)\n"
+           "  --scenario NAME    one scenario, or 'all' (default: all)\n"
+           "  --set K=V          override a case key in every scenario; repeatable\n"
+           "  -o FILE.pdf        output (default: reports/<case name>.pdf)\n"
+           "  --figures DIR      also write every figure as PNG and PDF into DIR\n\n"
+           "SOURCE_DATE_EPOCH (seconds since 1970) fixes the report date; with it the\n"
+           "PDF is byte-for-byte reproducible.\n");
+}
+
+/* reports/<basename of case without extension>.pdf */
+static int default_output(const char *case_path, char *out, size_t n)
+{
+    const char *base = strrchr(case_path, '/');
+    base = base ? base + 1 : case_path;
+    size_t len = strlen(base);
+    const char *dot = strrchr(base, '.');
+    if (dot && dot != base)
+        len = (size_t)(dot - base);
+    struct stat st;
+    if (stat("reports", &st) != 0 && mkdir("reports", 0777) != 0)
+        return -1;
+    snprintf(out, n, "reports/%.*s.pdf", (int)len, base);
+    return 0;
+}
+
+static int option_value(int argc, char **argv, int *i, const char *name, const char **val)
+{
+    size_t n = strlen(name);
+    if (strcmp(argv[*i], name) == 0) {
+        if (*i + 1 >= argc)
+            return -1;
+        *val = argv[*i + 1];
+        *i += 2;
+        return 1;
+    }
+    if (strncmp(argv[*i], name, n) == 0 && argv[*i][n] == '=') {
+        *val = argv[*i] + n + 1;
+        *i += 1;
+        return 1;
+    }
+    return 0;
+}
 
 int cp_cmd_report(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "crashpulse report: not available in this build\n");
-    return CP_EXIT_FAILURE;
+    cp_cli_case opt = {0};
+    const char *tmpl_path = NULL, *out = NULL, *figdir = NULL;
+    for (int i = 1; i < argc;) {
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            help();
+            return CP_EXIT_OK;
+        }
+        int r = option_value(argc, argv, &i, "--template", &tmpl_path);
+        if (r == 0)
+            r = option_value(argc, argv, &i, "-o", &out);
+        if (r == 0)
+            r = option_value(argc, argv, &i, "--output", &out);
+        if (r == 0)
+            r = option_value(argc, argv, &i, "--figures", &figdir);
+        if (r < 0)
+            return cp_cli_usage("report", "option '%s' needs a value", argv[i]);
+        if (r > 0)
+            continue;
+        r = cp_cli_case_arg(&opt, argc, argv, &i);
+        if (r < 0)
+            return CP_EXIT_USAGE;
+        if (r > 0)
+            continue;
+        return cp_cli_usage("report", "unknown option '%s'", argv[i]);
+    }
+    if ((out && !*out) || (figdir && !*figdir) || (tmpl_path && !*tmpl_path))
+        return cp_cli_usage("report", "empty file name given to an option");
+
+    char def_case[CP_PATH_MAX];
+    if (!opt.case_path)
+        opt.case_path = cp_data_path(def_case, sizeof def_case, "templates", "brach2003.ini");
+
+    cp_caseset cs;
+    size_t *sel, n_sel;
+    int rc = cp_cli_load(&opt, "all", &cs, &sel, &n_sel);
+    if (rc != CP_EXIT_OK)
+        return rc;
+
+    cp_error err;
+    cp_error_clear(&err);
+    cp_report_template *tmpl = NULL;
+    cp_status st = cp_report_template_load(tmpl_path, &tmpl, &err);
+
+    char def_out[CP_PATH_MAX];
+    if (st == CP_OK && !out) {
+        if (default_output(opt.case_path, def_out, sizeof def_out) != 0)
+            st = cp_error_set(&err, CP_ERR_IO, "cannot create the directory reports/ for the "
+                                               "default output (give -o FILE.pdf)");
+        out = def_out;
+    }
+
+    cp_solver *solver = NULL;
+    cp_analysis *an = calloc(n_sel, sizeof *an);
+    const cp_analysis **ptrs = calloc(n_sel, sizeof *ptrs);
+    size_t done = 0;
+    if (st == CP_OK)
+        st = (an && ptrs) ? cp_solver_new(&solver, &err)
+                          : cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
+    for (size_t k = 0; st == CP_OK && k < n_sel; k++) {
+        cp_analysis_init(&an[k]);
+        done = k + 1;
+        st = cp_analyze(solver, &cs.cases[sel[k]], CP_SIM_HISTORY, &an[k], &err);
+        if (st != CP_OK)
+            cp_error_prefix(&err, "scenario %s: ", cs.cases[sel[k]].name);
+        ptrs[k] = &an[k];
+    }
+    if (st == CP_OK) {
+        cp_report_opts ro;
+        cp_report_opts_default(&ro);
+        ro.case_path = opt.case_path;
+        ro.out_path = out;
+        ro.figures_dir = figdir;
+        st = cp_report_write(tmpl, &ro, ptrs, n_sel, &err);
+    }
+    rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
+    for (size_t k = 0; k < done; k++)
+        cp_analysis_free(&an[k]);
+    free(an);
+    free(ptrs);
+    cp_solver_free(solver);
+    cp_report_template_free(tmpl);
+    free(sel);
+    cp_caseset_free(&cs);
+    return rc;
 }

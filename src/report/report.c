@@ -1,0 +1,828 @@
+/*
+ * report.c — the report builder (report.h): walks the template's sections
+ * and items, fills tables from the analyses, draws figures as vector
+ * graphics through the libharu canvas, then adds running headers and
+ * footers ("n of N" needs the final page count), the outline and the
+ * document info, and serialises the PDF.
+ */
+#include "crashpulse/report.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "crashpulse/cairo_out.h"
+#include "crashpulse/figures.h"
+#include "crashpulse/fileio.h"
+#include "crashpulse/hpdf_canvas.h"
+#include "crashpulse/plot.h"
+#include "crashpulse/units.h"
+#include "report/fields.h"
+#include "report/layout.h"
+#include "report/provenance.h"
+#include "report/sink.h"
+#include "report/template.h"
+
+#define BODY_SIZE 9.5
+#define TABLE_SIZE 8.5
+#define TEXT_MAX 16384
+#define DASH "–" /* a value that does not exist for this column */
+
+/* A figure kept for --figures until the PDF itself has been written. */
+typedef struct kept_figure {
+    cp_figure *fig;
+    char name[160];
+    double w, h;
+} kept_figure;
+
+typedef struct builder {
+    const cp_report_template *t;
+    const cp_report_opts *o;
+    const cp_analysis *const *a;
+    size_t n;
+    cp_report_meta meta;
+    char case_sha[65], date[32], title[512], solver[160];
+    cp_field_ctx ctx;
+    cp_hpdf *doc;
+    cp_layout lay;
+    int heading_id;  /* bookmark of the last level-1 heading */
+    size_t scenario; /* index into a of the scenario being laid out */
+    kept_figure *kept;
+    size_t n_kept, cap_kept;
+    int keep_figures;
+    cp_status st;
+    cp_error *err;
+} builder;
+
+static int failed(const builder *b) { return b->st != CP_OK; }
+
+static void expand(builder *b, const char *text, char *out, size_t n)
+{
+    cp_field_expand(&b->ctx, text ? text : "", out, n);
+}
+
+/* ---- formatting helpers --------------------------------------------------- */
+
+static double to_unit(const char *unit, cp_dim dim, double g, double si)
+{
+    double f = 1.0;
+    if (cp_units_factor(unit, dim, g, &f, NULL) != CP_OK)
+        return NAN;
+    return si / f;
+}
+
+/* "1287 kg" / "2837 lb": v in unit with decimals. */
+static char *num_unit(char *buf, size_t n, double si, const char *unit, const char *shown,
+                      cp_dim dim, double g, int decimals)
+{
+    char v[64];
+    cp_field_number(to_unit(unit, dim, g, si), decimals, v, sizeof v);
+    snprintf(buf, n, "%s %s", v, shown);
+    return buf;
+}
+
+static char *plain(char *buf, size_t n, double v, int decimals)
+{
+    return cp_field_number(v, decimals, buf, n);
+}
+
+/* ---- tables ---------------------------------------------------------------- */
+
+static void table_add(builder *b, cp_table *t, int style, const char *c0, const char *c1,
+                      const char *c2, const char *c3)
+{
+    const char *cells[CP_TABLE_MAX_COLS] = {c0, c1, c2, c3};
+    if (!failed(b) && cp_table_add(t, style, cells) != CP_OK)
+        b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+}
+
+static void put_table(builder *b, cp_table *t)
+{
+    if (!failed(b))
+        cp_layout_table(&b->lay, t);
+    cp_table_free(t);
+}
+
+static const char *integrator_name(const cp_case *c)
+{
+    return c->sim.integrator == CP_INTEGRATOR_RKG
+               ? "Runge-Kutta-Gill, fixed step (as in the paper)"
+               : "SUNDIALS ARKODE explicit Runge-Kutta, adaptive, events by root finding";
+}
+
+static void item_provenance(builder *b)
+{
+    const cp_case *c = &b->a[0]->input;
+    cp_table t;
+    cp_table_init(&t, 2, TABLE_SIZE);
+    t.width[0] = 0.28;
+    t.width[1] = 0.72;
+    t.align[1] = CP_ALIGN_LEFT;
+    char buf[4][512];
+    table_add(b, &t, CP_ROW_HEADER, "Provenance", "", NULL, NULL);
+    snprintf(buf[0], sizeof buf[0], "crashpulse %s", CP_VERSION);
+    table_add(b, &t, CP_ROW_BODY, "Program version", buf[0], NULL, NULL);
+    table_add(b, &t, CP_ROW_BODY, "Source revision (git)", CP_GIT_REV, NULL, NULL);
+    table_add(b, &t, CP_ROW_BODY, "Case file", b->meta.case_file, NULL, NULL);
+    table_add(b, &t, CP_ROW_BODY, "Case file SHA-256", b->meta.case_sha256, NULL, NULL);
+    table_add(b, &t, CP_ROW_BODY, "Report template", b->meta.template_file, NULL, NULL);
+    table_add(b, &t, CP_ROW_BODY, "Template SHA-256", b->meta.template_sha256, NULL, NULL);
+    table_add(b, &t, CP_ROW_BODY, "Solver", integrator_name(c), NULL, NULL);
+    snprintf(buf[1], sizeof buf[1], "relative %.3g, absolute %.3g (scaled per state); "
+             "histories sampled every %.3g ms; end of run %.3g s",
+             c->sim.rtol, c->sim.atol, c->sim.sample * 1e3, c->sim.t_end);
+    table_add(b, &t, CP_ROW_BODY, "Tolerances", buf[1], NULL, NULL);
+    snprintf(buf[2], sizeof buf[2], "%.5f m/s²", c->g);
+    table_add(b, &t, CP_ROW_BODY, "Gravity g", buf[2], NULL, NULL);
+    table_add(b, &t, CP_ROW_BODY, "Units",
+              "SI throughout; US customary beside the inputs (1 lb = 0.45359237 kg, "
+              "1 ft = 0.3048 m); accelerations in g", NULL, NULL);
+    snprintf(buf[3], sizeof buf[3], "%s%s", b->date,
+             b->meta.date == b->date ? "" : "");
+    table_add(b, &t, CP_ROW_BODY, "Report date", buf[3], NULL, NULL);
+    /* monospace for the hashes so that they can be compared by eye */
+    t.mono[1] = 0;
+    put_table(b, &t);
+}
+
+static void vehicle_rows(builder *b, cp_table *t, const cp_case *c, const cp_vehicle *v,
+                         const char *role)
+{
+    char head[200], si[4][96], us[4][96];
+    snprintf(head, sizeof head, "%s: %s", role, v->name[0] ? v->name : "(unnamed)");
+    table_add(b, t, CP_ROW_GROUP, head, "", "", NULL);
+    double g = c->g;
+    num_unit(si[0], sizeof si[0], v->mass, "kg", "kg", CP_DIM_MASS, g, 0);
+    num_unit(us[0], sizeof us[0], v->mass, "lb", "lb", CP_DIM_MASS, g, 0);
+    table_add(b, t, CP_ROW_BODY, "mass", si[0], us[0], NULL);
+    num_unit(si[1], sizeof si[1], v->mass * g, "kN", "kN", CP_DIM_FORCE, g, 2);
+    num_unit(us[1], sizeof us[1], v->mass * g, "lbf", "lbf", CP_DIM_FORCE, g, 0);
+    table_add(b, t, CP_ROW_BODY, "weight m·g", si[1], us[1], NULL);
+    char kmh[64], mph[64], fts[64];
+    num_unit(kmh, sizeof kmh, v->speed, "km/h", "km/h", CP_DIM_SPEED, g, 2);
+    snprintf(si[2], sizeof si[2], "%s m/s (%s)", plain(us[3], sizeof us[3], v->speed, 3), kmh);
+    num_unit(mph, sizeof mph, v->speed, "mph", "mph", CP_DIM_SPEED, g, 2);
+    num_unit(fts, sizeof fts, v->speed, "ft/s", "ft/s", CP_DIM_SPEED, g, 2);
+    snprintf(us[2], sizeof us[2], "%s (%s)", mph, fts);
+    table_add(b, t, CP_ROW_BODY, "speed at first contact", si[2], us[2], NULL);
+    if (v->brake > 0) {
+        snprintf(si[3], sizeof si[3], "f = %s (drag %s kN)", plain(us[3], 32, v->brake, 2),
+                 plain(us[0], 32, v->brake * v->mass * g / 1e3, 2));
+    } else {
+        snprintf(si[3], sizeof si[3], "none (f = 0)");
+    }
+    table_add(b, t, CP_ROW_BODY, "braking, Coulomb drag (Eq 4, 5)", si[3], "", NULL);
+}
+
+static void item_inputs(builder *b, const cp_analysis *an)
+{
+    const cp_case *c = &an->input;
+    double g = c->g;
+    cp_table t;
+    cp_table_init(&t, 3, TABLE_SIZE);
+    t.width[0] = 0.40;
+    t.width[1] = 0.32;
+    t.width[2] = 0.28;
+    table_add(b, &t, CP_ROW_HEADER, "Input", "SI", "US customary", NULL);
+    vehicle_rows(b, &t, c, &c->struck, "Struck car (vehicle 1, in front)");
+    vehicle_rows(b, &t, c, &c->striking, "Striking car (vehicle 2, behind)");
+
+    table_add(b, &t, CP_ROW_GROUP, "Contact force (Eq 6, 7)", "", "", NULL);
+    char si[96], us[96], tmp[64];
+    table_add(b, &t, CP_ROW_BODY,
+              "F = c_d sgn(δ') |δ'|^b δ^c + k δ^a,  c_d = c'_d (t/tₚ)^d after tₚ", "", "", NULL);
+    if (c->contact.a == 1.0) {
+        num_unit(si, sizeof si, c->contact.k, "kN/m", "kN/m", CP_DIM_STIFFNESS, g, 2);
+        num_unit(us, sizeof us, c->contact.k, "lb/ft", "lb/ft", CP_DIM_STIFFNESS, g, 0);
+    } else {
+        snprintf(si, sizeof si, "%s N/m^%g", plain(tmp, sizeof tmp, c->contact.k, 1),
+                 c->contact.a);
+        us[0] = '\0';
+    }
+    table_add(b, &t, CP_ROW_BODY, "stiffness k", si, us, NULL);
+    if (c->contact.b == 1.0 && c->contact.c == 1.0) {
+        num_unit(si, sizeof si, c->contact.cd, "kN.s/m2", "kN·s/m²", CP_DIM_DAMPING, g, 2);
+        num_unit(us, sizeof us, c->contact.cd, "lb.s/ft2", "lb·s/ft²", CP_DIM_DAMPING, g, 0);
+    } else {
+        snprintf(si, sizeof si, "%s N·s^%g/m^%g", plain(tmp, sizeof tmp, c->contact.cd, 1),
+                 c->contact.b, c->contact.b + c->contact.c);
+        us[0] = '\0';
+    }
+    table_add(b, &t, CP_ROW_BODY, "damping c'_d", si, us, NULL);
+    snprintf(si, sizeof si, "a = %g, b = %g, c = %g, d = %g", c->contact.a, c->contact.b,
+             c->contact.c, c->contact.d);
+    table_add(b, &t, CP_ROW_BODY, "exponents", si, "", NULL);
+    num_unit(si, sizeof si, cp_case_mbar(c), "kg", "kg", CP_DIM_MASS, g, 1);
+    num_unit(us, sizeof us, cp_case_mbar(c), "lb", "lb", CP_DIM_MASS, g, 0);
+    table_add(b, &t, CP_ROW_BODY, "effective mass m̄ = m₁m₂/(m₁+m₂)", si, us, NULL);
+    double vc = c->striking.speed - c->struck.speed;
+    num_unit(si, sizeof si, vc, "m/s", "m/s", CP_DIM_SPEED, g, 3);
+    num_unit(us, sizeof us, vc, "mph", "mph", CP_DIM_SPEED, g, 2);
+    table_add(b, &t, CP_ROW_BODY, "closing speed v₂ − v₁", si, us, NULL);
+
+    table_add(b, &t, CP_ROW_GROUP, "Comparison models", "", "", NULL);
+    char dt[64], e[64];
+    snprintf(si, sizeof si, "Δt = %s s, e = %s", plain(dt, sizeof dt, an->lin_a.dt_target, 4),
+             plain(e, sizeof e, an->lin_a.e_target, 3));
+    table_add(b, &t, CP_ROW_BODY,
+              c->linear_dt.set ? "linear A, B targets (case)" : "linear A, B targets (nonlinear run)",
+              si, "", NULL);
+    snprintf(si, sizeof si, "Δt = %s s, e = %s", plain(dt, sizeof dt, an->momentum.dt, 4),
+             plain(e, sizeof e, an->momentum.e, 3));
+    table_add(b, &t, CP_ROW_BODY,
+              c->momentum_dt.set ? "impulse & momentum (case)"
+                                 : "impulse & momentum (from nonlinear run)",
+              si, "", NULL);
+    put_table(b, &t);
+}
+
+static int has_experiment(const cp_case *c)
+{
+    const cp_experiment *x = &c->experiment;
+    return x->v10.set || x->v20.set || x->dv1.set || x->dv2.set || x->dt.set || x->e.set ||
+           x->pf.set;
+}
+
+static void item_results(builder *b, const cp_tmpl_item *it, const cp_analysis *an)
+{
+    cp_model_col cols[CP_TMPL_MAX_COLS];
+    size_t nc = 0;
+    for (size_t i = 0; i < it->n_cols; i++) {
+        if (it->cols[i] == CP_COL_EXPERIMENT && !has_experiment(&an->input))
+            continue; /* no measured values for this scenario */
+        if (nc + 1 < CP_TABLE_MAX_COLS)
+            cols[nc++] = it->cols[i];
+    }
+    cp_table t;
+    cp_table_init(&t, nc + 1, TABLE_SIZE);
+    t.width[0] = nc > 4 ? 0.30 : 0.36;
+    for (size_t i = 0; i < nc; i++)
+        t.width[i + 1] = (1.0 - t.width[0]) / (double)nc;
+    const char *cells[CP_TABLE_MAX_COLS];
+    cells[0] = "quantity";
+    for (size_t i = 0; i < nc; i++)
+        cells[i + 1] = cp_model_col_heading(cols[i]);
+    if (cp_table_add(&t, CP_ROW_HEADER, cells) != CP_OK)
+        b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+    char vals[CP_TABLE_MAX_COLS][64];
+    for (size_t r = 0; r < it->n_rows && !failed(b); r++) {
+        const cp_qty *q = it->rows[r];
+        cells[0] = q->label;
+        for (size_t i = 0; i < nc; i++) {
+            double v;
+            if (!cp_qty_value(an, cols[i], q, &v))
+                snprintf(vals[i], sizeof vals[i], DASH);
+            else if (cols[i] == CP_COL_EXPERIMENT)
+                cp_qty_format_measured(q, v, an->input.g, vals[i], sizeof vals[i]);
+            else
+                cp_qty_format(q, v, an->input.g, vals[i], sizeof vals[i]);
+            cells[i + 1] = vals[i];
+        }
+        if (cp_table_add(&t, CP_ROW_BODY, cells) != CP_OK)
+            b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+    }
+    put_table(b, &t);
+    if (!an->have_lin_b) {
+        char msg[512];
+        snprintf(msg, sizeof msg, "Linear curve B could not be found: %s", an->lin_b_msg);
+        cp_layout_paragraph(&b->lay, msg, CP_FONT_ITALIC, TABLE_SIZE);
+    }
+}
+
+static void pct(char *buf, size_t n, double got, double want)
+{
+    if (want == 0 || !isfinite(got))
+        snprintf(buf, n, "%s", "");
+    else {
+        char p[32];
+        cp_field_number(100.0 * (got - want) / fabs(want), 1, p, sizeof p);
+        snprintf(buf, n, "%s%s %%", (got - want) >= 0 && p[0] != '-' ? "+" : "", p);
+    }
+}
+
+static void item_linear(builder *b, const cp_analysis *an)
+{
+    const cp_published *pub = &an->input.published;
+    cp_table t;
+    cp_table_init(&t, 4, TABLE_SIZE);
+    t.width[0] = 0.40;
+    t.width[1] = t.width[2] = t.width[3] = 0.20;
+    table_add(b, &t, CP_ROW_HEADER, "linear model F = c_L δ' + k_L δ (Eq 1)", "curve A",
+              "curve B", "paper, curve B");
+    const cp_linear *L[2] = {&an->lin_a, an->have_lin_b ? &an->lin_b : NULL};
+    char v[3][64];
+    struct {
+        const char *label;
+        int which; /* 0 k kN/m, 1 c N s/m, 2 target dt, 3 target e, 4 nom dt, 5 nom e, 6 sim dt, 7 sim e */
+    } rows[] = {
+        {"stiffness k_L, kN/m", 0},         {"damping c_L, N·s/m", 1},
+        {"target Δt, s", 2},                {"target e", 3},
+        {"Eq 2 nominal Δt (half period), s", 4}, {"Eq 3 nominal e", 5},
+        {"simulated Δt (F back to 0), s", 6}, {"simulated e", 7},
+    };
+    for (size_t r = 0; r < sizeof rows / sizeof rows[0]; r++) {
+        for (int k = 0; k < 2; k++) {
+            const cp_linear *l = L[k];
+            if (!l) {
+                snprintf(v[k], sizeof v[k], DASH);
+                continue;
+            }
+            double x = 0;
+            int dec = 4;
+            switch (rows[r].which) {
+            case 0: x = l->k / 1e3; dec = 3; break;
+            case 1: x = l->c; dec = 1; break;
+            case 2: x = l->dt_target; break;
+            case 3: x = l->e_target; dec = 3; break;
+            case 4: x = l->dt_nominal; break;
+            case 5: x = l->e_nominal; dec = 3; break;
+            case 6: x = l->run.dt; break;
+            default: x = l->run.e; dec = 3; break;
+            }
+            cp_field_number(x, dec, v[k], sizeof v[k]);
+        }
+        snprintf(v[2], sizeof v[2], DASH);
+        if (rows[r].which == 4 && pub->lin_b_dt_nominal.set)
+            cp_field_number(pub->lin_b_dt_nominal.value, 3, v[2], sizeof v[2]);
+        if (rows[r].which == 5 && pub->lin_b_e_nominal.set)
+            cp_field_number(pub->lin_b_e_nominal.value, 3, v[2], sizeof v[2]);
+        table_add(b, &t, CP_ROW_BODY, rows[r].label, v[0], v[1], v[2]);
+    }
+    put_table(b, &t);
+}
+
+/* ---- notes ------------------------------------------------------------------ */
+
+static void note(builder *b, const char *text)
+{
+    char line[1200];
+    snprintf(line, sizeof line, "• %s", text);
+    cp_layout_paragraph(&b->lay, line, CP_FONT_REGULAR, BODY_SIZE);
+}
+
+static const char *vehicle_word(int v)
+{
+    return v == 1 ? "struck car" : v == 2 ? "striking car" : "";
+}
+
+/* One published value against the computed one, as numbers. */
+static void compare(builder *b, const char *what, const char *model, double got, cp_opt pub,
+                    const char *unit, int dec)
+{
+    if (!pub.set)
+        return;
+    char g[64], w[64], p[64], line[512];
+    cp_field_number(got, dec, g, sizeof g);
+    cp_field_number(pub.value, dec, w, sizeof w);
+    pct(p, sizeof p, got, pub.value);
+    snprintf(line, sizeof line, "%s (%s) %s%s%s against the paper's %s%s%s%s%s%s", what, model,
+             g, unit[0] ? " " : "", unit, w, unit[0] ? " " : "", unit, p[0] ? " (" : "", p,
+             p[0] ? ")" : "");
+    note(b, line);
+}
+
+static void item_notes(builder *b, const cp_analysis *an)
+{
+    const cp_run *r = &an->nonlinear;
+    char line[1024], t1[64];
+    cp_layout_paragraph(&b->lay, "Events of the nonlinear run (t from first contact):",
+                        CP_FONT_BOLD, BODY_SIZE);
+    size_t shown = 0;
+    for (size_t i = 0; i < r->n_events && i < CP_MAX_EVENTS; i++) {
+        const cp_event *ev = &r->events[i];
+        cp_field_number(ev->t, 4, t1, sizeof t1);
+        if (ev->vehicle)
+            snprintf(line, sizeof line, "t = %s s: the %s %s.", t1, vehicle_word(ev->vehicle),
+                     cp_event_str(ev->kind));
+        else
+            snprintf(line, sizeof line, "t = %s s: %s.", t1, cp_event_str(ev->kind));
+        note(b, line);
+        shown++;
+    }
+    if (!shown)
+        note(b, "no events recorded.");
+    cp_field_number(r->dt, 4, t1, sizeof t1);
+    const char *why = r->end_reason == CP_END_REST    ? "both vehicles came to rest in contact (e = 0 by definition)"
+                      : r->end_reason == CP_END_CRUSH ? "the crush returned to zero"
+                                                      : "the contact force returned to zero";
+    snprintf(line, sizeof line, "Contact ended at Δt = %s s because %s.", t1, why);
+    note(b, line);
+    if (r->second_impact) {
+        cp_field_number(r->t_second_impact, 4, t1, sizeof t1);
+        snprintf(line, sizeof line,
+                 "A second impact follows at t = %s s: the vehicles touch again after "
+                 "separating. Results above cover the first contact only.",
+                 t1);
+        note(b, line);
+    }
+    const cp_momentum *m = &an->momentum;
+    if (m->stopped1 || m->stopped2) {
+        snprintf(line, sizeof line,
+                 "Impulse & momentum: friction brought the %s%s%s to rest within Δt; its "
+                 "friction impulse is what stopping took, and e becomes %.3f.",
+                 m->stopped1 ? "struck car" : "", m->stopped1 && m->stopped2 ? " and the " : "",
+                 m->stopped2 ? "striking car" : "", m->e_effective);
+        note(b, line);
+    }
+    if (!an->have_lin_b) {
+        snprintf(line, sizeof line, "Linear curve B not found: %s", an->lin_b_msg);
+        note(b, line);
+    }
+
+    const cp_published *p = &an->input.published;
+    int any = p->dt.set || p->e.set || p->dv1.set || p->dv2.set || p->pf.set || p->impulse.set ||
+              p->peak_accel1_g.set || p->peak_accel2_g.set || p->mom_dt.set || p->mom_e.set ||
+              p->mom_dv1.set || p->mom_dv2.set || p->mom_pf.set || p->lin_b_dt_nominal.set ||
+              p->lin_b_e_nominal.set;
+    if (!any)
+        return;
+    cp_layout_gap(&b->lay, 4);
+    cp_layout_paragraph(&b->lay, "Differences from the values the paper publishes:",
+                        CP_FONT_BOLD, BODY_SIZE);
+    double g = an->input.g;
+    compare(b, "Δt", "nonlinear", r->dt, p->dt, "s", 4);
+    compare(b, "e", "nonlinear", r->e, p->e, "", 3);
+    compare(b, "Δv₁", "nonlinear", r->dv1, p->dv1, "m/s", 3);
+    compare(b, "Δv₂", "nonlinear", r->dv2, p->dv2, "m/s", 3);
+    compare(b, "P_f", "nonlinear", r->pf1 + r->pf2, p->pf, "N·s", 0);
+    compare(b, "P", "nonlinear", r->impulse, p->impulse, "N·s", 0);
+    compare(b, "peak acceleration, struck", "nonlinear", r->peak_accel1 / g, p->peak_accel1_g,
+            "g", 3);
+    compare(b, "peak acceleration, striking", "nonlinear", r->peak_accel2 / g,
+            p->peak_accel2_g, "g", 3);
+    compare(b, "Δt", "impulse & momentum", m->dt, p->mom_dt, "s", 4);
+    compare(b, "e", "impulse & momentum", m->e_effective, p->mom_e, "", 3);
+    compare(b, "Δv₁", "impulse & momentum", m->dv1, p->mom_dv1, "m/s", 3);
+    compare(b, "Δv₂", "impulse & momentum", m->dv2, p->mom_dv2, "m/s", 3);
+    compare(b, "P_f", "impulse & momentum", m->pf1 + m->pf2, p->mom_pf, "N·s", 0);
+    if (an->have_lin_b) {
+        compare(b, "Eq 2 nominal Δt", "linear B", an->lin_b.dt_nominal, p->lin_b_dt_nominal,
+                "s", 3);
+        compare(b, "Eq 3 nominal e", "linear B", an->lin_b.e_nominal, p->lin_b_e_nominal, "",
+                3);
+    }
+}
+
+/* ---- summary ------------------------------------------------------------------ */
+
+static void item_summary(builder *b, const cp_tmpl_item *it)
+{
+    size_t nc = it->n_rows < CP_TABLE_MAX_COLS - 1 ? it->n_rows : CP_TABLE_MAX_COLS - 1;
+    cp_table t;
+    cp_table_init(&t, nc + 1, TABLE_SIZE);
+    t.width[0] = 0.34;
+    for (size_t i = 0; i < nc; i++)
+        t.width[i + 1] = 0.66 / (double)nc;
+    const char *cells[CP_TABLE_MAX_COLS];
+    cells[0] = "scenario (nonlinear simulation)";
+    for (size_t i = 0; i < nc; i++)
+        cells[i + 1] = it->rows[i]->label;
+    if (cp_table_add(&t, CP_ROW_HEADER, cells) != CP_OK)
+        b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+    char vals[CP_TABLE_MAX_COLS][64];
+    for (size_t s = 0; s < b->n && !failed(b); s++) {
+        const cp_analysis *an = b->a[s];
+        cells[0] = an->input.title[0] ? an->input.title : an->input.name;
+        for (size_t i = 0; i < nc; i++) {
+            double v;
+            if (cp_qty_value(an, CP_COL_NONLINEAR, it->rows[i], &v))
+                cp_qty_format(it->rows[i], v, an->input.g, vals[i], sizeof vals[i]);
+            else
+                snprintf(vals[i], sizeof vals[i], DASH);
+            cells[i + 1] = vals[i];
+        }
+        if (cp_table_add(&t, CP_ROW_BODY, cells) != CP_OK)
+            b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+    }
+    put_table(b, &t);
+}
+
+static void item_signature(builder *b)
+{
+    cp_layout_gap(&b->lay, 18);
+    double y = cp_layout_block(&b->lay, 46);
+    cp_canvas *cv = b->lay.cv;
+    double W = cp_layout_width(&b->lay), x = b->lay.left;
+    cp_canvas_set_color(cv, (cp_color){0, 0, 0, 1});
+    cp_canvas_set_line_width(cv, 0.5);
+    cp_canvas_set_dash(cv, NULL, 0, 0);
+    cp_canvas_move_to(cv, x, y + 26);
+    cp_canvas_line_to(cv, x + W * 0.55, y + 26);
+    cp_canvas_move_to(cv, x + W * 0.65, y + 26);
+    cp_canvas_line_to(cv, x + W, y + 26);
+    cp_canvas_stroke(cv);
+    char who[600];
+    snprintf(who, sizeof who, "%s%s%s", b->meta.analyst, b->meta.firm[0] ? ", " : "",
+             b->meta.firm);
+    cp_canvas_text(cv, x, y + 37, who[0] ? who : "Analyst", CP_FONT_REGULAR, 8.5, 0);
+    cp_canvas_text(cv, x + W * 0.65, y + 37, "Date", CP_FONT_REGULAR, 8.5, 0);
+}
+
+/* ---- figures -------------------------------------------------------------------- */
+
+static void keep_figure(builder *b, cp_figure *fig, const char *name, double w, double h)
+{
+    if (b->n_kept == b->cap_kept) {
+        size_t nc = b->cap_kept ? b->cap_kept * 2 : 16;
+        kept_figure *nk = realloc(b->kept, nc * sizeof *nk);
+        if (!nk) {
+            cp_figure_free(fig);
+            b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory keeping figures");
+            return;
+        }
+        b->kept = nk;
+        b->cap_kept = nc;
+    }
+    kept_figure *k = &b->kept[b->n_kept++];
+    k->fig = fig;
+    snprintf(k->name, sizeof k->name, "%s", name);
+    k->w = w;
+    k->h = h;
+}
+
+static void item_figure(builder *b, const cp_tmpl_item *it, int per_scenario)
+{
+    static const cp_figure_kind kinds[CP_TFIG_COUNT] = {
+        CP_FIGURE_FORCE,      CP_FIGURE_ACCEL,   CP_FIGURE_VELOCITY,
+        CP_FIGURE_CRUSH,      CP_FIGURE_HYSTERESIS, CP_FIGURE_SUMMARY,
+        CP_FIGURE_STRUCK_ACCEL_OVERLAY};
+    int across = it->figure == CP_TFIG_SUMMARY || it->figure == CP_TFIG_OVERLAY;
+    const cp_analysis *const *set = across ? b->a : &b->a[b->scenario];
+    size_t n = across ? b->n : 1;
+    char caption[2048] = "";
+    if (it->text)
+        expand(b, it->text, caption, sizeof caption);
+    cp_figure_opts fo = {b->t->us_units, it->figure == CP_TFIG_FORCE, caption[0] ? caption : NULL};
+    cp_figure *fig = NULL;
+    cp_error ferr;
+    if (cp_figure_build(kinds[it->figure], set, n, &fo, &fig, &ferr) != CP_OK) {
+        b->st = cp_error_set(b->err, ferr.status, "%s:%d: figure %s: %s", b->t->path, it->line,
+                             cp_tmpl_figure_name(it->figure), ferr.msg);
+        return;
+    }
+    double W = cp_layout_width(&b->lay);
+    double H = it->height > 0 ? it->height : W * 0.62;
+    double y = cp_layout_block(&b->lay, H);
+    if (cp_figure_render(fig, b->lay.cv, b->lay.left, y, W, H, &ferr) != CP_OK) {
+        b->st = cp_error_set(b->err, ferr.status, "%s:%d: figure %s: %s", b->t->path, it->line,
+                             cp_tmpl_figure_name(it->figure), ferr.msg);
+        cp_figure_free(fig);
+        return;
+    }
+    cp_layout_gap(&b->lay, 8);
+    if (!b->keep_figures) {
+        cp_figure_free(fig);
+        return;
+    }
+    char name[160];
+    if (across || !per_scenario)
+        snprintf(name, sizeof name, "%s-%s", across ? "all" : b->a[b->scenario]->input.name,
+                 cp_tmpl_figure_name(it->figure));
+    else
+        snprintf(name, sizeof name, "%s-%s", b->a[b->scenario]->input.name,
+                 cp_tmpl_figure_name(it->figure));
+    /* the same figure twice (two templates lines) is exported once */
+    for (size_t i = 0; i < b->n_kept; i++)
+        if (strcmp(b->kept[i].name, name) == 0) {
+            cp_figure_free(fig);
+            return;
+        }
+    keep_figure(b, fig, name, W, H);
+}
+
+/* ---- the walk ----------------------------------------------------------------- */
+
+static void run_item(builder *b, const cp_tmpl_item *it, int per_scenario)
+{
+    const cp_analysis *an = b->a[b->scenario];
+    char *text = malloc(TEXT_MAX);
+    if (!text) {
+        b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory");
+        return;
+    }
+    text[0] = '\0';
+    if (it->text)
+        expand(b, it->text, text, TEXT_MAX);
+    switch (it->kind) {
+    case CP_ITEM_TITLE: cp_layout_title(&b->lay, text); break;
+    case CP_ITEM_HEADING: b->heading_id = cp_layout_heading(&b->lay, text, 1, -1); break;
+    case CP_ITEM_SUBHEADING: cp_layout_heading(&b->lay, text, 2, b->heading_id); break;
+    case CP_ITEM_PARAGRAPH: cp_layout_paragraph(&b->lay, text, CP_FONT_REGULAR, BODY_SIZE); break;
+    case CP_ITEM_PROVENANCE: item_provenance(b); break;
+    case CP_ITEM_INPUTS: item_inputs(b, an); break;
+    case CP_ITEM_RESULTS: item_results(b, it, an); break;
+    case CP_ITEM_LINEAR: item_linear(b, an); break;
+    case CP_ITEM_FIGURE: item_figure(b, it, per_scenario); break;
+    case CP_ITEM_NOTES: item_notes(b, an); break;
+    case CP_ITEM_SUMMARY: item_summary(b, it); break;
+    case CP_ITEM_NEWPAGE:
+        if (!b->lay.page_empty)
+            cp_layout_new_page(&b->lay);
+        break;
+    case CP_ITEM_SPACE: cp_layout_gap(&b->lay, it->height); break;
+    case CP_ITEM_SIGNATURE: item_signature(b); break;
+    }
+    free(text);
+}
+
+static void run_section(builder *b, const cp_tmpl_section *s)
+{
+    size_t reps = s->kind == CP_SEC_SCENARIOS ? b->n : 1;
+    for (size_t k = 0; k < reps && !failed(b); k++) {
+        b->scenario = s->kind == CP_SEC_SCENARIOS ? k : 0;
+        b->ctx.a = b->a[b->scenario];
+        for (size_t i = 0; i < s->n_items && !failed(b); i++) {
+            run_item(b, &s->items[i], s->kind == CP_SEC_SCENARIOS);
+            if (!failed(b))
+                b->st = cp_hpdf_status(b->doc, b->err);
+        }
+    }
+    b->scenario = 0;
+    b->ctx.a = b->a[0];
+}
+
+static void running_texts(builder *b)
+{
+    size_t pages = cp_hpdf_page_count(b->doc);
+    char parts[2][3][512];
+    for (size_t p = 0; p < pages && !failed(b); p++) {
+        cp_hpdf_select_page(b->doc, p);
+        b->ctx.page = (int)p + 1;
+        b->ctx.pages = (int)pages;
+        for (int f = 0; f < 2; f++)
+            for (int i = 0; i < 3; i++)
+                expand(b, f ? b->t->footer[i] : b->t->header[i], parts[f][i],
+                       sizeof parts[f][i]);
+        cp_layout_running(&b->lay, 0, parts[0][0], parts[0][1], parts[0][2]);
+        cp_layout_running(&b->lay, 1, parts[1][0], parts[1][1], parts[1][2]);
+        b->st = cp_hpdf_status(b->doc, b->err);
+    }
+    b->ctx.page = b->ctx.pages = 0;
+}
+
+static void free_kept(builder *b)
+{
+    for (size_t i = 0; i < b->n_kept; i++)
+        cp_figure_free(b->kept[i].fig);
+    free(b->kept);
+    b->kept = NULL;
+    b->n_kept = b->cap_kept = 0;
+}
+
+static cp_status build(builder *b, unsigned char **pdf, size_t *len)
+{
+    const cp_report_template *t = b->t;
+    const cp_report_opts *o = b->o;
+    cp_report_meta *m = &b->meta;
+    const cp_case *base = &b->a[0]->input;
+
+    if (o->case_path) {
+        cp_status st = cp_prov_sha256_file(o->case_path, b->case_sha, b->err);
+        if (st != CP_OK)
+            return st;
+    } else {
+        snprintf(b->case_sha, sizeof b->case_sha, "(built-in default case, no file)");
+    }
+    cp_prov_date_text(o->date, b->date, sizeof b->date);
+    snprintf(b->solver, sizeof b->solver, "%s", integrator_name(base));
+    m->case_title = base->title[0] ? base->title : base->name;
+    m->case_file = o->case_path ? o->case_path : "(built-in default case)";
+    m->case_sha256 = b->case_sha;
+    m->template_file = t->path;
+    m->template_sha256 = t->sha256;
+    m->analyst = t->analyst;
+    m->firm = t->firm;
+    m->date = b->date;
+    m->version = CP_VERSION;
+    m->rev = CP_GIT_REV;
+    m->solver = b->solver;
+    m->rtol = base->sim.rtol;
+    m->atol = base->sim.atol;
+    m->g = base->g;
+    m->n_scenarios = b->n;
+    m->title = "";
+    b->ctx.meta = m;
+    b->ctx.a = b->a[0];
+    expand(b, t->title, b->title, sizeof b->title);
+    m->title = b->title;
+
+    cp_status st = cp_hpdf_new(&b->doc, b->err);
+    if (st != CP_OK)
+        return st;
+    cp_layout_init(&b->lay, b->doc, t->page_w, t->page_h);
+    b->heading_id = -1;
+    cp_layout_new_page(&b->lay);
+    for (size_t s = 0; s < t->n_sections && !failed(b); s++)
+        run_section(b, &t->sections[s]);
+    if (!failed(b))
+        running_texts(b);
+    if (!failed(b)) {
+        char creator[64], author[600], subject[600], keywords[1024] = "";
+        snprintf(creator, sizeof creator, "crashpulse %s", CP_VERSION);
+        snprintf(author, sizeof author, "%s%s%s", t->analyst, t->firm[0] && t->analyst[0] ? ", " : "",
+                 t->firm);
+        expand(b, t->subject, subject, sizeof subject);
+        for (size_t i = 0; i < b->n; i++) {
+            size_t k = strlen(keywords);
+            snprintf(keywords + k, sizeof keywords - k, "%s%s", i ? ", " : "",
+                     b->a[i]->input.name);
+        }
+        cp_hpdf_info info = {b->title, author, subject, creator, keywords, o->date};
+        cp_hpdf_set_info(b->doc, &info);
+        b->st = cp_hpdf_finish(b->doc, pdf, len, b->err);
+    }
+    cp_hpdf_free(b->doc);
+    b->doc = NULL;
+    return b->st;
+}
+
+void cp_report_opts_default(cp_report_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->date = cp_prov_report_date(NULL);
+}
+
+static cp_status check_args(const cp_report_template *t, const cp_report_opts *o,
+                            const cp_analysis *const *a, size_t n, cp_error *err)
+{
+    if (!t || !o || !a || n == 0)
+        return cp_error_set(err, CP_ERR_INPUT, "report: nothing to report (no analyses)");
+    for (size_t i = 0; i < n; i++)
+        if (!a[i])
+            return cp_error_set(err, CP_ERR_INPUT, "report: analysis %zu is missing", i);
+    return CP_OK;
+}
+
+cp_status cp_report_build(const cp_report_template *t, const cp_report_opts *o,
+                          const cp_analysis *const *a, size_t n, unsigned char **pdf,
+                          size_t *len, cp_error *err)
+{
+    *pdf = NULL;
+    *len = 0;
+    cp_status st = check_args(t, o, a, n, err);
+    if (st != CP_OK)
+        return st;
+    builder b = {0};
+    b.t = t;
+    b.o = o;
+    b.a = a;
+    b.n = n;
+    b.err = err;
+    st = build(&b, pdf, len);
+    free_kept(&b);
+    return st;
+}
+
+/* Create dir when missing and its parent exists. */
+static cp_status ensure_dir(const char *dir, cp_error *err)
+{
+    struct stat st;
+    if (stat(dir, &st) == 0) {
+        if (!S_ISDIR(st.st_mode))
+            return cp_error_set(err, CP_ERR_IO, "%s: exists and is not a directory", dir);
+        return CP_OK;
+    }
+    if (mkdir(dir, 0777) != 0)
+        return cp_error_set(err, CP_ERR_IO, "%s: cannot create the figures directory: %s", dir,
+                            strerror(errno));
+    return CP_OK;
+}
+
+cp_status cp_report_write(const cp_report_template *t, const cp_report_opts *o,
+                          const cp_analysis *const *a, size_t n, cp_error *err)
+{
+    cp_status st = check_args(t, o, a, n, err);
+    if (st != CP_OK)
+        return st;
+    if (!o->out_path || !*o->out_path)
+        return cp_error_set(err, CP_ERR_INPUT, "report: no output path");
+    builder b = {0};
+    b.t = t;
+    b.o = o;
+    b.a = a;
+    b.n = n;
+    b.err = err;
+    b.keep_figures = o->figures_dir != NULL;
+    unsigned char *pdf = NULL;
+    size_t len = 0;
+    st = build(&b, &pdf, &len);
+    if (st == CP_OK)
+        st = cp_sink_write(o->out_path, pdf, len, err);
+    free(pdf);
+    if (st == CP_OK && o->figures_dir) {
+        st = ensure_dir(o->figures_dir, err);
+        for (size_t i = 0; i < b.n_kept && st == CP_OK; i++) {
+            static const char *const ext[2] = {"png", "pdf"};
+            for (int k = 0; k < 2 && st == CP_OK; k++) {
+                char path[CP_PATH_MAX];
+                snprintf(path, sizeof path, "%s/%s.%s", o->figures_dir, b.kept[i].name, ext[k]);
+                st = cp_cairo_write(b.kept[i].fig, path, b.kept[i].w, b.kept[i].h, 200, err);
+            }
+        }
+    }
+    free_kept(&b);
+    return st;
+}
