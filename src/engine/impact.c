@@ -13,7 +13,6 @@ void cp_impact_setup(cp_impact *im, const cp_case *c)
     im->fmax[0] = im->drag[0] * im->m[0];
     im->fmax[1] = im->drag[1] * im->m[1];
     im->contact = 0;
-    im->t0c = 0.0;
     im->tau_p = 0.0;
     for (int i = 0; i < 2; i++) {
         im->veh[i] = CP_VEH_FREE;
@@ -23,7 +22,7 @@ void cp_impact_setup(cp_impact *im, const cp_case *c)
 
 static double contact_cd(const cp_impact *im, double t, double *rate)
 {
-    return cp_law_cd(&im->law, t - im->t0c, im->tau_p, rate);
+    return cp_law_cd(&im->law, t, im->tau_p, rate);
 }
 
 /* Contact force with the current mode (0 out of contact). */
@@ -54,7 +53,6 @@ static void accelerations(const cp_impact *im, double force, double *a1, double 
 void cp_impact_start(cp_impact *im, const double *y0)
 {
     im->contact = 1;
-    im->t0c = 0.0;
     im->tau_p = 0.0;
     double f0 = force_at(im, 0.0, y0);
     double other[2] = {f0, -f0};
@@ -119,8 +117,9 @@ void cp_impact_roots(const cp_impact *im, double t, const double *y, double *g)
         /* atan keeps the sign and maps the +-inf of exponents below 1 */
         g[CP_R_PEAKF] = isnan(fr) ? 1.0 : atan(fr / (im->law.k * 1e-3));
     } else {
-        /* Would the law push again? As for a new impact: c_d = cd. */
-        g[CP_R_FORCE] = cp_law_force_per_crush(&im->law, im->law.cd, d, dd);
+        /* Would the law push again? c_d(t) keeps its clock from first
+         * contact (MODEL.md), so F = 0 at separation and this starts at 0. */
+        g[CP_R_FORCE] = cp_law_force_per_crush(&im->law, contact_cd(im, t, NULL), d, dd);
         g[CP_R_CRUSH] = d;
     }
     for (int i = 0; i < 2; i++) {
@@ -185,4 +184,14 @@ cp_event_kind cp_impact_vehicle_event(cp_impact *im, int i, double t, double *y)
 int cp_impact_at_rest(const cp_impact *im, int i)
 {
     return im->veh[i] == CP_VEH_STUCK;
+}
+
+int cp_impact_vehicle_due(const cp_impact *im, int i, double t, const double *y)
+{
+    double v = i == 0 ? y[CP_Y_V1] : y[CP_Y_V2];
+    if (im->veh[i] == CP_VEH_SLIDE)
+        return v * im->sgn[i] <= 0.0;
+    if (im->veh[i] == CP_VEH_STUCK && im->contact)
+        return fabs(force_at(im, t, y)) > im->fmax[i];
+    return 0;
 }

@@ -44,8 +44,9 @@ typedef struct cp_impact {
     double fmax[2]; /* f_i m_i g, N */
     /* the mode */
     int contact;    /* bumpers in contact */
-    double t0c;     /* start of the current contact, s */
-    double tau_p;   /* peak compression time after t0c, <= 0 before it */
+    double tau_p;   /* time of peak compression, s; <= 0 before it. Like
+                     * t in Eq 7 it counts from first contact, also for a
+                     * second contact (MODEL.md) */
     cp_veh_mode veh[2];
     double sgn[2];  /* direction of sliding, +1 or -1 */
 } cp_impact;
@@ -72,6 +73,10 @@ void cp_impact_eval(const cp_impact *im, double t, const double *y, cp_impact_po
  * limit while stuck: choose the new mode from the force balance, zeroing its
  * speed in y when it comes to rest. Returns the event kind recorded. */
 cp_event_kind cp_impact_vehicle_event(cp_impact *im, int i, double t, double *y);
+
+/* Nonzero if vehicle i's mode no longer fits the state: sliding with its
+ * speed at or past 0, or held with the force over its friction limit. */
+int cp_impact_vehicle_due(const cp_impact *im, int i, double t, const double *y);
 
 /* Nonzero if vehicle i is held at rest. */
 int cp_impact_at_rest(const cp_impact *im, int i);

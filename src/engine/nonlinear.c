@@ -25,6 +25,7 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 
+#include "engine/fastvec.h"
 #include "engine/impact.h"
 #include "engine/rkg.h"
 
@@ -90,6 +91,10 @@ cp_status cp_solver_new(cp_solver **out, cp_error *err)
         cp_solver_free(s);
         return cp_error_set(err, CP_ERR_NOMEM, "out of memory creating the solver vectors");
     }
+    /* Optimized kernels (engine/fastvec.h); the integrator's internal
+     * vectors are clones of y and inherit them. */
+    cp_fastvec_attach(s->y);
+    cp_fastvec_attach(s->atol);
     N_VConst(0.0, s->y);
     N_VConst(1e-12, s->atol);
     s->ark = ERKStepCreate(ark_rhs, 0.0, s->y, s->ctx);
@@ -365,13 +370,14 @@ static cp_status handle_roots(run_state *rs, double t, double *y, const int *roo
     /* After separation the law pushes again only where d > 0. */
     int second = !im->contact && (roots[CP_R_CRUSH] || (roots[CP_R_FORCE] && d > 0.0));
     int veh[2] = {roots[CP_R_VEH1] != 0, roots[CP_R_VEH2] != 0};
-    *restart = first_peak || contact_end || second || veh[0] || veh[1];
+    *restart = first_peak || contact_end || second || veh[0] || veh[1]
+               || cp_impact_vehicle_due(im, 0, t, y) || cp_impact_vehicle_due(im, 1, t, y);
     if (!*restart)
         return CP_OK;
     close_segment(rs, t, y);
 
     if (first_peak) {
-        im->tau_p = t - im->t0c;
+        im->tau_p = t;
         add_event(r, CP_EV_PEAK_COMPRESSION, 0, t);
     }
     cp_end_reason why = 0;
@@ -386,13 +392,18 @@ static cp_status handle_roots(run_state *rs, double t, double *y, const int *roo
             r->second_impact = 1;
             r->t_second_impact = t;
         }
-        /* a new impact: its own start and peak compression (Eq 7) */
+        /* the same law resumes; c_d(t) keeps its clock (MODEL.md, Eq 7) */
         im->contact = 1;
-        im->t0c = t;
-        im->tau_p = 0.0;
     }
     for (int i = 0; i < 2; i++)
         if (veh[i])
+            add_event(r, cp_impact_vehicle_event(im, i, t, y), i + 1, t);
+    /* Events that coincide (a vehicle stopping exactly at peak compression
+     * when the other one is held, say) can be reported a rounding error
+     * apart; a vehicle already at or past zero speed, or a held one already
+     * over its friction limit, takes its event now rather than never. */
+    for (int i = 0; i < 2; i++)
+        if (!veh[i] && cp_impact_vehicle_due(im, i, t, y))
             add_event(r, cp_impact_vehicle_event(im, i, t, y), i + 1, t);
 
     int both = cp_impact_at_rest(im, 0) && cp_impact_at_rest(im, 1);
@@ -506,8 +517,17 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
             return cp_error_set(err, CP_ERR_SOLVER,
                                 "step limit (sim.max_steps = %ld) reached at t = %.9g s",
                                 c->sim.max_steps, t);
-        if ((st = backend_advance(s, tout, budget, &t, y, roots, &hit, err)) != CP_OK)
+        if ((st = backend_advance(s, tout, budget, &t, y, roots, &hit, err)) != CP_OK) {
+            if (!rs.ended && im->contact)
+                cp_error_prefix(err,
+                                "the collision did not end (still in contact at t = %.6g s, "
+                                "struck car at %.3g m/s, striking car at %.3g m/s, crush "
+                                "%.4g m; a braked car pushed close to its friction limit "
+                                "creeps ever slower as the damping grows as (t/t_p)^d, "
+                                "without coming to rest): ",
+                                t, y[CP_Y_V1], y[CP_Y_V2], y[CP_Y_X2] - y[CP_Y_X1]);
             return st;
+        }
         if (!hit) {
             if (to_sample) {
                 cp_impact_eval(im, t, y, &pt);
