@@ -193,6 +193,11 @@ static void test_overrides(void **state)
     assert_non_null(strstr(err.msg, "expected a number"));
     const char *bad5[] = {"case.name=x"};
     assert_int_equal(cp_caseset_load(&cs, path, bad5, 1, &err), CP_ERR_INPUT);
+    /* g = 0 cannot turn the file's weight into a mass. */
+    const char *bad7[] = {"g=0"};
+    assert_int_equal(cp_caseset_load(&cs, path, bad7, 1, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "struck.weight"));
+    assert_non_null(strstr(err.msg, "gravity"));
     /* An override can make a case invalid: validation names the case. */
     const char *bad6[] = {"quiet:struck.speed=3 m/s"};
     assert_int_equal(cp_caseset_load(&cs, path, bad6, 1, &err), CP_ERR_INPUT);

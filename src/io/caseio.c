@@ -372,6 +372,9 @@ static cp_status cio_set(cp_case *c, const cio_key *k, const char *value, cio_tr
     case CIO_WEIGHT:
         if ((st = cp_units_parse(value, CP_DIM_FORCE, c->g, &v, err)) != CP_OK)
             return cp_error_prefix(err, "a weight: ");
+        if (!(c->g > 0.0 && c->g <= 100.0))
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "a weight needs a gravity g in (0, 100] m/s^2, found %g", c->g);
         v /= c->g; /* m = W / g */
         memcpy(field, &v, sizeof v);
         break;
@@ -774,6 +777,8 @@ static int cio_handler(void *user, const char *section, const char *name, const 
     cio_reader *r = user;
     if (r->st != CP_OK)
         return 0;
+    if (!name[0])
+        return cio_fail(r, CP_ERR_INPUT, "a key name is missing before '='");
     char v[1024];
     snprintf(v, sizeof v, "%s", value);
 
