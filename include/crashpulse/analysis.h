@@ -15,6 +15,10 @@ typedef struct cp_analysis {
     cp_case input;        /* copy of the case analysed */
     cp_run nonlinear;
     cp_linear lin_a, lin_b;
+    /* Where the linear curves' target dt, e came from: "case" ([linear]),
+     * "experiment" (measured, when it is a physical 0 < e < 1), or
+     * "nonlinear" (the nonlinear run's). Static string. */
+    const char *lin_target_source;
     int have_lin_a;       /* 0 when the linear target is not a valid dt, e (see lin_a_msg) */
     char lin_a_msg[256];
     int have_lin_b;       /* 0 when curve B could not be found (see lin_b_msg) */

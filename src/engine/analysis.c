@@ -52,8 +52,28 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
         return cp_error_prefix(err, "nonlinear model: ");
     const cp_run *nl = &out->nonlinear;
 
-    double lin_dt = pick(&c->linear_dt, &c->experiment.dt, nl->dt);
-    double lin_e = pick(&c->linear_e, &c->experiment.e, nl->e);
+    /* Linear targets: the case's [linear] values, else the test's measured
+     * dt and e (as Fig 7 does) when they describe a physical pulse, else the
+     * nonlinear run's. A measured e outside (0, 1) — the paper's braked test
+     * reports e = -0.620 from integrated accelerometer signals — cannot be
+     * the restitution of a linear oscillator, so the run's values stand in. */
+    const cp_experiment *x = &c->experiment;
+    int use_exp = x->dt.set && x->e.set && x->dt.value > 0.0 && x->e.value > 0.0 &&
+                  x->e.value < 1.0;
+    double lin_dt, lin_e;
+    if (c->linear_dt.set || c->linear_e.set) {
+        lin_dt = pick(&c->linear_dt, use_exp ? &x->dt : NULL, nl->dt);
+        lin_e = pick(&c->linear_e, use_exp ? &x->e : NULL, nl->e);
+        out->lin_target_source = "case";
+    } else if (use_exp) {
+        lin_dt = x->dt.value;
+        lin_e = x->e.value;
+        out->lin_target_source = "experiment";
+    } else {
+        lin_dt = nl->dt;
+        lin_e = nl->e;
+        out->lin_target_source = "nonlinear";
+    }
     cp_error lerr;
     cp_error_clear(&lerr);
 
