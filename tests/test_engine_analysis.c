@@ -112,7 +112,9 @@ static void targets_in_order(void **state)
 
 /* The braked test's measured e is negative (Table 1: -0.620): no linear
  * curve can have it; the nonlinear and momentum models still run. */
-static void invalid_linear_target_is_noted(void **state)
+/* The paper's braked test reports e = -0.620 (Table 1): no linear oscillator
+ * has that restitution, so the curves take the nonlinear run's dt and e. */
+static void unphysical_measured_target_falls_back(void **state)
 {
     (void)state;
     cp_case c;
@@ -124,12 +126,28 @@ static void invalid_linear_target_is_noted(void **state)
     cp_analysis_init(&a);
     cp_error err;
     assert_int_equal(cp_analyze(solver, &c, 0, &a, &err), CP_OK);
-    assert_int_equal(a.have_lin_a, 0);
-    assert_int_equal(a.have_lin_b, 0);
-    assert_non_null(strstr(a.lin_a_msg, "curve A"));
-    assert_non_null(strstr(a.lin_b_msg, "curve B"));
-    assert_true(a.nonlinear.dt > 0.0);
+    assert_string_equal(a.lin_target_source, "nonlinear");
+    assert_int_equal(a.have_lin_a, 1);
+    assert_rel(a.lin_a.dt_target, a.nonlinear.dt, 1e-12);
+    assert_rel(a.lin_a.e_target, a.nonlinear.e, 1e-12);
     assert_rel(a.momentum.dt, a.nonlinear.dt, 1e-12);
+    cp_analysis_free(&a);
+}
+
+/* A target the case itself sets must be physical: validation says which key. */
+static void invalid_linear_target_is_rejected(void **state)
+{
+    (void)state;
+    cp_case c;
+    cp_case_default(&c);
+    c.linear_dt = opt(0.2);
+    c.linear_e = opt(1.5);
+    cp_analysis a;
+    cp_analysis_init(&a);
+    cp_error err;
+    /* linear.e = 1.5 is rejected by validation before any model runs */
+    assert_int_equal(cp_analyze(solver, &c, 0, &a, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "linear.e"));
     cp_analysis_free(&a);
 }
 
@@ -152,7 +170,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(defaults_follow_nonlinear_run),
         cmocka_unit_test(targets_in_order),
-        cmocka_unit_test(invalid_linear_target_is_noted),
+        cmocka_unit_test(unphysical_measured_target_falls_back),
+        cmocka_unit_test(invalid_linear_target_is_rejected),
         cmocka_unit_test(rejects_bad_case),
     };
     return cmocka_run_group_tests_name("engine_analysis", tests, setup, teardown);
