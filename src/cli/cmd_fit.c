@@ -96,7 +96,7 @@ int cp_cmd_fit(int argc, char **argv)
     if (st == CP_OK)
         st = cp_fit_solve(solver, c, dt, e, &fit, &err);
     if (st == CP_OK)
-        st = cp_output_fit(stdout, c, &fit, json, &err);
+        st = cp_output_fit_result(stdout, c, dt, e, &fit, json, &err);
     if (st == CP_OK && (fflush(stdout) != 0 || ferror(stdout)))
         st = cp_error_set(&err, CP_ERR_IO, "cannot write to standard output");
     rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
