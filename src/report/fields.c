@@ -120,7 +120,7 @@ int cp_qty_value(const cp_analysis *a, cp_model_col col, const cp_qty *q, double
         return run_value(c, &a->nonlinear, q, v);
     case CP_COL_LIN_A:
     case CP_COL_LIN_B: {
-        if (col == CP_COL_LIN_B && !a->have_lin_b)
+        if ((col == CP_COL_LIN_B && !a->have_lin_b) || (col == CP_COL_LIN_A && !a->have_lin_a))
             return 0;
         const cp_linear *l = col == CP_COL_LIN_A ? &a->lin_a : &a->lin_b;
         if (is(q, "k")) *v = l->k;

@@ -295,8 +295,15 @@ void cp_table_free(cp_table *t)
     t->n_rows = t->cap_rows = 0;
 }
 
+static int spans(const struct cp_table_row *r)
+{
+    return r->style == CP_ROW_GROUP || r->style == CP_ROW_SPAN;
+}
+
 static cp_font_face cell_face(const cp_table *t, const struct cp_table_row *r, size_t col)
 {
+    if (r->style == CP_ROW_SPAN)
+        return CP_FONT_ITALIC;
     if (r->style != CP_ROW_BODY)
         return CP_FONT_BOLD;
     return t->mono[col] ? CP_FONT_MONO : CP_FONT_REGULAR;
@@ -308,8 +315,8 @@ static double row_lines(cp_layout *l, const cp_table *t, const struct cp_table_r
 {
     double W = cp_layout_width(l);
     size_t most = 1;
-    for (size_t i = 0; i < t->n_cols; i++) {
-        double cw = t->width[i] * W - 2 * CELL_PAD_X;
+    for (size_t i = 0; i < (spans(r) ? 1 : t->n_cols); i++) {
+        double cw = (spans(r) ? 1.0 : t->width[i]) * W - 2 * CELL_PAD_X;
         wrap(l->cv, r->cell[i], cell_face(t, r, i), t->size, cw, &cells[i]);
         if (cells[i].n > most)
             most = cells[i].n;
@@ -322,22 +329,22 @@ static void draw_row(cp_layout *l, const cp_table *t, const struct cp_table_row 
 {
     double W = cp_layout_width(l);
     cp_canvas *cv = l->cv;
-    if (r->style != CP_ROW_BODY) {
+    if (r->style == CP_ROW_HEADER || r->style == CP_ROW_GROUP) {
         cp_canvas_set_color(cv, r->style == CP_ROW_HEADER ? header_fill : group_fill);
         cp_canvas_rectangle(cv, l->left, l->y, W, h);
         cp_canvas_fill(cv);
     }
     double x = l->left;
     double asc, desc;
-    for (size_t i = 0; i < t->n_cols; i++) {
+    for (size_t i = 0; i < (spans(r) ? 1 : t->n_cols); i++) {
         cp_font_face f = cell_face(t, r, i);
         cp_canvas_font_extents(cv, f, t->size, &asc, &desc);
-        double cw = t->width[i] * W;
+        double cw = (spans(r) ? 1.0 : t->width[i]) * W;
         for (size_t k = 0; k < cells[i].n; k++) {
             const char *s = cells[i].v[k];
             double tw = cp_canvas_text_width(cv, s, f, t->size);
             double tx = x + CELL_PAD_X;
-            if (t->align[i] == CP_ALIGN_RIGHT && r->style != CP_ROW_GROUP)
+            if (t->align[i] == CP_ALIGN_RIGHT && !spans(r))
                 tx = x + cw - CELL_PAD_X - tw;
             else if (t->align[i] == CP_ALIGN_CENTER)
                 tx = x + (cw - tw) / 2;

@@ -54,7 +54,8 @@ void cp_layout_title(cp_layout *l, const char *utf8);
 
 /* Tables ------------------------------------------------------------------ */
 
-enum { CP_ROW_BODY = 0, CP_ROW_HEADER, CP_ROW_GROUP };
+/* GROUP and SPAN rows print their first cell across the whole table. */
+enum { CP_ROW_BODY = 0, CP_ROW_HEADER, CP_ROW_GROUP, CP_ROW_SPAN };
 enum { CP_ALIGN_LEFT = 0, CP_ALIGN_RIGHT, CP_ALIGN_CENTER };
 
 #define CP_TABLE_MAX_COLS 8

@@ -192,8 +192,9 @@ static void item_inputs(builder *b, const cp_analysis *an)
 
     table_add(b, &t, CP_ROW_GROUP, "Contact force (Eq 6, 7)", "", "", NULL);
     char si[96], us[96], tmp[64];
-    table_add(b, &t, CP_ROW_BODY,
-              "F = c_d sgn(δ') |δ'|^b δ^c + k δ^a,  c_d = c'_d (t/tₚ)^d after tₚ", "", "", NULL);
+    table_add(b, &t, CP_ROW_SPAN,
+              "F = c_d sgn(δ') |δ'|^b δ^c + k δ^a, with c_d = c'_d up to tₚ and c'_d (t/tₚ)^d after",
+              "", "", NULL);
     if (c->contact.a == 1.0) {
         num_unit(si, sizeof si, c->contact.k, "kN/m", "kN/m", CP_DIM_STIFFNESS, g, 2);
         num_unit(us, sizeof us, c->contact.k, "lb/ft", "lb/ft", CP_DIM_STIFFNESS, g, 0);
@@ -285,9 +286,12 @@ static void item_results(builder *b, const cp_tmpl_item *it, const cp_analysis *
             b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
     }
     put_table(b, &t);
-    if (!an->have_lin_b) {
+    for (int k = 0; k < 2; k++) {
+        if (k == 0 ? an->have_lin_a : an->have_lin_b)
+            continue;
         char msg[512];
-        snprintf(msg, sizeof msg, "Linear curve B could not be found: %s", an->lin_b_msg);
+        snprintf(msg, sizeof msg, "Linear curve %c could not be found: %s", k == 0 ? 'A' : 'B',
+                 k == 0 ? an->lin_a_msg : an->lin_b_msg);
         cp_layout_paragraph(&b->lay, msg, CP_FONT_ITALIC, TABLE_SIZE);
     }
 }
@@ -312,7 +316,7 @@ static void item_linear(builder *b, const cp_analysis *an)
     t.width[1] = t.width[2] = t.width[3] = 0.20;
     table_add(b, &t, CP_ROW_HEADER, "linear model F = c_L δ' + k_L δ (Eq 1)", "curve A",
               "curve B", "paper, curve B");
-    const cp_linear *L[2] = {&an->lin_a, an->have_lin_b ? &an->lin_b : NULL};
+    const cp_linear *L[2] = {an->have_lin_a ? &an->lin_a : NULL, an->have_lin_b ? &an->lin_b : NULL};
     char v[3][64];
     struct {
         const char *label;
@@ -376,7 +380,9 @@ static void compare(builder *b, const char *what, const char *model, double got,
         return;
     char g[64], w[64], p[64], line[512];
     cp_field_number(got, dec, g, sizeof g);
-    cp_field_number(pub.value, dec, w, sizeof w);
+    /* the paper's value as printed: no digits it does not give */
+    cp_qty as_printed = {"", "", CP_DIM_NONE, "", dec};
+    cp_qty_format_measured(&as_printed, pub.value, 1.0, w, sizeof w);
     pct(p, sizeof p, got, pub.value);
     snprintf(line, sizeof line, "%s (%s) %s%s%s against the paper's %s%s%s%s%s%s", what, model,
              g, unit[0] ? " " : "", unit, w, unit[0] ? " " : "", unit, p[0] ? " (" : "", p,
@@ -425,6 +431,10 @@ static void item_notes(builder *b, const cp_analysis *an)
                  "friction impulse is what stopping took, and e becomes %.3f.",
                  m->stopped1 ? "struck car" : "", m->stopped1 && m->stopped2 ? " and the " : "",
                  m->stopped2 ? "striking car" : "", m->e_effective);
+        note(b, line);
+    }
+    if (!an->have_lin_a) {
+        snprintf(line, sizeof line, "Linear curve A not found: %s", an->lin_a_msg);
         note(b, line);
     }
     if (!an->have_lin_b) {
