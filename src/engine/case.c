@@ -9,8 +9,11 @@ void cp_sim_opts_default(cp_sim_opts *o)
 {
     o->t_end = 0.6;
     o->sample = 0.5e-3;
-    o->rtol = 1e-9;
-    o->atol = 1e-12;
+    /* dt, e and dv agree with rtol 1e-12 to better than 1e-6 at these
+     * (tests/test_engine_nonlinear.c); atol is relative to the engine's
+     * per-state scales (closing speed, pulse time scale). */
+    o->rtol = 1e-8;
+    o->atol = 1e-8;
     o->max_steps = 200000;
     o->integrator = CP_INTEGRATOR_ARKODE;
     o->rkg_step = 1e-4;

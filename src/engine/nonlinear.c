@@ -423,14 +423,20 @@ static cp_status handle_roots(run_state *rs, double t, double *y, const int *roo
     return CP_OK;
 }
 
-static void atol_scales(const cp_case *c, double atol, double *out)
+/* Time scale of the pulse: mbar v / T ~ k (v T)^a. */
+static double pulse_time_scale(const cp_case *c)
 {
     double mbar = cp_case_mbar(c);
     double v = c->striking.speed - c->struck.speed;
     double a = c->contact.a;
-    /* time scale of the pulse: mbar v / T ~ k (v T)^a */
-    double tsc = pow(mbar * pow(v, 1.0 - a) / c->contact.k, 1.0 / (a + 1.0));
-    double x = v * tsc;
+    return pow(mbar * pow(v, 1.0 - a) / c->contact.k, 1.0 / (a + 1.0));
+}
+
+static void atol_scales(const cp_case *c, double atol, double *out)
+{
+    double mbar = cp_case_mbar(c);
+    double v = c->striking.speed - c->struck.speed;
+    double x = v * pulse_time_scale(c);
     out[CP_Y_X1] = out[CP_Y_X2] = atol * x;
     out[CP_Y_V1] = out[CP_Y_V2] = atol * v;
     out[CP_Y_P] = atol * mbar * v;
@@ -474,7 +480,10 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
     long k_next = 1;
     if (want_hist && (st = hist_push(h, t, y, &pt, err)) != CP_OK)
         return st;
-    if ((st = backend_restart(s, t, y, 0.0, err)) != CP_OK)
+    /* An explicit first step, so that the run does not depend on the first
+     * output time (ARKODE's estimate does) and skips the estimator. */
+    double h_first = 0.05 * pulse_time_scale(c) * pow(c->sim.rtol, 0.2);
+    if ((st = backend_restart(s, t, y, h_first, err)) != CP_OK)
         return st;
 
     long steps_done = 0;
@@ -505,7 +514,7 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
                     k_next++;
                     continue;
                 }
-                if (ts < tout) {
+                if (ts <= tout) {
                     tout = ts;
                     to_sample = 1;
                 }
