@@ -13,7 +13,7 @@ void cp_sim_opts_default(cp_sim_opts *o)
      * (tests/test_engine_nonlinear.c); atol is relative to the engine's
      * per-state scales (closing speed, pulse time scale). */
     o->rtol = 1e-8;
-    o->atol = 1e-8;
+    o->atol = 1e-9;
     o->max_steps = 200000;
     o->integrator = CP_INTEGRATOR_ARKODE;
     o->rkg_step = 1e-4;
