@@ -56,6 +56,8 @@ struct cp_cairo {
     cairo_font_face_t *faces[CP_FONT_COUNT];
     cairo_font_options_t *fopts;
     int clip_depth;
+    unsigned char *svg;     /* SVG output, held until its ids are renumbered */
+    size_t svg_len, svg_cap;
     cp_canvas canvas;
     cp_error err; /* first error, status CP_OK while none */
 };
@@ -380,12 +382,72 @@ static cairo_status_t write_cb(void *closure, const unsigned char *data, unsigne
         return CAIRO_STATUS_SUCCESS;
     if (c->write_error)
         return CAIRO_STATUS_WRITE_ERROR;
+    if (c->fmt == CP_CAIRO_SVG) {
+        if (c->svg_len + len > c->svg_cap) {
+            size_t cap = c->svg_cap ? c->svg_cap : 65536;
+            while (cap < c->svg_len + len)
+                cap *= 2;
+            unsigned char *nb = realloc(c->svg, cap);
+            if (!nb) {
+                c->write_error = 1;
+                c->write_errno = ENOMEM;
+                return CAIRO_STATUS_NO_MEMORY;
+            }
+            c->svg = nb;
+            c->svg_cap = cap;
+        }
+        memcpy(c->svg + c->svg_len, data, len);
+        c->svg_len += len;
+        return CAIRO_STATUS_SUCCESS;
+    }
     if (len > 0 && fwrite(data, 1, len, c->fp) != len) {
         c->write_error = 1;
         c->write_errno = errno;
         return CAIRO_STATUS_WRITE_ERROR;
     }
     return CAIRO_STATUS_SUCCESS;
+}
+
+/* Cairo names SVG groups "surfaceN" after a process-wide surface counter,
+ * so the same figure would get other ids in another run. Renumber every
+ * "surfaceN" (ids and references alike) in order of first appearance and
+ * write the result. */
+static int write_svg_stable(cp_cairo *c)
+{
+    enum { MAX_IDS = 256 };
+    unsigned long seen[MAX_IDS];
+    size_t n_seen = 0;
+    const char *key = "surface";
+    size_t klen = strlen(key);
+    const unsigned char *p = c->svg, *end = c->svg + c->svg_len;
+    while (p < end) {
+        const unsigned char *hit = NULL;
+        for (const unsigned char *q = p; q + klen < end; q++)
+            if (*q == 's' && memcmp(q, key, klen) == 0 && q > c->svg &&
+                (q[-1] == '"' || q[-1] == '#') && q[klen] >= '0' && q[klen] <= '9') {
+                hit = q;
+                break;
+            }
+        if (!hit) {
+            if (fwrite(p, 1, (size_t)(end - p), c->fp) != (size_t)(end - p))
+                return -1;
+            break;
+        }
+        const unsigned char *d = hit + klen;
+        unsigned long id = 0;
+        while (d < end && *d >= '0' && *d <= '9')
+            id = id * 10 + (unsigned long)(*d++ - '0');
+        size_t k = 0;
+        while (k < n_seen && seen[k] != id)
+            k++;
+        if (k == n_seen && n_seen < MAX_IDS)
+            seen[n_seen++] = id;
+        size_t before = (size_t)(hit - p) + klen;
+        if (fwrite(p, 1, before, c->fp) != before || fprintf(c->fp, "%zu", k + 1) < 0)
+            return -1;
+        p = d;
+    }
+    return ferror(c->fp) ? -1 : 0;
 }
 
 static const char *fmt_name(cp_cairo_format f)
@@ -493,6 +555,7 @@ void cp_cairo_free(cp_cairo *c)
     if (c->fopts)
         cairo_font_options_destroy(c->fopts);
     ft_release(c->ft);
+    free(c->svg);
     free(c);
 }
 
@@ -602,6 +665,11 @@ cp_status cp_cairo_finish(cp_cairo *c, cp_error *err)
             c->cr = NULL;
             cairo_surface_finish(c->surf);
             cairo_status_t s = cairo_surface_status(c->surf);
+            if (s == CAIRO_STATUS_SUCCESS && !c->write_error && c->fmt == CP_CAIRO_SVG &&
+                write_svg_stable(c) != 0) {
+                c->write_error = 1;
+                c->write_errno = errno;
+            }
             if (s != CAIRO_STATUS_SUCCESS || c->write_error)
                 fail(c, c->write_error ? CP_ERR_IO : CP_ERR_INTERNAL, "writing %s: %s",
                      fmt_name(c->fmt),

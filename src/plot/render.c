@@ -414,6 +414,25 @@ static void boxes_add(boxes *b, rect r)
         b->r[b->n++] = r;
 }
 
+static double badness(const panel_lay *pl, const rect *r, const boxes *placed);
+
+/* A vline label at r would cross another event line or a placed label. */
+static int label_blocked(const panel_lay *pl, const rect *r, const boxes *placed, size_t self)
+{
+    for (size_t j = 0; j < placed->n; j++)
+        if (overlaps(r, &placed->r[j]))
+            return 1;
+    for (size_t j = 0; j < pl->p->n_annots; j++) {
+        const cp_annot *o = &pl->p->annots[j];
+        if (j == self || o->kind != CP_ANNOT_VLINE)
+            continue;
+        double x = map_x(pl, o->x);
+        if (x >= r->x - 1.0 && x <= r->x + r->w + 1.0)
+            return 1;
+    }
+    return 0;
+}
+
 static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f, boxes *placed)
 {
     const cp_panel *p = pl->p;
@@ -437,18 +456,20 @@ static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f,
             if (!a->text)
                 continue;
             double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
+            /* Right of the line, else left of it, else a row lower: never
+             * across another event line or label. */
             rect r = {x + 3.0, A->y + 3.0, w, asc + desc};
-            if (r.x + r.w > A->x + A->w - 2.0)
-                r.x = x - 3.0 - w;
-            /* Step down below labels already there. */
-            for (int tries = 0; tries < 8; tries++) {
-                int hit = 0;
-                for (size_t j = 0; j < placed->n; j++)
-                    if (overlaps(&r, &placed->r[j]))
-                        hit = 1;
-                if (!hit)
+            for (int row = 0; row < 8; row++) {
+                rect right = {x + 3.0, A->y + 3.0 + row * (asc + desc + 1.0), w, asc + desc};
+                rect left = right;
+                left.x = x - 3.0 - w;
+                int ok_r = right.x + w <= A->x + A->w - 2.0 && !label_blocked(pl, &right, placed, i);
+                int ok_l = left.x >= A->x + 2.0 && !label_blocked(pl, &left, placed, i);
+                if (ok_r || ok_l) {
+                    r = ok_r ? right : left;
                     break;
-                r.y += asc + desc + 1.0;
+                }
+                r = right.x + w <= A->x + A->w - 2.0 ? right : left;
             }
             cp_canvas_set_color(cv, a->color);
             cp_canvas_text(cv, r.x, r.y + asc, a->text, CP_FONT_REGULAR, f->legend, 0.0);
@@ -469,15 +490,24 @@ static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f,
             if (!a->text)
                 continue;
             double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
-            rect r = {x + 5.0, y - 4.0 - asc - desc, w, asc + desc};
-            if (r.x + r.w > A->x + A->w - 2.0)
-                r.x = x - 5.0 - w;
-            if (r.x < A->x + 2.0)
-                r.x = A->x + 2.0;
-            if (r.y < A->y + 2.0)
-                r.y = y + 4.0;
-            if (r.y + r.h > A->y + A->h - 2.0)
-                r.y = A->y + A->h - 2.0 - r.h;
+            double th = asc + desc;
+            /* Beside the marker where the label covers the least data. */
+            rect cand[6] = {{x + 4.0, y - 4.0 - th, w, th}, {x + 4.0, y + 4.0, w, th},
+                            {x - 4.0 - w, y - 4.0 - th, w, th}, {x - 4.0 - w, y + 4.0, w, th},
+                            {x + 6.0, y - 0.5 * th, w, th}, {x - 6.0 - w, y - 0.5 * th, w, th}};
+            rect r = cand[0];
+            double best = INFINITY;
+            for (int k = 0; k < 6; k++) {
+                const rect *q = &cand[k];
+                double b = badness(pl, q, placed);
+                if (q->x < A->x + 1.0 || q->x + q->w > A->x + A->w - 1.0 || q->y < A->y + 1.0 ||
+                    q->y + q->h > A->y + A->h - 1.0)
+                    b += 1000.0;
+                if (b < best) {
+                    best = b;
+                    r = *q;
+                }
+            }
             cp_canvas_set_color(cv, black);
             cp_canvas_text(cv, r.x, r.y + asc, a->text, CP_FONT_REGULAR, f->legend, 0.0);
             boxes_add(placed, r);

@@ -157,17 +157,22 @@ static void caption_contact(char *cap, size_t n, const cp_analysis *a)
             num(k->c, 2, b5, sizeof b5), num(k->d, 2, b6, sizeof b6));
 }
 
-/* End of the time axis for a pulse figure: 1.5 x the longest contact, within
- * the histories. */
+/* End of the time axis: 1.5 x the longest contact, or a little after the
+ * last instant any vehicle still accelerates (sliding to rest under
+ * braking), within the histories. */
 static double pulse_xmax(const cp_analysis *const *a, size_t n)
 {
-    double dt = 0.0, tend = 0.0;
+    double dt = 0.0, tend = 0.0, active = 0.0;
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
+        double tiny = 1e-6 * a[i]->input.g;
         dt = fmax(dt, a[i]->nonlinear.dt);
         tend = fmax(tend, h->t[h->n - 1]);
+        for (size_t k = 0; k < h->n; k++)
+            if (fabs(h->a1[k]) > tiny || fabs(h->a2[k]) > tiny)
+                active = fmax(active, h->t[k]);
     }
-    double x = 1.5 * dt;
+    double x = fmax(1.5 * dt, 1.15 * active);
     return x > 0.0 && x < tend ? x : tend;
 }
 
@@ -350,8 +355,14 @@ static cp_status build(cp_figure *fig, cp_figure_kind kind, const cp_analysis *c
         TRY(force_panel(p, a, n, o, 1, err));
         TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
         break;
-    case CP_FIGURE_ACCEL: TRY(accel_panel(p, a, n, o, 1, err)); break;
-    case CP_FIGURE_VELOCITY: TRY(velocity_panel(p, a, n, o, 1, err)); break;
+    case CP_FIGURE_ACCEL:
+        TRY(accel_panel(p, a, n, o, 1, err));
+        TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
+        break;
+    case CP_FIGURE_VELOCITY:
+        TRY(velocity_panel(p, a, n, o, 1, err));
+        TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
+        break;
     case CP_FIGURE_CRUSH:
         TRY(crush_panel(p, a, n, o, err));
         TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
@@ -365,9 +376,13 @@ static cp_status build(cp_figure *fig, cp_figure_kind kind, const cp_analysis *c
         TRY(force_panel(p, a, n, o, 1, err));
         TRY(accel_panel(p2, a, n, o, 0, err));
         TRY(velocity_panel(p3, a, n, o, 0, err));
+        TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
         break;
     }
-    case CP_FIGURE_STRUCK_ACCEL_OVERLAY: TRY(overlay_panel(p, a, n, o, err)); break;
+    case CP_FIGURE_STRUCK_ACCEL_OVERLAY:
+        TRY(overlay_panel(p, a, n, o, err));
+        TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
+        break;
     }
     return CP_OK;
 }
