@@ -481,6 +481,11 @@ void cp_hpdf_free(cp_hpdf *d)
 {
     if (!d)
         return;
+    /* libharu frees a page's saved graphics states only when popped */
+    while (d->pdf && d->page && d->clip_depth > 0) {
+        HPDF_Page_GRestore(d->page);
+        d->clip_depth--;
+    }
     if (d->pdf)
         HPDF_Free(d->pdf);
     free(d->pages);

@@ -135,7 +135,7 @@ static cp_status add_text_line(parser *p, const char *text)
     int hard = n > 0 && text[n - 1] == '\\';
     if (hard)
         n--;
-    size_t need = p->para_len + n + 2;
+    size_t need = p->para_len + n + 3; /* separator, text, line break, NUL */
     char *np = realloc(p->para, need);
     if (!np)
         return nomem(p);
