@@ -1,0 +1,106 @@
+/*
+ * bench_engine.c — cost of one cp_simulate (contact only, no history, the
+ * default tolerances and every event function active), timed per solve with
+ * CLOCK_MONOTONIC on one thread; prints "bench NAME median VALUE UNIT (n=N)".
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include "crashpulse/model.h"
+
+#define N_SOLVES 20000
+
+static double now_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Median time of n solves of c, in microseconds; -1 on failure. */
+static double median_us(cp_solver *s, const cp_case *c, int n, double *times)
+{
+    cp_run r;
+    cp_error err;
+    cp_run_init(&r);
+    for (int i = 0; i < n; i++) {
+        double t0 = now_us();
+        if (cp_simulate(s, c, CP_SIM_CONTACT_ONLY, &r, &err) != CP_OK) {
+            fprintf(stderr, "bench_engine: %s\n", err.msg);
+            cp_run_free(&r);
+            return -1.0;
+        }
+        times[i] = now_us() - t0;
+    }
+    cp_run_free(&r);
+    qsort(times, (size_t)n, sizeof *times, cmp_double);
+    return times[n / 2];
+}
+
+int main(void)
+{
+    cp_solver *s = NULL;
+    cp_error err;
+    if (cp_solver_new(&s, &err) != CP_OK) {
+        fprintf(stderr, "bench_engine: %s\n", err.msg);
+        return 1;
+    }
+    double *times = malloc(N_SOLVES * sizeof *times);
+    if (!times) {
+        cp_solver_free(s);
+        return 1;
+    }
+    int rc = 0;
+    cp_case c;
+
+    cp_case_default(&c);
+    double m = median_us(s, &c, N_SOLVES, times);
+    rc |= m < 0.0;
+    printf("bench simulate.nobrake median %.2f us (n=%d)\n", m, N_SOLVES);
+
+    cp_case_default(&c);
+    c.struck.brake = 0.35;
+    m = median_us(s, &c, N_SOLVES, times);
+    rc |= m < 0.0;
+    printf("bench simulate.struck_braked median %.2f us (n=%d)\n", m, N_SOLVES);
+
+    cp_case_default(&c);
+    c.sim.integrator = CP_INTEGRATOR_RKG;
+    c.sim.rkg_step = 1e-3;
+    m = median_us(s, &c, N_SOLVES / 4, times);
+    rc |= m < 0.0;
+    printf("bench simulate.rkg median %.2f us (n=%d)\n", m, N_SOLVES / 4);
+
+    /* throughput: batches of 100 scenarios with varying speeds and braking */
+    enum { BATCH = 100, N_BATCH = 200 };
+    cp_run r;
+    cp_run_init(&r);
+    for (int b = 0; b < N_BATCH && rc == 0; b++) {
+        double t0 = now_us();
+        for (int i = 0; i < BATCH; i++) {
+            cp_case_default(&c);
+            c.striking.speed = 0.5 + 0.03 * i;
+            c.struck.brake = (i % 4 == 0) ? 0.35 : 0.0;
+            if (cp_simulate(s, &c, CP_SIM_CONTACT_ONLY, &r, &err) != CP_OK) {
+                fprintf(stderr, "bench_engine: %s\n", err.msg);
+                rc = 1;
+                break;
+            }
+        }
+        times[b] = BATCH / ((now_us() - t0) * 1e-6);
+    }
+    cp_run_free(&r);
+    qsort(times, N_BATCH, sizeof *times, cmp_double);
+    printf("bench simulate.throughput median %.0f scenarios/s (n=%d)\n", times[N_BATCH / 2],
+           BATCH * N_BATCH);
+    free(times);
+    cp_solver_free(s);
+    return rc;
+}
