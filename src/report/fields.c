@@ -84,11 +84,14 @@ static int run_value(const cp_case *c, const cp_run *r, const cp_qty *q, double 
     else if (is(q, "pf")) *v = r->pf1 + r->pf2;
     else if (is(q, "peak1")) *v = r->peak_accel1;
     else if (is(q, "avg1")) *v = r->avg_accel1;
-    else if (is(q, "ratio1")) *v = r->ratio1;
+    /* a ratio to a zero average (the car did not move) has no meaning */
+    else if (is(q, "ratio1") && fabs(r->avg_accel1) > 1e-9) *v = r->ratio1;
+    else if (is(q, "ratio1")) return 0;
     else if (is(q, "tpeak1")) *v = r->t_peak_accel1;
     else if (is(q, "peak2")) *v = r->peak_accel2;
     else if (is(q, "avg2")) *v = r->avg_accel2;
-    else if (is(q, "ratio2")) *v = r->ratio2;
+    else if (is(q, "ratio2") && fabs(r->avg_accel2) > 1e-9) *v = r->ratio2;
+    else if (is(q, "ratio2")) return 0;
     else if (is(q, "tpeak2")) *v = r->t_peak_accel2;
     else if (is(q, "tp")) *v = r->t_p;
     else if (is(q, "crush")) *v = r->max_crush;

@@ -52,6 +52,8 @@ typedef struct builder {
     size_t scenario; /* index into a of the scenario being laid out */
     kept_figure *kept;
     size_t n_kept, cap_kept;
+    size_t *page_scenario; /* scenario current when each page was begun */
+    size_t n_page_scenario;
     int keep_figures;
     cp_status st;
     cp_error *err;
@@ -638,6 +640,8 @@ static void run_item(builder *b, const cp_tmpl_item *it, int per_scenario)
     free(text);
 }
 
+static void track_pages(builder *b);
+
 static void run_section(builder *b, const cp_tmpl_section *s)
 {
     size_t reps = s->kind == CP_SEC_SCENARIOS ? b->n : 1;
@@ -646,6 +650,7 @@ static void run_section(builder *b, const cp_tmpl_section *s)
         b->ctx.a = b->a[b->scenario];
         for (size_t i = 0; i < s->n_items && !failed(b); i++) {
             run_item(b, &s->items[i], s->kind == CP_SEC_SCENARIOS);
+            track_pages(b);
             if (!failed(b))
                 b->st = cp_hpdf_status(b->doc, b->err);
         }
@@ -654,12 +659,31 @@ static void run_section(builder *b, const cp_tmpl_section *s)
     b->ctx.a = b->a[0];
 }
 
+/* Note the scenario of every page begun since the last call. */
+static void track_pages(builder *b)
+{
+    size_t pages = cp_hpdf_page_count(b->doc);
+    if (pages <= b->n_page_scenario)
+        return;
+    size_t *np = realloc(b->page_scenario, pages * sizeof *np);
+    if (!np) {
+        b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory");
+        return;
+    }
+    b->page_scenario = np;
+    for (size_t i = b->n_page_scenario; i < pages; i++)
+        np[i] = b->scenario;
+    b->n_page_scenario = pages;
+}
+
 static void running_texts(builder *b)
 {
     size_t pages = cp_hpdf_page_count(b->doc);
     char parts[2][3][512];
     for (size_t p = 0; p < pages && !failed(b); p++) {
         cp_hpdf_select_page(b->doc, p);
+        /* scenario placeholders in headers name the page's own scenario */
+        b->ctx.a = b->a[p < b->n_page_scenario ? b->page_scenario[p] : 0];
         b->ctx.page = (int)p + 1;
         b->ctx.pages = (int)pages;
         for (int f = 0; f < 2; f++)
@@ -671,6 +695,7 @@ static void running_texts(builder *b)
         b->st = cp_hpdf_status(b->doc, b->err);
     }
     b->ctx.page = b->ctx.pages = 0;
+    b->ctx.a = b->a[0];
 }
 
 static void free_kept(builder *b)
@@ -725,6 +750,7 @@ static cp_status build(builder *b, unsigned char **pdf, size_t *len)
     cp_layout_init(&b->lay, b->doc, t->page_w, t->page_h);
     b->heading_id = -1;
     cp_layout_new_page(&b->lay);
+    track_pages(b);
     for (size_t s = 0; s < t->n_sections && !failed(b); s++)
         run_section(b, &t->sections[s]);
     if (!failed(b))
@@ -746,6 +772,9 @@ static cp_status build(builder *b, unsigned char **pdf, size_t *len)
     }
     cp_hpdf_free(b->doc);
     b->doc = NULL;
+    free(b->page_scenario);
+    b->page_scenario = NULL;
+    b->n_page_scenario = 0;
     return b->st;
 }
 
