@@ -24,8 +24,8 @@ OPT     ?= -O2 -g
 CPPFLAGS += -Iinclude -Isrc -D_XOPEN_SOURCE=700 \
             -DCP_VERSION=\"$(VERSION)\" -DCP_GIT_REV=\"$(GIT_REV)\" \
             -DCP_DATA_DIR=\"$(CURDIR)\"
-PKG_CFLAGS = $(shell pkg-config --cflags cairo freetype2 2>/dev/null)
-PKG_LIBS   = $(shell pkg-config --libs cairo freetype2 2>/dev/null)
+PKG_CFLAGS = $(shell pkg-config --cflags cairo freetype2 libpng 2>/dev/null)
+PKG_LIBS   = $(shell pkg-config --libs cairo freetype2 libpng 2>/dev/null)
 CFLAGS  += $(CSTD) $(WARN) $(OPT) $(PKG_CFLAGS) $(EXTRA_CFLAGS)
 LDLIBS  += -lsundials_arkode -lsundials_nvecserial -linih -ljansson -lhpdf \
            $(PKG_LIBS) -lcrypto -lm
