@@ -185,8 +185,12 @@ static cp_status backend_advance(cp_solver *s, double tout, long max_steps, doub
         return cp_error_set(err, CP_ERR_SOLVER,
                             "step limit (sim.max_steps = %ld) reached at t = %.9g s",
                             max_steps, tret);
-    return cp_error_set(err, CP_ERR_SOLVER, "ARKODE failed at t = %.9g s: %s (%s)", tret,
-                        ERKStepGetReturnFlagName(flag), s->lib_msg);
+    /* the flag name is a malloc'd string owned by the caller */
+    char *name = ERKStepGetReturnFlagName(flag);
+    cp_error_set(err, CP_ERR_SOLVER, "ARKODE failed at t = %.9g s: %s (%s)", tret,
+                 name ? name : "unknown flag", s->lib_msg);
+    free(name);
+    return CP_ERR_SOLVER;
 }
 
 static long backend_steps(cp_solver *s)
