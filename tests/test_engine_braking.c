@@ -310,8 +310,49 @@ static void braked_tolerance_agrees(void **state)
     cp_solver_free(s);
 }
 
-/* A braked car that creeps against its friction limit without stopping
- * makes the run fail with a sentence, not a hang or NaN. */
+/* Both cars braked, f = 0.35: the striking car stops, the struck car is
+ * pushed on at its friction limit by the spring against the growing damping
+ * and only creeps to rest asymptotically. sim.rest_speed ends the collision
+ * where its speed falls below the threshold: both at rest, e = 0 exactly. */
+static void creep_ends_at_rest_speed(void **state)
+{
+    (void)state;
+    cp_solver *s = solver();
+    cp_run r;
+    cp_run_init(&r);
+    cp_case c;
+    cp_case_default(&c);
+    c.struck.brake = 0.35;
+    c.striking.brake = 0.35;
+    double prev_dt = 0.0;
+    const double speeds[] = {1e-2, 1e-3, 1e-4};
+    for (size_t k = 0; k < 3; k++) {
+        c.sim.rest_speed = speeds[k];
+        run_ok(s, &c, CP_SIM_HISTORY, &r);
+        assert_int_equal(r.end_reason, CP_END_REST);
+        assert_true(r.e == 0.0 && !signbit(r.e));
+        assert_rel(r.V1, 0.0, 0.0);
+        assert_rel(r.V2, 0.0, 0.0);
+        const cp_event *ev = find_event(&r, CP_EV_CREEP_STOP, 1);
+        assert_non_null(ev);
+        assert_rel(ev->t, r.dt, 0.0);
+        assert_non_null(find_event(&r, CP_EV_STOP, 2));
+        /* the struck car was still faster than the threshold just before */
+        const cp_history *h = &r.hist;
+        size_t i = 0;
+        while (i + 1 < h->n && h->t[i + 1] < r.dt)
+            i++;
+        assert_true(h->v1[i] >= speeds[k] * (1.0 - 1e-6));
+        /* a lower threshold cuts the creep later */
+        assert_true(r.dt > prev_dt);
+        prev_dt = r.dt;
+    }
+    cp_run_free(&r);
+    cp_solver_free(s);
+}
+
+/* With the rest speed off, a braked car that creeps against its friction
+ * limit makes the run fail with a sentence, not a hang or NaN. */
 static void creeping_fails_clearly(void **state)
 {
     (void)state;
@@ -324,6 +365,7 @@ static void creeping_fails_clearly(void **state)
     c.struck.brake = 0.35;
     c.striking.brake = 0.35;
     c.sim.max_steps = 3000;
+    c.sim.rest_speed = 0.0;
     cp_error err;
     assert_int_equal(cp_simulate(s, &c, 0, &r, &err), CP_ERR_SOLVER);
     assert_non_null(strstr(err.msg, "did not end"));
@@ -340,6 +382,7 @@ int main(void)
         cmocka_unit_test(striking_car_braked),
         cmocka_unit_test(second_impact_detected),
         cmocka_unit_test(braked_tolerance_agrees),
+        cmocka_unit_test(creep_ends_at_rest_speed),
         cmocka_unit_test(creeping_fails_clearly),
     };
     return cmocka_run_group_tests_name("engine_braking", tests, NULL, NULL);

@@ -59,6 +59,13 @@ typedef struct cp_sim_opts {
     long max_steps; /* step limit of one run */
     cp_integrator integrator;
     double rkg_step; /* s, step of the Runge-Kutta-Gill integrator */
+    /* m/s. In contact, when one vehicle is held at rest and the other slides
+     * slower than this, the other is taken to be at rest too and the
+     * collision ends (both at rest in contact, e = 0). Without it a braked
+     * car pushed at its friction limit creeps for ever: the spring keeps the
+     * force just above f m g while the damping grows as (t/t_p)^d, so its
+     * speed only decays like a power of t. 0 disables the rule. */
+    double rest_speed;
 } cp_sim_opts;
 
 /* Measured values of a test (Table 1 "experiment" column). */

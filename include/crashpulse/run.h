@@ -20,7 +20,9 @@ typedef enum cp_event_kind {
     CP_EV_BREAKAWAY,            /* vehicle at rest starts to slide */
     CP_EV_REST_IN_CONTACT,      /* both at rest while in contact: e = 0 */
     CP_EV_SECOND_IMPACT,        /* crush positive again after separation */
-    CP_EV_ALL_AT_REST           /* both at rest after separation */
+    CP_EV_ALL_AT_REST,          /* both at rest after separation */
+    CP_EV_CREEP_STOP            /* slid slower than sim.rest_speed while the
+                                 * other was held: taken to be at rest */
 } cp_event_kind;
 
 typedef struct cp_event {

@@ -17,6 +17,7 @@ void cp_sim_opts_default(cp_sim_opts *o)
     o->max_steps = 200000;
     o->integrator = CP_INTEGRATOR_ARKODE;
     o->rkg_step = 1e-4;
+    o->rest_speed = 1e-3;
 }
 
 void cp_case_default(cp_case *c)
@@ -109,6 +110,7 @@ cp_status cp_case_validate(const cp_case *c, cp_error *err)
     CHECK("sim.max_steps", (double)c->sim.max_steps, 10.0, 0, 1e8, "a step limit in [10, 1e8]");
     if (c->sim.integrator == CP_INTEGRATOR_RKG)
         CHECK("sim.rkg_step", c->sim.rkg_step, 1e-7, 0, 1e-2, "a step in [1e-7, 1e-2] s");
+    CHECK("sim.rest_speed", c->sim.rest_speed, 0.0, 0, 0.1, "a speed in [0, 0.1] m/s");
     cp_status st;
     const struct { const char *key; const cp_opt *o; } opts[] = {
         {"linear.dt", &c->linear_dt}, {"linear.e", &c->linear_e},

@@ -12,6 +12,7 @@ void cp_impact_setup(cp_impact *im, const cp_case *c)
     im->drag[1] = c->striking.brake * c->g;
     im->fmax[0] = im->drag[0] * im->m[0];
     im->fmax[1] = im->drag[1] * im->m[1];
+    im->rest_speed = c->sim.rest_speed;
     im->contact = 0;
     im->tau_p = 0.0;
     for (int i = 0; i < 2; i++) {
@@ -97,6 +98,16 @@ int cp_impact_rhs(const cp_impact *im, double t, const double *y, double *ydot)
                : -1;
 }
 
+int cp_impact_creeper(const cp_impact *im)
+{
+    if (!im->contact || im->rest_speed <= 0.0)
+        return -1;
+    for (int i = 0; i < 2; i++)
+        if (im->veh[i] == CP_VEH_SLIDE && im->veh[1 - i] == CP_VEH_STUCK)
+            return i;
+    return -1;
+}
+
 void cp_impact_roots(const cp_impact *im, double t, const double *y, double *g)
 {
     double d = y[CP_Y_X2] - y[CP_Y_X1], dd = y[CP_Y_V2] - y[CP_Y_V1];
@@ -128,6 +139,9 @@ void cp_impact_roots(const cp_impact *im, double t, const double *y, double *g)
         else if (im->veh[i] == CP_VEH_STUCK && im->contact)
             g[CP_R_VEH1 + i] = fabs(f) - im->fmax[i];
     }
+    int cr = cp_impact_creeper(im);
+    if (cr >= 0)
+        g[CP_R_REST] = fabs(v[cr]) - im->rest_speed;
 }
 
 void cp_impact_root_dirs(const cp_impact *im, int *dir)
@@ -149,6 +163,8 @@ void cp_impact_root_dirs(const cp_impact *im, int *dir)
         else if (im->veh[i] == CP_VEH_STUCK && im->contact)
             dir[CP_R_VEH1 + i] = 1;
     }
+    if (cp_impact_creeper(im) >= 0)
+        dir[CP_R_REST] = -1;
 }
 
 void cp_impact_eval(const cp_impact *im, double t, const double *y, cp_impact_point *p)

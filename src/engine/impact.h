@@ -20,6 +20,8 @@
  *   CP_R_CRUSH   d = 0: crush back to zero (down), or closing again (up)
  *   CP_R_PEAKF   dF/dt = 0 during contact (force maxima; no mode change)
  *   CP_R_VEH1/2  sliding: speed reaches 0; sticking: |force| exceeds f m g
+ *   CP_R_REST    in contact, one vehicle held and the other sliding: its
+ *                speed falls below the rest speed (case.h, sim.rest_speed)
  */
 #ifndef CP_ENGINE_IMPACT_H
 #define CP_ENGINE_IMPACT_H
@@ -29,7 +31,8 @@
 #include "engine/contact.h"
 
 enum { CP_Y_X1, CP_Y_V1, CP_Y_X2, CP_Y_V2, CP_Y_P, CP_Y_WD, CP_NSTATE };
-enum { CP_R_DDELTA, CP_R_FORCE, CP_R_CRUSH, CP_R_PEAKF, CP_R_VEH1, CP_R_VEH2, CP_NROOT };
+enum { CP_R_DDELTA, CP_R_FORCE, CP_R_CRUSH, CP_R_PEAKF, CP_R_VEH1, CP_R_VEH2, CP_R_REST,
+       CP_NROOT };
 
 typedef enum cp_veh_mode {
     CP_VEH_FREE = 0, /* no braking (f = 0) */
@@ -42,6 +45,7 @@ typedef struct cp_impact {
     double m[2];    /* masses, kg (index 0 = vehicle 1) */
     double drag[2]; /* f_i g, m/s^2 */
     double fmax[2]; /* f_i m_i g, N */
+    double rest_speed; /* m/s, 0: off */
     /* the mode */
     int contact;    /* bumpers in contact */
     double tau_p;   /* time of peak compression, s; <= 0 before it. Like
@@ -77,6 +81,10 @@ cp_event_kind cp_impact_vehicle_event(cp_impact *im, int i, double t, double *y)
 /* Nonzero if vehicle i's mode no longer fits the state: sliding with its
  * speed at or past 0, or held with the force over its friction limit. */
 int cp_impact_vehicle_due(const cp_impact *im, int i, double t, const double *y);
+
+/* The vehicle that slides while the other is held in contact (0 or 1), or
+ * -1 when that is not the mode. */
+int cp_impact_creeper(const cp_impact *im);
 
 /* Nonzero if vehicle i is held at rest. */
 int cp_impact_at_rest(const cp_impact *im, int i);

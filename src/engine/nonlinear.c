@@ -264,6 +264,10 @@ typedef struct run_state {
     int at_rest;   /* both vehicles held at rest: nothing moves any more */
 } run_state;
 
+/* A sliding car whose time to stop, |v / a|, exceeds this fraction of the
+ * time since first contact is creeping (see handle_roots). */
+#define CP_CREEP_FRACTION 0.05
+
 static void add_event(cp_run *r, cp_event_kind kind, int vehicle, double t)
 {
     if (r->n_events < CP_MAX_EVENTS) {
@@ -332,7 +336,8 @@ static void finalize(run_state *rs, double t, const double *y, cp_end_reason why
     r->V2 = y[CP_Y_V2];
     r->dv1 = r->V1 - v1;
     r->dv2 = r->V2 - v2;
-    r->e = -(r->V2 - r->V1) / (v2 - v1);
+    /* both held at rest: exactly 0, not -0 */
+    r->e = why == CP_END_REST ? 0.0 : -(r->V2 - r->V1) / (v2 - v1);
     r->impulse = y[CP_Y_P];
     r->pf1 = rs->pf[0];
     r->pf2 = rs->pf[1];
@@ -374,7 +379,21 @@ static cp_status handle_roots(run_state *rs, double t, double *y, const int *roo
     /* After separation the law pushes again only where d > 0. */
     int second = !im->contact && (roots[CP_R_CRUSH] || (roots[CP_R_FORCE] && d > 0.0));
     int veh[2] = {roots[CP_R_VEH1] != 0, roots[CP_R_VEH2] != 0};
-    *restart = first_peak || contact_end || second || veh[0] || veh[1]
+    int creep = roots[CP_R_REST] ? cp_impact_creeper(im) : -1;
+    if (creep >= 0) {
+        /* Only a creep is cut off: a vehicle braking to a stop at a finite
+         * deceleration reaches 0 a fraction of a millisecond later and takes
+         * its own exact stop event. A creep's speed decays like a power of
+         * t, so its time to stop at the present deceleration, |v / a|, is a
+         * sizeable part of the time elapsed. */
+        cp_impact_point p;
+        cp_impact_eval(im, t, y, &p);
+        double v = creep == 0 ? y[CP_Y_V1] : y[CP_Y_V2];
+        double a = creep == 0 ? p.a1 : p.a2;
+        if (!(fabs(v) > CP_CREEP_FRACTION * t * fabs(a)))
+            creep = -1;
+    }
+    *restart = first_peak || contact_end || second || veh[0] || veh[1] || creep >= 0
                || cp_impact_vehicle_due(im, 0, t, y) || cp_impact_vehicle_due(im, 1, t, y);
     if (!*restart)
         return CP_OK;
@@ -410,6 +429,15 @@ static cp_status handle_roots(run_state *rs, double t, double *y, const int *roo
         if (!veh[i] && cp_impact_vehicle_due(im, i, t, y))
             add_event(r, cp_impact_vehicle_event(im, i, t, y), i + 1, t);
 
+    if (creep >= 0 && !contact_end && cp_impact_creeper(im) == creep) {
+        /* sim.rest_speed: the creeping vehicle is taken to be at rest, and
+         * with the other one held the collision ends here (after the checks
+         * above: held with the bumpers still compressed, the spring alone
+         * would exceed f m g again, which is the creep being cut off). */
+        y[creep == 0 ? CP_Y_V1 : CP_Y_V2] = 0.0;
+        im->veh[creep] = CP_VEH_STUCK;
+        add_event(r, CP_EV_CREEP_STOP, creep + 1, t);
+    }
     int both = cp_impact_at_rest(im, 0) && cp_impact_at_rest(im, 1);
     if (why && !rs->ended)
         finalize(rs, t, y, why);

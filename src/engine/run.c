@@ -16,6 +16,7 @@ const char *cp_event_str(cp_event_kind kind)
     case CP_EV_REST_IN_CONTACT: return "both vehicles at rest in contact";
     case CP_EV_SECOND_IMPACT: return "second impact";
     case CP_EV_ALL_AT_REST: return "both vehicles at rest";
+    case CP_EV_CREEP_STOP: return "crept slower than the rest speed (sim.rest_speed) and was taken to be at rest";
     }
     return "unknown event";
 }

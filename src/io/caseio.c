@@ -113,6 +113,7 @@ static const cio_key cio_keys[] = {
     {"sim", "max_steps", CIO_LONG, CP_DIM_NONE, OFF(sim.max_steps), 0},
     {"sim", "integrator", CIO_INTEGRATOR, CP_DIM_NONE, OFF(sim.integrator), 0},
     {"sim", "rkg_step", CIO_NUM, CP_DIM_TIME, OFF(sim.rkg_step), 0},
+    {"sim", "rest_speed", CIO_NUM, CP_DIM_SPEED, OFF(sim.rest_speed), 0},
 };
 #define CIO_NKEYS (sizeof cio_keys / sizeof cio_keys[0])
 

@@ -324,6 +324,7 @@ static const char *out_event_key(cp_event_kind k)
     case CP_EV_REST_IN_CONTACT: return "rest_in_contact";
     case CP_EV_SECOND_IMPACT: return "second_impact";
     case CP_EV_ALL_AT_REST: return "all_at_rest";
+    case CP_EV_CREEP_STOP: return "creep_stop";
     }
     return "unknown";
 }
