@@ -117,8 +117,9 @@ static void info_fonts_images(void **state)
     snprintf(cmd, sizeof cmd, "pdfinfo '%s' 2>/dev/null", pdf);
     char *out = run(cmd, &rc);
     assert_int_equal(rc, 0);
-    /* title from the template: the base case's title */
-    assert_non_null(strstr(out, cs.cases[0].title));
+    /* title from the template: the case file's own title */
+    assert_true(cs.cases[0].case_title[0] != '\0');
+    assert_non_null(strstr(out, cs.cases[0].case_title));
     assert_non_null(strstr(out, "Creator:         crashpulse " CP_VERSION));
     assert_non_null(strstr(out, "Author:"));
     assert_non_null(strstr(out, "Subject:"));

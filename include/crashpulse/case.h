@@ -83,7 +83,9 @@ typedef struct cp_published {
 
 typedef struct cp_case {
     char name[CP_NAME_MAX];   /* scenario name ("base" for the base case) */
-    char title[CP_TITLE_MAX];
+    char title[CP_TITLE_MAX];      /* this scenario's title */
+    char case_title[CP_TITLE_MAX]; /* the whole case file's (top-level "title"),
+                                    * shared by its scenarios; "" if not given */
     char notes[CP_NOTES_MAX];
     double g; /* m/s^2 */
     cp_vehicle struck;   /* vehicle 1 */

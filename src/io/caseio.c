@@ -69,6 +69,7 @@ typedef struct cio_key {
 
 static const cio_key cio_keys[] = {
     {"", "g", CIO_G, CP_DIM_ACCEL, OFF(g), 0},
+    {"", "title", CIO_STR, CP_DIM_NONE, OFF(case_title), SZ(case_title)},
     {"case", "name", CIO_NAME, CP_DIM_NONE, OFF(name), SZ(name)},
     {"case", "title", CIO_STR, CP_DIM_NONE, OFF(title), SZ(title)},
     {"case", "notes", CIO_STR, CP_DIM_NONE, OFF(notes), SZ(notes)},

@@ -723,7 +723,9 @@ static cp_status build(builder *b, unsigned char **pdf, size_t *len)
     }
     cp_prov_date_text(o->date, b->date, sizeof b->date);
     snprintf(b->solver, sizeof b->solver, "%s", integrator_name(base));
-    m->case_title = base->title[0] ? base->title : base->name;
+    m->case_title = base->case_title[0] ? base->case_title
+                    : base->title[0]    ? base->title
+                                        : base->name;
     m->case_file = o->case_path ? o->case_path : "(built-in default case)";
     m->case_sha256 = b->case_sha;
     m->template_file = t->path;
