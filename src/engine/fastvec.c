@@ -136,22 +136,34 @@ static sunbooleantype fv_invtest(N_Vector x, N_Vector z)
     return ok;
 }
 
-/* z = sum_j c[j] x[j]; z may alias x[0] (SUNDIALS allows it), which the
- * order of the loops respects. The data pointers are hoisted: the compiler
- * cannot know that writing z leaves the vectors' headers alone. */
+/* z = sum_j c[j] x[j]; z may alias x[0] (SUNDIALS allows it). Each
+ * element is summed in a register and stored once: accumulating into z[i]
+ * makes every term wait for the previous store. Reading all x[j][i] before
+ * writing z[i] keeps the aliasing safe. */
+#define FV_MAXV 16
 static int fv_linearcombination(int nv, sunrealtype *c, N_Vector *x, N_Vector z)
 {
     sunindextype n = LEN(z);
     sunrealtype *zd = DAT(z);
-    const sunrealtype *x0 = DAT(x[0]);
-    sunrealtype c0 = c[0];
-    for (sunindextype i = 0; i < n; i++)
-        zd[i] = c0 * x0[i];
-    for (int j = 1; j < nv; j++) {
-        const sunrealtype *xj = DAT(x[j]);
-        sunrealtype cj = c[j];
+    if (nv > FV_MAXV) {
+        const sunrealtype *x0 = DAT(x[0]);
         for (sunindextype i = 0; i < n; i++)
-            zd[i] += cj * xj[i];
+            zd[i] = c[0] * x0[i];
+        for (int j = 1; j < nv; j++) {
+            const sunrealtype *xj = DAT(x[j]);
+            for (sunindextype i = 0; i < n; i++)
+                zd[i] += c[j] * xj[i];
+        }
+        return 0;
+    }
+    const sunrealtype *xp[FV_MAXV];
+    for (int j = 0; j < nv; j++)
+        xp[j] = DAT(x[j]);
+    for (sunindextype i = 0; i < n; i++) {
+        sunrealtype acc = 0.0;
+        for (int j = 0; j < nv; j++)
+            acc += c[j] * xp[j][i];
+        zd[i] = acc;
     }
     return 0;
 }

@@ -8,6 +8,8 @@ void cp_impact_setup(cp_impact *im, const cp_case *c)
     cp_law_init(&im->law, &c->contact);
     im->m[0] = c->struck.mass;
     im->m[1] = c->striking.mass;
+    im->inv_m[0] = 1.0 / im->m[0];
+    im->inv_m[1] = 1.0 / im->m[1];
     im->drag[0] = c->struck.brake * c->g;
     im->drag[1] = c->striking.brake * c->g;
     im->fmax[0] = im->drag[0] * im->m[0];
@@ -43,8 +45,8 @@ static void accelerations(const cp_impact *im, double force, double *a1, double 
     for (int i = 0; i < 2; i++) {
         switch (im->veh[i]) {
         case CP_VEH_STUCK: a[i] = 0.0; break;
-        case CP_VEH_SLIDE: a[i] = other[i] / im->m[i] - im->sgn[i] * im->drag[i]; break;
-        default: a[i] = other[i] / im->m[i]; break;
+        case CP_VEH_SLIDE: a[i] = other[i] * im->inv_m[i] - im->sgn[i] * im->drag[i]; break;
+        default: a[i] = other[i] * im->inv_m[i]; break;
         }
     }
     *a1 = a[0];
@@ -125,8 +127,10 @@ void cp_impact_roots(const cp_impact *im, double t, const double *y, double *g)
         double a1, a2;
         accelerations(im, f, &a1, &a2);
         double fr = cp_law_force_rate(&im->law, cdt, rate, d, dd, a2 - a1);
-        /* atan keeps the sign and maps the +-inf of exponents below 1 */
-        g[CP_R_PEAKF] = isnan(fr) ? 1.0 : atan(fr / (im->law.k * 1e-3));
+        /* x / (1 + |x|) keeps the sign, is monotone and maps the +-inf
+         * that exponents below 1 give at d = 0 to +-1 */
+        double xr = fr / (im->law.k * 1e-3);
+        g[CP_R_PEAKF] = isnan(xr) ? 1.0 : isinf(xr) ? copysign(1.0, xr) : xr / (1.0 + fabs(xr));
     } else {
         /* Would the law push again? c_d(t) keeps its clock from first
          * contact (MODEL.md), so F = 0 at separation and this starts at 0. */

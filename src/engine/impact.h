@@ -43,6 +43,7 @@ typedef enum cp_veh_mode {
 typedef struct cp_impact {
     cp_law law;
     double m[2];    /* masses, kg (index 0 = vehicle 1) */
+    double inv_m[2]; /* 1 / m, for the right-hand side */
     double drag[2]; /* f_i g, m/s^2 */
     double fmax[2]; /* f_i m_i g, N */
     double rest_speed; /* m/s, 0: off */

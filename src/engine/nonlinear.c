@@ -102,12 +102,14 @@ cp_status cp_solver_new(cp_solver **out, cp_error *err)
         cp_solver_free(s);
         return cp_error_set(err, CP_ERR_SOLVER, "cannot create the ARKODE ERKStep integrator");
     }
-    /* Dormand-Prince 5(4): fewer steps than the default order-4 table at
-     * the tolerances used here, and a good dense output for root finding. */
+    /* Cash-Karp 5(4): of the order 4-8 tables ARKODE ships, the least work
+     * per run at the tolerances used here (same steps as Dormand-Prince 5(4)
+     * with one stage fewer; the order 6 and 8 tables reject more steps at
+     * the mode switches); bench/bench_engine.c measures it. */
     int flag = 0;
     flag |= ERKStepSetUserData(s->ark, s);
     flag |= ERKStepSetErrHandlerFn(s->ark, ark_err, s);
-    flag |= ERKStepSetTableNum(s->ark, ARKODE_DORMAND_PRINCE_7_4_5);
+    flag |= ERKStepSetTableNum(s->ark, ARKODE_CASH_KARP_6_4_5);
     flag |= ERKStepRootInit(s->ark, CP_NROOT, ark_roots);
     flag |= ERKStepSetNoInactiveRootWarn(s->ark);
     flag |= ERKStepSStolerances(s->ark, 1e-8, 1e-12);
