@@ -561,14 +561,21 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
                                 "step limit (sim.max_steps = %ld) reached at t = %.9g s",
                                 c->sim.max_steps, t);
         if ((st = backend_advance(s, tout, budget, &t, y, roots, &hit, err)) != CP_OK) {
-            if (!rs.ended && im->contact)
+            if (!rs.ended && im->contact) {
+                /* name the creep only where it is the likely cause: a braked
+                 * car held or nearly at rest while the other still pushes */
+                int creeping = (c->struck.brake > 0.0 || c->striking.brake > 0.0)
+                               && fmin(fabs(y[CP_Y_V1]), fabs(y[CP_Y_V2])) < 1e-2;
                 cp_error_prefix(err,
                                 "the collision did not end (still in contact at t = %.6g s, "
                                 "struck car at %.3g m/s, striking car at %.3g m/s, crush "
-                                "%.4g m; a braked car pushed close to its friction limit "
-                                "creeps ever slower as the damping grows as (t/t_p)^d, "
-                                "without coming to rest): ",
-                                t, y[CP_Y_V1], y[CP_Y_V2], y[CP_Y_X2] - y[CP_Y_X1]);
+                                "%.4g m%s): ",
+                                t, y[CP_Y_V1], y[CP_Y_V2], y[CP_Y_X2] - y[CP_Y_X1],
+                                creeping ? "; a braked car pushed close to its friction limit "
+                                           "creeps ever slower as the damping grows as "
+                                           "(t/t_p)^d: raise sim.rest_speed"
+                                         : "");
+            }
             return st;
         }
         if (!hit) {
