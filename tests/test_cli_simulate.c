@@ -11,37 +11,17 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 
 #include "crashpulse/analysis.h"
 
 /* Run `crashpulse ARGS` (ARGS is a fixed string of this file); returns the
- * exit status and the merged output (caller frees). */
+ * output (stderr merged when stderr_too) and the exit status. */
 static char *run(const char *args, int stderr_too, int *status)
 {
     char cmd[2048];
     snprintf(cmd, sizeof cmd, "'%s' %s %s", cp_test_bin(), args,
              stderr_too ? "2>&1" : "2>/dev/null");
-    FILE *p = popen(cmd, "r");
-    assert_non_null(p);
-    size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap);
-    assert_non_null(buf);
-    for (;;) {
-        if (n + 4096 > cap) {
-            cap *= 2;
-            buf = realloc(buf, cap);
-            assert_non_null(buf);
-        }
-        size_t got = fread(buf + n, 1, cap - n - 1, p);
-        if (got == 0)
-            break;
-        n += got;
-    }
-    buf[n] = '\0';
-    int st = pclose(p);
-    *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return buf;
+    return cp_test_run(cmd, status);
 }
 
 static void expect(const char *args, int want_status, const char *want_text)

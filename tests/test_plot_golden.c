@@ -316,19 +316,6 @@ static void pdf_vs_png_detects_moves(void **state)
     cp_figure_free(b);
 }
 
-static unsigned char *slurp(const char *path, size_t *n)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long len = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    unsigned char *buf = malloc(len > 0 ? (size_t)len : 1);
-    *n = fread(buf, 1, (size_t)len, f);
-    fclose(f);
-    return buf;
-}
 
 static void same_bytes_every_time(void **state)
 {
@@ -349,7 +336,7 @@ static void same_bytes_every_time(void **state)
         assert_int_equal(cp_cairo_write(fig, p2, W_PT, H_PT, 150.0, &err), CP_OK);
         cp_figure_free(fig);
         size_t n1, n2;
-        unsigned char *b1 = slurp(p1, &n1), *b2 = slurp(p2, &n2);
+        unsigned char *b1 = cp_test_slurp(p1, &n1), *b2 = cp_test_slurp(p2, &n2);
         assert_non_null(b1);
         assert_non_null(b2);
         assert_int_equal(n1, n2);
@@ -359,22 +346,14 @@ static void same_bytes_every_time(void **state)
     }
 }
 
-/* Run cmd, return its whole output (caller frees). */
-static char *run(const char *cmd)
+
+/* Run cmd, which must succeed; return its output (caller frees). */
+static char *run_ok(const char *cmd)
 {
-    FILE *p = popen(cmd, "r");
-    assert_non_null(p);
-    size_t cap = 1 << 16, n = 0;
-    char *buf = malloc(cap);
-    size_t k;
-    while ((k = fread(buf + n, 1, cap - n - 1, p)) > 0) {
-        n += k;
-        if (n + 1 >= cap)
-            buf = realloc(buf, cap *= 2);
-    }
-    buf[n] = '\0';
-    assert_int_equal(pclose(p), 0);
-    return buf;
+    int st;
+    char *out = cp_test_run(cmd, &st);
+    assert_int_equal(st, 0);
+    return out;
 }
 
 static void pdf_passes_real_tools(void **state)
@@ -390,7 +369,7 @@ static void pdf_passes_real_tools(void **state)
     assert_int_equal(system(cmd), 0);
 
     snprintf(cmd, sizeof cmd, "pdffonts '%s'", pdf);
-    char *fonts = run(cmd);
+    char *fonts = run_ok(cmd);
     /* Every font line (after the two header lines) says emb = yes. */
     int lines = 0;
     char *save = NULL;
@@ -404,7 +383,7 @@ static void pdf_passes_real_tools(void **state)
     free(fonts);
 
     snprintf(cmd, sizeof cmd, "pdftotext -enc UTF-8 '%s' -", pdf);
-    char *text = run(cmd);
+    char *text = run_ok(cmd);
     assert_non_null(strstr(text, "Contact force F (kN)"));
     assert_non_null(strstr(text, "Time t (s)"));
     assert_non_null(strstr(text, "F (lbf)"));
@@ -425,7 +404,7 @@ static int temp_files(const char *stem)
 {
     char cmd[4096];
     snprintf(cmd, sizeof cmd, "ls -a '%s' | grep -c '^\\.%s' || true", out_dir, stem);
-    char *o = run(cmd);
+    char *o = run_ok(cmd);
     int n = atoi(o);
     free(o);
     return n;
@@ -466,7 +445,7 @@ static void failure_keeps_earlier_file(void **state)
     cp_figure *good = pulse_figure();
     assert_int_equal(cp_cairo_write(good, path, W_PT, H_PT, 72, &err), CP_OK);
     size_t n0, n1;
-    unsigned char *before = slurp(path, &n0);
+    unsigned char *before = cp_test_slurp(path, &n0);
     cp_figure *bad = pulse_figure();
     cp_panel *p;
     assert_int_equal(cp_figure_add_panel(bad, &p, &err), CP_OK);
@@ -479,7 +458,7 @@ static void failure_keeps_earlier_file(void **state)
         assert_int_equal(cp_cairo_write(bad, copy, W_PT, H_PT, 72, &err), CP_ERR_INPUT);
         assert_non_null(strstr(err.msg, "UTF-8"));
     }
-    unsigned char *after = slurp(path, &n1);
+    unsigned char *after = cp_test_slurp(path, &n1);
     assert_int_equal(n0, n1);
     assert_memory_equal(before, after, n0);
     assert_int_equal(temp_files("keep"), 0);
@@ -522,8 +501,8 @@ static void builder_rejects_bad_values(void **state)
     x[0] = 1e300;
     assert_int_equal(cp_cairo_write(fig, out_path("gaps2.png"), W_PT, H_PT, 72, &err), CP_OK);
     size_t n1, n2;
-    unsigned char *b1 = slurp(out_path("gaps.png"), &n1);
-    unsigned char *b2 = slurp(out_path("gaps2.png"), &n2);
+    unsigned char *b1 = cp_test_slurp(out_path("gaps.png"), &n1);
+    unsigned char *b2 = cp_test_slurp(out_path("gaps2.png"), &n2);
     assert_int_equal(n1, n2);
     assert_memory_equal(b1, b2, n1);
     free(b1);

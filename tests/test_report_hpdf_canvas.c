@@ -36,29 +36,6 @@ static int teardown(void **state)
     return system(cmd) == 0 ? 0 : -1;
 }
 
-/* Run cmd (built here from fixed text and tmpdir only), capture stdout. */
-static char *run(const char *cmd, int *rc)
-{
-    FILE *p = popen(cmd, "r");
-    assert_non_null(p);
-    size_t cap = 1 << 16, n = 0;
-    char *out = malloc(cap);
-    assert_non_null(out);
-    size_t got;
-    while ((got = fread(out + n, 1, cap - 1 - n, p)) > 0) {
-        n += got;
-        if (n + 1 >= cap) {
-            cap *= 2;
-            out = realloc(out, cap);
-            assert_non_null(out);
-        }
-    }
-    out[n] = '\0';
-    int st = pclose(p);
-    if (rc)
-        *rc = st;
-    return out;
-}
 
 static void write_pdf(cp_hpdf *d, const char *path)
 {
@@ -152,7 +129,7 @@ static void geometry_and_clip(void **state)
     snprintf(png, sizeof png, "%s/geom", tmpdir);
     snprintf(cmd, sizeof cmd, "pdftoppm -r 72 -singlefile '%s' '%s' 2>&1", pdf, png);
     int rc;
-    free(run(cmd, &rc));
+    free(cp_test_run(cmd, &rc));
     assert_int_equal(rc, 0);
     snprintf(png, sizeof png, "%s/geom.ppm", tmpdir);
     ppm im = read_ppm(png);
@@ -255,13 +232,13 @@ static void text_metrics(void **state)
 
     int rc;
     snprintf(cmd, sizeof cmd, "qpdf --check '%s' 2>&1", pdf);
-    char *out = run(cmd, &rc);
+    char *out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "No syntax or stream encoding errors"));
     free(out);
 
     snprintf(cmd, sizeof cmd, "pdffonts '%s' 2>/dev/null", pdf);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 0);
     int fonts = 0;
     for (char *line = strtok(out, "\n"); line; line = strtok(NULL, "\n")) {
@@ -276,7 +253,7 @@ static void text_metrics(void **state)
     free(out);
 
     snprintf(cmd, sizeof cmd, "pdftotext -layout '%s' - 2>/dev/null", pdf);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "Δv₁ = 0.75 m/s, ζ², 5 µs · x"));
     assert_non_null(strstr(out, "Bold heading"));
@@ -284,7 +261,7 @@ static void text_metrics(void **state)
     free(out);
 
     snprintf(cmd, sizeof cmd, "pdfinfo '%s' 2>/dev/null", pdf);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "Canvas test Δv"));
     assert_non_null(strstr(out, "An Analyst"));

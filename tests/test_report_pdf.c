@@ -23,38 +23,7 @@ static char tmpdir[256];
 static char pdf[512]; /* the default report, built once */
 static char *text;    /* its pdftotext -layout output */
 
-static char *run(const char *cmd, int *rc)
-{
-    FILE *p = popen(cmd, "r");
-    assert_non_null(p);
-    size_t cap = 1 << 16, n = 0, got;
-    char *out = malloc(cap);
-    assert_non_null(out);
-    while ((got = fread(out + n, 1, cap - 1 - n, p)) > 0) {
-        n += got;
-        if (n + 1 >= cap) {
-            cap *= 2;
-            out = realloc(out, cap);
-            assert_non_null(out);
-        }
-    }
-    out[n] = '\0';
-    int st = pclose(p);
-    if (rc)
-        *rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return out;
-}
 
-static char *slurp(const char *path, size_t *len)
-{
-    char *data;
-    size_t n;
-    if (cp_read_file(path, &data, &n, NULL) != CP_OK)
-        return NULL;
-    if (len)
-        *len = n;
-    return data;
-}
 
 static char *case_path(char *buf, size_t n)
 {
@@ -72,7 +41,7 @@ static int setup(void **state)
     snprintf(cmd, sizeof cmd, "SOURCE_DATE_EPOCH=1700000000 '%s' report '%s' -o '%s' 2>&1",
              cp_test_bin(), case_path(ini, sizeof ini), pdf);
     int rc;
-    char *out = run(cmd, &rc);
+    char *out = cp_test_run(cmd, &rc);
     if (rc != 0) {
         fprintf(stderr, "report failed (%d): %s\n", rc, out);
         free(out);
@@ -80,7 +49,7 @@ static int setup(void **state)
     }
     free(out);
     snprintf(cmd, sizeof cmd, "pdftotext -layout '%s' - 2>/dev/null", pdf);
-    text = run(cmd, &rc);
+    text = cp_test_run(cmd, &rc);
     return rc == 0 ? 0 : -1;
 }
 
@@ -99,7 +68,7 @@ static void qpdf_check(void **state)
     char cmd[1024];
     int rc;
     snprintf(cmd, sizeof cmd, "qpdf --check '%s' 2>&1", pdf);
-    char *out = run(cmd, &rc);
+    char *out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "No syntax or stream encoding errors"));
     free(out);
@@ -115,7 +84,7 @@ static void info_fonts_images(void **state)
     assert_int_equal(cp_caseset_load(&cs, case_path(ini, sizeof ini), NULL, 0, &err), CP_OK);
 
     snprintf(cmd, sizeof cmd, "pdfinfo '%s' 2>/dev/null", pdf);
-    char *out = run(cmd, &rc);
+    char *out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 0);
     /* title from the template: the case file's own title */
     assert_true(cs.cases[0].case_title[0] != '\0');
@@ -139,7 +108,7 @@ static void info_fonts_images(void **state)
     assert_non_null(strstr(text, "1 of "));
 
     snprintf(cmd, sizeof cmd, "pdffonts '%s' 2>/dev/null", pdf);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 0);
     int fonts = 0;
     for (char *l = strtok(out, "\n"); l; l = strtok(NULL, "\n")) {
@@ -153,7 +122,7 @@ static void info_fonts_images(void **state)
     free(out);
 
     snprintf(cmd, sizeof cmd, "pdfimages -list '%s' 2>/dev/null", pdf);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 0);
     int lines = 0;
     for (char *p = out; *p; p++)
@@ -163,7 +132,7 @@ static void info_fonts_images(void **state)
 
     /* bookmarks: every scenario title and the summary */
     snprintf(cmd, sizeof cmd, "qpdf --json --json-key=outlines '%s' 2>/dev/null", pdf);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 0);
     for (size_t i = 0; i < cs.n; i++)
         assert_non_null(strstr(out, cs.cases[i].title));
@@ -317,10 +286,10 @@ static void reproducible(void **state)
     snprintf(cmd, sizeof cmd, "SOURCE_DATE_EPOCH=1700000000 '%s' report '%s' -o '%s' 2>&1",
              cp_test_bin(), case_path(ini, sizeof ini), again);
     int rc;
-    free(run(cmd, &rc));
+    free(cp_test_run(cmd, &rc));
     assert_int_equal(rc, 0);
     size_t n1, n2;
-    char *a = slurp(pdf, &n1), *b = slurp(again, &n2);
+    char *a = (char *)cp_test_slurp(pdf, &n1), *b = (char *)cp_test_slurp(again, &n2);
     assert_non_null(a);
     assert_non_null(b);
     assert_int_equal(n1, n2);
@@ -351,14 +320,14 @@ static void baseline_page(void **state)
              "SOURCE_DATE_EPOCH=0 '%s' report '%s' --scenario nobrake --template '%s' -o '%s' 2>&1",
              cp_test_bin(), case_path(ini, sizeof ini), tmpl, out);
     int rc;
-    char *msg = run(cmd, &rc);
+    char *msg = cp_test_run(cmd, &rc);
     if (rc != 0)
         fail_msg("report failed: %s", msg);
     free(msg);
     snprintf(png, sizeof png, "%s/page", tmpdir);
     snprintf(cmd, sizeof cmd, "pdftoppm -r 80 -png -f 1 -l 1 -singlefile '%s' '%s' 2>/dev/null",
              out, png);
-    free(run(cmd, &rc));
+    free(cp_test_run(cmd, &rc));
     assert_int_equal(rc, 0);
     snprintf(png, sizeof png, "%s/page.png", tmpdir);
     snprintf(base, sizeof base, "%s/baselines/report-scenario-page.png", cp_test_dir());
@@ -397,7 +366,7 @@ static void faults_leave_reports_alone(void **state)
     char cmd[2048], ini[CP_PATH_MAX], bad[512];
     int rc;
     size_t n0, n1;
-    char *before = slurp(pdf, &n0);
+    char *before = (char *)cp_test_slurp(pdf, &n0);
     assert_non_null(before);
     case_path(ini, sizeof ini);
 
@@ -409,7 +378,7 @@ static void faults_leave_reports_alone(void **state)
     fclose(f);
     snprintf(cmd, sizeof cmd, "'%s' report '%s' --template '%s' -o '%s' 2>&1", cp_test_bin(), ini,
              bad, pdf);
-    char *out = run(cmd, &rc);
+    char *out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 2);
     char where[600];
     snprintf(where, sizeof where, "%s:3:", bad);
@@ -421,7 +390,7 @@ static void faults_leave_reports_alone(void **state)
     f = fopen(bad, "w");
     fputs("@section text\nSpeed {nonlinear.warp}\n", f);
     fclose(f);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 2);
     snprintf(where, sizeof where, "%s:2:", bad);
     assert_non_null(strstr(out, where));
@@ -430,7 +399,7 @@ static void faults_leave_reports_alone(void **state)
     f = fopen(bad, "w");
     fputs("@section appendix\n", f);
     fclose(f);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 2);
     assert_non_null(strstr(out, "unknown section"));
     free(out);
@@ -438,20 +407,20 @@ static void faults_leave_reports_alone(void **state)
     /* a directory that cannot be written (as root too: /proc) */
     snprintf(cmd, sizeof cmd, "'%s' report '%s' -o /proc/crashpulse-report.pdf 2>&1",
              cp_test_bin(), ini);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 2);
     assert_non_null(strstr(out, "/proc"));
     free(out);
     snprintf(cmd, sizeof cmd, "'%s' report '%s' -o '%s/no/such/dir/r.pdf' 2>&1", cp_test_bin(),
              ini, tmpdir);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 2);
     assert_non_null(strstr(out, "does not exist"));
     free(out);
 
     /* a full disk: /dev/full is written through and stays a device */
     snprintf(cmd, sizeof cmd, "'%s' report '%s' -o /dev/full 2>&1", cp_test_bin(), ini);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 2);
     assert_non_null(strstr(out, "No space left on device"));
     free(out);
@@ -462,11 +431,11 @@ static void faults_leave_reports_alone(void **state)
     /* a bad case file: no report either */
     snprintf(cmd, sizeof cmd, "'%s' report '%s/missing.ini' -o '%s' 2>&1", cp_test_bin(), tmpdir,
              pdf);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(rc, 2);
     free(out);
 
-    char *after = slurp(pdf, &n1);
+    char *after = (char *)cp_test_slurp(pdf, &n1);
     assert_non_null(after);
     assert_int_equal(n0, n1);
     assert_memory_equal(before, after, n0);
@@ -474,7 +443,7 @@ static void faults_leave_reports_alone(void **state)
     free(after);
     /* and no temporary file was left behind */
     snprintf(cmd, sizeof cmd, "ls -A '%s' | grep -c '^\\.' ", tmpdir);
-    out = run(cmd, &rc);
+    out = cp_test_run(cmd, &rc);
     assert_int_equal(atoi(out), 0);
     free(out);
 }

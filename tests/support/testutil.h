@@ -19,6 +19,14 @@ void cp_assert_rel(double got, double want, double rel, const char *expr,
 void cp_assert_near(double got, double want, double tol, const char *expr,
                     const char *file, int line);
 
+/* Run a shell command built by the test from fixed text and test-controlled
+ * paths only; return everything it wrote to stdout (caller frees) and, if
+ * exit_status is not NULL, its exit status (-1 if it did not exit). */
+char *cp_test_run(const char *cmd, int *exit_status);
+
+/* Whole file as a malloc'd buffer (caller frees), or NULL. */
+unsigned char *cp_test_slurp(const char *path, size_t *len);
+
 /* Directory of the source tree's tests/ (for data files), from the build. */
 const char *cp_test_dir(void);
 /* Path of the crashpulse binary under test ($CP_BIN, else build/crashpulse). */
