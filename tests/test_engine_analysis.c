@@ -151,6 +151,27 @@ static void invalid_linear_target_is_rejected(void **state)
     cp_analysis_free(&a);
 }
 
+/* A purely elastic contact (cd = 0, a = 1): the pulse is half a period of
+ * the undamped oscillator, dt = pi sqrt(mbar / k), with e = 1; the momentum
+ * model takes the run's e even when integration puts it a hair above 1. */
+static void elastic_contact(void **state)
+{
+    (void)state;
+    cp_case c;
+    cp_case_default(&c);
+    c.contact.cd = 0.0;
+    cp_analysis a;
+    cp_analysis_init(&a);
+    cp_error err;
+    assert_int_equal(cp_analyze(solver, &c, 0, &a, &err), CP_OK);
+    double mbar = c.struck.mass * c.striking.mass / (c.struck.mass + c.striking.mass);
+    assert_rel(a.nonlinear.dt, M_PI * sqrt(mbar / c.contact.k), 1e-7);
+    assert_rel(a.nonlinear.e, 1.0, 1e-6);
+    assert_int_equal(a.nonlinear.end_reason, CP_END_CRUSH);
+    assert_rel(a.momentum.e_effective, 1.0, 1e-12);
+    cp_analysis_free(&a);
+}
+
 static void rejects_bad_case(void **state)
 {
     (void)state;
@@ -172,6 +193,7 @@ int main(void)
         cmocka_unit_test(targets_in_order),
         cmocka_unit_test(unphysical_measured_target_falls_back),
         cmocka_unit_test(invalid_linear_target_is_rejected),
+        cmocka_unit_test(elastic_contact),
         cmocka_unit_test(rejects_bad_case),
     };
     return cmocka_run_group_tests_name("engine_analysis", tests, setup, teardown);

@@ -110,6 +110,10 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
      * rest together; the algebraic model needs e in [0, 1]. */
     if (!c->momentum_e.set && mom_e < 0.0 && mom_e > -1e-9)
         mom_e = 0.0;
+    /* likewise just above 1 for a purely elastic contact (cd = 0): the run's e
+     * is accurate to 1e-6 (sim tolerances), so 1 + 1e-8 is 1 */
+    if (!c->momentum_e.set && mom_e > 1.0 && mom_e < 1.0 + 1e-6)
+        mom_e = 1.0;
     if ((st = cp_momentum_solve(c, mom_dt, mom_e, &out->momentum, err)) != CP_OK)
         return cp_error_prefix(err, "impulse and momentum model: ");
     return CP_OK;
