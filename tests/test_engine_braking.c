@@ -152,6 +152,9 @@ static void struck_braked_table1_mechanics(void **state)
     assert_true(stop->t < r.dt);
     assert_int_equal(r.end_reason, CP_END_FORCE);
     assert_rel(r.V1, 0.0, 0.0); /* held: exactly zero */
+    /* no average acceleration, so no peak-to-average ratio */
+    assert_rel(r.avg_accel1, 0.0, 0.0);
+    assert_true(isnan(r.ratio1));
     assert_true(r.e > 0.0 && r.e < 0.1);
     /* momentum of each car with its own external impulses: the struck car's
      * drag always points backwards here, the striking car has none */

@@ -71,7 +71,8 @@ typedef struct cp_run {
     double peak_accel2;    /* striking car, most negative accel, m/s^2 */
     double t_peak_accel2;
     double avg_accel1, avg_accel2; /* dv/dt, m/s^2 */
-    double ratio1, ratio2;         /* peak / average */
+    double ratio1, ratio2;         /* peak / average; NAN where the average
+                                    * is 0 (no ratio exists) */
 
     /* Energy over [0, dt], J. ke_lost = contact_dissipated + friction_work
      * + elastic_stored (up to the integration error). */

@@ -346,9 +346,10 @@ static void finalize(run_state *rs, double t, const double *y, cp_end_reason why
     r->t_p = rs->im->tau_p;
     r->avg_accel1 = r->dv1 / t;
     r->avg_accel2 = r->dv2 / t;
-    /* a zero average (a car braked to rest) has no meaningful ratio */
-    r->ratio1 = r->avg_accel1 != 0.0 ? r->peak_accel1 / r->avg_accel1 : 0.0;
-    r->ratio2 = r->avg_accel2 != 0.0 ? r->peak_accel2 / r->avg_accel2 : 0.0;
+    /* a zero average (a car braked to rest) has no ratio: NAN, which the
+     * outputs print as "—" / null */
+    r->ratio1 = r->avg_accel1 != 0.0 ? r->peak_accel1 / r->avg_accel1 : NAN;
+    r->ratio2 = r->avg_accel2 != 0.0 ? r->peak_accel2 / r->avg_accel2 : NAN;
     double ke0 = 0.5 * (m1 * v1 * v1 + m2 * v2 * v2);
     double ke1 = 0.5 * (m1 * r->V1 * r->V1 + m2 * r->V2 * r->V2);
     r->ke_lost = ke0 - ke1;
