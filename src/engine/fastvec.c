@@ -5,6 +5,10 @@
 
 #define LEN(v) NV_LENGTH_S(v)
 #define DAT(v) NV_DATA_S(v)
+/* The engine's state length (engine/impact.h, CP_NSTATE): the hottest
+ * kernels take a fixed-length path for it that the compiler unrolls. Any
+ * other length takes the general loops. */
+#define FV_N6 6
 
 static void fv_linearsum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
 {
@@ -139,12 +143,36 @@ static sunbooleantype fv_invtest(N_Vector x, N_Vector z)
 /* z = sum_j c[j] x[j]; z may alias x[0] (SUNDIALS allows it). Each
  * element is summed in a register and stored once: accumulating into z[i]
  * makes every term wait for the previous store. Reading all x[j][i] before
- * writing z[i] keeps the aliasing safe. */
+ * writing z[i] keeps the aliasing safe. Every element adds its terms in the
+ * order j = 0, 1, ..., whichever path runs, so the paths agree bit for bit. */
 #define FV_MAXV 16
 static int fv_linearcombination(int nv, sunrealtype *c, N_Vector *x, N_Vector z)
 {
     sunindextype n = LEN(z);
     sunrealtype *zd = DAT(z);
+    if (n == FV_N6) {
+        /* the engine's state length: six accumulators that stay in
+         * registers across the whole combination (the hot kernel of every
+         * Runge-Kutta stage and of the dense output) */
+        sunrealtype a0 = 0.0, a1 = 0.0, a2 = 0.0, a3 = 0.0, a4 = 0.0, a5 = 0.0;
+        for (int j = 0; j < nv; j++) {
+            const sunrealtype *p = DAT(x[j]);
+            sunrealtype cj = c[j];
+            a0 += cj * p[0];
+            a1 += cj * p[1];
+            a2 += cj * p[2];
+            a3 += cj * p[3];
+            a4 += cj * p[4];
+            a5 += cj * p[5];
+        }
+        zd[0] = a0;
+        zd[1] = a1;
+        zd[2] = a2;
+        zd[3] = a3;
+        zd[4] = a4;
+        zd[5] = a5;
+        return 0;
+    }
     if (nv > FV_MAXV) {
         const sunrealtype *x0 = DAT(x[0]);
         for (sunindextype i = 0; i < n; i++)
