@@ -171,6 +171,20 @@ void cp_impact_root_dirs(const cp_impact *im, int *dir)
         dir[CP_R_REST] = -1;
 }
 
+unsigned cp_impact_root_mask(const cp_impact *im)
+{
+    /* the same cases as cp_impact_roots */
+    unsigned m = (1u << CP_R_FORCE) | (1u << CP_R_CRUSH);
+    if (im->contact)
+        m |= (1u << CP_R_DDELTA) | (1u << CP_R_PEAKF);
+    for (int i = 0; i < 2; i++)
+        if (im->veh[i] == CP_VEH_SLIDE || (im->veh[i] == CP_VEH_STUCK && im->contact))
+            m |= 1u << (CP_R_VEH1 + i);
+    if (cp_impact_creeper(im) >= 0)
+        m |= 1u << CP_R_REST;
+    return m;
+}
+
 void cp_impact_eval(const cp_impact *im, double t, const double *y, cp_impact_point *p)
 {
     p->force = force_at(im, t, y);

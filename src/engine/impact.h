@@ -68,6 +68,11 @@ int cp_impact_rhs(const cp_impact *im, double t, const double *y, double *ydot);
 void cp_impact_roots(const cp_impact *im, double t, const double *y, double *g);
 void cp_impact_root_dirs(const cp_impact *im, int *dir);
 
+/* The root functions that the current mode can use (bit r for CP_R_*); the
+ * others are held at 1 by cp_impact_roots and can never cross zero, so a
+ * root finder may skip them. */
+unsigned cp_impact_root_mask(const cp_impact *im);
+
 /* Contact force (0 out of contact), accelerations, crush and its rate. */
 typedef struct cp_impact_point {
     double force, a1, a2, delta, ddelta;

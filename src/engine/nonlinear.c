@@ -43,6 +43,12 @@ struct cp_solver {
     cp_impact im;    /* the model of the current run (ARKODE user data) */
     cp_rkg rkg;      /* Runge-Kutta-Gill work space */
     int use_rkg;
+    /* ARKODE is given only the root functions the mode can use (its root
+     * finder runs unoptimised loops over every function at every step):
+     * map[k] is the CP_R_* index of its k-th function, nmap their count
+     * as last registered with ERKStepRootInit (0: none yet). */
+    int map[CP_NROOT];
+    int nmap;
     int rhs_bad;     /* the right-hand side met a non-finite value */
     char lib_msg[256]; /* last message of the SUNDIALS error handler */
 };
@@ -62,7 +68,10 @@ static int ark_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
 static int ark_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *user)
 {
     cp_solver *s = user;
-    cp_impact_roots(&s->im, t, NV_DATA_S(y), g);
+    double all[CP_NROOT];
+    cp_impact_roots(&s->im, t, NV_DATA_S(y), all);
+    for (int k = 0; k < s->nmap; k++)
+        g[k] = all[s->map[k]];
     return 0;
 }
 
@@ -110,8 +119,6 @@ cp_status cp_solver_new(cp_solver **out, cp_error *err)
     flag |= ERKStepSetUserData(s->ark, s);
     flag |= ERKStepSetErrHandlerFn(s->ark, ark_err, s);
     flag |= ERKStepSetTableNum(s->ark, ARKODE_CASH_KARP_6_4_5);
-    flag |= ERKStepRootInit(s->ark, CP_NROOT, ark_roots);
-    flag |= ERKStepSetNoInactiveRootWarn(s->ark);
     flag |= ERKStepSStolerances(s->ark, 1e-8, 1e-12);
     if (flag != 0) {
         cp_solver_free(s);
@@ -147,9 +154,24 @@ static cp_status backend_restart(cp_solver *s, double t0, const double *y0, doub
         return cp_rkg_restart(&s->rkg, &s->im, t0, y0, err);
     double *yd = NV_DATA_S(s->y);
     memcpy(yd, y0, CP_NSTATE * sizeof *yd);
-    int dir[CP_NROOT];
-    cp_impact_root_dirs(&s->im, dir);
-    int flag = ERKStepReInit(s->ark, ark_rhs, t0, s->y);
+    int all[CP_NROOT], dir[CP_NROOT];
+    cp_impact_root_dirs(&s->im, all);
+    unsigned mask = cp_impact_root_mask(&s->im);
+    int n = 0;
+    for (int r = 0; r < CP_NROOT; r++)
+        if (mask & (1u << r)) {
+            s->map[n] = r;
+            dir[n++] = all[r];
+        }
+    int flag = 0;
+    if (n != s->nmap) {
+        /* reallocates ARKODE's root arrays: only when the count changes,
+         * which a run of one kind (a benchmark, a fit) never repeats */
+        flag |= ERKStepRootInit(s->ark, n, ark_roots);
+        flag |= ERKStepSetNoInactiveRootWarn(s->ark);
+        s->nmap = n;
+    }
+    flag |= ERKStepReInit(s->ark, ark_rhs, t0, s->y);
     flag |= ERKStepSetRootDirection(s->ark, dir);
     flag |= ERKStepSetInitStep(s->ark, h0);
     if (flag != 0)
@@ -173,7 +195,12 @@ static cp_status backend_advance(cp_solver *s, double tout, long max_steps, doub
     *hit = 0;
     if (flag == ARK_ROOT_RETURN) {
         *hit = 1;
-        ERKStepGetRootInfo(s->ark, roots);
+        int found[CP_NROOT];
+        ERKStepGetRootInfo(s->ark, found);
+        for (int r = 0; r < CP_NROOT; r++)
+            roots[r] = 0;
+        for (int k = 0; k < s->nmap; k++)
+            roots[s->map[k]] = found[k];
         return CP_OK;
     }
     if (flag >= 0)
