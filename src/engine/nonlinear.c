@@ -375,8 +375,8 @@ static void finalize(run_state *rs, double t, const double *y, cp_end_reason why
     r->avg_accel2 = r->dv2 / t;
     /* a zero average (a car braked to rest) has no ratio: NAN, which the
      * outputs print as "—" / null */
-    r->ratio1 = r->avg_accel1 != 0.0 ? r->peak_accel1 / r->avg_accel1 : NAN;
-    r->ratio2 = r->avg_accel2 != 0.0 ? r->peak_accel2 / r->avg_accel2 : NAN;
+    r->ratio1 = r->avg_accel1 != 0.0 ? r->peak_accel1 / r->avg_accel1 : (double)NAN;
+    r->ratio2 = r->avg_accel2 != 0.0 ? r->peak_accel2 / r->avg_accel2 : (double)NAN;
     double ke0 = 0.5 * (m1 * v1 * v1 + m2 * v2 * v2);
     double ke1 = 0.5 * (m1 * r->V1 * r->V1 + m2 * r->V2 * r->V2);
     r->ke_lost = ke0 - ke1;
@@ -651,12 +651,14 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
         }
         double h0 = backend_last_step(s);
         steps_done += backend_steps(s);
-        if (rs.at_rest)
+        if (rs.at_rest || (contact_only && rs.ended))
             break;
         if ((st = backend_restart(s, t, y, h0, err)) != CP_OK)
             return st;
     }
-    steps_done += rs.at_rest ? 0 : backend_steps(s);
+    /* the steps since the last restart (counted already where the loop
+     * ended at an event) */
+    steps_done += rs.at_rest || (contact_only && rs.ended) ? 0 : backend_steps(s);
     out->steps = steps_done;
     if (!rs.ended)
         return cp_error_set(err, CP_ERR_SOLVER, "the contact did not end");
