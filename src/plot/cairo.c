@@ -17,7 +17,6 @@
 
 #include <ctype.h>
 #include <errno.h>
-#include <setjmp.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdatomic.h>
@@ -30,11 +29,11 @@
 #include <cairo-pdf.h>
 #include <cairo-svg.h>
 #include <cairo.h>
-#include <png.h>
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
 #include "crashpulse/fileio.h"
+#include "plot/png_write.h"
 
 /* The FreeType library shared by one backend and the faces it created. */
 typedef struct ft_shared {
@@ -453,63 +452,22 @@ static int write_svg_stable(cp_cairo *c)
     return ferror(c->fp) ? -1 : 0;
 }
 
-/* PNG with libpng directly: cairo's own writer uses zlib's default level,
- * six times slower on a 200 dpi page. Level 1 without row filters keeps a
- * page of flat colours small and takes about 10 ms for 2 Mpx. libpng
- * reports errors by longjmp to the setjmp below, inside this function. */
-static void png_flush_cb(png_structp p) { (void)p; }
-
-static void png_write_cb(png_structp p, png_bytep data, size_t len)
-{
-    cp_cairo *c = png_get_io_ptr(p);
-    if (!c->write_error && len > 0 && fwrite(data, 1, len, c->fp) != len) {
-        c->write_error = 1;
-        c->write_errno = errno;
-    }
-}
-
+/* PNG through the encoder of png_write.h: cairo's own writer uses zlib's
+ * default level and took 60 ms for a 200 dpi page. */
 static int write_png_fast(cp_cairo *c)
 {
     cairo_surface_flush(c->surf);
-    int w = cairo_image_surface_get_width(c->surf), h = cairo_image_surface_get_height(c->surf);
-    int stride = cairo_image_surface_get_stride(c->surf);
     const unsigned char *data = cairo_image_surface_get_data(c->surf);
     if (!data)
         return -1;
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
-    png_infop info = png ? png_create_info_struct(png) : NULL;
-    unsigned char *volatile row = malloc((size_t)w * 3);
-    if (!png || !info || !row) {
-        png_destroy_write_struct(png ? &png : NULL, info ? &info : NULL);
-        free(row);
-        return -1;
-    }
-    if (setjmp(png_jmpbuf(png))) {
-        png_destroy_write_struct(&png, &info);
-        free(row);
-        return -1;
-    }
-    png_set_write_fn(png, c, png_write_cb, png_flush_cb);
-    png_set_compression_level(png, 1);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
-    png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8, PNG_COLOR_TYPE_RGB,
-                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_write_info(png, info);
-    for (int y = 0; y < h; y++) {
-        const unsigned char *src = data + (size_t)y * (size_t)stride;
-        for (int x = 0; x < w; x++) {
-            uint32_t px;
-            memcpy(&px, src + 4 * (size_t)x, 4); /* RGB24: 0x00RRGGBB native-endian */
-            row[3 * x] = (unsigned char)(px >> 16);
-            row[3 * x + 1] = (unsigned char)(px >> 8);
-            row[3 * x + 2] = (unsigned char)px;
-        }
-        png_write_row(png, row);
-    }
-    png_write_end(png, info);
-    png_destroy_write_struct(&png, &info);
-    free(row);
-    return c->write_error ? -1 : 0;
+    int e = cp_png_write_rgb24(c->fp, data, cairo_image_surface_get_width(c->surf),
+                               cairo_image_surface_get_height(c->surf),
+                               cairo_image_surface_get_stride(c->surf));
+    if (e == 0)
+        return 0;
+    c->write_error = 1;
+    c->write_errno = e;
+    return -1;
 }
 
 static const char *fmt_name(cp_cairo_format f)
@@ -718,7 +676,7 @@ cp_status cp_cairo_finish(cp_cairo *c, cp_error *err)
         if (c->fmt == CP_CAIRO_PNG) {
             if (write_png_fast(c) != 0)
                 fail(c, c->write_error ? CP_ERR_IO : CP_ERR_INTERNAL, "writing PNG: %s",
-                     c->write_error ? strerror(c->write_errno) : "libpng failed");
+                     c->write_error ? strerror(c->write_errno) : "no pixel data");
         } else {
             cairo_show_page(c->cr);
             cairo_destroy(c->cr);
