@@ -103,6 +103,17 @@ double cp_law_damping_power(const cp_law *law, double cdt, double d, double dd)
     return cdt * abspow(dd, law->b + 1.0) * oddpow(d, law->c);
 }
 
+double cp_law_force_power(const cp_law *law, double cdt, double d, double dd, double *power)
+{
+    double vb = sgnpow(dd, law->b);
+    double dc = oddpow(d, law->c);
+    /* a = c (the paper's coefficients) shares the one power of d */
+    double da = law->a == law->c ? dc : oddpow(d, law->a);
+    /* |d'|^(b+1) = sgn(d')|d'|^b d' */
+    *power = cdt * (vb * dd) * dc;
+    return cdt * vb * dc + law->k * da;
+}
+
 double cp_law_elastic_energy(const cp_law *law, double d)
 {
     if (!(d > 0.0))

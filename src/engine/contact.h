@@ -44,6 +44,12 @@ double cp_law_force_rate(const cp_law *law, double cdt, double cdt_rate, double 
 /* Power dissipated by the damping term: c_d |d'|^(b+1) d^c >= 0 for d >= 0. */
 double cp_law_damping_power(const cp_law *law, double cdt, double d, double dd);
 
+/* The force (Eq 6) and, in *power, the damping power, from one evaluation
+ * of the powers of d and d' (the right-hand side needs both at every
+ * stage). Equal to cp_law_force and cp_law_damping_power up to rounding
+ * (exactly for b = 0 and b = 1). */
+double cp_law_force_power(const cp_law *law, double cdt, double d, double dd, double *power);
+
 /* Elastic energy stored in the crush d >= 0: k d^(a+1) / (a+1). */
 double cp_law_elastic_energy(const cp_law *law, double d);
 

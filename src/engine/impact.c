@@ -37,20 +37,22 @@ static double force_at(const cp_impact *im, double t, const double *y)
     return cp_law_force(&im->law, cdt, y[CP_Y_X2] - y[CP_Y_X1], y[CP_Y_V2] - y[CP_Y_V1]);
 }
 
-/* Paper Eq 4, 5: m1 x1'' = F - F_B1, m2 x2'' = -F - F_B2. */
-static void accelerations(const cp_impact *im, double force, double *a1, double *a2)
+/* Acceleration of vehicle i under the push from the other car (paper Eq 4,
+ * 5: m x'' = push - F_B): held at rest, sliding against f m g, or free. */
+static inline double veh_accel(const cp_impact *im, int i, double push)
 {
-    double other[2] = {force, -force};
-    double a[2];
-    for (int i = 0; i < 2; i++) {
-        switch (im->veh[i]) {
-        case CP_VEH_STUCK: a[i] = 0.0; break;
-        case CP_VEH_SLIDE: a[i] = other[i] * im->inv_m[i] - im->sgn[i] * im->drag[i]; break;
-        default: a[i] = other[i] * im->inv_m[i]; break;
-        }
+    switch (im->veh[i]) {
+    case CP_VEH_STUCK: return 0.0;
+    case CP_VEH_SLIDE: return push * im->inv_m[i] - im->sgn[i] * im->drag[i];
+    default: return push * im->inv_m[i];
     }
-    *a1 = a[0];
-    *a2 = a[1];
+}
+
+/* Paper Eq 4, 5: m1 x1'' = F - F_B1, m2 x2'' = -F - F_B2. */
+static inline void accelerations(const cp_impact *im, double force, double *a1, double *a2)
+{
+    *a1 = veh_accel(im, 0, force);
+    *a2 = veh_accel(im, 1, -force);
 }
 
 void cp_impact_start(cp_impact *im, const double *y0)
@@ -83,8 +85,7 @@ int cp_impact_rhs(const cp_impact *im, double t, const double *y, double *ydot)
     if (im->contact) {
         double cdt = contact_cd(im, t, NULL);
         double d = y[CP_Y_X2] - y[CP_Y_X1], dd = y[CP_Y_V2] - y[CP_Y_V1];
-        f = cp_law_force(&im->law, cdt, d, dd);
-        wd = cp_law_damping_power(&im->law, cdt, d, dd);
+        f = cp_law_force_power(&im->law, cdt, d, dd, &wd);
     }
     double a1, a2;
     accelerations(im, f, &a1, &a2);
@@ -94,10 +95,11 @@ int cp_impact_rhs(const cp_impact *im, double t, const double *y, double *ydot)
     ydot[CP_Y_V2] = a2;
     ydot[CP_Y_P] = f;
     ydot[CP_Y_WD] = wd;
-    return isfinite(f) && isfinite(wd) && isfinite(y[CP_Y_X1]) && isfinite(y[CP_Y_X2])
-                   && isfinite(y[CP_Y_V1]) && isfinite(y[CP_Y_V2])
-               ? 0
-               : -1;
+    /* x * 0 is a zero for every finite x and NaN for +-inf and NaN, so one
+     * comparison tests all six values without a branch for each */
+    double probe = f * 0.0 + wd * 0.0 + y[CP_Y_X1] * 0.0 + y[CP_Y_X2] * 0.0
+                   + y[CP_Y_V1] * 0.0 + y[CP_Y_V2] * 0.0;
+    return probe == 0.0 ? 0 : -1;
 }
 
 int cp_impact_creeper(const cp_impact *im)
