@@ -40,6 +40,7 @@ struct cp_solver {
     void *ark;       /* ERKStep memory */
     N_Vector y;      /* state, reused for every run */
     N_Vector atol;   /* per-state absolute tolerances */
+    double rtol;     /* relative tolerance of the current run */
     cp_impact im;    /* the model of the current run (ARKODE user data) */
     cp_rkg rkg;      /* Runge-Kutta-Gill work space */
     int use_rkg;
@@ -72,6 +73,24 @@ static int ark_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *user)
     cp_impact_roots(&s->im, t, NV_DATA_S(y), all);
     for (int k = 0; k < s->nmap; k++)
         g[k] = all[s->map[k]];
+    return 0;
+}
+
+/* Error weights 1 / (rtol |y_i| + atol_i), the formula of ARKODE's own
+ * scalar-relative, vector-absolute weights (ERKStepSVtolerances), in one
+ * native loop instead of four calls into the unoptimised library at every
+ * step. */
+static int ark_ewt(N_Vector y, N_Vector ewt, void *user)
+{
+    const cp_solver *s = user;
+    const double *yd = NV_DATA_S(y), *ad = NV_DATA_S(s->atol);
+    double *w = NV_DATA_S(ewt);
+    for (int i = 0; i < CP_NSTATE; i++) {
+        double tol = s->rtol * fabs(yd[i]) + ad[i];
+        if (!(tol > 0.0))
+            return -1;
+        w[i] = 1.0 / tol;
+    }
     return 0;
 }
 
@@ -119,7 +138,7 @@ cp_status cp_solver_new(cp_solver **out, cp_error *err)
     flag |= ERKStepSetUserData(s->ark, s);
     flag |= ERKStepSetErrHandlerFn(s->ark, ark_err, s);
     flag |= ERKStepSetTableNum(s->ark, ARKODE_CASH_KARP_6_4_5);
-    flag |= ERKStepSStolerances(s->ark, 1e-8, 1e-12);
+    flag |= ERKStepWFtolerances(s->ark, ark_ewt);
     if (flag != 0) {
         cp_solver_free(s);
         return cp_error_set(err, CP_ERR_SOLVER, "cannot configure the ARKODE integrator (%s)",
@@ -522,10 +541,9 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
     s->lib_msg[0] = '\0';
     s->use_rkg = c->sim.integrator == CP_INTEGRATOR_RKG;
     if (!s->use_rkg) {
+        /* read by ark_ewt */
         atol_scales(c, c->sim.atol, NV_DATA_S(s->atol));
-        if (ERKStepSVtolerances(s->ark, c->sim.rtol, s->atol) != 0)
-            return cp_error_set(err, CP_ERR_SOLVER, "cannot set the tolerances (%s)",
-                                s->lib_msg);
+        s->rtol = c->sim.rtol;
     } else {
         cp_rkg_setup(&s->rkg, c->sim.rkg_step);
     }
