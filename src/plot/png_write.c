@@ -53,10 +53,10 @@ static const uint8_t cl_order[CL_SYMS] = {16, 17, 18, 0, 8,  7, 9,  6, 10, 5,
 typedef struct png_enc {
     FILE *fp;
     int err; /* first errno, 0 while none */
-    uint32_t crc_table[256];
+    uint32_t crc_table[4][256];
     uint8_t len_code[MAX_MATCH + 1]; /* length -> index into len_base */
-    /* Adler-32 of the bytes tokenised so far, both sums reduced. */
-    uint32_t adler_a, adler_b;
+    /* Adler-32 sums of the bytes tokenised so far, not always reduced. */
+    uint64_t adler_a, adler_b;
     /* The run of equal bytes not yet tokenised, and the byte before it. */
     unsigned run_val;
     size_t run_len;
@@ -82,15 +82,29 @@ static void crc_init(png_enc *e)
         uint32_t c = n;
         for (int k = 0; k < 8; k++)
             c = (c & 1u) ? 0xedb88320u ^ (c >> 1) : c >> 1;
-        e->crc_table[n] = c;
+        e->crc_table[0][n] = c;
     }
+    /* Tables k = 1..3: the CRC of byte n followed by k zero bytes, so four
+     * bytes are folded in at once ("slicing by 4"). */
+    for (int k = 1; k < 4; k++)
+        for (int n = 0; n < 256; n++) {
+            uint32_t c = e->crc_table[k - 1][n];
+            e->crc_table[k][n] = e->crc_table[0][c & 0xffu] ^ (c >> 8);
+        }
 }
 
 static uint32_t crc_update(const png_enc *e, uint32_t crc, const unsigned char *p, size_t n)
 {
     uint32_t c = crc ^ 0xffffffffu;
-    for (size_t i = 0; i < n; i++)
-        c = e->crc_table[(c ^ p[i]) & 0xffu] ^ (c >> 8);
+    size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        c ^= (uint32_t)p[i] | (uint32_t)p[i + 1] << 8 | (uint32_t)p[i + 2] << 16 |
+             (uint32_t)p[i + 3] << 24;
+        c = e->crc_table[3][c & 0xffu] ^ e->crc_table[2][(c >> 8) & 0xffu] ^
+            e->crc_table[1][(c >> 16) & 0xffu] ^ e->crc_table[0][c >> 24];
+    }
+    for (; i < n; i++)
+        c = e->crc_table[0][(c ^ p[i]) & 0xffu] ^ (c >> 8);
     return c ^ 0xffffffffu;
 }
 
@@ -351,11 +365,15 @@ static void flush_run(png_enc *e)
     size_t n = e->run_len;
     if (n == 0)
         return;
-    uint64_t v = e->run_val, a = e->adler_a, b = e->adler_b;
-    b += (uint64_t)n * a + v * ((uint64_t)n * (n + 1) / 2);
-    a += (uint64_t)n * v;
-    e->adler_a = (uint32_t)(a % ADLER_MOD);
-    e->adler_b = (uint32_t)(b % ADLER_MOD);
+    /* The sums are reduced only when they grow large: with A < 2^40, B <
+     * 2^60 and a run shorter than 2^17 bytes nothing below overflows. */
+    uint64_t v = e->run_val;
+    e->adler_b += (uint64_t)n * e->adler_a + v * ((uint64_t)n * (n + 1) / 2);
+    e->adler_a += (uint64_t)n * v;
+    if (e->adler_a >= (1ull << 40) || e->adler_b >= (1ull << 60)) {
+        e->adler_a %= ADLER_MOD;
+        e->adler_b %= ADLER_MOD;
+    }
     if (!e->have_last || e->last != e->run_val) {
         e->tok[e->ntok++] = (uint16_t)e->run_val;
         n--;
@@ -412,7 +430,7 @@ static inline uint32_t load32(const unsigned char *p)
 
 /* Tokenise one scanline: filter byte 2, then each byte minus the one above
  * (prev NULL for the first row). Pixels equal to the ones above are zeros,
- * skipped two at a time. */
+ * skipped eight or two at a time. */
 static void encode_row(png_enc *e, const unsigned char *cur, const unsigned char *prev, int w)
 {
     push_byte(e, 2);
@@ -426,6 +444,15 @@ static void encode_row(png_enc *e, const unsigned char *cur, const unsigned char
     while (x < w) {
         if (prev) {
             int x0 = x;
+            while (x + 8 <= w) {
+                const unsigned char *c8 = cur + 4 * (size_t)x, *p8 = prev + 4 * (size_t)x;
+                uint64_t d = (load64(c8) ^ load64(p8)) | (load64(c8 + 8) ^ load64(p8 + 8)) |
+                             (load64(c8 + 16) ^ load64(p8 + 16)) |
+                             (load64(c8 + 24) ^ load64(p8 + 24));
+                if (d & mask2)
+                    break;
+                x += 8;
+            }
             while (x + 2 <= w && ((load64(cur + 4 * (size_t)x) ^ load64(prev + 4 * (size_t)x)) &
                                   mask2) == 0)
                 x += 2;
@@ -499,7 +526,8 @@ int cp_png_write_rgb24(FILE *fp, const unsigned char *data, int w, int h, int st
     align_bits(e);
     if (e->nout + 4 > IDAT_BYTES + 16)
         flush_idat(e);
-    put_be32(e->out + e->nout, ((uint32_t)e->adler_b << 16) | e->adler_a);
+    put_be32(e->out + e->nout,
+             (uint32_t)(e->adler_b % ADLER_MOD) << 16 | (uint32_t)(e->adler_a % ADLER_MOD));
     e->nout += 4;
     flush_idat(e);
     write_chunk(e, "IEND", NULL, 0);
