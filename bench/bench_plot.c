@@ -5,6 +5,7 @@
  *                            series) built and drawn as PNG at 200 dpi
  *   bench plot.summary.pdf   median X ms (n=N)   the same as PDF
  *   bench plot.summary.svg   median X ms (n=N)   the same as SVG
+ *   bench plot.summary.FMT.size median X bytes (n=1)  size of each of them
  *   bench figures.all        median X ms (n=N)   cp_figures_paper: every
  *                            paper figure, PNG (200 dpi) and PDF, with the
  *                            simulations and the atomic writes (fsync)
@@ -46,7 +47,10 @@ static double median(double *v, size_t n)
     return v[n / 2];
 }
 
-static int draw_once(const cp_analysis *a, cp_cairo_format fmt, cp_error *err)
+/* Draw the summary figure once in format fmt into sink (NULL: /dev/null);
+ * *bytes (if not NULL) gets the size written. */
+static int draw_once_to(const cp_analysis *a, cp_cairo_format fmt, FILE *out, long *bytes,
+                        cp_error *err)
 {
     const cp_analysis *one[1] = {a};
     cp_figure *fig;
@@ -54,7 +58,7 @@ static int draw_once(const cp_analysis *a, cp_cairo_format fmt, cp_error *err)
         return -1;
     double w, h;
     cp_figure_default_size(CP_FIGURE_SUMMARY, &w, &h);
-    FILE *sink = fopen("/dev/null", "wb");
+    FILE *sink = out ? out : fopen("/dev/null", "wb");
     cp_cairo *c;
     int rc = -1;
     if (sink && cp_cairo_open(&c, fmt, sink, w, h, 200.0, err) == CP_OK) {
@@ -63,10 +67,17 @@ static int draw_once(const cp_analysis *a, cp_cairo_format fmt, cp_error *err)
         else
             cp_cairo_free(c);
     }
-    if (sink)
+    if (bytes)
+        *bytes = sink ? ftell(sink) : -1;
+    if (sink && !out)
         fclose(sink);
     cp_figure_free(fig);
     return rc;
+}
+
+static int draw_once(const cp_analysis *a, cp_cairo_format fmt, cp_error *err)
+{
+    return draw_once_to(a, fmt, NULL, NULL, err);
 }
 
 int main(void)
@@ -99,6 +110,17 @@ int main(void)
         }
         printf("bench plot.summary.%s median %.3f ms (n=%d) [%zu points a series]\n", names[f],
                median(t, REPS), REPS, an.nonlinear.hist.n);
+    }
+    /* Output sizes, so a faster encoder cannot quietly cost file size. */
+    for (int f = 0; f < 3; f++) {
+        FILE *tmp = tmpfile();
+        long bytes = -1;
+        if (!tmp || draw_once_to(&an, (cp_cairo_format)f, tmp, &bytes, &err) != 0) {
+            fprintf(stderr, "bench_plot: %s\n", tmp ? err.msg : "no temporary file");
+            return 1;
+        }
+        fclose(tmp);
+        printf("bench plot.summary.%s.size median %ld bytes (n=1)\n", names[f], bytes);
     }
     cp_analysis_free(&an);
     cp_solver_free(s);

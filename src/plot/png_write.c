@@ -340,16 +340,22 @@ static void emit_block(png_enc *e, int final)
         if (s >= 16)
             put_bits(e, cl_extra[i], cl_xbits[s - 16]);
     }
+    /* The bits of every token, looked up: a literal's code, or a length
+     * code, its extra bits and distance code 0 (one 0 bit), at most 21. */
+    uint32_t tbits[256 + MAX_MATCH + 1];
+    uint8_t tlen[256 + MAX_MATCH + 1];
+    for (unsigned t = 0; t < 256; t++) {
+        tbits[t] = code[t];
+        tlen[t] = len[t];
+    }
+    for (unsigned L = 3; L <= MAX_MATCH; L++) {
+        unsigned c = e->len_code[L], n = len[257 + c];
+        tbits[256 + L] = code[257 + c] | (uint32_t)(L - len_base[c]) << n;
+        tlen[256 + L] = (uint8_t)(n + len_xbits[c] + 1u);
+    }
     for (size_t i = 0; i < e->ntok; i++) {
         unsigned t = e->tok[i];
-        if (t < 256) {
-            put_bits(e, code[t], len[t]);
-        } else {
-            unsigned L = t - 256, c = e->len_code[L];
-            /* Length code, its extra bits, then distance code 0 (one 0 bit). */
-            put_bits(e, code[257 + c], len[257 + c]);
-            put_bits(e, L - len_base[c], len_xbits[c] + 1u);
-        }
+        put_bits(e, tbits[t], tlen[t]);
     }
     put_bits(e, code[EOB], len[EOB]);
     e->ntok = 0;
