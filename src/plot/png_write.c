@@ -18,6 +18,13 @@
  * everything else is a literal. That is why this is several times faster
  * than zlib's fastest level, for a file about the same size.
  *
+ * Why not a library: on the 200 dpi summary figure (1280 x 1440 px) zlib's
+ * fastest level through libpng took about 10 ms and libdeflate levels 2-6
+ * 8-10 ms for the compression alone, the whole budget of a figure
+ * (bench/bench_plot.c, target 10 ms); no Debian library offers this
+ * run-only deflate. libpng still decodes every output in the tests
+ * (tests/test_plot_png.c), which is what holds this encoder to the format.
+ *
  * The Adler-32 is summed run by run in closed form (a run of n bytes v adds
  * n v to A and n A + v n (n + 1) / 2 to B), so the filtered image is never
  * stored: only one block of tokens (a literal byte or a run length) is.
