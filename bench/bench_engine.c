@@ -3,6 +3,7 @@
  * default tolerances and every event function active), timed per solve with
  * CLOCK_MONOTONIC on one thread; prints "bench NAME median VALUE UNIT (n=N)".
  */
+#include "support/benchutil.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -11,19 +12,6 @@
 
 #define N_SOLVES 20000
 
-static double now_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec * 1e-3;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* Median time of n solves of c, in microseconds; -1 on failure. */
 static double median_us(cp_solver *s, const cp_case *c, int n, double *times)
 {
@@ -31,17 +19,16 @@ static double median_us(cp_solver *s, const cp_case *c, int n, double *times)
     cp_error err;
     cp_run_init(&r);
     for (int i = 0; i < n; i++) {
-        double t0 = now_us();
+        double t0 = cp_bench_now_us();
         if (cp_simulate(s, c, CP_SIM_CONTACT_ONLY, &r, &err) != CP_OK) {
             fprintf(stderr, "bench_engine: %s\n", err.msg);
             cp_run_free(&r);
             return -1.0;
         }
-        times[i] = now_us() - t0;
+        times[i] = cp_bench_now_us() - t0;
     }
     cp_run_free(&r);
-    qsort(times, (size_t)n, sizeof *times, cmp_double);
-    return times[n / 2];
+    return cp_bench_median(times, (size_t)n);
 }
 
 int main(void)
@@ -83,7 +70,7 @@ int main(void)
     cp_run r;
     cp_run_init(&r);
     for (int b = 0; b < N_BATCH && rc == 0; b++) {
-        double t0 = now_us();
+        double t0 = cp_bench_now_us();
         for (int i = 0; i < BATCH; i++) {
             cp_case_default(&c);
             c.striking.speed = 0.5 + 0.03 * i;
@@ -94,12 +81,11 @@ int main(void)
                 break;
             }
         }
-        times[b] = BATCH / ((now_us() - t0) * 1e-6);
+        times[b] = BATCH / ((cp_bench_now_us() - t0) * 1e-6);
     }
     cp_run_free(&r);
-    qsort(times, N_BATCH, sizeof *times, cmp_double);
-    printf("bench simulate.throughput median %.0f scenarios/s (n=%d)\n", times[N_BATCH / 2],
-           BATCH * N_BATCH);
+    printf("bench simulate.throughput median %.0f scenarios/s (n=%d)\n",
+           cp_bench_median(times, N_BATCH), BATCH * N_BATCH);
     free(times);
     cp_solver_free(s);
     return rc;

@@ -7,6 +7,7 @@
  *
  * One cp_solver serves every repetition, as in the command line.
  */
+#include "support/benchutil.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -15,25 +16,6 @@
 #include "crashpulse/linear.h"
 
 #define REPS 201
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, size_t n)
-{
-    qsort(v, n, sizeof *v, cmp);
-    return v[n / 2];
-}
 
 int main(void)
 {
@@ -50,28 +32,28 @@ int main(void)
 
     cp_fit f;
     for (size_t i = 0; i < REPS && rc == 0; i++) {
-        double t0 = now_ms();
+        double t0 = cp_bench_now_ms();
         if (cp_fit_solve(s, &c, 0.186, 0.228, &f, &err) != CP_OK) {
             fprintf(stderr, "bench_fit: %s\n", err.msg);
             rc = 1;
         }
-        t[i] = now_ms() - t0;
+        t[i] = cp_bench_now_ms() - t0;
     }
     if (rc == 0)
-        printf("bench fit.paper median %.3f ms (n=%d)\n", median(t, REPS), REPS);
+        printf("bench fit.paper median %.3f ms (n=%d)\n", cp_bench_median(t, REPS), REPS);
 
     cp_linear l;
     cp_linear_init(&l);
     for (size_t i = 0; i < REPS && rc == 0; i++) {
-        double t0 = now_ms();
+        double t0 = cp_bench_now_ms();
         if (cp_linear_curve_b(s, &c, 0.187, 0.228, 0, &l, &err) != CP_OK) {
             fprintf(stderr, "bench_fit: %s\n", err.msg);
             rc = 1;
         }
-        t[i] = now_ms() - t0;
+        t[i] = cp_bench_now_ms() - t0;
     }
     if (rc == 0)
-        printf("bench linear.curve_b median %.3f ms (n=%d)\n", median(t, REPS), REPS);
+        printf("bench linear.curve_b median %.3f ms (n=%d)\n", cp_bench_median(t, REPS), REPS);
     cp_linear_free(&l);
     cp_solver_free(s);
     return rc;

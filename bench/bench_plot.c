@@ -13,6 +13,7 @@
  * The plot.* figures are encoded into /dev/null, so the time is building,
  * drawing and encoding, not the disk. Targets: PNG <= 10 ms, PDF <= 5 ms.
  */
+#include "support/benchutil.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -27,25 +28,6 @@
 
 #define REPS 41
 #define REPS_ALL 5
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, size_t n)
-{
-    qsort(v, n, sizeof *v, cmp);
-    return v[n / 2];
-}
 
 /* Draw the summary figure once in format fmt into sink (NULL: /dev/null);
  * *bytes (if not NULL) gets the size written. */
@@ -101,15 +83,15 @@ int main(void)
     double t[REPS];
     for (int f = 0; f < 3; f++) {
         for (int i = 0; i < REPS; i++) {
-            double t0 = now_ms();
+            double t0 = cp_bench_now_ms();
             if (draw_once(&an, (cp_cairo_format)f, &err) != 0) {
                 fprintf(stderr, "bench_plot: %s\n", err.msg);
                 return 1;
             }
-            t[i] = now_ms() - t0;
+            t[i] = cp_bench_now_ms() - t0;
         }
         printf("bench plot.summary.%s median %.3f ms (n=%d) [%zu points a series]\n", names[f],
-               median(t, REPS), REPS, an.nonlinear.hist.n);
+               cp_bench_median(t, REPS), REPS, an.nonlinear.hist.n);
     }
     /* Output sizes, so a faster encoder cannot quietly cost file size. */
     for (int f = 0; f < 3; f++) {
@@ -140,14 +122,14 @@ int main(void)
     double ta[REPS_ALL];
     size_t nfiles = 0;
     for (int i = 0; i < REPS_ALL; i++) {
-        double t0 = now_ms();
+        double t0 = cp_bench_now_ms();
         if (cp_figures_paper(&cs, dir, 200.0, &nfiles, &err) != CP_OK) {
             fprintf(stderr, "bench_plot: %s\n", err.msg);
             return 1;
         }
-        ta[i] = now_ms() - t0;
+        ta[i] = cp_bench_now_ms() - t0;
     }
-    printf("bench figures.all median %.1f ms (n=%d) [%zu files]\n", median(ta, REPS_ALL),
+    printf("bench figures.all median %.1f ms (n=%d) [%zu files]\n", cp_bench_median(ta, REPS_ALL),
            REPS_ALL, nfiles);
     cp_caseset_free(&cs);
     /* Remove what the benchmark wrote: the files it named, then the directory. */

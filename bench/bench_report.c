@@ -7,6 +7,7 @@
  *                                              process building the whole report
  *                                              (getrusage ru_maxrss)
  */
+#include "support/benchutil.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <sys/resource.h>
@@ -22,25 +23,6 @@
 
 #define REPS 11
 #define RSS_REPS 5
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, size_t n)
-{
-    qsort(v, n, sizeof *v, cmp);
-    return v[n / 2];
-}
 
 typedef struct work {
     cp_caseset cs;
@@ -114,14 +96,14 @@ int main(void)
     size_t bytes = 0;
     double t[REPS];
     for (int i = 0; i < REPS; i++) {
-        double t0 = now_ms();
+        double t0 = cp_bench_now_ms();
         if (whole(&bytes, &err) != 0) {
             fprintf(stderr, "bench_report: %s\n", err.msg);
             return 1;
         }
-        t[i] = now_ms() - t0;
+        t[i] = cp_bench_now_ms() - t0;
     }
-    printf("bench report.brach2003 median %.1f ms (n=%d)\n", median(t, REPS), REPS);
+    printf("bench report.brach2003 median %.1f ms (n=%d)\n", cp_bench_median(t, REPS), REPS);
 
     work w = {0};
     if (analyse(&w, &err) != 0) {
@@ -130,16 +112,16 @@ int main(void)
         return 1;
     }
     for (int i = 0; i < REPS; i++) {
-        double t0 = now_ms();
+        double t0 = cp_bench_now_ms();
         if (layout(&w, &bytes, &err) != 0) {
             fprintf(stderr, "bench_report: %s\n", err.msg);
             release(&w);
             return 1;
         }
-        t[i] = now_ms() - t0;
+        t[i] = cp_bench_now_ms() - t0;
     }
     release(&w);
-    printf("bench report.layout median %.1f ms (n=%d)\n", median(t, REPS), REPS);
+    printf("bench report.layout median %.1f ms (n=%d)\n", cp_bench_median(t, REPS), REPS);
 
     /* a fresh child per run, so that each peak belongs to one report */
     double rss[RSS_REPS];
@@ -177,7 +159,7 @@ int main(void)
         }
         rss[i] = (double)kb / 1024.0;
     }
-    printf("bench report.peak_rss median %.1f MB (n=%d)\n", median(rss, RSS_REPS), RSS_REPS);
+    printf("bench report.peak_rss median %.1f MB (n=%d)\n", cp_bench_median(rss, RSS_REPS), RSS_REPS);
     printf("# report size %zu bytes\n", bytes);
     return 0;
 }
