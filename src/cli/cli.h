@@ -4,6 +4,7 @@
 
 #include <stddef.h>
 
+#include "crashpulse/analysis.h"
 #include "crashpulse/caseio.h"
 #include "crashpulse/status.h"
 
@@ -33,6 +34,19 @@ int cp_cli_case_arg(cp_cli_case *o, int argc, char **argv, int *i);
  * Returns an exit code; messages are printed. */
 int cp_cli_load(const cp_cli_case *o, const char *default_scenario,
                 cp_caseset *cs, size_t **sel, size_t *n_sel);
+
+/* The analyses of the selected scenarios, run with one solver. */
+typedef struct cp_cli_runs {
+    size_t n;                  /* analyses initialised (all of them on success) */
+    cp_analysis *an;
+    const cp_analysis **ptrs;  /* ptrs[k] = &an[k], for the output functions */
+} cp_cli_runs;
+
+/* Analyse cs->cases[sel[k]] for k < n_sel with cp_analyze(flags). On failure
+ * err names the scenario; *out must still be freed with cp_cli_runs_free. */
+cp_status cp_cli_analyze(const cp_caseset *cs, const size_t *sel, size_t n_sel,
+                         unsigned flags, cp_cli_runs *out, cp_error *err);
+void cp_cli_runs_free(cp_cli_runs *r);
 
 /* Print "crashpulse: <msg>" on stderr and return the exit code of err. */
 int cp_cli_fail(const cp_error *err);

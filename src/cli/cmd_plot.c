@@ -209,19 +209,8 @@ int cp_cmd_plot(int argc, char **argv)
     }
 
     cp_error_clear(&err);
-    cp_solver *solver = NULL;
-    cp_analysis an[CP_FIGURE_MAX_ANALYSES];
-    const cp_analysis *ptrs[CP_FIGURE_MAX_ANALYSES];
-    size_t done = 0;
-    cp_status st = cp_solver_new(&solver, &err);
-    for (size_t k = 0; st == CP_OK && k < n_sel; k++) {
-        cp_analysis_init(&an[k]);
-        done = k + 1;
-        st = cp_analyze(solver, &cs.cases[sel[k]], CP_SIM_HISTORY, &an[k], &err);
-        if (st != CP_OK)
-            cp_error_prefix(&err, "scenario %s: ", cs.cases[sel[k]].name);
-        ptrs[k] = &an[k];
-    }
+    cp_cli_runs runs = {0};
+    cp_status st = cp_cli_analyze(&cs, sel, n_sel, CP_SIM_HISTORY, &runs, &err);
     cp_figure *fig = NULL;
     if (st == CP_OK) {
         cp_figure_opts o;
@@ -229,14 +218,12 @@ int cp_cmd_plot(int argc, char **argv)
         o.us_units = us;
         o.overlay_linear = linear;
         o.caption = caption;
-        st = cp_figure_build(kind, ptrs, n_sel, &o, &fig, &err);
+        st = cp_figure_build(kind, runs.ptrs, n_sel, &o, &fig, &err);
     }
     if (st == CP_OK)
         st = cp_cairo_write(fig, out, w_pt, h_pt, dpi, &err);
     cp_figure_free(fig);
-    for (size_t k = 0; k < done; k++)
-        cp_analysis_free(&an[k]);
-    cp_solver_free(solver);
+    cp_cli_runs_free(&runs);
     free(sel);
     cp_caseset_free(&cs);
     if (st != CP_OK)

@@ -115,35 +115,19 @@ int cp_cmd_report(int argc, char **argv)
         out = def_out;
     }
 
-    cp_solver *solver = NULL;
-    cp_analysis *an = calloc(n_sel, sizeof *an);
-    const cp_analysis **ptrs = calloc(n_sel, sizeof *ptrs);
-    size_t done = 0;
+    cp_cli_runs runs = {0};
     if (st == CP_OK)
-        st = (an && ptrs) ? cp_solver_new(&solver, &err)
-                          : cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
-    for (size_t k = 0; st == CP_OK && k < n_sel; k++) {
-        cp_analysis_init(&an[k]);
-        done = k + 1;
-        st = cp_analyze(solver, &cs.cases[sel[k]], CP_SIM_HISTORY, &an[k], &err);
-        if (st != CP_OK)
-            cp_error_prefix(&err, "scenario %s: ", cs.cases[sel[k]].name);
-        ptrs[k] = &an[k];
-    }
+        st = cp_cli_analyze(&cs, sel, n_sel, CP_SIM_HISTORY, &runs, &err);
     if (st == CP_OK) {
         cp_report_opts ro;
         cp_report_opts_default(&ro);
         ro.case_path = opt.case_path;
         ro.out_path = out;
         ro.figures_dir = figdir;
-        st = cp_report_write(tmpl, &ro, ptrs, n_sel, &err);
+        st = cp_report_write(tmpl, &ro, runs.ptrs, n_sel, &err);
     }
     rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
-    for (size_t k = 0; k < done; k++)
-        cp_analysis_free(&an[k]);
-    free(an);
-    free(ptrs);
-    cp_solver_free(solver);
+    cp_cli_runs_free(&runs);
     cp_report_template_free(tmpl);
     free(sel);
     cp_caseset_free(&cs);

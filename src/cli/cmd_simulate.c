@@ -65,36 +65,20 @@ int cp_cmd_simulate(int argc, char **argv)
 
     cp_error err;
     cp_error_clear(&err);
-    cp_solver *solver = NULL;
-    cp_analysis *an = calloc(n_sel, sizeof *an);
-    const cp_analysis **ptrs = calloc(n_sel, sizeof *ptrs);
-    size_t done = 0;
-    cp_status st = (an && ptrs) ? cp_solver_new(&solver, &err)
-                                : cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
-    for (size_t k = 0; st == CP_OK && k < n_sel; k++) {
-        cp_analysis_init(&an[k]);
-        done = k + 1;
-        st = cp_analyze(solver, &cs.cases[sel[k]], fmt == 2 ? CP_SIM_HISTORY : 0, &an[k], &err);
-        if (st != CP_OK)
-            cp_error_prefix(&err, "scenario %s: ", cs.cases[sel[k]].name);
-        ptrs[k] = &an[k];
-    }
+    cp_cli_runs runs = {0};
+    cp_status st = cp_cli_analyze(&cs, sel, n_sel, fmt == 2 ? CP_SIM_HISTORY : 0, &runs, &err);
     if (st == CP_OK) {
         if (fmt == 0)
-            st = cp_output_table(stdout, ptrs, n_sel, &err);
+            st = cp_output_table(stdout, runs.ptrs, n_sel, &err);
         else if (fmt == 1)
-            st = cp_output_json(stdout, ptrs, n_sel, &err);
+            st = cp_output_json(stdout, runs.ptrs, n_sel, &err);
         else
-            st = cp_output_csv(stdout, ptrs, n_sel, &err);
+            st = cp_output_csv(stdout, runs.ptrs, n_sel, &err);
         if (st == CP_OK && (fflush(stdout) != 0 || ferror(stdout)))
             st = cp_error_set(&err, CP_ERR_IO, "cannot write to standard output");
     }
     rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
-    for (size_t k = 0; k < done; k++)
-        cp_analysis_free(&an[k]);
-    free(an);
-    free(ptrs);
-    cp_solver_free(solver);
+    cp_cli_runs_free(&runs);
     free(sel);
     cp_caseset_free(&cs);
     return rc;

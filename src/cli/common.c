@@ -158,3 +158,36 @@ int cp_cli_load(const cp_cli_case *o, const char *default_scenario, cp_caseset *
     *sel = idx;
     return CP_EXIT_OK;
 }
+
+cp_status cp_cli_analyze(const cp_caseset *cs, const size_t *sel, size_t n_sel,
+                         unsigned flags, cp_cli_runs *out, cp_error *err)
+{
+    out->n = 0;
+    out->an = calloc(n_sel ? n_sel : 1, sizeof *out->an);
+    out->ptrs = calloc(n_sel ? n_sel : 1, sizeof *out->ptrs);
+    if (!out->an || !out->ptrs)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+    cp_solver *solver = NULL;
+    cp_status st = cp_solver_new(&solver, err);
+    for (size_t k = 0; st == CP_OK && k < n_sel; k++) {
+        const cp_case *c = &cs->cases[sel[k]];
+        cp_analysis_init(&out->an[k]);
+        out->n = k + 1;
+        out->ptrs[k] = &out->an[k];
+        if ((st = cp_analyze(solver, c, flags, &out->an[k], err)) != CP_OK)
+            cp_error_prefix(err, "scenario %s: ", c->name);
+    }
+    cp_solver_free(solver);
+    return st;
+}
+
+void cp_cli_runs_free(cp_cli_runs *r)
+{
+    for (size_t k = 0; k < r->n; k++)
+        cp_analysis_free(&r->an[k]);
+    free(r->an);
+    free(r->ptrs);
+    r->an = NULL;
+    r->ptrs = NULL;
+    r->n = 0;
+}
