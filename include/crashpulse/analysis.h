@@ -19,10 +19,13 @@ typedef struct cp_analysis {
      * "experiment" (measured, when it is a physical 0 < e < 1), or
      * "nonlinear" (the nonlinear run's). Static string. */
     const char *lin_target_source;
-    int have_lin_a;       /* 0 when the linear target is not a valid dt, e (see lin_a_msg) */
-    char lin_a_msg[256];
-    int have_lin_b;       /* 0 when curve B could not be found (see lin_b_msg) */
-    char lin_b_msg[256];
+    /* have_lin_a/b: 0 when a curve could not be computed; lin_a/b_msg then
+     * holds the reason, a sentence without the curve's name (callers say
+     * "linear curve B not computed: <reason>"). */
+    int have_lin_a;
+    char lin_a_msg[512];
+    int have_lin_b;
+    char lin_b_msg[512];
     cp_momentum momentum;
 } cp_analysis;
 

@@ -36,9 +36,9 @@ static double pick(const cp_opt *own, const cp_opt *experiment, double run)
 }
 
 /* Record why a linear curve is missing; keep the analysis going. */
-static void note(char *msg, size_t n, const char *curve, const cp_error *err)
+static void note(char *msg, size_t n, const cp_error *err)
 {
-    snprintf(msg, n, "linear curve %s not computed: %s", curve, err->msg);
+    snprintf(msg, n, "%s", err->msg);
 }
 
 cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
@@ -83,7 +83,7 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
     if (st == CP_OK)
         out->have_lin_a = 1;
     else if (st == CP_ERR_INPUT)
-        note(out->lin_a_msg, sizeof out->lin_a_msg, "A", &lerr);
+        note(out->lin_a_msg, sizeof out->lin_a_msg, &lerr);
     else {
         if (err)
             *err = lerr;
@@ -97,7 +97,7 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
     if (st == CP_OK)
         out->have_lin_b = 1;
     else if (st == CP_ERR_INPUT || st == CP_ERR_UNREACHABLE || st == CP_ERR_SOLVER)
-        note(out->lin_b_msg, sizeof out->lin_b_msg, "B", &lerr);
+        note(out->lin_b_msg, sizeof out->lin_b_msg, &lerr);
     else {
         if (err)
             *err = lerr;

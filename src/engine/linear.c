@@ -193,8 +193,8 @@ cp_status cp_linear_curve_b(cp_solver *s, const cp_case *c, double dt, double e,
     if (st != CP_OK) {
         if (err) {
             *err = ferr;
-            cp_error_prefix(err, "linear curve B (pulse ending at %.6g s with e = %.6g): ",
-                            dt, e);
+            cp_error_prefix(err, "searching k_L, c_L for a simulated pulse ending at %.4g s "
+                                 "with e = %.4g: ", dt, e);
         }
         return st;
     }

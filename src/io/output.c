@@ -168,9 +168,8 @@ static void out_linear_line(FILE *f, const char *curve, int have, const cp_linea
                             const char *msg, const cp_published *p)
 {
     if (!have) {
-        /* The engine's message names the curve ("linear curve B not computed: ..."). */
         if (msg[0])
-            fprintf(f, "  %s\n", msg);
+            fprintf(f, "  linear curve %s not computed: %s\n", curve, msg);
         else
             fprintf(f, "  linear %s: not computed\n", curve);
         return;
