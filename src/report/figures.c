@@ -432,7 +432,8 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
                     num(pb->lin_b_e_nominal.value, 3, b2, sizeof b2));
             cat(cap, n, ").");
         } else {
-            cat(cap, n, " Linear B not found: %s.", a[0]->lin_b_msg);
+            /* the reason is a paragraph of its own in the report's notes */
+            cat(cap, n, " Linear B not found.");
         }
     }
 }
