@@ -5,7 +5,8 @@
  *   - momentum m1 v1 + m2 v2 is conserved and P = mbar (1 + e)(v2 - v1);
  *   - kinetic energy lost = damping dissipation + elastic energy left;
  *   - the linear law F = c d' + k d has the damped-oscillator pulse and its
- *     force returns to 0 where tan(wd t) = -c wd / (k - c sigma);
+ *     force returns to 0 where tan(wd t) = -c wd / (k - c sigma); its peak
+ *     force and time, found between the samples, follow from the same form;
  *   - the Hunt-Crossley law (a = b = c = 1, d = 0) has the restitution that
  *     solves (1 + xi) = (1 - e xi) exp((1 + e) xi), xi = cd (v2 - v1) / k;
  *   - default tolerances agree with rtol 1e-12; the Runge-Kutta-Gill
@@ -164,6 +165,49 @@ static void linear_law_closed_form(void **state)
             checked++;
         }
         assert_true(checked > 50);
+    }
+    cp_run_free(&r);
+    cp_solver_free(s);
+}
+
+/* The peak force of the linear law, between samples: F = c d' + k d is
+ * largest where c d'' + k d' = 0, which with the closed form above is
+ * tan(wd t) = wd (k - 2 sigma c) / (k sigma - c (sigma^2 - wd^2)). Without
+ * braking each car's only force is F, so the peak accelerations come at the
+ * same time. A maximum taken from the 1 ms samples alone would be off by
+ * about F'' (0.25 ms)^2 / 2, some 1e-3 of the peak. */
+static void linear_law_peak_force(void **state)
+{
+    (void)state;
+    cp_solver *s = solver();
+    cp_run r;
+    cp_run_init(&r);
+    const double kc[][2] = {{73e3, 2000.0}, {150e3, 9000.0}, {40e3, 500.0}};
+    for (size_t i = 0; i < 3; i++) {
+        for (int hist = 0; hist < 2; hist++) {
+            cp_case c;
+            cp_case_default(&c);
+            tight(&c);
+            c.contact.a = c.contact.b = 1.0;
+            c.contact.c = c.contact.d = 0.0;
+            c.contact.k = kc[i][0];
+            c.contact.cd = kc[i][1];
+            c.sim.sample = 1e-3;
+            run_ok(s, &c, hist ? CP_SIM_HISTORY : CP_SIM_CONTACT_ONLY, &r);
+            double k = kc[i][0], cl = kc[i][1];
+            double v0 = c.striking.speed - c.struck.speed;
+            lin_cf f = linear_closed_form(k, cl, cp_case_mbar(&c), v0);
+            double sg = f.sigma, wd = f.wd;
+            double tp = atan2(wd * (k - 2.0 * sg * cl), k * sg - cl * (sg * sg - wd * wd)) / wd;
+            double fp = cl * lin_dd(&f, tp) + k * lin_d(&f, tp);
+            assert_true(tp > 0.0 && tp < f.t_end);
+            assert_rel(r.t_peak_force, tp, 1e-9);
+            assert_rel(r.peak_force, fp, 1e-10);
+            assert_rel(r.t_peak_accel1, tp, 1e-9);
+            assert_rel(r.t_peak_accel2, tp, 1e-9);
+            assert_rel(r.peak_accel1, fp / c.struck.mass, 1e-10);
+            assert_rel(r.peak_accel2, -fp / c.striking.mass, 1e-10);
+        }
     }
     cp_run_free(&r);
     cp_solver_free(s);
@@ -431,6 +475,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(momentum_and_impulse),
         cmocka_unit_test(linear_law_closed_form),
+        cmocka_unit_test(linear_law_peak_force),
         cmocka_unit_test(hunt_crossley_limit),
         cmocka_unit_test(default_tolerance_agrees),
         cmocka_unit_test(quadratic_damping_dt_is_stable),

@@ -112,7 +112,41 @@ int cp_impact_creeper(const cp_impact *im)
     return -1;
 }
 
-void cp_impact_roots(const cp_impact *im, double t, const double *y, double *g)
+/* dF/dt in contact for damping coefficient cdt (rate: its time derivative),
+ * force f, crush d and rate dd. */
+static double force_rate(const cp_impact *im, double cdt, double rate, double f, double d,
+                         double dd)
+{
+    double a1, a2;
+    accelerations(im, f, &a1, &a2);
+    return cp_law_force_rate(&im->law, cdt, rate, d, dd, a2 - a1);
+}
+
+/* dF/dt mapped through x / (1 + |x|): that keeps the sign, is monotone and
+ * maps the +-inf that exponents below 1 give at d = 0 to +-1 (NaN counts
+ * as rising). */
+static double peak_map(const cp_impact *im, double fr)
+{
+    double xr = fr / (im->law.k * 1e-3);
+    return isnan(xr) ? 1.0 : isinf(xr) ? copysign(1.0, xr) : xr / (1.0 + fabs(xr));
+}
+
+double cp_impact_force_rate(const cp_impact *im, double t, const double *y)
+{
+    if (!im->contact)
+        return 0.0;
+    double d = y[CP_Y_X2] - y[CP_Y_X1], dd = y[CP_Y_V2] - y[CP_Y_V1];
+    double rate;
+    double cdt = contact_cd(im, t, &rate);
+    return force_rate(im, cdt, rate, cp_law_force(&im->law, cdt, d, dd), d, dd);
+}
+
+double cp_impact_peak_fn(const cp_impact *im, double t, const double *y)
+{
+    return im->contact ? peak_map(im, cp_impact_force_rate(im, t, y)) : 1.0;
+}
+
+static void roots(const cp_impact *im, double t, const double *y, double *g, int peak)
 {
     double d = y[CP_Y_X2] - y[CP_Y_X1], dd = y[CP_Y_V2] - y[CP_Y_V1];
     double v[2] = {y[CP_Y_V1], y[CP_Y_V2]};
@@ -126,13 +160,8 @@ void cp_impact_roots(const cp_impact *im, double t, const double *y, double *g)
         g[CP_R_DDELTA] = dd;
         g[CP_R_FORCE] = cp_law_force_per_crush(&im->law, cdt, d, dd);
         g[CP_R_CRUSH] = d;
-        double a1, a2;
-        accelerations(im, f, &a1, &a2);
-        double fr = cp_law_force_rate(&im->law, cdt, rate, d, dd, a2 - a1);
-        /* x / (1 + |x|) keeps the sign, is monotone and maps the +-inf
-         * that exponents below 1 give at d = 0 to +-1 */
-        double xr = fr / (im->law.k * 1e-3);
-        g[CP_R_PEAKF] = isnan(xr) ? 1.0 : isinf(xr) ? copysign(1.0, xr) : xr / (1.0 + fabs(xr));
+        if (peak)
+            g[CP_R_PEAKF] = peak_map(im, force_rate(im, cdt, rate, f, d, dd));
     } else {
         /* Would the law push again? c_d(t) keeps its clock from first
          * contact (MODEL.md), so F = 0 at separation and this starts at 0. */
@@ -148,6 +177,16 @@ void cp_impact_roots(const cp_impact *im, double t, const double *y, double *g)
     int cr = cp_impact_creeper(im);
     if (cr >= 0)
         g[CP_R_REST] = fabs(v[cr]) - im->rest_speed;
+}
+
+void cp_impact_roots(const cp_impact *im, double t, const double *y, double *g)
+{
+    roots(im, t, y, g, 1);
+}
+
+void cp_impact_event_roots(const cp_impact *im, double t, const double *y, double *g)
+{
+    roots(im, t, y, g, 0);
 }
 
 void cp_impact_root_dirs(const cp_impact *im, int *dir)

@@ -18,7 +18,11 @@
  *   CP_R_FORCE   F / d^min(a,c) = 0: force back to 0 (down) in contact;
  *                after separation (up) the law would push again
  *   CP_R_CRUSH   d = 0: crush back to zero (down), or closing again (up)
- *   CP_R_PEAKF   dF/dt = 0 during contact (force maxima; no mode change)
+ *   CP_R_PEAKF   dF/dt = 0 during contact (force maxima; no mode change).
+ *                The ARKODE driver leaves it out of ARKODE's root finder
+ *                and locates the maxima itself (cp_impact_peak_fn,
+ *                cp_impact_force_rate); the Runge-Kutta-Gill backend
+ *                finds them as roots
  *   CP_R_VEH1/2  sliding: speed reaches 0; sticking: |force| exceeds f m g
  *   CP_R_REST    in contact, one vehicle held and the other sliding: its
  *                speed falls below the rest speed (case.h, sim.rest_speed)
@@ -66,7 +70,20 @@ int cp_impact_rhs(const cp_impact *im, double t, const double *y, double *ydot);
 
 /* Root functions and their directions for the current mode. */
 void cp_impact_roots(const cp_impact *im, double t, const double *y, double *g);
+/* The same without the force-peak function (g[CP_R_PEAKF] = 1), for a
+ * driver that locates force maxima itself. */
+void cp_impact_event_roots(const cp_impact *im, double t, const double *y, double *g);
 void cp_impact_root_dirs(const cp_impact *im, int *dir);
+
+/* The force-peak function g[CP_R_PEAKF] of cp_impact_roots alone: the sign
+ * of dF/dt in contact (a monotone map of it into [-1, 1]); 1 out of
+ * contact. A change from + to - brackets a force maximum. */
+double cp_impact_peak_fn(const cp_impact *im, double t, const double *y);
+
+/* dF/dt itself in contact (0 out of contact), smooth where the force is, for
+ * locating a maximum once bracketed; +-inf or NaN where an exponent below 1
+ * meets a zero. */
+double cp_impact_force_rate(const cp_impact *im, double t, const double *y);
 
 /* The root functions that the current mode can use (bit r for CP_R_*); the
  * others are held at 1 by cp_impact_roots and can never cross zero, so a

@@ -10,12 +10,20 @@
  * discontinuity of the right-hand side. The same driver can use the paper's
  * fixed-step Runge-Kutta-Gill method (engine/rkg.h) as a cross-check.
  *
+ * Force maxima change no mode, so ARKODE's root finder does not look for
+ * them (its library is built unoptimised: a root function costs every step,
+ * a root return far more). After each step ARKODE calls ark_step_done,
+ * which watches the sign of dF/dt at the step ends; where it turns from +
+ * to -, a stop time at that step's end brings ARKODE back while its dense
+ * output still covers the step, and ark_peak places the maximum on it.
+ *
  * Results are taken at the end of the first contact; the run then continues
  * (vehicles sliding to rest) up to the case's end time unless the caller
  * asked for the contact only.
  */
 #include "crashpulse/model.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -50,7 +58,16 @@ struct cp_solver {
      * as last registered with ERKStepRootInit (0: none yet). */
     int map[CP_NROOT];
     int nmap;
+    /* Force maxima (ark_step_done, ark_peak): where they go (NULL: not
+     * wanted), the last step end (time, state, peak function), and a
+     * maximum found in the step [pk_ta, pk_tb] but not yet placed; stop_set
+     * while a stop time set for it may still be ahead of ARKODE. */
+    cp_run *pk_run;
+    double pk_t, pk_y[CP_NSTATE], pk_g;
+    int pk_pend, stop_set;
+    double pk_ta, pk_ya[CP_NSTATE], pk_tb, pk_yb[CP_NSTATE];
     int rhs_bad;     /* the right-hand side met a non-finite value */
+    long max_steps;  /* sim.max_steps of the current run, for messages */
     char lib_msg[256]; /* last message of the SUNDIALS error handler */
 };
 
@@ -70,9 +87,35 @@ static int ark_roots(sunrealtype t, N_Vector y, sunrealtype *g, void *user)
 {
     cp_solver *s = user;
     double all[CP_NROOT];
-    cp_impact_roots(&s->im, t, NV_DATA_S(y), all);
+    cp_impact_event_roots(&s->im, t, NV_DATA_S(y), all);
     for (int k = 0; k < s->nmap; k++)
         g[k] = all[s->map[k]];
+    return 0;
+}
+
+/* After each step, at its end (t, y): a force maximum in the step? Then
+ * ARKODE is to return at t, where ark_peak can still read the step's dense
+ * output. */
+static int ark_step_done(sunrealtype t, N_Vector y, void *user)
+{
+    cp_solver *s = user;
+    if (!s->pk_run || !s->im.contact)
+        return 0;
+    const double *yd = NV_DATA_S(y);
+    double g = cp_impact_peak_fn(&s->im, t, yd);
+    if (s->pk_g > 0.0 && g <= 0.0) {
+        s->pk_pend = 1;
+        s->pk_ta = s->pk_t;
+        memcpy(s->pk_ya, s->pk_y, sizeof s->pk_ya);
+        s->pk_tb = t;
+        memcpy(s->pk_yb, yd, sizeof s->pk_yb);
+        if (ERKStepSetStopTime(s->ark, t) != ARK_SUCCESS)
+            return -1;
+        s->stop_set = 1;
+    }
+    s->pk_t = t;
+    s->pk_g = g;
+    memcpy(s->pk_y, yd, sizeof s->pk_y);
     return 0;
 }
 
@@ -139,6 +182,7 @@ cp_status cp_solver_new(cp_solver **out, cp_error *err)
     flag |= ERKStepSetErrHandlerFn(s->ark, ark_err, s);
     flag |= ERKStepSetTableNum(s->ark, ARKODE_CASH_KARP_6_4_5);
     flag |= ERKStepWFtolerances(s->ark, ark_ewt);
+    flag |= ERKStepSetPostprocessStepFn(s->ark, ark_step_done);
     if (flag != 0) {
         cp_solver_free(s);
         return cp_error_set(err, CP_ERR_SOLVER, "cannot configure the ARKODE integrator (%s)",
@@ -164,6 +208,25 @@ void cp_solver_free(cp_solver *s)
     free(s);
 }
 
+/* The peaks of the first contact so far, with the point p at t. */
+static void track_peaks(cp_run *r, double t, const cp_impact_point *p)
+{
+    if (p->force > r->peak_force) {
+        r->peak_force = p->force;
+        r->t_peak_force = t;
+    }
+    if (p->delta > r->max_crush)
+        r->max_crush = p->delta;
+    if (p->a1 > r->peak_accel1) {
+        r->peak_accel1 = p->a1;
+        r->t_peak_accel1 = t;
+    }
+    if (p->a2 < r->peak_accel2) {
+        r->peak_accel2 = p->a2;
+        r->t_peak_accel2 = t;
+    }
+}
+
 /* --- the integrator behind the driver ------------------------------------ */
 
 static cp_status backend_restart(cp_solver *s, double t0, const double *y0, double h0,
@@ -175,7 +238,8 @@ static cp_status backend_restart(cp_solver *s, double t0, const double *y0, doub
     memcpy(yd, y0, CP_NSTATE * sizeof *yd);
     int all[CP_NROOT], dir[CP_NROOT];
     cp_impact_root_dirs(&s->im, all);
-    unsigned mask = cp_impact_root_mask(&s->im);
+    /* force maxima: ark_step_done, not ARKODE */
+    unsigned mask = cp_impact_root_mask(&s->im) & ~(1u << CP_R_PEAKF);
     int n = 0;
     for (int r = 0; r < CP_NROOT; r++)
         if (mask & (1u << r)) {
@@ -193,52 +257,21 @@ static cp_status backend_restart(cp_solver *s, double t0, const double *y0, doub
     flag |= ERKStepReInit(s->ark, ark_rhs, t0, s->y);
     flag |= ERKStepSetRootDirection(s->ark, dir);
     flag |= ERKStepSetInitStep(s->ark, h0);
+    if (s->stop_set) {
+        /* a stop time left from the last mode, never reached: moved out
+         * of reach (ARKODE has no call that clears it) */
+        flag |= ERKStepSetStopTime(s->ark, 1e300);
+        s->stop_set = 0;
+    }
+    s->pk_t = t0;
+    memcpy(s->pk_y, y0, sizeof s->pk_y);
+    s->pk_g = cp_impact_peak_fn(&s->im, t0, y0);
+    s->pk_pend = 0;
     if (flag != 0)
         return cp_error_set(err, CP_ERR_SOLVER,
                             "cannot restart the ARKODE integrator at t = %.9g s (%s)", t0,
                             s->lib_msg);
     return CP_OK;
-}
-
-/* Advance towards tout; *hit is set when a root stopped the integration. */
-static cp_status backend_advance(cp_solver *s, double tout, long max_steps, double *t,
-                                 double *y, int *roots, int *hit, cp_error *err)
-{
-    if (s->use_rkg)
-        return cp_rkg_advance(&s->rkg, tout, max_steps, t, y, roots, hit, err);
-    ERKStepSetMaxNumSteps(s->ark, max_steps > 0 ? max_steps : 1);
-    sunrealtype tret = *t;
-    int flag = ERKStepEvolve(s->ark, tout, s->y, &tret, ARK_NORMAL);
-    *t = tret;
-    memcpy(y, NV_DATA_S(s->y), CP_NSTATE * sizeof *y);
-    *hit = 0;
-    if (flag == ARK_ROOT_RETURN) {
-        *hit = 1;
-        int found[CP_NROOT];
-        ERKStepGetRootInfo(s->ark, found);
-        for (int r = 0; r < CP_NROOT; r++)
-            roots[r] = 0;
-        for (int k = 0; k < s->nmap; k++)
-            roots[s->map[k]] = found[k];
-        return CP_OK;
-    }
-    if (flag >= 0)
-        return CP_OK;
-    if (s->rhs_bad)
-        return cp_error_set(err, CP_ERR_SOLVER,
-                            "the contact force or a state became non-finite near t = %.9g s "
-                            "(check the contact law's coefficients and exponents)",
-                            tret);
-    if (flag == ARK_TOO_MUCH_WORK)
-        return cp_error_set(err, CP_ERR_SOLVER,
-                            "step limit (sim.max_steps = %ld) reached at t = %.9g s",
-                            max_steps, tret);
-    /* the flag name is a malloc'd string owned by the caller */
-    char *name = ERKStepGetReturnFlagName(flag);
-    cp_error_set(err, CP_ERR_SOLVER, "ARKODE failed at t = %.9g s: %s (%s)", tret,
-                 name ? name : "unknown flag", s->lib_msg);
-    free(name);
-    return CP_ERR_SOLVER;
 }
 
 static long backend_steps(cp_solver *s)
@@ -257,6 +290,142 @@ static double backend_last_step(cp_solver *s)
     sunrealtype h = 0.0;
     ERKStepGetLastStep(s->ark, &h);
     return h;
+}
+
+/* A failed ERKStepEvolve at tret as a message. */
+static cp_status ark_failure(cp_solver *s, int flag, double tret, cp_error *err)
+{
+    if (s->rhs_bad)
+        return cp_error_set(err, CP_ERR_SOLVER,
+                            "the contact force or a state became non-finite near t = %.9g s "
+                            "(check the contact law's coefficients and exponents)",
+                            tret);
+    if (flag == ARK_TOO_MUCH_WORK)
+        return cp_error_set(err, CP_ERR_SOLVER,
+                            "step limit (sim.max_steps = %ld) reached at t = %.9g s",
+                            s->max_steps, tret);
+    /* the flag name is a malloc'd string owned by the caller */
+    char *name = ERKStepGetReturnFlagName(flag);
+    cp_error_set(err, CP_ERR_SOLVER, "ARKODE failed at t = %.9g s: %s (%s)", tret,
+                 name ? name : "unknown flag", s->lib_msg);
+    free(name);
+    return CP_ERR_SOLVER;
+}
+
+/* dF/dt fell from > 0 at ta to <= 0 at tb, both in ARKODE's last step:
+ * bracket its zero, the force maximum, on the dense output to ARKODE's own
+ * tolerance on a root's time. Secant steps on dF/dt itself (the peak
+ * function's map flattens it) with the Illinois halving, each kept inside
+ * the bracket by half the tolerance so that the bracket always shrinks, and
+ * a bisection where dF/dt is not finite; done when the bracket is below the
+ * tolerance (a few evaluations). Both final ends go to track_peaks
+ * (the force there is the maximum to rounding; the larger one counts). */
+static cp_status ark_peak(cp_solver *s, double ta, const double *ya, double tb,
+                          const double *yb, cp_error *err)
+{
+    double lo = ta, hi = tb;
+    double glo = cp_impact_force_rate(&s->im, ta, ya);
+    double ghi = cp_impact_force_rate(&s->im, tb, yb);
+    double ylo[CP_NSTATE], yhi[CP_NSTATE];
+    memcpy(ylo, ya, sizeof ylo);
+    memcpy(yhi, yb, sizeof yhi);
+    const double tol = 100.0 * DBL_EPSILON * (fabs(tb) + (tb - ta));
+    int kept = 0; /* +1: lo moved last time, -1: hi moved */
+    for (int it = 0; it < 200 && ghi != 0.0 && hi - lo > tol; it++) {
+        double tm = hi - ghi * ((hi - lo) / (ghi - glo));
+        if (!isfinite(glo) || !isfinite(ghi))
+            tm = 0.5 * (lo + hi);
+        double a = lo + 0.5 * tol, b = hi - 0.5 * tol;
+        tm = tm > a ? (tm < b ? tm : b) : a; /* (a NaN lands on a) */
+        int flag = ERKStepGetDky(s->ark, tm, 0, s->y);
+        if (flag != ARK_SUCCESS)
+            return ark_failure(s, flag, tm, err);
+        const double *ym = NV_DATA_S(s->y);
+        double gm = cp_impact_force_rate(&s->im, tm, ym);
+        if (gm > 0.0 || isnan(gm)) {
+            lo = tm;
+            glo = gm;
+            memcpy(ylo, ym, sizeof ylo);
+            if (kept > 0)
+                ghi *= 0.5;
+            kept = 1;
+        } else {
+            hi = tm;
+            ghi = gm;
+            memcpy(yhi, ym, sizeof yhi);
+            if (kept < 0)
+                glo *= 0.5;
+            kept = -1;
+        }
+    }
+    cp_impact_point p;
+    cp_impact_eval(&s->im, lo, ylo, &p);
+    track_peaks(s->pk_run, lo, &p);
+    cp_impact_eval(&s->im, hi, yhi, &p);
+    track_peaks(s->pk_run, hi, &p);
+    return CP_OK;
+}
+
+/* Advance towards tout; *hit is set when a root stopped the integration.
+ * Force maxima on the way go to r (NULL: not wanted). */
+static cp_status backend_advance(cp_solver *s, double tout, long max_steps, cp_run *r,
+                                 double *t, double *y, int *roots, int *hit, cp_error *err)
+{
+    if (s->use_rkg)
+        return cp_rkg_advance(&s->rkg, tout, max_steps, t, y, roots, hit, err);
+    s->pk_run = r;
+    long n0 = backend_steps(s), left = max_steps;
+    for (;;) {
+        ERKStepSetMaxNumSteps(s->ark, left > 0 ? left : 1);
+        sunrealtype tret = *t;
+        int flag = ERKStepEvolve(s->ark, tout, s->y, &tret, ARK_NORMAL);
+        *t = tret;
+        memcpy(y, NV_DATA_S(s->y), CP_NSTATE * sizeof *y);
+        *hit = 0;
+        cp_status st;
+        if (flag == ARK_TSTOP_RETURN) {
+            /* at the end of a step with a force maximum (ark_step_done) */
+            s->stop_set = 0;
+            if (s->pk_pend) {
+                s->pk_pend = 0;
+                if ((st = ark_peak(s, s->pk_ta, s->pk_ya, s->pk_tb, s->pk_yb, err)) != CP_OK)
+                    return st;
+            }
+            if (tret >= tout)
+                return CP_OK;
+            left = max_steps - (backend_steps(s) - n0);
+            if (left <= 0)
+                return ark_failure(s, ARK_TOO_MUCH_WORK, tret, err);
+            continue;
+        }
+        if (flag == ARK_ROOT_RETURN) {
+            *hit = 1;
+            int found[CP_NROOT];
+            ERKStepGetRootInfo(s->ark, found);
+            for (int i = 0; i < CP_NROOT; i++)
+                roots[i] = 0;
+            for (int k = 0; k < s->nmap; k++)
+                roots[s->map[k]] = found[k];
+            if (s->pk_pend && s->pk_run) {
+                /* an event inside the step with the maximum: the maximum
+                 * is placed now if it comes first, else the step's rest
+                 * from the event on is searched later (if the mode goes
+                 * on: a restart drops it, as the step is cut there) */
+                if (cp_impact_peak_fn(&s->im, tret, y) <= 0.0) {
+                    s->pk_pend = 0;
+                    if ((st = ark_peak(s, s->pk_ta, s->pk_ya, tret, y, err)) != CP_OK)
+                        return st;
+                } else {
+                    s->pk_ta = tret;
+                    memcpy(s->pk_ya, y, sizeof s->pk_ya);
+                }
+            }
+            return CP_OK;
+        }
+        if (flag >= 0)
+            return CP_OK;
+        return ark_failure(s, flag, tret, err);
+    }
 }
 
 /* --- histories ----------------------------------------------------------- */
@@ -350,25 +519,6 @@ static void close_segment(run_state *rs, double t, const double *y)
         } else if (im->veh[i] == CP_VEH_STUCK && im->contact) {
             rs->pf[i] += y[CP_Y_P] - rs->seg_p;
         }
-    }
-}
-
-static void track_peaks(run_state *rs, double t, const cp_impact_point *p)
-{
-    cp_run *r = rs->out;
-    if (p->force > r->peak_force) {
-        r->peak_force = p->force;
-        r->t_peak_force = t;
-    }
-    if (p->delta > r->max_crush)
-        r->max_crush = p->delta;
-    if (p->a1 > r->peak_accel1) {
-        r->peak_accel1 = p->a1;
-        r->t_peak_accel1 = t;
-    }
-    if (p->a2 < r->peak_accel2) {
-        r->peak_accel2 = p->a2;
-        r->t_peak_accel2 = t;
     }
 }
 
@@ -538,6 +688,7 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
     cp_impact *im = &s->im;
     cp_impact_setup(im, c);
     s->rhs_bad = 0;
+    s->max_steps = c->sim.max_steps;
     s->lib_msg[0] = '\0';
     s->use_rkg = c->sim.integrator == CP_INTEGRATOR_RKG;
     if (!s->use_rkg) {
@@ -555,7 +706,7 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
     double t = 0.0;
     cp_impact_point pt;
     cp_impact_eval(im, t, y, &pt);
-    track_peaks(&rs, t, &pt);
+    track_peaks(out, t, &pt);
     cp_history *h = &out->hist;
     long k_next = 1;
     if (want_hist && (st = hist_push(h, t, y, &pt, err)) != CP_OK)
@@ -606,7 +757,9 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
             return cp_error_set(err, CP_ERR_SOLVER,
                                 "step limit (sim.max_steps = %ld) reached at t = %.9g s",
                                 c->sim.max_steps, t);
-        if ((st = backend_advance(s, tout, budget, &t, y, roots, &hit, err)) != CP_OK) {
+        if ((st = backend_advance(s, tout, budget, rs.ended ? NULL : out, &t, y, roots, &hit,
+                                  err))
+            != CP_OK) {
             if (!rs.ended && im->contact) {
                 /* name the creep only where it is the likely cause: a braked
                  * car held or nearly at rest while the other still pushes */
@@ -640,7 +793,7 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
         /* an event: record the state just before it */
         cp_impact_eval(im, t, y, &pt);
         if (!rs.ended)
-            track_peaks(&rs, t, &pt);
+            track_peaks(out, t, &pt);
         if (roots[CP_R_DDELTA] && im->contact && !rs.ended && pt.delta > out->max_crush)
             out->max_crush = pt.delta;
         int restart = 0;
@@ -665,7 +818,7 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
         if (!rs.ended || im->contact) {
             cp_impact_eval(im, t, y, &pt);
             if (!rs.ended)
-                track_peaks(&rs, t, &pt);
+                track_peaks(out, t, &pt);
         }
         double h0 = backend_last_step(s);
         steps_done += backend_steps(s);
