@@ -111,9 +111,11 @@ $(BUILD)/obj/tests/%.o: tests/%.c | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(Q)$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MMD -MP -c $< -o $@
 
-$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $$(call layer_libs,$$*) $(BUILD)/obj/tests/support/testutil.o
+TEST_SUPPORT := $(BUILD)/obj/tests/support/testutil.o $(BUILD)/obj/tests/support/enginetest.o
+
+$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $$(call layer_libs,$$*) $(TEST_SUPPORT)
 	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS) $< $(BUILD)/obj/tests/support/testutil.o $(call layer_libs,$*) $(LDLIBS) -lcmocka -o $@
+	$(CC) $(LDFLAGS) $< $(TEST_SUPPORT) $(call layer_libs,$*) $(LDLIBS) -lcmocka -o $@
 
 $(BUILD)/obj/tests/support/%.o: tests/support/%.c | $(DEPS_STAMP)
 	@mkdir -p $(@D)

@@ -7,27 +7,12 @@
  * that a missing curve B or invalid linear target does not stop the rest.
  */
 #include "support/testutil.h"
+#include "support/enginetest.h"
 
 #include <math.h>
 #include <string.h>
 
 #include "crashpulse/analysis.h"
-
-static cp_solver *solver;
-
-static int setup(void **state)
-{
-    (void)state;
-    cp_error err;
-    return cp_solver_new(&solver, &err) == CP_OK ? 0 : -1;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    cp_solver_free(solver);
-    return 0;
-}
 
 static cp_opt opt(double v)
 {
@@ -38,7 +23,7 @@ static cp_opt opt(double v)
 /* No targets in the case: every model uses the nonlinear run's dt, e. */
 static void defaults_follow_nonlinear_run(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
     cp_analysis a;
@@ -78,7 +63,7 @@ static void defaults_follow_nonlinear_run(void **state)
  * momentum.dt / e override the run's. */
 static void targets_in_order(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
     c.experiment.dt = opt(0.186);
@@ -116,7 +101,7 @@ static void targets_in_order(void **state)
  * has that restitution, so the curves take the nonlinear run's dt and e. */
 static void unphysical_measured_target_falls_back(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
     c.struck.brake = 0.35;
@@ -137,7 +122,7 @@ static void unphysical_measured_target_falls_back(void **state)
 /* A target the case itself sets must be physical: validation says which key. */
 static void invalid_linear_target_is_rejected(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
     c.linear_dt = opt(0.2);
@@ -156,7 +141,7 @@ static void invalid_linear_target_is_rejected(void **state)
  * model takes the run's e even when integration puts it a hair above 1. */
 static void elastic_contact(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
     c.contact.cd = 0.0;
@@ -174,7 +159,7 @@ static void elastic_contact(void **state)
 
 static void rejects_bad_case(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
     c.struck.mass = 0.0;
@@ -196,5 +181,5 @@ int main(void)
         cmocka_unit_test(elastic_contact),
         cmocka_unit_test(rejects_bad_case),
     };
-    return cmocka_run_group_tests_name("engine_analysis", tests, setup, teardown);
+    return cmocka_run_group_tests_name("engine_analysis", tests, cp_test_solver_setup, cp_test_solver_teardown);
 }

@@ -6,37 +6,12 @@
  * car follows m2 d'' = -F(d, d') - F_B2 alone.
  */
 #include "support/testutil.h"
+#include "support/enginetest.h"
 
 #include <math.h>
 #include <string.h>
 
 #include "crashpulse/model.h"
-
-static void run_ok(cp_solver *s, const cp_case *c, unsigned flags, cp_run *r)
-{
-    cp_error err;
-    cp_error_clear(&err);
-    cp_status st = cp_simulate(s, c, flags, r, &err);
-    if (st != CP_OK)
-        print_error("cp_simulate: %s\n", err.msg);
-    assert_int_equal(st, CP_OK);
-}
-
-static cp_solver *solver(void)
-{
-    cp_solver *s = NULL;
-    cp_error err;
-    assert_int_equal(cp_solver_new(&s, &err), CP_OK);
-    return s;
-}
-
-static const cp_event *find_event(const cp_run *r, cp_event_kind k, int vehicle)
-{
-    for (size_t i = 0; i < r->n_events; i++)
-        if (r->events[i].kind == k && (vehicle == 0 || r->events[i].vehicle == vehicle))
-            return &r->events[i];
-    return NULL;
-}
 
 /* One mass m2 against a wall, before peak compression (c_d = cd), with
  * drag2 = f2 g: d'' = -(cd d' d + k d)/m2 - drag2 (a = b = c = 1). RK4 with
@@ -95,7 +70,7 @@ static double closing_rate(double d, double dd, const double *p)
 static void struck_car_breaks_loose(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     cp_case c;
@@ -103,9 +78,9 @@ static void struck_car_breaks_loose(void **state)
     c.g = 9.81;
     c.struck.brake = 0.35;
     c.sim.sample = 1e-4;
-    run_ok(s, &c, CP_SIM_HISTORY, &r);
+    cp_test_simulate_ok(s, &c, CP_SIM_HISTORY, &r);
     double limit = 0.35 * c.struck.mass * c.g;
-    const cp_event *b = find_event(&r, CP_EV_BREAKAWAY, 1);
+    const cp_event *b = cp_test_find_event(&r, CP_EV_BREAKAWAY, 1);
     assert_non_null(b);
     double p[5] = {c.contact.k, c.contact.cd, c.striking.mass, 0.0, limit};
     double t_wall = wall_until(p, c.striking.speed, force_minus_limit);
@@ -138,16 +113,16 @@ static void struck_car_breaks_loose(void **state)
 static void struck_braked_table1_mechanics(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     cp_case c;
     cp_case_default(&c);
     c.g = 9.81;
     c.struck.brake = 0.35;
-    run_ok(s, &c, CP_SIM_HISTORY, &r);
+    cp_test_simulate_ok(s, &c, CP_SIM_HISTORY, &r);
     double m1 = c.struck.mass, m2 = c.striking.mass;
-    const cp_event *stop = find_event(&r, CP_EV_STOP, 1);
+    const cp_event *stop = cp_test_find_event(&r, CP_EV_STOP, 1);
     assert_non_null(stop);
     assert_true(stop->t < r.dt);
     assert_int_equal(r.end_reason, CP_END_FORCE);
@@ -189,14 +164,14 @@ static void struck_braked_table1_mechanics(void **state)
 static void both_at_rest_in_contact(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     cp_case c;
     cp_case_default(&c);
     c.struck.brake = 0.9;
     c.striking.brake = 0.6;
-    run_ok(s, &c, CP_SIM_HISTORY, &r);
+    cp_test_simulate_ok(s, &c, CP_SIM_HISTORY, &r);
     double p[5] = {c.contact.k, c.contact.cd, c.striking.mass, 0.6 * c.g, 0.0};
     double t_stop = wall_until(p, c.striking.speed, closing_rate);
     assert_int_equal(r.end_reason, CP_END_REST);
@@ -206,9 +181,9 @@ static void both_at_rest_in_contact(void **state)
     assert_rel(r.dt, t_stop, 1e-6);
     assert_rel(r.t_p, r.dt, 1e-9); /* the coincident events */
     assert_true(r.peak_force < 0.9 * c.struck.mass * c.g);
-    assert_null(find_event(&r, CP_EV_BREAKAWAY, 1));
-    assert_non_null(find_event(&r, CP_EV_STOP, 2));
-    assert_non_null(find_event(&r, CP_EV_REST_IN_CONTACT, 0));
+    assert_null(cp_test_find_event(&r, CP_EV_BREAKAWAY, 1));
+    assert_non_null(cp_test_find_event(&r, CP_EV_STOP, 2));
+    assert_non_null(cp_test_find_event(&r, CP_EV_REST_IN_CONTACT, 0));
     /* held forever: the history stays put to the end time */
     const cp_history *h = &r.hist;
     assert_rel(h->t[h->n - 1], c.sim.t_end, 1e-12);
@@ -227,24 +202,24 @@ static void both_at_rest_in_contact(void **state)
 static void striking_car_braked(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     cp_case c;
     cp_case_default(&c);
     c.g = 9.81;
     c.striking.brake = 0.35;
-    run_ok(s, &c, 0, &r);
+    cp_test_simulate_ok(s, &c, 0, &r);
     double m1 = c.struck.mass, m2 = c.striking.mass;
     assert_true(r.V2 > 0.0);
     assert_rel(r.pf2, 0.35 * m2 * c.g * r.dt, 1e-10);
     assert_rel(m1 * r.dv1, r.impulse, 1e-8);
     assert_rel(m2 * r.dv2, -r.impulse - r.pf2, 1e-8);
     assert_rel(r.contact_dissipated + r.friction_work + r.elastic_stored, r.ke_lost, 1e-7);
-    const cp_event *stop = find_event(&r, CP_EV_STOP, 2);
+    const cp_event *stop = cp_test_find_event(&r, CP_EV_STOP, 2);
     assert_non_null(stop);
     assert_rel(stop->t, r.dt + r.V2 / (0.35 * c.g), 1e-8);
-    assert_null(find_event(&r, CP_EV_ALL_AT_REST, 0)); /* the struck car rolls on */
+    assert_null(cp_test_find_event(&r, CP_EV_ALL_AT_REST, 0)); /* the struck car rolls on */
     cp_run_free(&r);
     cp_solver_free(s);
 }
@@ -256,14 +231,14 @@ static void striking_car_braked(void **state)
 static void second_impact_detected(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     cp_case c;
     cp_case_default(&c);
     c.struck.brake = 0.02;
     c.sim.t_end = 3.0;
-    run_ok(s, &c, CP_SIM_HISTORY, &r);
+    cp_test_simulate_ok(s, &c, CP_SIM_HISTORY, &r);
     double d_s = -1.0;
     for (size_t i = 0; i < r.hist.n; i++)
         if (r.hist.t[i] == r.dt)
@@ -276,7 +251,7 @@ static void second_impact_detected(void **state)
     assert_true(tau2 < r.V1 / (0.02 * c.g)); /* still sliding then */
     assert_true(r.second_impact);
     assert_rel(r.t_second_impact, r.dt + tau2, 1e-8);
-    const cp_event *ev = find_event(&r, CP_EV_SECOND_IMPACT, 0);
+    const cp_event *ev = cp_test_find_event(&r, CP_EV_SECOND_IMPACT, 0);
     assert_non_null(ev);
     assert_rel(ev->t, r.t_second_impact, 0.0);
     /* results stay those of the first contact */
@@ -289,7 +264,7 @@ static void second_impact_detected(void **state)
 static void braked_tolerance_agrees(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run a, b;
     cp_run_init(&a);
     cp_run_init(&b);
@@ -299,9 +274,9 @@ static void braked_tolerance_agrees(void **state)
         cp_case_default(&c);
         c.struck.brake = brakes[i][0];
         c.striking.brake = brakes[i][1];
-        run_ok(s, &c, CP_SIM_CONTACT_ONLY, &a);
+        cp_test_simulate_ok(s, &c, CP_SIM_CONTACT_ONLY, &a);
         c.sim.rtol = c.sim.atol = 1e-12;
-        run_ok(s, &c, CP_SIM_CONTACT_ONLY, &b);
+        cp_test_simulate_ok(s, &c, CP_SIM_CONTACT_ONLY, &b);
         assert_rel(a.dt, b.dt, 1e-6);
         /* e near 0 is a difference of speeds: compare it on the scale of 1 */
         assert_near(a.e, b.e, 1e-6);
@@ -320,7 +295,7 @@ static void braked_tolerance_agrees(void **state)
 static void creep_ends_at_rest_speed(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     cp_case c;
@@ -331,15 +306,15 @@ static void creep_ends_at_rest_speed(void **state)
     const double speeds[] = {1e-2, 1e-3, 1e-4};
     for (size_t k = 0; k < 3; k++) {
         c.sim.rest_speed = speeds[k];
-        run_ok(s, &c, CP_SIM_HISTORY, &r);
+        cp_test_simulate_ok(s, &c, CP_SIM_HISTORY, &r);
         assert_int_equal(r.end_reason, CP_END_REST);
         assert_true(r.e == 0.0 && !signbit(r.e));
         assert_rel(r.V1, 0.0, 0.0);
         assert_rel(r.V2, 0.0, 0.0);
-        const cp_event *ev = find_event(&r, CP_EV_CREEP_STOP, 1);
+        const cp_event *ev = cp_test_find_event(&r, CP_EV_CREEP_STOP, 1);
         assert_non_null(ev);
         assert_rel(ev->t, r.dt, 0.0);
-        assert_non_null(find_event(&r, CP_EV_STOP, 2));
+        assert_non_null(cp_test_find_event(&r, CP_EV_STOP, 2));
         /* the struck car was still faster than the threshold just before */
         const cp_history *h = &r.hist;
         size_t i = 0;
@@ -359,7 +334,7 @@ static void creep_ends_at_rest_speed(void **state)
 static void creeping_fails_clearly(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     cp_case c;

@@ -8,6 +8,7 @@
  * a = b = c = 1).
  */
 #include "support/testutil.h"
+#include "support/enginetest.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -15,24 +16,8 @@
 
 #include "crashpulse/fit.h"
 
-static cp_solver *solver;
-
-static int setup(void **state)
-{
-    (void)state;
-    cp_error err;
-    return cp_solver_new(&solver, &err) == CP_OK ? 0 : -1;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    cp_solver_free(solver);
-    return 0;
-}
-
 /* Fit c to (dt, e), then re-run with the result and check the target. */
-static cp_fit fit_and_check(cp_case *c, double dt, double e)
+static cp_fit fit_and_check(cp_solver *solver, cp_case *c, double dt, double e)
 {
     cp_fit f;
     cp_error err;
@@ -62,10 +47,10 @@ static cp_fit fit_and_check(cp_case *c, double dt, double e)
  * per 1 % of dt; cd carries the 6 % spread of e): 5 % and 10 %. */
 static void paper_target(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
-    cp_fit f = fit_and_check(&c, 0.186, 0.228);
+    cp_fit f = fit_and_check(solver, &c, 0.186, 0.228);
     assert_rel(f.k, 73e3, 0.05);
     assert_rel(f.cd, 96e3, 0.10);
 }
@@ -74,21 +59,21 @@ static void paper_target(void **state)
  * a = b = c = 1, d = 3, no braking. */
 static void grid_basic_exponents(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     const double dts[] = {0.08, 0.12, 0.186, 0.25, 0.35};
     const double es[] = {0.05, 0.1, 0.228, 0.4, 0.55, 0.7};
     for (size_t i = 0; i < sizeof dts / sizeof dts[0]; i++)
         for (size_t j = 0; j < sizeof es / sizeof es[0]; j++) {
             cp_case c;
             cp_case_default(&c);
-            fit_and_check(&c, dts[i], es[j]);
+            fit_and_check(solver, &c, dts[i], es[j]);
         }
 }
 
 /* Table 2 exponents C (b = 2) and D (b = 0.25). */
 static void grid_table2_exponents(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     const double bs[] = {2.0, 0.25};
     const double dts[] = {0.08, 0.186, 0.35};
     const double es[] = {0.05, 0.228, 0.7};
@@ -98,7 +83,7 @@ static void grid_table2_exponents(void **state)
                 cp_case c;
                 cp_case_default(&c);
                 c.contact.b = bs[k];
-                fit_and_check(&c, dts[i], es[j]);
+                fit_and_check(solver, &c, dts[i], es[j]);
             }
 }
 
@@ -123,13 +108,13 @@ static double hunt_crossley_xi(double e)
 
 static void hunt_crossley_closed_form(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     const double es[] = {0.1, 0.3, 0.6};
     for (size_t j = 0; j < 3; j++) {
         cp_case c;
         cp_case_default(&c);
         c.contact.d = 0.0;
-        cp_fit f = fit_and_check(&c, 0.2, es[j]);
+        cp_fit f = fit_and_check(solver, &c, 0.2, es[j]);
         assert_rel(f.cd * 1.08 / f.k, hunt_crossley_xi(es[j]), 1e-5);
     }
 }
@@ -137,11 +122,11 @@ static void hunt_crossley_closed_form(void **state)
 /* Unbraked scaling: doubling dt at the same e divides k and cd by 4. */
 static void duration_scaling(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
-    cp_fit f1 = fit_and_check(&c, 0.1, 0.3);
-    cp_fit f2 = fit_and_check(&c, 0.2, 0.3);
+    cp_fit f1 = fit_and_check(solver, &c, 0.1, 0.3);
+    cp_fit f2 = fit_and_check(solver, &c, 0.2, 0.3);
     assert_rel(f2.k, f1.k / 4.0, 1e-5);
     assert_rel(f2.cd, f1.cd / 4.0, 1e-5);
 }
@@ -150,16 +135,16 @@ static void duration_scaling(void **state)
  * dt = 0.15 s, e = 0.26) the fit is a genuine 2-D problem. */
 static void braked_striking_car(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
     c.striking.brake = 0.35;
-    fit_and_check(&c, 0.15, 0.26);
+    fit_and_check(solver, &c, 0.15, 0.26);
 }
 
 static void unreachable_and_bad_targets(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
     cp_fit f;
@@ -185,5 +170,5 @@ int main(void)
         cmocka_unit_test(braked_striking_car),
         cmocka_unit_test(unreachable_and_bad_targets),
     };
-    return cmocka_run_group_tests_name("engine_fit", tests, setup, teardown);
+    return cmocka_run_group_tests_name("engine_fit", tests, cp_test_solver_setup, cp_test_solver_teardown);
 }

@@ -9,6 +9,7 @@
  * ends at wd t = 2 acos(zeta), where d' = -v0 exp(-zeta wn t).
  */
 #include "support/testutil.h"
+#include "support/enginetest.h"
 
 #include <math.h>
 #include <string.h>
@@ -18,22 +19,6 @@
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
-
-static cp_solver *solver;
-
-static int setup(void **state)
-{
-    (void)state;
-    cp_error err;
-    return cp_solver_new(&solver, &err) == CP_OK ? 0 : -1;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    cp_solver_free(solver);
-    return 0;
-}
 
 /* Closed form of the unbraked pulse (file comment). */
 static void oscillator_pulse(double k, double c, double mbar, double *dt, double *e)
@@ -108,7 +93,7 @@ static void linear_case_replaces_law(void **state)
  * the simulated pulse is the oscillator's closed form. */
 static void curve_a_paper_target(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
     double mbar = 1287.0 * 1637.0 / 2924.0, v0 = 1.08;
@@ -170,7 +155,7 @@ static double zeta_of_pulse_e(double e)
  * are the closed form's. */
 static void curve_b_paper_target(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
     double mbar = 1287.0 * 1637.0 / 2924.0;
@@ -204,7 +189,7 @@ static void curve_b_paper_target(void **state)
  * the reported k, c re-simulated give the target. */
 static void curve_b_braked(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
     c.striking.brake = 0.35;
@@ -229,7 +214,7 @@ static void curve_b_braked(void **state)
 
 static void curve_b_rejects_impossible_targets(void **state)
 {
-    (void)state;
+    cp_solver *solver = *state;
     cp_case c;
     cp_case_default(&c);
     cp_linear b;
@@ -257,5 +242,5 @@ int main(void)
         cmocka_unit_test(curve_b_braked),
         cmocka_unit_test(curve_b_rejects_impossible_targets),
     };
-    return cmocka_run_group_tests_name("engine_linear", tests, setup, teardown);
+    return cmocka_run_group_tests_name("engine_linear", tests, cp_test_solver_setup, cp_test_solver_teardown);
 }

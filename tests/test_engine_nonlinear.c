@@ -13,6 +13,7 @@
  *     cross-check converges to the adaptive result at 4th order.
  */
 #include "support/testutil.h"
+#include "support/enginetest.h"
 
 #include <math.h>
 #include <string.h>
@@ -27,36 +28,10 @@ static void tight(cp_case *c)
     c->sim.atol = 1e-11;
 }
 
-static void run_ok(cp_solver *s, const cp_case *c, unsigned flags, cp_run *r)
-{
-    cp_error err;
-    cp_error_clear(&err);
-    cp_status st = cp_simulate(s, c, flags, r, &err);
-    if (st != CP_OK)
-        print_error("cp_simulate: %s\n", err.msg);
-    assert_int_equal(st, CP_OK);
-}
-
-static cp_solver *solver(void)
-{
-    cp_solver *s = NULL;
-    cp_error err;
-    assert_int_equal(cp_solver_new(&s, &err), CP_OK);
-    return s;
-}
-
-static int has_event(const cp_run *r, cp_event_kind k)
-{
-    for (size_t i = 0; i < r->n_events; i++)
-        if (r->events[i].kind == k)
-            return 1;
-    return 0;
-}
-
 static void momentum_and_impulse(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     /* the base case and Table 2's pulse shapes B, C, D */
@@ -77,7 +52,7 @@ static void momentum_and_impulse(void **state)
         c.contact.cd = shapes[i][5];
         c.struck.speed = 0.3; /* a moving target too */
         c.striking.speed = 1.6;
-        run_ok(s, &c, CP_SIM_CONTACT_ONLY, &r);
+        cp_test_simulate_ok(s, &c, CP_SIM_CONTACT_ONLY, &r);
         double m1 = c.struck.mass, m2 = c.striking.mass, mbar = cp_case_mbar(&c);
         double p0 = m1 * 0.3 + m2 * 1.6;
         assert_rel(m1 * r.V1 + m2 * r.V2, p0, 1e-10);
@@ -87,7 +62,7 @@ static void momentum_and_impulse(void **state)
         assert_rel(r.impulse, -m2 * r.dv2, 1e-8);
         assert_true(r.e > 0.0 && r.e < 1.0);
         assert_true(r.t_p > 0.0 && r.t_p < r.dt);
-        assert_true(has_event(&r, CP_EV_PEAK_COMPRESSION));
+        assert_true(cp_test_find_event(&r, CP_EV_PEAK_COMPRESSION, 0) != NULL);
         /* no braking: the energy lost is in the damper and the crush */
         assert_rel(r.contact_dissipated + r.friction_work + r.elastic_stored, r.ke_lost, 1e-8);
         assert_rel(r.friction_work, 0.0, 0.0);
@@ -130,23 +105,30 @@ static double lin_dd(const lin_cf *f, double t)
            * (cos(f->wd * t) - f->sigma / f->wd * sin(f->wd * t));
 }
 
+/* The default case with the linear law F = c d' + k d (a = b = 1,
+ * c = d = 0), tight tolerances and 1 ms samples. */
+static void linear_case(cp_case *c, double k, double cl)
+{
+    cp_case_default(c);
+    tight(c);
+    c->contact.a = c->contact.b = 1.0;
+    c->contact.c = c->contact.d = 0.0;
+    c->contact.k = k;
+    c->contact.cd = cl;
+    c->sim.sample = 1e-3;
+}
+
 static void linear_law_closed_form(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     const double kc[][2] = {{73e3, 2000.0}, {150e3, 9000.0}, {40e3, 500.0}};
     for (size_t i = 0; i < 3; i++) {
         cp_case c;
-        cp_case_default(&c);
-        tight(&c);
-        c.contact.a = c.contact.b = 1.0;
-        c.contact.c = c.contact.d = 0.0;
-        c.contact.k = kc[i][0];
-        c.contact.cd = kc[i][1];
-        c.sim.sample = 1e-3;
-        run_ok(s, &c, CP_SIM_HISTORY, &r);
+        linear_case(&c, kc[i][0], kc[i][1]);
+        cp_test_simulate_ok(s, &c, CP_SIM_HISTORY, &r);
         double v0 = c.striking.speed - c.struck.speed;
         lin_cf f = linear_closed_form(kc[i][0], kc[i][1], cp_case_mbar(&c), v0);
         assert_int_equal(r.end_reason, CP_END_FORCE);
@@ -179,21 +161,15 @@ static void linear_law_closed_form(void **state)
 static void linear_law_peak_force(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     const double kc[][2] = {{73e3, 2000.0}, {150e3, 9000.0}, {40e3, 500.0}};
     for (size_t i = 0; i < 3; i++) {
         for (int hist = 0; hist < 2; hist++) {
             cp_case c;
-            cp_case_default(&c);
-            tight(&c);
-            c.contact.a = c.contact.b = 1.0;
-            c.contact.c = c.contact.d = 0.0;
-            c.contact.k = kc[i][0];
-            c.contact.cd = kc[i][1];
-            c.sim.sample = 1e-3;
-            run_ok(s, &c, hist ? CP_SIM_HISTORY : CP_SIM_CONTACT_ONLY, &r);
+            linear_case(&c, kc[i][0], kc[i][1]);
+            cp_test_simulate_ok(s, &c, hist ? CP_SIM_HISTORY : CP_SIM_CONTACT_ONLY, &r);
             double k = kc[i][0], cl = kc[i][1];
             double v0 = c.striking.speed - c.struck.speed;
             lin_cf f = linear_closed_form(k, cl, cp_case_mbar(&c), v0);
@@ -233,7 +209,7 @@ static double hunt_crossley_e(double xi)
 static void hunt_crossley_limit(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     const double cases[][4] = {/* m1, m2, v2, cd */
@@ -251,7 +227,7 @@ static void hunt_crossley_limit(void **state)
         c.contact.cd = cases[i][3];
         c.contact.a = c.contact.b = c.contact.c = 1.0;
         c.contact.d = 0.0;
-        run_ok(s, &c, CP_SIM_CONTACT_ONLY, &r);
+        cp_test_simulate_ok(s, &c, CP_SIM_CONTACT_ONLY, &r);
         double xi = c.contact.cd * c.striking.speed / c.contact.k;
         /* F = d (cd d' + k) reaches 0 with d: the crush ends the contact */
         assert_int_equal(r.end_reason, CP_END_CRUSH);
@@ -266,7 +242,7 @@ static void hunt_crossley_limit(void **state)
 static void default_tolerance_agrees(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run a, b;
     cp_run_init(&a);
     cp_run_init(&b);
@@ -283,10 +259,10 @@ static void default_tolerance_agrees(void **state)
         c.contact.d = shapes[i][3];
         c.contact.k = shapes[i][4];
         c.contact.cd = shapes[i][5];
-        run_ok(s, &c, CP_SIM_CONTACT_ONLY, &a);
+        cp_test_simulate_ok(s, &c, CP_SIM_CONTACT_ONLY, &a);
         c.sim.rtol = 1e-12;
         c.sim.atol = 1e-12;
-        run_ok(s, &c, CP_SIM_CONTACT_ONLY, &b);
+        cp_test_simulate_ok(s, &c, CP_SIM_CONTACT_ONLY, &b);
         assert_rel(a.dt, b.dt, 1e-6);
         assert_rel(a.e, b.e, 1e-6);
         assert_rel(a.dv1, b.dv1, 1e-6);
@@ -304,7 +280,7 @@ static void default_tolerance_agrees(void **state)
 static void quadratic_damping_dt_is_stable(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     cp_case c;
@@ -313,12 +289,12 @@ static void quadratic_damping_dt_is_stable(void **state)
     c.contact.cd = 100.6e3;
     c.sim.rtol = 1e-13;
     c.sim.atol = 1e-13;
-    run_ok(s, &c, CP_SIM_CONTACT_ONLY, &r);
+    cp_test_simulate_ok(s, &c, CP_SIM_CONTACT_ONLY, &r);
     double dt_ref = r.dt;
     const double rtols[] = {1e-7, 1e-9, 1e-11};
     for (int i = 0; i < 3; i++) {
         c.sim.rtol = c.sim.atol = rtols[i];
-        run_ok(s, &c, CP_SIM_CONTACT_ONLY, &r);
+        cp_test_simulate_ok(s, &c, CP_SIM_CONTACT_ONLY, &r);
         assert_rel(r.dt, dt_ref, 100.0 * rtols[i]);
     }
     cp_run_free(&r);
@@ -328,13 +304,13 @@ static void quadratic_damping_dt_is_stable(void **state)
 static void history_samples_and_events(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     cp_case c;
     cp_case_default(&c);
     c.sim.sample = 1e-4;
-    run_ok(s, &c, CP_SIM_HISTORY, &r);
+    cp_test_simulate_ok(s, &c, CP_SIM_HISTORY, &r);
     const cp_history *h = &r.hist;
     assert_true(h->n >= 6001);
     assert_rel(h->t[0], 0.0, 0.0);
@@ -374,7 +350,7 @@ static void history_samples_and_events(void **state)
      * root finder's brackets start at the output times) */
     cp_run q;
     cp_run_init(&q);
-    run_ok(s, &c, 0, &q);
+    cp_test_simulate_ok(s, &c, 0, &q);
     assert_rel(q.dt, r.dt, 1e-12);
     assert_rel(q.e, r.e, 1e-12);
     assert_int_equal(q.hist.n, 0);
@@ -387,7 +363,7 @@ static void history_samples_and_events(void **state)
 static void solver_reuse_is_stateless(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run a, b;
     cp_run_init(&a);
     cp_run_init(&b);
@@ -396,9 +372,9 @@ static void solver_reuse_is_stateless(void **state)
     cp_case_default(&other);
     other.struck.brake = 0.35;
     other.contact.b = 2.0;
-    run_ok(s, &c, 0, &a);
-    run_ok(s, &other, CP_SIM_HISTORY, &b);
-    run_ok(s, &c, 0, &b);
+    cp_test_simulate_ok(s, &c, 0, &a);
+    cp_test_simulate_ok(s, &other, CP_SIM_HISTORY, &b);
+    cp_test_simulate_ok(s, &c, 0, &b);
     assert_rel(b.dt, a.dt, 0.0);
     assert_rel(b.e, a.e, 0.0);
     assert_rel(b.peak_force, a.peak_force, 0.0);
@@ -412,7 +388,7 @@ static void solver_reuse_is_stateless(void **state)
 static void bad_input_and_solver_failure(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     cp_error err;
@@ -432,7 +408,7 @@ static void bad_input_and_solver_failure(void **state)
     assert_non_null(strstr(err.msg, "step limit"));
     /* the solver is still usable after a failure */
     cp_case_default(&c);
-    run_ok(s, &c, 0, &r);
+    cp_test_simulate_ok(s, &c, 0, &r);
     assert_true(isfinite(r.dt) && r.dt > 0.0);
     cp_run_free(&r);
     cp_solver_free(s);
@@ -443,7 +419,7 @@ static void bad_input_and_solver_failure(void **state)
 static void rkg_converges(void **state)
 {
     (void)state;
-    cp_solver *s = solver();
+    cp_solver *s = cp_test_solver();
     cp_run r;
     cp_run_init(&r);
     for (int braked = 0; braked < 2; braked++) {
@@ -451,14 +427,14 @@ static void rkg_converges(void **state)
         cp_case_default(&c);
         c.struck.brake = braked ? 0.35 : 0.0;
         c.sim.rtol = c.sim.atol = 1e-12;
-        run_ok(s, &c, CP_SIM_CONTACT_ONLY, &r);
+        cp_test_simulate_ok(s, &c, CP_SIM_CONTACT_ONLY, &r);
         double dt_ref = r.dt, dv_ref = r.dv2;
         c.sim.integrator = CP_INTEGRATOR_RKG;
         double err_prev = 0.0;
         const double steps[] = {2e-3, 1e-3, 5e-4};
         for (int i = 0; i < 3; i++) {
             c.sim.rkg_step = steps[i];
-            run_ok(s, &c, CP_SIM_CONTACT_ONLY, &r);
+            cp_test_simulate_ok(s, &c, CP_SIM_CONTACT_ONLY, &r);
             double e = fabs(r.dt - dt_ref) / dt_ref + fabs(r.dv2 - dv_ref) / fabs(dv_ref);
             if (i > 0 && err_prev > 1e-12)
                 assert_true(e < err_prev / 8.0); /* 4th order: /16 per halving */

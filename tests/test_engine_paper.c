@@ -10,6 +10,7 @@
  * difference is stated below and not asserted.
  */
 #include "support/testutil.h"
+#include "support/enginetest.h"
 
 #include <math.h>
 
@@ -19,13 +20,8 @@
 
 static void run_ok(const cp_case *c, cp_run *r)
 {
-    cp_solver *s = NULL;
-    cp_error err;
-    assert_int_equal(cp_solver_new(&s, &err), CP_OK);
-    cp_status st = cp_simulate(s, c, 0, r, &err);
-    if (st != CP_OK)
-        print_error("cp_simulate: %s\n", err.msg);
-    assert_int_equal(st, CP_OK);
+    cp_solver *s = cp_test_solver();
+    cp_test_simulate_ok(s, c, 0, r);
     cp_solver_free(s);
 }
 

@@ -368,19 +368,8 @@ static void pdf_passes_real_tools(void **state)
     snprintf(cmd, sizeof cmd, "qpdf --check '%s' >/dev/null 2>&1", pdf);
     assert_int_equal(system(cmd), 0);
 
-    snprintf(cmd, sizeof cmd, "pdffonts '%s'", pdf);
-    char *fonts = run_ok(cmd);
-    /* Every font line (after the two header lines) says emb = yes. */
-    int lines = 0;
-    char *save = NULL;
-    for (char *l = strtok_r(fonts, "\n", &save); l; l = strtok_r(NULL, "\n", &save), lines++) {
-        if (lines < 2)
-            continue;
-        assert_non_null(strstr(l, "DejaVuSans"));
-        assert_non_null(strstr(l, " yes "));
-    }
-    assert_true(lines >= 3);
-    free(fonts);
+    /* every font is a DejaVu face, embedded */
+    assert_true(cp_test_pdf_fonts(pdf, "DejaVuSans", NULL) >= 1);
 
     snprintf(cmd, sizeof cmd, "pdftotext -enc UTF-8 '%s' -", pdf);
     char *text = run_ok(cmd);

@@ -237,20 +237,8 @@ static void text_metrics(void **state)
     assert_non_null(strstr(out, "No syntax or stream encoding errors"));
     free(out);
 
-    snprintf(cmd, sizeof cmd, "pdffonts '%s' 2>/dev/null", pdf);
-    out = cp_test_run(cmd, &rc);
-    assert_int_equal(rc, 0);
-    int fonts = 0;
-    for (char *line = strtok(out, "\n"); line; line = strtok(NULL, "\n")) {
-        if (strncmp(line, "name", 4) == 0 || strncmp(line, "----", 4) == 0)
-            continue;
-        fonts++;
-        /* columns: name type encoding emb sub uni: emb must be "yes" */
-        assert_non_null(strstr(line, "yes"));
-        assert_null(strstr(line, " no  "));
-    }
-    assert_int_equal(fonts, 4);
-    free(out);
+    /* the four faces, each embedded */
+    assert_int_equal(cp_test_pdf_fonts(pdf, NULL, NULL), 4);
 
     snprintf(cmd, sizeof cmd, "pdftotext -layout '%s' - 2>/dev/null", pdf);
     out = cp_test_run(cmd, &rc);

@@ -107,19 +107,8 @@ static void info_fonts_images(void **state)
     assert_non_null(strstr(text, last));
     assert_non_null(strstr(text, "1 of "));
 
-    snprintf(cmd, sizeof cmd, "pdffonts '%s' 2>/dev/null", pdf);
-    out = cp_test_run(cmd, &rc);
-    assert_int_equal(rc, 0);
-    int fonts = 0;
-    for (char *l = strtok(out, "\n"); l; l = strtok(NULL, "\n")) {
-        if (strncmp(l, "name", 4) == 0 || strncmp(l, "---", 3) == 0)
-            continue;
-        fonts++;
-        /* columns after the type: encoding, emb, sub, uni */
-        assert_non_null(strstr(l, "Identity-H       yes"));
-    }
-    assert_true(fonts >= 3);
-    free(out);
+    /* every font embedded, with libharu's Identity-H encoding */
+    assert_true(cp_test_pdf_fonts(pdf, NULL, "Identity-H") >= 3);
 
     snprintf(cmd, sizeof cmd, "pdfimages -list '%s' 2>/dev/null", pdf);
     out = cp_test_run(cmd, &rc);

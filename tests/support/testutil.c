@@ -4,6 +4,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <sys/wait.h>
 
 void cp_assert_rel(double got, double want, double rel, const char *expr,
@@ -81,4 +82,37 @@ unsigned char *cp_test_slurp(const char *path, size_t *len)
     if (len)
         *len = n;
     return buf;
+}
+
+int cp_test_pdf_fonts(const char *pdf, const char *name_has, const char *encoding)
+{
+    char cmd[4200];
+    snprintf(cmd, sizeof cmd, "pdffonts '%s' 2>/dev/null", pdf);
+    int st;
+    char *out = cp_test_run(cmd, &st);
+    assert_int_equal(st, 0);
+    int fonts = 0, line_no = 0;
+    char *save = NULL;
+    for (char *l = strtok_r(out, "\n", &save); l; l = strtok_r(NULL, "\n", &save)) {
+        if (line_no++ < 2)
+            continue; /* the header and the ---- rule */
+        /* columns: name, type (may hold spaces), encoding, emb, sub, uni,
+         * object number, generation: read the last six words */
+        const char *w[64];
+        int n = 0;
+        char *save2 = NULL;
+        for (char *t = strtok_r(l, " ", &save2); t && n < 64; t = strtok_r(NULL, " ", &save2))
+            w[n++] = t;
+        assert_true(n >= 7);
+        assert_string_equal(w[n - 5], "yes"); /* emb */
+        assert_string_equal(w[n - 4], "yes"); /* sub */
+        assert_string_equal(w[n - 3], "yes"); /* uni */
+        if (encoding)
+            assert_string_equal(w[n - 6], encoding);
+        if (name_has)
+            assert_non_null(strstr(w[0], name_has));
+        fonts++;
+    }
+    free(out);
+    return fonts;
 }

@@ -24,6 +24,13 @@ void cp_assert_near(double got, double want, double tol, const char *expr,
  * exit_status is not NULL, its exit status (-1 if it did not exit). */
 char *cp_test_run(const char *cmd, int *exit_status);
 
+/* Run pdffonts on pdf and assert it succeeds and that every font is
+ * embedded, subset and has a ToUnicode map (the emb, sub and uni columns
+ * say "yes"); when name_has is not NULL every font name contains it, when
+ * encoding is not NULL every font has that encoding. Returns the number of
+ * fonts. */
+int cp_test_pdf_fonts(const char *pdf, const char *name_has, const char *encoding);
+
 /* Whole file as a malloc'd buffer (caller frees), or NULL. */
 unsigned char *cp_test_slurp(const char *path, size_t *len);
 
