@@ -335,14 +335,7 @@ static void same_bytes_every_time(void **state)
         fig = pulse_figure();
         assert_int_equal(cp_cairo_write(fig, p2, W_PT, H_PT, 150.0, &err), CP_OK);
         cp_figure_free(fig);
-        size_t n1, n2;
-        unsigned char *b1 = cp_test_slurp(p1, &n1), *b2 = cp_test_slurp(p2, &n2);
-        assert_non_null(b1);
-        assert_non_null(b2);
-        assert_int_equal(n1, n2);
-        assert_memory_equal(b1, b2, n1);
-        free(b1);
-        free(b2);
+        cp_test_assert_same_bytes(p1, p2);
     }
 }
 
@@ -489,13 +482,9 @@ static void builder_rejects_bad_values(void **state)
     /* The figure copied the data: changing it afterwards changes nothing. */
     x[0] = 1e300;
     assert_int_equal(cp_cairo_write(fig, out_path("gaps2.png"), W_PT, H_PT, 72, &err), CP_OK);
-    size_t n1, n2;
-    unsigned char *b1 = cp_test_slurp(out_path("gaps.png"), &n1);
-    unsigned char *b2 = cp_test_slurp(out_path("gaps2.png"), &n2);
-    assert_int_equal(n1, n2);
-    assert_memory_equal(b1, b2, n1);
-    free(b1);
-    free(b2);
+    char gaps[4096];
+    snprintf(gaps, sizeof gaps, "%s", out_path("gaps.png"));
+    cp_test_assert_same_bytes(gaps, out_path("gaps2.png"));
     cp_figure_free(fig);
 }
 

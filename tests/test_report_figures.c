@@ -186,20 +186,6 @@ static void cli_bad_input_exit_2(void **state)
     assert_int_equal(run_cli("figures --dpi 0"), 2);
 }
 
-static unsigned char *slurp(const char *path, size_t *n)
-{
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return NULL;
-    fseek(fp, 0, SEEK_END);
-    long len = ftell(fp);
-    fseek(fp, 0, SEEK_SET);
-    unsigned char *buf = malloc(len > 0 ? (size_t)len : 1);
-    *n = fread(buf, 1, (size_t)len, fp);
-    fclose(fp);
-    return buf;
-}
-
 /* Two processes, same command: the same bytes (PDF dates fixed, SVG ids renumbered). */
 static void cli_same_bytes_across_processes(void **state)
 {
@@ -213,14 +199,7 @@ static void cli_same_bytes_across_processes(void **state)
         assert_int_equal(run_cli(a), 0);
         snprintf(a, sizeof a, "plot --figure summary --units us --dpi 120 -o '%s'", p2);
         assert_int_equal(run_cli(a), 0);
-        size_t n1, n2;
-        unsigned char *b1 = slurp(p1, &n1), *b2 = slurp(p2, &n2);
-        assert_non_null(b1);
-        assert_non_null(b2);
-        assert_int_equal(n1, n2);
-        assert_memory_equal(b1, b2, n1);
-        free(b1);
-        free(b2);
+        cp_test_assert_same_bytes(p1, p2);
     }
 }
 

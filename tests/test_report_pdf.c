@@ -277,14 +277,7 @@ static void reproducible(void **state)
     int rc;
     free(cp_test_run(cmd, &rc));
     assert_int_equal(rc, 0);
-    size_t n1, n2;
-    char *a = (char *)cp_test_slurp(pdf, &n1), *b = (char *)cp_test_slurp(again, &n2);
-    assert_non_null(a);
-    assert_non_null(b);
-    assert_int_equal(n1, n2);
-    assert_memory_equal(a, b, n1);
-    free(a);
-    free(b);
+    cp_test_assert_same_bytes(pdf, again);
 }
 
 /* A scenario page rendered at 80 dpi against tests/baselines/. The

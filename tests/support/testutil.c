@@ -116,3 +116,15 @@ int cp_test_pdf_fonts(const char *pdf, const char *name_has, const char *encodin
     free(out);
     return fonts;
 }
+
+void cp_test_assert_same_bytes(const char *a, const char *b)
+{
+    size_t na = 0, nb = 0;
+    unsigned char *da = cp_test_slurp(a, &na), *db = cp_test_slurp(b, &nb);
+    assert_non_null(da);
+    assert_non_null(db);
+    assert_int_equal(na, nb);
+    assert_memory_equal(da, db, na);
+    free(da);
+    free(db);
+}

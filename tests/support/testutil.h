@@ -31,6 +31,9 @@ char *cp_test_run(const char *cmd, int *exit_status);
  * fonts. */
 int cp_test_pdf_fonts(const char *pdf, const char *name_has, const char *encoding);
 
+/* Assert that the files at paths a and b exist and hold the same bytes. */
+void cp_test_assert_same_bytes(const char *a, const char *b);
+
 /* Whole file as a malloc'd buffer (caller frees), or NULL. */
 unsigned char *cp_test_slurp(const char *path, size_t *len);
 
