@@ -2,7 +2,10 @@
  * crashpulse/fileio.h — writing output files safely: every product is first
  * written to a temporary file in the directory of its final path and renamed
  * over it only when complete, so a failure never leaves a partial file and
- * never destroys an earlier one.
+ * never destroys an earlier one. An existing character device or FIFO
+ * (/dev/stdout, /dev/full, a pipe) is written through instead, so that its
+ * own error (ENOSPC) is reported and the device node is never replaced; a
+ * symbolic link keeps pointing at the file it names, which is replaced.
  *
  *     cp_atomic a;
  *     if (cp_atomic_begin(&a, "out/fig.png", &err) != CP_OK) return ...;
@@ -24,11 +27,14 @@
 typedef struct cp_atomic {
     char path[CP_PATH_MAX];     /* final path */
     char tmp_path[CP_PATH_MAX]; /* temporary file beside it */
-    FILE *fp;                   /* open on tmp_path for writing ("wb") */
+    FILE *fp;                   /* open for writing ("wb") on tmp_path, or on
+                                 * path itself when through is set */
+    int through;                /* writing straight to a device or FIFO */
 } cp_atomic;
 
-/* Create the temporary file. Fails with CP_ERR_IO naming the directory when
- * it does not exist or is not writable. */
+/* Create the temporary file (or open the device). Fails with CP_ERR_IO
+ * naming the directory when it does not exist or is not writable, and for
+ * an existing path that is a directory or another kind of special file. */
 cp_status cp_atomic_begin(cp_atomic *a, const char *path, cp_error *err);
 /* Flush, fsync and close the temporary file, then rename it to the final
  * path. On any failure the temporary file is removed and the final path is

@@ -2,6 +2,7 @@
 #include "crashpulse/fileio.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -39,9 +40,37 @@ cp_status cp_atomic_begin(cp_atomic *a, const char *path, cp_error *err)
                             path, dir);
     if (!S_ISDIR(st.st_mode))
         return cp_error_set(err, CP_ERR_IO, "%s: %s is not a directory", path, dir);
-    if (stat(path, &st) == 0 && S_ISDIR(st.st_mode))
-        return cp_error_set(err, CP_ERR_IO, "%s: is a directory, expected a file name",
-                            path);
+    if (stat(path, &st) == 0) {
+        if (S_ISDIR(st.st_mode))
+            return cp_error_set(err, CP_ERR_IO, "%s: is a directory, expected a file name",
+                                path);
+        if (S_ISCHR(st.st_mode) || S_ISFIFO(st.st_mode)) {
+            /* a device or pipe: renaming a file over it would replace the
+             * node, so write to it and let it report its own errors */
+            a->fp = fopen(path, "wb");
+            if (!a->fp)
+                return cp_error_set(err, CP_ERR_IO, "%s: cannot open for writing: %s", path,
+                                    strerror(errno));
+            a->through = 1;
+            return CP_OK;
+        }
+        if (!S_ISREG(st.st_mode))
+            return cp_error_set(err, CP_ERR_IO,
+                                "%s: exists and is neither a regular file nor a character "
+                                "device or pipe; refusing to replace it",
+                                path);
+        struct stat lst;
+        char real[PATH_MAX];
+        if (lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode) && realpath(path, real)) {
+            /* replace the file the link names, keep the link */
+            if (strlen(real) + 16 >= sizeof a->path)
+                return cp_error_set(err, CP_ERR_INPUT, "output path is too long: %.80s...",
+                                    real);
+            snprintf(a->path, sizeof a->path, "%s", real);
+            path = a->path;
+            dir_of(path, dir, sizeof dir);
+        }
+    }
 
     snprintf(a->tmp_path, sizeof a->tmp_path, "%s/.%s.XXXXXX", dir,
              strrchr(path, '/') ? strrchr(path, '/') + 1 : path);
@@ -69,6 +98,20 @@ cp_status cp_atomic_begin(cp_atomic *a, const char *path, cp_error *err)
 
 cp_status cp_atomic_commit(cp_atomic *a, cp_error *err)
 {
+    if (a->through) {
+        int bad = !a->fp || fflush(a->fp) != 0 || ferror(a->fp);
+        int e = errno;
+        if (a->fp && fclose(a->fp) != 0 && !bad) {
+            bad = 1;
+            e = errno;
+        }
+        a->fp = NULL;
+        a->through = 0;
+        if (bad)
+            return cp_error_set(err, CP_ERR_IO, "%s: write failed: %s", a->path,
+                                strerror(e ? e : EIO));
+        return CP_OK;
+    }
     if (!a->tmp_path[0])
         return cp_error_set(err, CP_ERR_INTERNAL, "%s: no temporary file to commit", a->path);
     if (a->fp) {
@@ -120,6 +163,7 @@ void cp_atomic_abort(cp_atomic *a)
         unlink(a->tmp_path);
         a->tmp_path[0] = '\0';
     }
+    a->through = 0;
 }
 
 const char *cp_data_dir(void)

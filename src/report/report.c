@@ -23,7 +23,6 @@
 #include "report/fields.h"
 #include "report/layout.h"
 #include "report/provenance.h"
-#include "report/sink.h"
 #include "report/template.h"
 
 #define BODY_SIZE 9.5
@@ -832,6 +831,24 @@ static cp_status ensure_dir(const char *dir, cp_error *err)
     return CP_OK;
 }
 
+/* Put the finished PDF at path without ever leaving half a file
+ * (fileio.h: a temporary file renamed over it, or a device written through). */
+static cp_status write_pdf(const char *path, const unsigned char *data, size_t len,
+                           cp_error *err)
+{
+    cp_atomic a;
+    cp_status st = cp_atomic_begin(&a, path, err);
+    if (st != CP_OK)
+        return st;
+    if (len && fwrite(data, 1, len, a.fp) != len) {
+        int e = errno;
+        cp_atomic_abort(&a);
+        return cp_error_set(err, CP_ERR_IO, "%s: write failed: %s", path,
+                            strerror(e ? e : EIO));
+    }
+    return cp_atomic_commit(&a, err);
+}
+
 cp_status cp_report_write(const cp_report_template *t, const cp_report_opts *o,
                           const cp_analysis *const *a, size_t n, cp_error *err)
 {
@@ -851,7 +868,7 @@ cp_status cp_report_write(const cp_report_template *t, const cp_report_opts *o,
     size_t len = 0;
     st = build(&b, &pdf, &len);
     if (st == CP_OK)
-        st = cp_sink_write(o->out_path, pdf, len, err);
+        st = write_pdf(o->out_path, pdf, len, err);
     free(pdf);
     if (st == CP_OK && o->figures_dir) {
         st = ensure_dir(o->figures_dir, err);
