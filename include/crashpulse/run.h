@@ -59,7 +59,17 @@ typedef struct cp_run {
     double V1, V2;      /* speeds at dt, m/s */
     double dv1, dv2;    /* V - v, m/s */
     double impulse;     /* P = int F dt over [0, dt], N s */
-    double pf1, pf2;    /* int |F_Bi| dt over [0, dt], N s */
+    /* Net impulse of the tire force on each vehicle over [0, dt], N s,
+     * positive backward (against the forward direction the contact pushes
+     * the struck car and the striking car travels), so that m1 dv1 =
+     * impulse - pf1 and m2 dv2 = -impulse - pf2 hold to rounding
+     * (MODEL.md). While a vehicle slides this adds f m g per second; while
+     * static friction holds it at rest in contact it adds the holding
+     * force, which for the striking car points forward and subtracts. */
+    double pf1, pf2;
+    /* The held parts of pf1, pf2 alone (static friction over the intervals
+     * a vehicle was held at rest in contact), N s, signed as pf1, pf2. */
+    double pf_static1, pf_static2;
     cp_end_reason end_reason;
 
     double t_p;            /* time of peak compression, s (0 if none) */
@@ -73,6 +83,17 @@ typedef struct cp_run {
     double avg_accel1, avg_accel2; /* dv/dt, m/s^2 */
     double ratio1, ratio2;         /* peak / average; NAN where the average
                                     * is 0 (no ratio exists) */
+    /* Peak speed changes over [0, dt] (MODEL.md): the v_i(t) - v_i(0) of
+     * largest magnitude, signed like dv1, dv2, and its time. For a struck
+     * car braked to rest in contact dv1 is 0 but dv1_peak is the speed it
+     * reached. Equal to dv1, dv2 (at t = dt) when the speed changes
+     * monotonically, as without braking. */
+    double dv1_peak, t_dv1_peak;
+    double dv2_peak, t_dv2_peak;
+    /* The struck car's own pulse, first contact to its peak speed change:
+     * average acceleration dv1_peak / t_dv1_peak (m/s^2) and peak / that
+     * average (NAN where t_dv1_peak is 0). */
+    double avg_accel1_pulse, ratio1_pulse;
 
     /* Energy over [0, dt], J. ke_lost = contact_dissipated + friction_work
      * + elastic_stored (up to the integration error). */

@@ -65,11 +65,112 @@ struct cp_solver {
     cp_run *pk_run;
     double pk_t, pk_y[CP_NSTATE], pk_g;
     int pk_pend, stop_set;
+    /* Peak speed changes (track_dv): the speeds at first contact, the
+     * accelerations at the last step end pk_t, and the speed changes found
+     * in the last step, held back until ARKODE has gone past their time (a
+     * step's end can lie beyond an event that ARKODE then returns at). */
+    double pk_v0[2], pk_a[2];
+    struct {
+        double t, v1, v2;
+        double tb; /* end of the step it was found in */
+    } dv_pend[3];
+    int n_dv_pend;
+    /* the start of the last step: time, speeds, accelerations */
+    double dv_ta, dv_va[2], dv_aa[2];
     double pk_ta, pk_ya[CP_NSTATE], pk_tb, pk_yb[CP_NSTATE];
     int rhs_bad;     /* the right-hand side met a non-finite value */
     long max_steps;  /* sim.max_steps of the current run, for messages */
     char lib_msg[256]; /* last message of the SUNDIALS error handler */
 };
+
+/* --- peak speed changes ------------------------------------------------- */
+
+/* The peak speed changes of the first contact so far, with the speeds v1,
+ * v2 at t (v0: the speeds at first contact). */
+static void track_dv(cp_run *r, const double *v0, double t, double v1, double v2)
+{
+    double d1 = v1 - v0[0], d2 = v2 - v0[1];
+    if (fabs(d1) > fabs(r->dv1_peak)) {
+        r->dv1_peak = d1;
+        r->t_dv1_peak = t;
+    }
+    if (fabs(d2) > fabs(r->dv2_peak)) {
+        r->dv2_peak = d2;
+        r->t_dv2_peak = t;
+    }
+}
+
+/* A speed extremum inside the step [ta, tb]: vehicle i's acceleration
+ * changed sign between the step's ends. The speed's cubic Hermite
+ * interpolant from the ends' speeds and accelerations (error O(h^4), far
+ * below the tolerances) is maximised on the step; the place goes to r. */
+static void dv_hold(cp_solver *s, double t, double v1, double v2, double tb)
+{
+    if (s->n_dv_pend < (int)(sizeof s->dv_pend / sizeof s->dv_pend[0])) {
+        s->dv_pend[s->n_dv_pend].t = t;
+        s->dv_pend[s->n_dv_pend].v1 = v1;
+        s->dv_pend[s->n_dv_pend].v2 = v2;
+        s->dv_pend[s->n_dv_pend].tb = tb;
+        s->n_dv_pend++;
+    }
+}
+
+/* The held speed changes of steps that ended at or before t_done go to the
+ * run; the others stay held. */
+static void dv_release(cp_solver *s, double t_done)
+{
+    int keep = 0;
+    for (int k = 0; k < s->n_dv_pend; k++) {
+        if (s->dv_pend[k].tb <= t_done) {
+            if (s->pk_run)
+                track_dv(s->pk_run, s->pk_v0, s->dv_pend[k].t, s->dv_pend[k].v1,
+                         s->dv_pend[k].v2);
+        } else {
+            s->dv_pend[keep++] = s->dv_pend[k];
+        }
+    }
+    s->n_dv_pend = keep;
+}
+
+/* Drop what was held from a step that ended after t_cut. */
+static void dv_drop_after(cp_solver *s, double t_cut)
+{
+    int keep = 0;
+    for (int k = 0; k < s->n_dv_pend; k++)
+        if (s->dv_pend[k].tb <= t_cut)
+            s->dv_pend[keep++] = s->dv_pend[k];
+    s->n_dv_pend = keep;
+}
+
+static void step_speed_extremum(cp_solver *s, int i, double ta, double va, double aa,
+                                double tb, double vb, double ab)
+{
+    double h = tb - ta;
+    if (!(h > 0.0) || !(aa * ab < 0.0))
+        return;
+    /* v(s) on s in [0, 1]; dv/ds = A s^2 + B s + C changes sign once */
+    double m0 = aa * h, m1 = ab * h;
+    double A = 6.0 * va + 3.0 * m0 - 6.0 * vb + 3.0 * m1;
+    double B = -6.0 * va - 4.0 * m0 + 6.0 * vb - 2.0 * m1;
+    double C = m0;
+    double lo = 0.0, hi = 1.0;
+    for (int it = 0; it < 60; it++) {
+        double mid = 0.5 * (lo + hi);
+        double g = (A * mid + B) * mid + C;
+        if ((g > 0.0) == (C > 0.0))
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double x = 0.5 * (lo + hi), x2 = x * x, x3 = x2 * x;
+    double v = (2.0 * x3 - 3.0 * x2 + 1.0) * va + (x3 - 2.0 * x2 + x) * m0
+               + (-2.0 * x3 + 3.0 * x2) * vb + (x3 - x2) * m1;
+    double t = ta + x * h;
+    if (i == 0)
+        dv_hold(s, t, v, s->pk_v0[1], tb);
+    else
+        dv_hold(s, t, s->pk_v0[0], v, tb);
+}
 
 /* --- ARKODE callbacks ---------------------------------------------------- */
 
@@ -102,6 +203,20 @@ static int ark_step_done(sunrealtype t, N_Vector y, void *user)
     if (!s->pk_run || !s->im.contact)
         return 0;
     const double *yd = NV_DATA_S(y);
+    cp_impact_point p;
+    cp_impact_eval(&s->im, t, yd, &p);
+    /* the last step was followed by this one: its speed changes count */
+    dv_release(s, HUGE_VAL);
+    s->dv_ta = s->pk_t;
+    s->dv_va[0] = s->pk_y[CP_Y_V1];
+    s->dv_va[1] = s->pk_y[CP_Y_V2];
+    s->dv_aa[0] = s->pk_a[0];
+    s->dv_aa[1] = s->pk_a[1];
+    dv_hold(s, t, yd[CP_Y_V1], yd[CP_Y_V2], t);
+    step_speed_extremum(s, 0, s->pk_t, s->pk_y[CP_Y_V1], s->pk_a[0], t, yd[CP_Y_V1], p.a1);
+    step_speed_extremum(s, 1, s->pk_t, s->pk_y[CP_Y_V2], s->pk_a[1], t, yd[CP_Y_V2], p.a2);
+    s->pk_a[0] = p.a1;
+    s->pk_a[1] = p.a2;
     double g = cp_impact_peak_fn(&s->im, t, yd);
     if (s->pk_g > 0.0 && g <= 0.0) {
         s->pk_pend = 1;
@@ -184,9 +299,11 @@ cp_status cp_solver_new(cp_solver **out, cp_error *err)
     flag |= ERKStepWFtolerances(s->ark, ark_ewt);
     flag |= ERKStepSetPostprocessStepFn(s->ark, ark_step_done);
     if (flag != 0) {
+        /* the message is formatted before s (which holds it) is freed */
+        cp_error_set(err, CP_ERR_SOLVER, "cannot configure the ARKODE integrator (%s)",
+                     s->lib_msg);
         cp_solver_free(s);
-        return cp_error_set(err, CP_ERR_SOLVER, "cannot configure the ARKODE integrator (%s)",
-                            s->lib_msg);
+        return CP_ERR_SOLVER;
     }
     *out = s;
     return CP_OK;
@@ -266,6 +383,16 @@ static cp_status backend_restart(cp_solver *s, double t0, const double *y0, doub
     s->pk_t = t0;
     memcpy(s->pk_y, y0, sizeof s->pk_y);
     s->pk_g = cp_impact_peak_fn(&s->im, t0, y0);
+    cp_impact_point p0;
+    cp_impact_eval(&s->im, t0, y0, &p0);
+    s->pk_a[0] = p0.a1;
+    s->pk_a[1] = p0.a2;
+    s->n_dv_pend = 0; /* beyond the restart: never reached */
+    s->dv_ta = t0;
+    s->dv_va[0] = y0[CP_Y_V1];
+    s->dv_va[1] = y0[CP_Y_V2];
+    s->dv_aa[0] = p0.a1;
+    s->dv_aa[1] = p0.a2;
     s->pk_pend = 0;
     if (flag != 0)
         return cp_error_set(err, CP_ERR_SOLVER,
@@ -380,6 +507,22 @@ static cp_status backend_advance(cp_solver *s, double tout, long max_steps, cp_r
         sunrealtype tret = *t;
         int flag = ERKStepEvolve(s->ark, tout, s->y, &tret, ARK_NORMAL);
         *t = tret;
+        if (flag == ARK_ROOT_RETURN && s->pk_run && s->im.contact) {
+            /* the step ended beyond the event: what it held is redone on
+             * the part up to the event, [dv_ta, tret] */
+            dv_drop_after(s, tret);
+            if (s->dv_ta < tret) {
+                cp_impact_point pe;
+                const double *ye = NV_DATA_S(s->y);
+                cp_impact_eval(&s->im, tret, ye, &pe);
+                step_speed_extremum(s, 0, s->dv_ta, s->dv_va[0], s->dv_aa[0], tret,
+                                    ye[CP_Y_V1], pe.a1);
+                step_speed_extremum(s, 1, s->dv_ta, s->dv_va[1], s->dv_aa[1], tret,
+                                    ye[CP_Y_V2], pe.a2);
+            }
+        }
+        if (flag >= 0)
+            dv_release(s, tret);
         memcpy(y, NV_DATA_S(s->y), CP_NSTATE * sizeof *y);
         *hit = 0;
         cp_status st;
@@ -476,7 +619,7 @@ typedef struct run_state {
     cp_run *out;
     /* friction accounting per mode segment, over the first contact */
     double seg_t, seg_x[2], seg_p;
-    double pf[2], wf;
+    double pf[2], pf_static[2], wf;
     int ended;     /* first contact over: results are final */
     int at_rest;   /* both vehicles held at rest: nothing moves any more */
 } run_state;
@@ -514,10 +657,17 @@ static void close_segment(run_state *rs, double t, const double *y)
     double x[2] = {y[CP_Y_X1], y[CP_Y_X2]};
     for (int i = 0; i < 2; i++) {
         if (im->veh[i] == CP_VEH_SLIDE) {
-            rs->pf[i] += im->fmax[i] * (t - rs->seg_t);
+            /* drag f m g against the sliding direction sgn: backward
+             * (positive) for a car sliding forward */
+            rs->pf[i] += im->sgn[i] * im->fmax[i] * (t - rs->seg_t);
             rs->wf += im->fmax[i] * fabs(x[i] - rs->seg_x[i]);
         } else if (im->veh[i] == CP_VEH_STUCK && im->contact) {
-            rs->pf[i] += y[CP_Y_P] - rs->seg_p;
+            /* held: the tire force cancels the contact force, which pushes
+             * the struck car forward (held backward, +) and the striking
+             * car backward (held forward, -) */
+            double held = i == 0 ? y[CP_Y_P] - rs->seg_p : rs->seg_p - y[CP_Y_P];
+            rs->pf[i] += held;
+            rs->pf_static[i] += held;
         }
     }
 }
@@ -539,6 +689,8 @@ static void finalize(run_state *rs, double t, const double *y, cp_end_reason why
     r->impulse = y[CP_Y_P];
     r->pf1 = rs->pf[0];
     r->pf2 = rs->pf[1];
+    r->pf_static1 = rs->pf_static[0];
+    r->pf_static2 = rs->pf_static[1];
     r->t_p = rs->im->tau_p;
     r->avg_accel1 = r->dv1 / t;
     r->avg_accel2 = r->dv2 / t;
@@ -546,6 +698,10 @@ static void finalize(run_state *rs, double t, const double *y, cp_end_reason why
      * outputs print as "—" / null */
     r->ratio1 = r->avg_accel1 != 0.0 ? r->peak_accel1 / r->avg_accel1 : (double)NAN;
     r->ratio2 = r->avg_accel2 != 0.0 ? r->peak_accel2 / r->avg_accel2 : (double)NAN;
+    track_dv(r, (const double[2]){v1, v2}, t, r->V1, r->V2);
+    r->avg_accel1_pulse = r->t_dv1_peak > 0.0 ? r->dv1_peak / r->t_dv1_peak : 0.0;
+    r->ratio1_pulse = r->avg_accel1_pulse != 0.0 ? r->peak_accel1 / r->avg_accel1_pulse
+                                                 : (double)NAN;
     double ke0 = 0.5 * (m1 * v1 * v1 + m2 * v2 * v2);
     double ke1 = 0.5 * (m1 * r->V1 * r->V1 + m2 * r->V2 * r->V2);
     r->ke_lost = ke0 - ke1;
@@ -707,6 +863,9 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
     cp_impact_point pt;
     cp_impact_eval(im, t, y, &pt);
     track_peaks(out, t, &pt);
+    s->pk_v0[0] = c->struck.speed;
+    s->pk_v0[1] = c->striking.speed;
+    s->n_dv_pend = 0;
     cp_history *h = &out->hist;
     long k_next = 1;
     if (want_hist && (st = hist_push(h, t, y, &pt, err)) != CP_OK)
@@ -777,6 +936,8 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
             }
             return st;
         }
+        if (!rs.ended)
+            track_dv(out, s->pk_v0, t, y[CP_Y_V1], y[CP_Y_V2]);
         if (!hit) {
             if (to_sample) {
                 cp_impact_eval(im, t, y, &pt);

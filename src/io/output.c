@@ -419,6 +419,12 @@ static json_t *out_json_run(out_json *j, const cp_run *r)
     jsetn(j, o, "impulse", r->impulse);
     jsetn(j, o, "friction_impulse1", r->pf1);
     jsetn(j, o, "friction_impulse2", r->pf2);
+    jsetn(j, o, "static_friction_impulse1", r->pf_static1);
+    jsetn(j, o, "static_friction_impulse2", r->pf_static2);
+    jsetn(j, o, "dv1_peak", r->dv1_peak);
+    jsetn(j, o, "t_dv1_peak", r->t_dv1_peak);
+    jsetn(j, o, "dv2_peak", r->dv2_peak);
+    jsetn(j, o, "t_dv2_peak", r->t_dv2_peak);
     jsetn(j, o, "t_peak_compression", r->t_p);
     jsetn(j, o, "max_crush", r->max_crush);
     jsetn(j, o, "peak_force", r->peak_force);
@@ -431,6 +437,8 @@ static json_t *out_json_run(out_json *j, const cp_run *r)
     jsetn(j, o, "avg_accel2", r->avg_accel2);
     jsetn(j, o, "peak_to_average1", r->ratio1);
     jsetn(j, o, "peak_to_average2", r->ratio2);
+    jsetn(j, o, "avg_accel1_pulse", r->avg_accel1_pulse);
+    jsetn(j, o, "peak_to_average1_pulse", r->ratio1_pulse);
     jsetn(j, o, "ke_lost", r->ke_lost);
     jsetn(j, o, "friction_work", r->friction_work);
     jsetn(j, o, "contact_dissipated", r->contact_dissipated);
