@@ -6,10 +6,26 @@
 #ifndef CRASHPULSE_ANALYSIS_H
 #define CRASHPULSE_ANALYSIS_H
 
+#include <stddef.h>
+
 #include "crashpulse/case.h"
 #include "crashpulse/linear.h"
 #include "crashpulse/model.h"
 #include "crashpulse/momentum.h"
+
+#define CP_MAX_WARNINGS 16
+#define CP_WARNING_MAX 480
+
+/* Plausibility rules of the warnings (README "Warnings"). */
+#define CP_IMPLAUSIBLE_FACTOR 5.0  /* linear law vs nonlinear: peak force, crush */
+#define CP_CALIBRATED_SPEED 4.6    /* m/s: closing speeds of the paper's tests */
+#define CP_MASS_MIN 300.0          /* kg: plausible road vehicles */
+#define CP_MASS_MAX 40000.0
+/* The range of targets over which the fit is tested (tests/test_engine_fit.c). */
+#define CP_FIT_DT_MIN 0.08
+#define CP_FIT_DT_MAX 0.35
+#define CP_FIT_E_MIN 0.05
+#define CP_FIT_E_MAX 0.7
 
 typedef struct cp_analysis {
     cp_case input;        /* copy of the case analysed */
@@ -26,7 +42,21 @@ typedef struct cp_analysis {
     char lin_a_msg[512];
     int have_lin_b;
     char lin_b_msg[512];
+    /* The solver's own diagnostic of a curve that was not found (may name
+     * library functions): for JSON and --verbose, never for reports. */
+    char lin_b_detail[512];
     cp_momentum momentum;
+
+    /* A linear curve whose law is implausible next to the nonlinear pulse
+     * (CP_IMPLAUSIBLE_FACTOR): kept, marked, and kept out of force scales. */
+    int lin_a_implausible, lin_b_implausible;
+    /* The nonlinear contact outlasted sim.end: the run (and its history,
+     * when asked for) was continued to the end of contact. */
+    int extended;
+    /* Sentences a reader must see beside the results (README "Warnings"),
+     * in a fixed order; the case's input warnings come first. */
+    size_t n_warnings;
+    char warnings[CP_MAX_WARNINGS][CP_WARNING_MAX];
 } cp_analysis;
 
 void cp_analysis_init(cp_analysis *a);
@@ -43,5 +73,9 @@ void cp_analysis_free(cp_analysis *a); /* frees the runs; init before reuse */
  * also after a failure: release with cp_analysis_free. */
 cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
                      cp_analysis *out, cp_error *err);
+
+/* A sentence for a fit target outside the tested range, into buf; returns
+ * 0 (buf empty) when the target is inside it. */
+int cp_fit_target_warning(double dt, double e, char *buf, size_t n);
 
 #endif

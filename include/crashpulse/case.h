@@ -21,6 +21,8 @@
 #define CP_NAME_MAX 64
 #define CP_TITLE_MAX 160
 #define CP_NOTES_MAX 2048
+#define CP_INPUT_WARN_N 4
+#define CP_INPUT_WARN_MAX 240
 
 /* g used when a case does not set one. */
 #define CP_G_STANDARD 9.80665
@@ -96,6 +98,10 @@ typedef struct cp_case {
     cp_experiment experiment;
     cp_published published;
     cp_sim_opts sim;
+    /* Warnings found while reading the case (a bare number for a weight,
+     * say), passed on to the analysis's warnings. */
+    int n_input_warnings;
+    char input_warnings[CP_INPUT_WARN_N][CP_INPUT_WARN_MAX];
 } cp_case;
 
 /* The paper's test without braking: struck 1287 kg at rest, striking 1637 kg

@@ -7,6 +7,7 @@
 #include "crashpulse/analysis.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -41,6 +42,123 @@ static void note(char *msg, size_t n, const cp_error *err)
     snprintf(msg, n, "%s", err->msg);
 }
 
+static void warn(cp_analysis *a, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+static void warn(cp_analysis *a, const char *fmt, ...)
+{
+    if (a->n_warnings >= CP_MAX_WARNINGS)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(a->warnings[a->n_warnings++], CP_WARNING_MAX, fmt, ap);
+    va_end(ap);
+}
+
+/* The larger of x/y and y/x (both > 0), or HUGE_VAL. */
+static double factor_apart(double x, double y)
+{
+    if (!(x > 0.0) || !(y > 0.0))
+        return HUGE_VAL;
+    return x > y ? x / y : y / x;
+}
+
+/* A linear law whose pulse is unlike the nonlinear one: its peak force or
+ * its largest crush off by more than CP_IMPLAUSIBLE_FACTOR. */
+static int implausible(cp_analysis *a, const char *curve, const cp_linear *l)
+{
+    const cp_run *nl = &a->nonlinear, *r = &l->run;
+    double ff = factor_apart(r->peak_force, nl->peak_force);
+    double fx = factor_apart(r->max_crush, nl->max_crush);
+    if (ff <= CP_IMPLAUSIBLE_FACTOR && fx <= CP_IMPLAUSIBLE_FACTOR)
+        return 0;
+    warn(a,
+         "Linear curve %s reproduces the target duration and restitution only with "
+         "k_L = %.4g kN/m: its peak force (%.4g kN against %.4g kN) and largest crush "
+         "(%.3g mm against %.3g mm) are unlike the nonlinear pulse's (more than %g times "
+         "apart), so it is not a plausible description of this contact. It is marked in "
+         "the tables and kept out of the force figure's scale.",
+         curve, l->k / 1e3, r->peak_force / 1e3, nl->peak_force / 1e3, r->max_crush * 1e3,
+         nl->max_crush * 1e3, CP_IMPLAUSIBLE_FACTOR);
+    return 1;
+}
+
+static void vehicle_mass_warning(cp_analysis *a, const char *who, double m)
+{
+    if (m >= CP_MASS_MIN && m <= CP_MASS_MAX)
+        return;
+    warn(a,
+         "The %s's mass, %.4g kg (%.4g lb), is outside the range of road vehicles "
+         "(%g kg to %g t): check its unit (a bare number for a weight is read as newtons).",
+         who, m, m / 0.45359237, CP_MASS_MIN, CP_MASS_MAX / 1e3);
+}
+
+int cp_fit_target_warning(double dt, double e, char *buf, size_t n)
+{
+    if (n)
+        buf[0] = '\0';
+    if (dt >= CP_FIT_DT_MIN && dt <= CP_FIT_DT_MAX && e >= CP_FIT_E_MIN && e <= CP_FIT_E_MAX)
+        return 0;
+    snprintf(buf, n,
+             "The target (duration %.4g s, restitution %.4g) is outside the range over which "
+             "the fit is tested (%g to %g s, %g to %g); check the result against the target.",
+             dt, e, CP_FIT_DT_MIN, CP_FIT_DT_MAX, CP_FIT_E_MIN, CP_FIT_E_MAX);
+    return 1;
+}
+
+/* Every warning of a finished analysis (README "Warnings"). */
+static void collect_warnings(cp_analysis *a)
+{
+    const cp_case *c = &a->input;
+    const cp_run *r = &a->nonlinear;
+    for (int i = 0; i < c->n_input_warnings && i < CP_INPUT_WARN_N; i++)
+        warn(a, "%s", c->input_warnings[i]);
+    vehicle_mass_warning(a, "struck car", c->struck.mass);
+    vehicle_mass_warning(a, "striking car", c->striking.mass);
+    double vc = c->striking.speed - c->struck.speed;
+    if (vc > CP_CALIBRATED_SPEED)
+        warn(a,
+             "The closing speed, %.3g m/s (%.3g mph), is above the range of the tests the "
+             "model was calibrated on (0 to %.1f m/s, 15 ft/s; paper Fig 3): the results "
+             "are an extrapolation.",
+             vc, vc * 3600.0 / 1609.344, CP_CALIBRATED_SPEED);
+    if (fabs(r->dv1_peak - r->dv1) > 1e-3 + 0.01 * fabs(r->dv1_peak))
+        warn(a,
+             "The struck car reached a speed change of %.3f m/s (%.3g mph) at t = %.3f s and "
+             "was then slowed by its brakes while still in contact, to %.3f m/s at the end "
+             "of contact. The peak value is what the car and its occupants experienced; "
+             "summaries use it.",
+             r->dv1_peak, fabs(r->dv1_peak) * 3600.0 / 1609.344, r->t_dv1_peak, r->dv1);
+    if (a->extended)
+        warn(a,
+             "The contact lasted %.3f s, longer than the case's end time sim.end = %.3g s: "
+             "the run was continued to the end of contact%s.",
+             r->dt, c->sim.t_end,
+             r->second_impact ? "" : " and the plots extend to it");
+    if (r->second_impact)
+        warn(a,
+             "The bumpers met again at t = %.3f s after separating (a second impact); the "
+             "results are those of the first contact.",
+             r->t_second_impact);
+    for (size_t i = 0; i < r->n_events && i < CP_MAX_EVENTS; i++)
+        if (r->events[i].kind == CP_EV_CREEP_STOP) {
+            warn(a,
+                 "The %s crept on at its friction limit and was taken to be at rest below "
+                 "sim.rest_speed = %.3g m/s at t = %.3f s: the contact duration depends on "
+                 "that setting.",
+                 r->events[i].vehicle == 1 ? "struck car" : "striking car", c->sim.rest_speed,
+                 r->events[i].t);
+            break;
+        }
+    if (a->have_lin_a)
+        a->lin_a_implausible = implausible(a, "A", &a->lin_a);
+    if (a->have_lin_b)
+        a->lin_b_implausible = implausible(a, "B", &a->lin_b);
+}
+
 cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
                      cp_analysis *out, cp_error *err)
 {
@@ -48,9 +166,23 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
     if (st != CP_OK)
         return st;
     out->input = *c;
+    out->n_warnings = 0;
+    out->lin_a_implausible = out->lin_b_implausible = 0;
+    out->lin_b_detail[0] = '\0';
     if ((st = cp_simulate(s, c, flags, &out->nonlinear, err)) != CP_OK)
         return cp_error_prefix(err, "nonlinear model: ");
     const cp_run *nl = &out->nonlinear;
+    /* A contact that outlasts sim.end: the histories (for the plots) are
+     * recorded again up to a fifth past the end of contact, and the linear
+     * curves use the same end time. The case reported stays the one given. */
+    cp_case ext;
+    if (nl->dt > c->sim.t_end && (flags & CP_SIM_HISTORY)) {
+        ext = *c;
+        ext.sim.t_end = 1.2 * nl->dt;
+        if ((st = cp_simulate(s, &ext, flags, &out->nonlinear, err)) != CP_OK)
+            return cp_error_prefix(err, "nonlinear model (continued to the end of contact): ");
+        c = &ext;
+    }
 
     /* Linear targets: the case's [linear] values, else the test's measured
      * dt and e (as Fig 7 does) when they describe a physical pulse, else the
@@ -116,5 +248,7 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
         mom_e = 1.0;
     if ((st = cp_momentum_solve(c, mom_dt, mom_e, &out->momentum, err)) != CP_OK)
         return cp_error_prefix(err, "impulse and momentum model: ");
+    out->extended = nl->dt > out->input.sim.t_end;
+    collect_warnings(out);
     return CP_OK;
 }

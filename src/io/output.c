@@ -89,8 +89,9 @@ static void out_set_opt(out_row *r, int col, cp_opt o)
 }
 
 enum {
-    ROW_V20, ROW_DV2, ROW_V10, ROW_DV1, ROW_DT, ROW_E, ROW_PF, ROW_PF1, ROW_PF2,
-    ROW_PEAK1, ROW_PEAK2, ROW_AVG1, ROW_RATIO1, ROW_TP, ROW_CRUSH, NROW
+    ROW_V20, ROW_DV2, ROW_V10, ROW_DV1, ROW_DV1P, ROW_TDV1P, ROW_DV2P, ROW_DT, ROW_E, ROW_PF,
+    ROW_PF1, ROW_PF2, ROW_PFS, ROW_PEAK1, ROW_PEAK2, ROW_AVG1, ROW_RATIO1, ROW_AVG1P,
+    ROW_RATIO1P, ROW_TP, ROW_CRUSH, ROW_FORCE, NROW
 };
 
 /* The columns one simulated run fills. */
@@ -100,27 +101,37 @@ static void out_run_col(out_row *rows, int col, const cp_case *c, const cp_run *
     out_set(&rows[ROW_DV2], col, r->dv2);
     out_set(&rows[ROW_V10], col, c->struck.speed);
     out_set(&rows[ROW_DV1], col, r->dv1);
+    out_set(&rows[ROW_DV1P], col, r->dv1_peak);
+    out_set(&rows[ROW_TDV1P], col, r->t_dv1_peak);
+    out_set(&rows[ROW_DV2P], col, r->dv2_peak);
     out_set(&rows[ROW_DT], col, r->dt);
     out_set(&rows[ROW_E], col, r->e);
     out_set(&rows[ROW_PF], col, r->pf1 + r->pf2);
     out_set(&rows[ROW_PF1], col, r->pf1);
     out_set(&rows[ROW_PF2], col, r->pf2);
+    out_set(&rows[ROW_PFS], col, r->pf_static1 + r->pf_static2);
     out_set(&rows[ROW_PEAK1], col, r->peak_accel1 / c->g);
     out_set(&rows[ROW_PEAK2], col, r->peak_accel2 / c->g);
     out_set(&rows[ROW_AVG1], col, r->avg_accel1 / c->g);
     out_set(&rows[ROW_RATIO1], col, r->ratio1);
+    out_set(&rows[ROW_AVG1P], col, r->avg_accel1_pulse / c->g);
+    out_set(&rows[ROW_RATIO1P], col, r->ratio1_pulse);
     out_set(&rows[ROW_TP], col, r->t_p);
     out_set(&rows[ROW_CRUSH], col, r->max_crush);
+    out_set(&rows[ROW_FORCE], col, r->peak_force / 1e3);
 }
 
 static void out_table_rows(const cp_analysis *a, out_row *rows)
 {
     static const struct { const char *label; int maxdec; } def[NROW] = {
         {"v20, m/s", 3}, {"Δv2, m/s", 3}, {"v10, m/s", 3}, {"Δv1, m/s", 3},
+        {"Δv1 peak, m/s", 3}, {"t at Δv1 peak, s", 3}, {"Δv2 peak, m/s", 3},
         {"Δt, s", 3}, {"e", 3}, {"P_f, N·s", 0}, {"P_f1 (struck), N·s", 0},
-        {"P_f2 (striking), N·s", 0}, {"peak accel struck, g", 3},
-        {"peak accel striking, g", 3}, {"average accel struck, g", 3},
-        {"peak/average struck", 2}, {"t_p, s", 3}, {"max crush, m", 4},
+        {"P_f2 (striking), N·s", 0}, {"  of which held at rest, N·s", 0},
+        {"peak accel struck, g", 3}, {"peak accel striking, g", 3},
+        {"average accel struck, g", 3}, {"peak/average struck", 2},
+        {"avg accel struck to Δv1 peak, g", 3}, {"peak/average to Δv1 peak", 2},
+        {"t_p, s", 3}, {"max crush, m", 4}, {"peak force, kN", 3},
     };
     memset(rows, 0, NROW * sizeof *rows);
     for (int i = 0; i < NROW; i++) {
@@ -205,8 +216,12 @@ static void out_table_one(FILE *f, const cp_analysis *a)
 
     out_row rows[NROW];
     out_table_rows(a, rows);
-    static const char *const head[NCOL] = {"experiment", "nonlinear", "linear A", "linear B",
-                                           "impulse & momentum"};
+    const char *head[NCOL] = {"experiment", "nonlinear", "linear A", "linear B",
+                              "impulse & momentum"};
+    if (a->lin_a_implausible)
+        head[COL_LA] = "linear A*";
+    if (a->lin_b_implausible)
+        head[COL_LB] = "linear B*";
     char cell[NROW][NCOL][40];
     size_t wlabel = strlen("quantity"), wcol[NCOL];
     for (int j = 0; j < NCOL; j++)
@@ -240,6 +255,8 @@ static void out_table_one(FILE *f, const cp_analysis *a)
         fputc('\n', f);
     }
 
+    if (a->lin_a_implausible || a->lin_b_implausible)
+        fprintf(f, "  * implausible next to the nonlinear pulse (see the warnings)\n");
     const cp_run *r = &a->nonlinear;
     static const char *const reason[] = {"", "contact force returned to zero",
                                          "crush returned to zero",
@@ -253,9 +270,6 @@ static void out_table_one(FILE *f, const cp_analysis *a)
         fprintf(f, "  %s%s%s at t = %.4g s\n", who, who[0] ? " " : "", cp_event_str(ev->kind),
                 ev->t);
     }
-    if (r->second_impact)
-        fprintf(f, "  warning: second impact at t = %.4g s (contact resumed after separation)\n",
-                r->t_second_impact);
     if (a->momentum.stopped1)
         fprintf(f, "  impulse & momentum: friction brings the struck car to rest (it does not "
                 "reverse)\n");
@@ -264,6 +278,8 @@ static void out_table_one(FILE *f, const cp_analysis *a)
                 "not reverse)\n");
     out_linear_line(f, "A", a->have_lin_a, &a->lin_a, a->lin_a_msg, &c->published);
     out_linear_line(f, "B", a->have_lin_b, &a->lin_b, a->lin_b_msg, &c->published);
+    for (size_t i = 0; i < a->n_warnings; i++)
+        fprintf(f, "  warning: %s\n", a->warnings[i]);
 }
 
 static cp_status out_check(FILE *f, cp_error *err)
@@ -512,8 +528,19 @@ static json_t *out_json_scenario(out_json *j, const cp_analysis *a)
     if (!a->have_lin_a)
         jset(j, o, "linear_a_error", json_string(a->lin_a_msg));
     jset(j, o, "linear_b", a->have_lin_b ? out_json_linear(j, &a->lin_b) : json_null());
-    if (!a->have_lin_b)
+    if (!a->have_lin_b) {
         jset(j, o, "linear_b_error", json_string(a->lin_b_msg));
+        if (a->lin_b_detail[0])
+            jset(j, o, "linear_b_detail", json_string(a->lin_b_detail));
+    }
+    jset(j, o, "linear_a_implausible", json_boolean(a->lin_a_implausible));
+    jset(j, o, "linear_b_implausible", json_boolean(a->lin_b_implausible));
+    jset(j, o, "extended_past_end", json_boolean(a->extended));
+    json_t *w = json_array();
+    for (size_t i = 0; i < a->n_warnings; i++)
+        if (!w || json_array_append_new(w, json_string(a->warnings[i])) != 0)
+            j->ok = 0;
+    jset(j, o, "warnings", w);
     jset(j, o, "momentum", out_json_momentum(j, &a->momentum));
     return o;
 }

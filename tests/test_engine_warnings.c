@@ -1,0 +1,131 @@
+/* test_engine_warnings.c — the warnings of an analysis (README "Warnings"):
+ * each rule fires on a case built to trigger it and stays silent on the
+ * paper's unbraked test. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "crashpulse/analysis.h"
+#include "support/enginetest.h"
+#include "support/testutil.h"
+
+/* The warning containing text, or NULL. */
+static const char *find_warning(const cp_analysis *a, const char *text)
+{
+    for (size_t i = 0; i < a->n_warnings; i++)
+        if (strstr(a->warnings[i], text))
+            return a->warnings[i];
+    return NULL;
+}
+
+static void analyze_ok(cp_solver *s, const cp_case *c, unsigned flags, cp_analysis *a)
+{
+    cp_error err;
+    cp_analysis_init(a);
+    if (cp_analyze(s, c, flags, a, &err) != CP_OK)
+        fail_msg("cp_analyze: %s", err.msg);
+}
+
+static void paper_test_has_no_warning(void **state)
+{
+    cp_case c;
+    cp_case_default(&c);
+    cp_analysis a;
+    analyze_ok(*state, &c, 0, &a);
+    for (size_t i = 0; i < a.n_warnings; i++)
+        print_message("unexpected warning: %s\n", a.warnings[i]);
+    assert_int_equal(a.n_warnings, 0);
+    assert_false(a.lin_a_implausible || a.lin_b_implausible || a.extended);
+    cp_analysis_free(&a);
+}
+
+/* The struck car braked at 0.6 and struck at 6 mph: linear curves that
+ * target the nonlinear run's long, nearly plastic pulse. A law whose peak
+ * force is more than 5 times the nonlinear one is flagged (the factors
+ * are recomputed here from the runs). */
+static void braked_case_flags_peak_and_implausible_curve(void **state)
+{
+    cp_case c;
+    cp_case_default(&c);
+    c.struck.brake = 0.6;
+    c.striking.speed = 6.0 * 1609.344 / 3600.0;
+    c.sim.t_end = 1.0;
+    cp_analysis a;
+    analyze_ok(*state, &c, 0, &a);
+    assert_non_null(find_warning(&a, "reached a speed change of"));
+    for (int k = 0; k < 2; k++) {
+        int have = k ? a.have_lin_b : a.have_lin_a;
+        const cp_run *r = k ? &a.lin_b.run : &a.lin_a.run;
+        if (!have)
+            continue;
+        double ff = r->peak_force / a.nonlinear.peak_force;
+        double fx = r->max_crush / a.nonlinear.max_crush;
+        int bad = ff > 5.0 || ff < 0.2 || fx > 5.0 || fx < 0.2;
+        assert_int_equal(k ? a.lin_b_implausible : a.lin_a_implausible, bad);
+        if (bad)
+            assert_non_null(find_warning(&a, k ? "Linear curve B" : "Linear curve A"));
+    }
+    cp_analysis_free(&a);
+}
+
+static void implausible_mass_and_speed(void **state)
+{
+    cp_case c;
+    cp_case_default(&c);
+    c.striking.mass = 2450.0 / 9.80665; /* 2450 lbf read as newtons: 250 kg */
+    c.striking.speed = 5.0;             /* above the paper's 4.6 m/s */
+    cp_analysis a;
+    analyze_ok(*state, &c, 0, &a);
+    assert_non_null(find_warning(&a, "striking car's mass"));
+    assert_null(find_warning(&a, "struck car's mass"));
+    assert_non_null(find_warning(&a, "closing speed"));
+    cp_analysis_free(&a);
+}
+
+/* A contact longer than sim.end: the history reaches past the end of
+ * contact and a warning says the run was continued. */
+static void contact_past_end_is_followed(void **state)
+{
+    cp_case c;
+    cp_case_default(&c);
+    c.g = 9.81;
+    c.struck.brake = 0.35; /* Table 1: dt about 0.44 s */
+    c.sim.t_end = 0.3;
+    cp_analysis a;
+    analyze_ok(*state, &c, CP_SIM_HISTORY, &a);
+    assert_true(a.nonlinear.dt > 0.3);
+    assert_true(a.extended);
+    assert_non_null(find_warning(&a, "longer than the case's end time"));
+    const cp_history *h = &a.nonlinear.hist;
+    assert_true(h->n > 0 && h->t[h->n - 1] >= a.nonlinear.dt);
+    assert_rel(a.input.sim.t_end, 0.3, 0.0); /* the case as given */
+    cp_analysis_free(&a);
+}
+
+static void fit_target_range(void **state)
+{
+    (void)state;
+    char buf[CP_WARNING_MAX];
+    assert_int_equal(cp_fit_target_warning(0.186, 0.228, buf, sizeof buf), 0);
+    assert_string_equal(buf, "");
+    assert_int_equal(cp_fit_target_warning(0.5, 0.228, buf, sizeof buf), 1);
+    assert_non_null(strstr(buf, "outside the range"));
+    assert_int_equal(cp_fit_target_warning(0.186, 0.9, buf, sizeof buf), 1);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(paper_test_has_no_warning),
+        cmocka_unit_test(braked_case_flags_peak_and_implausible_curve),
+        cmocka_unit_test(implausible_mass_and_speed),
+        cmocka_unit_test(contact_past_end_is_followed),
+        cmocka_unit_test(fit_target_range),
+    };
+    return cmocka_run_group_tests_name("engine_warnings", tests, cp_test_solver_setup,
+                                       cp_test_solver_teardown);
+}
