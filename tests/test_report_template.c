@@ -123,7 +123,7 @@ static void placeholders_expand(void **state)
     cp_report_meta m = {0};
     m.analyst = "J. Roe";
     m.g = a.input.g;
-    cp_field_ctx ctx = {&m, &a, 3, 9};
+    cp_field_ctx ctx = {.meta = &m, .a = &a, .page = 3, .pages = 9};
     char out[512], want[512];
 
     cp_field_expand(&ctx, "{scenario.title} by {report.analyst}, {page} of {pages}", out,

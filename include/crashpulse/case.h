@@ -21,6 +21,7 @@
 #define CP_NAME_MAX 64
 #define CP_TITLE_MAX 160
 #define CP_NOTES_MAX 2048
+#include <stddef.h>
 #define CP_INPUT_WARN_N 4
 #define CP_INPUT_WARN_MAX 240
 
@@ -81,7 +82,21 @@ typedef struct cp_published {
     cp_opt peak_accel1_g, peak_accel2_g;       /* g */
     cp_opt mom_dt, mom_e, mom_dv1, mom_dv2, mom_pf; /* impulse & momentum */
     cp_opt lin_b_dt_nominal, lin_b_e_nominal;  /* Fig 7 curve B, Eq 2-3 */
+    /* Explanations of differences from these values ("KEY.note = text" in
+     * [paper]): lines "KEY<TAB>text\n", KEY the [paper] key ("momentum_dt").
+     * Read with cp_published_note. */
+    char notes[CP_NOTES_MAX];
 } cp_published;
+
+/* The explanation given for [paper] key (e.g. "momentum_dt") into buf, or
+ * 0 (buf empty) when there is none. */
+int cp_published_note(const cp_published *p, const char *key, char *buf, size_t n);
+
+/* Who signs the report, from a case's [report] section (all optional). */
+typedef struct cp_report_info {
+    char analyst[CP_TITLE_MAX], credentials[CP_TITLE_MAX], firm[CP_TITLE_MAX];
+    char case_number[CP_NAME_MAX], client[CP_TITLE_MAX], date[CP_NAME_MAX];
+} cp_report_info;
 
 typedef struct cp_case {
     char name[CP_NAME_MAX];   /* scenario name ("base" for the base case) */
@@ -89,6 +104,13 @@ typedef struct cp_case {
     char case_title[CP_TITLE_MAX]; /* the whole case file's (top-level "title"),
                                     * shared by its scenarios; "" if not given */
     char notes[CP_NOTES_MAX];
+    /* Published sources the case cites ([case] references), one a line. */
+    char references[CP_NOTES_MAX];
+    cp_report_info report;
+    /* The keys the command line overrode in this case, ", "-separated
+     * ("" for none): a title written for the file's inputs may no longer
+     * describe the run. */
+    char overridden[256];
     double g; /* m/s^2 */
     cp_vehicle struck;   /* vehicle 1 */
     cp_vehicle striking; /* vehicle 2 */

@@ -18,10 +18,23 @@
 #include "crashpulse/case.h"
 #include "crashpulse/status.h"
 
+/* One command-line override as it applied to one case: the key, the text
+ * given, and what it replaced there (the file's text for the key, or
+ * "default ..." when the file did not set it). */
+typedef struct cp_override {
+    size_t case_index;       /* into cp_caseset.cases */
+    char key[64];            /* "striking.speed" */
+    char scope[CP_NAME_MAX]; /* "" for every case, else the NAME of NAME:key=value */
+    char value[256];
+    char replaced[256];
+} cp_override;
+
 typedef struct cp_caseset {
     size_t n;          /* number of cases, >= 1 */
     cp_case *cases;    /* [0] the base case, then scenarios in file order */
     char source[4096]; /* path read, or "(built-in default)" */
+    cp_override *overrides; /* every override of every case, in order */
+    size_t n_overrides;
 } cp_caseset;
 
 /* Load path (NULL: the built-in default case, cp_case_default) and apply the
@@ -32,6 +45,11 @@ typedef struct cp_caseset {
 cp_status cp_caseset_load(cp_caseset *out, const char *path,
                           const char *const *sets, size_t n_sets, cp_error *err);
 void cp_caseset_free(cp_caseset *cs);
+
+/* Every effective input of case c as canonical text (one "key = value"
+ * line per case-file key, in a fixed order, numbers SI with 17 significant
+ * digits), for a hash of the case as run. *out is malloc'd (caller frees). */
+cp_status cp_case_canonical(const cp_case *c, char **out, size_t *len, cp_error *err);
 
 /* The case named name, or NULL. */
 const cp_case *cp_caseset_find(const cp_caseset *cs, const char *name);

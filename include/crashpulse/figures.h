@@ -50,6 +50,8 @@ typedef struct cp_figure_opts {
     int us_units;       /* second scales in US units (lbf, ft/s², mph, in) */
     int overlay_linear; /* force: linear curves A and B of the first analysis */
     const char *caption; /* NULL: automatic caption with dt, e, f */
+    const char *caption_prefix; /* NULL, or text put before the caption
+                                 * ("Figure 3. ", a report's numbering) */
 } cp_figure_opts;
 
 void cp_figure_opts_default(cp_figure_opts *o);

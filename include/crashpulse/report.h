@@ -23,6 +23,7 @@
 #include <time.h>
 
 #include "crashpulse/analysis.h"
+#include "crashpulse/caseio.h"
 #include "crashpulse/status.h"
 
 typedef struct cp_report_template cp_report_template;
@@ -42,6 +43,15 @@ typedef struct cp_report_opts {
     const char *out_path;    /* PDF to write (cp_report_write) */
     const char *figures_dir; /* NULL, or a directory for every figure as PNG and PDF */
     time_t date;             /* report date and PDF dates, s since 1970 UTC */
+    /* Provenance of the run: the command line as typed (NULL: not shown) and
+     * the overrides it made (caseio.h), listed on the title page. */
+    const char *command_line;
+    const cp_override *overrides;
+    size_t n_overrides;
+    /* Who signs: each, when not NULL, wins over the case's [report] section
+     * and the template's @analyst / @firm. Nothing anywhere: the report
+     * prints "[analyst name]"-style placeholders and is marked a draft. */
+    const char *analyst, *credentials, *firm, *case_number;
 } cp_report_opts;
 
 /* case_path, out_path, figures_dir NULL; date from SOURCE_DATE_EPOCH when

@@ -65,4 +65,11 @@ int cp_cmd_plot(int argc, char **argv);
 int cp_cmd_figures(int argc, char **argv);
 int cp_cmd_report(int argc, char **argv);
 
+/* "crashpulse CMD ARG ..." with each argument quoted for a POSIX shell
+ * where it needs it (argv[0] is the command's name); the value of each
+ * option named in outputs (NULL-terminated: "-o", "--figures") is written
+ * as OUTPUT, so that where a file was written does not change what is
+ * recorded in it. malloc'd, NULL when out of memory. */
+char *cp_cli_command_line(int argc, char **argv, const char *const *outputs);
+
 #endif

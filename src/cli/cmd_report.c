@@ -23,7 +23,14 @@ static void help(void)
            "  --scenario NAME    one scenario, or 'all' (default: all)\n"
            "  --set K=V          override a case key in every scenario; repeatable\n"
            "  -o FILE.pdf        output (default: reports/<case name>.pdf)\n"
-           "  --figures DIR      also write every figure as PNG and PDF into DIR\n\n"
+           "  --figures DIR      also write every figure as PNG and PDF into DIR\n"
+           "  --analyst TEXT     who signs (else the case's [report] analyst)\n"
+           "  --credentials TEXT the analyst's credentials (else [report] credentials)\n"
+           "  --firm TEXT        the firm (else [report] firm)\n"
+           "  --case-number TEXT the case number (else [report] case_number)\n"
+           "Without an analyst the report prints [analyst name] and says it is a draft.\n"
+           "The title page lists the command line and every --set with the value it\n"
+           "replaced, and the SHA-256 of the inputs as run beside the case file's.\n\n"
            "SOURCE_DATE_EPOCH (seconds since 1970) fixes the report date; with it the\n"
            "PDF is byte-for-byte reproducible.\n");
 }
@@ -66,6 +73,7 @@ int cp_cmd_report(int argc, char **argv)
 {
     cp_cli_case opt = {0};
     const char *tmpl_path = NULL, *out = NULL, *figdir = NULL;
+    const char *analyst = NULL, *credentials = NULL, *firm = NULL, *case_number = NULL;
     for (int i = 1; i < argc;) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             help();
@@ -78,6 +86,14 @@ int cp_cmd_report(int argc, char **argv)
             r = option_value(argc, argv, &i, "--output", &out);
         if (r == 0)
             r = option_value(argc, argv, &i, "--figures", &figdir);
+        if (r == 0)
+            r = option_value(argc, argv, &i, "--analyst", &analyst);
+        if (r == 0)
+            r = option_value(argc, argv, &i, "--credentials", &credentials);
+        if (r == 0)
+            r = option_value(argc, argv, &i, "--firm", &firm);
+        if (r == 0)
+            r = option_value(argc, argv, &i, "--case-number", &case_number);
         if (r < 0)
             return cp_cli_usage("report", "option '%s' needs a value", argv[i]);
         if (r > 0)
@@ -118,14 +134,41 @@ int cp_cmd_report(int argc, char **argv)
     cp_cli_runs runs = {0};
     if (st == CP_OK)
         st = cp_cli_analyze(&cs, sel, n_sel, CP_SIM_HISTORY, &runs, &err);
+    /* the overrides of the reported cases, for the title page */
+    cp_override *ovr = NULL;
+    size_t n_ovr = 0;
+    if (st == CP_OK && cs.n_overrides) {
+        ovr = malloc(cs.n_overrides * sizeof *ovr);
+        if (!ovr)
+            st = cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
+        for (size_t k = 0; ovr && k < cs.n_overrides; k++)
+            for (size_t j = 0; j < n_sel; j++)
+                if (cs.overrides[k].case_index == sel[j]) {
+                    ovr[n_ovr++] = cs.overrides[k];
+                    break;
+                }
+    }
+    static const char *const outputs[] = {"-o", "--output", "--figures", NULL};
+    char *cmdline = st == CP_OK ? cp_cli_command_line(argc, argv, outputs) : NULL;
+    if (st == CP_OK && !cmdline)
+        st = cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
     if (st == CP_OK) {
         cp_report_opts ro;
         cp_report_opts_default(&ro);
         ro.case_path = opt.case_path;
         ro.out_path = out;
         ro.figures_dir = figdir;
+        ro.command_line = cmdline;
+        ro.overrides = ovr;
+        ro.n_overrides = n_ovr;
+        ro.analyst = analyst;
+        ro.credentials = credentials;
+        ro.firm = firm;
+        ro.case_number = case_number;
         st = cp_report_write(tmpl, &ro, runs.ptrs, n_sel, &err);
     }
+    free(ovr);
+    free(cmdline);
     rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
     cp_cli_runs_free(&runs);
     cp_report_template_free(tmpl);

@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
+#include <ctype.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -190,4 +191,72 @@ void cp_cli_runs_free(cp_cli_runs *r)
     r->an = NULL;
     r->ptrs = NULL;
     r->n = 0;
+}
+
+static int cli_is_output_opt(const char *a, const char *const *outputs, int *inline_value)
+{
+    for (size_t k = 0; outputs && outputs[k]; k++) {
+        size_t l = strlen(outputs[k]);
+        if (strcmp(a, outputs[k]) == 0) {
+            *inline_value = 0;
+            return 1;
+        }
+        if (strncmp(a, outputs[k], l) == 0 && a[l] == '=') {
+            *inline_value = 1;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+char *cp_cli_command_line(int argc, char **argv, const char *const *outputs)
+{
+    size_t cap = 16;
+    for (int i = 0; i < argc; i++)
+        cap += 4 * strlen(argv[i]) + 3;
+    char *out = malloc(cap);
+    if (!out)
+        return NULL;
+    size_t o = (size_t)snprintf(out, cap, "crashpulse");
+    int hide_next = 0;
+    char opt_buf[64];
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        int inl = 0;
+        if (hide_next) {
+            a = "OUTPUT";
+            hide_next = 0;
+        } else if (i > 0 && cli_is_output_opt(a, outputs, &inl)) {
+            if (inl) {
+                snprintf(opt_buf, sizeof opt_buf, "%.*s=OUTPUT", (int)(strchr(a, '=') - a), a);
+                a = opt_buf;
+            } else {
+                hide_next = 1;
+            }
+        }
+        int plain = a[0] != '\0';
+        for (const char *p = a; *p; p++)
+            if (!(isalnum((unsigned char)*p) || strchr("-_./=:,+@%", *p)))
+                plain = 0;
+        out[o++] = ' ';
+        if (plain) {
+            size_t l = strlen(a);
+            memcpy(out + o, a, l);
+            o += l;
+            continue;
+        }
+        /* single quotes, a ' inside written as '\'' */
+        out[o++] = '\'';
+        for (const char *p = a; *p; p++) {
+            if (*p == '\'') {
+                memcpy(out + o, "'\\''", 4);
+                o += 4;
+            } else {
+                out[o++] = *p;
+            }
+        }
+        out[o++] = '\'';
+    }
+    out[o] = '\0';
+    return out;
 }

@@ -133,3 +133,20 @@ cp_status cp_case_validate(const cp_case *c, cp_error *err)
         CHECK("momentum.e", c->momentum_e.value, 0.0, 0, 1.0, "a restitution in [0, 1]");
     return CP_OK;
 }
+
+int cp_published_note(const cp_published *p, const char *key, char *buf, size_t n)
+{
+    if (n)
+        buf[0] = '\0';
+    size_t kl = strlen(key);
+    for (const char *l = p->notes; *l;) {
+        const char *end = strchr(l, '\n');
+        size_t len = end ? (size_t)(end - l) : strlen(l);
+        if (len > kl && strncmp(l, key, kl) == 0 && l[kl] == '\t') {
+            snprintf(buf, n, "%.*s", (int)(len - kl - 1), l + kl + 1);
+            return 1;
+        }
+        l += len + (end ? 1 : 0);
+    }
+    return 0;
+}

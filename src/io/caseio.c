@@ -25,6 +25,7 @@
 
 #include <ctype.h>
 #include <ini.h>
+#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -46,7 +47,8 @@ typedef enum cio_kind {
     CIO_MASS,    /* vehicle mass: a mass or a weight */
     CIO_WEIGHT,  /* vehicle mass given as a weight only */
     CIO_LONG,    /* long integer */
-    CIO_INTEGRATOR
+    CIO_INTEGRATOR,
+    CIO_PUBNOTE  /* [paper] KEY.note: explanation of a difference (name = KEY.note) */
 } cio_kind;
 
 typedef struct cio_key {
@@ -73,6 +75,13 @@ static const cio_key cio_keys[] = {
     {"case", "name", CIO_NAME, CP_DIM_NONE, OFF(name), SZ(name)},
     {"case", "title", CIO_STR, CP_DIM_NONE, OFF(title), SZ(title)},
     {"case", "notes", CIO_STR, CP_DIM_NONE, OFF(notes), SZ(notes)},
+    {"case", "references", CIO_STR, CP_DIM_NONE, OFF(references), SZ(references)},
+    {"report", "analyst", CIO_STR, CP_DIM_NONE, OFF(report.analyst), SZ(report.analyst)},
+    {"report", "credentials", CIO_STR, CP_DIM_NONE, OFF(report.credentials), SZ(report.credentials)},
+    {"report", "firm", CIO_STR, CP_DIM_NONE, OFF(report.firm), SZ(report.firm)},
+    {"report", "case_number", CIO_STR, CP_DIM_NONE, OFF(report.case_number), SZ(report.case_number)},
+    {"report", "client", CIO_STR, CP_DIM_NONE, OFF(report.client), SZ(report.client)},
+    {"report", "date", CIO_STR, CP_DIM_NONE, OFF(report.date), SZ(report.date)},
     VEHICLE_KEYS("struck", struck),
     VEHICLE_KEYS("striking", striking),
     {"contact", "k", CIO_NUM, CP_DIM_STIFFNESS, OFF(contact.k), 0},
@@ -107,6 +116,13 @@ static const cio_key cio_keys[] = {
     {"paper", "momentum_pf", CIO_OPT, CP_DIM_IMPULSE, OFF(published.mom_pf), 0},
     {"paper", "linear_b_dt_nominal", CIO_OPT, CP_DIM_TIME, OFF(published.lin_b_dt_nominal), 0},
     {"paper", "linear_b_e_nominal", CIO_OPT, CP_DIM_NONE, OFF(published.lin_b_e_nominal), 0},
+#define PUBNOTE(k) {"paper", k ".note", CIO_PUBNOTE, CP_DIM_NONE, OFF(published.notes), 0}
+    PUBNOTE("dt"), PUBNOTE("e"), PUBNOTE("dv1"), PUBNOTE("dv2"), PUBNOTE("pf"),
+    PUBNOTE("impulse"), PUBNOTE("peak_accel1"), PUBNOTE("peak_accel2"),
+    PUBNOTE("momentum_dt"), PUBNOTE("momentum_e"), PUBNOTE("momentum_dv1"),
+    PUBNOTE("momentum_dv2"), PUBNOTE("momentum_pf"), PUBNOTE("linear_b_dt_nominal"),
+    PUBNOTE("linear_b_e_nominal"),
+#undef PUBNOTE
     {"sim", "end", CIO_NUM, CP_DIM_TIME, OFF(sim.t_end), 0},
     {"sim", "sample", CIO_NUM, CP_DIM_TIME, OFF(sim.sample), 0},
     {"sim", "rtol", CIO_NUM, CP_DIM_NONE, OFF(sim.rtol), 0},
@@ -120,6 +136,7 @@ static const cio_key cio_keys[] = {
 
 static const char *const cio_sections[] = {
     "case", "struck", "striking", "contact", "linear", "momentum", "experiment", "paper", "sim",
+    "report",
 };
 #define CIO_NSECTIONS (sizeof cio_sections / sizeof cio_sections[0])
 
@@ -379,6 +396,14 @@ static cp_status cio_set(cp_case *c, const cio_key *k, const char *value, cio_tr
                                 "a weight needs a gravity g in (0, 100] m/s^2, found %g", c->g);
         v /= c->g; /* m = W / g */
         memcpy(field, &v, sizeof v);
+        if (cio_is_bare_number(value) && c->n_input_warnings < CP_INPUT_WARN_N) {
+            char full[64];
+            cio_key_full(k, full, sizeof full);
+            snprintf(c->input_warnings[c->n_input_warnings++], CP_INPUT_WARN_MAX,
+                     "%s = %s has no unit and was read as %s N, a mass of %.4g kg "
+                     "(%.4g lb); write the unit (lbf, N, kN) to be sure.",
+                     full, value, value, v, v / 0.45359237);
+        }
         break;
     case CIO_LONG: {
         if ((st = cp_units_parse(value, CP_DIM_NONE, c->g, &v, err)) != CP_OK)
@@ -388,6 +413,32 @@ static cp_status cio_set(cp_case *c, const cio_key *k, const char *value, cio_tr
                                 "expected a whole number in [1, 1e9], found \"%s\"", value);
         long l = (long)v;
         memcpy(field, &l, sizeof l);
+        break;
+    }
+    case CIO_PUBNOTE: {
+        /* replace the key's line of published.notes */
+        char key[64];
+        snprintf(key, sizeof key, "%.*s", (int)(strlen(k->name) - 5), k->name);
+        char *notes = c->published.notes;
+        char rest[CP_NOTES_MAX] = "";
+        size_t kl = strlen(key), o = 0;
+        for (const char *l = notes; *l;) {
+            const char *end = strchr(l, '\n');
+            size_t len = end ? (size_t)(end - l) + 1 : strlen(l);
+            if (!(strncmp(l, key, kl) == 0 && l[kl] == '\t') && o + len < sizeof rest) {
+                memcpy(rest + o, l, len);
+                o += len;
+            }
+            l += len;
+        }
+        rest[o] = '\0';
+        if (strchr(value, '\t'))
+            return cp_error_set(err, CP_ERR_INPUT, "expected text without tabs");
+        int w = snprintf(notes, CP_NOTES_MAX, "%s%s\t%s\n", rest, key, value);
+        if (w < 0 || (size_t)w >= CP_NOTES_MAX)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "the [paper] notes together exceed %d characters",
+                                CP_NOTES_MAX - 1);
         break;
     }
     case CIO_INTEGRATOR: {
@@ -894,8 +945,81 @@ static void cio_file_defaults(cp_case *c)
     cp_sim_opts_default(&c->sim);
 }
 
+/* What the case holds for key k before an override: the text of the last
+ * assignment taken from an earlier place, else the default value. */
+static void cio_prior_text(const cp_case *c, const cio_key *k, const cio_source *src,
+                           size_t s_end, size_t i_end, char *buf, size_t n)
+{
+    const char *last = NULL;
+    for (size_t s = 0; s <= s_end; s++)
+        for (size_t i = 0; i < src[s].list->n && (s < s_end || i < i_end); i++) {
+            const cio_assign *a = &src[s].list->v[i];
+            int same = a->key == k || (cio_is_mass_key(a->key) && cio_is_mass_key(k) &&
+                                       a->key->off == k->off);
+            if (same && cio_takes(&src[s], a))
+                last = a->value;
+        }
+    if (last) {
+        snprintf(buf, n, "%s", last);
+        return;
+    }
+    const char *field = (const char *)c + k->off;
+    double v;
+    switch (k->kind) {
+    case CIO_STR:
+    case CIO_NAME: snprintf(buf, n, "default \"%s\"", field); break;
+    case CIO_OPT:
+    case CIO_OPT_IN_G: {
+        cp_opt o;
+        memcpy(&o, field, sizeof o);
+        if (o.set)
+            snprintf(buf, n, "default %.6g", o.value);
+        else
+            snprintf(buf, n, "not set");
+        break;
+    }
+    case CIO_LONG: {
+        long l;
+        memcpy(&l, field, sizeof l);
+        snprintf(buf, n, "default %ld", l);
+        break;
+    }
+    case CIO_INTEGRATOR: snprintf(buf, n, "default"); break;
+    case CIO_PUBNOTE: snprintf(buf, n, "not set"); break;
+    case CIO_G: snprintf(buf, n, "default %.6g m/s^2", c->g); break;
+    default:
+        memcpy(&v, field, sizeof v);
+        snprintf(buf, n, "default %.6g (SI)", v);
+        break;
+    }
+}
+
+/* Record an override of case ci in cs (and in the case's overridden list). */
+static cp_status cio_note_override(cp_caseset *cs, size_t ci, cp_case *c, const cio_key *k,
+                                   const cio_assign *a, const char *replaced, cp_error *err)
+{
+    if (!cs)
+        return CP_OK;
+    cp_override *no = realloc(cs->overrides, (cs->n_overrides + 1) * sizeof *no);
+    if (!no)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory recording the overrides");
+    cs->overrides = no;
+    cp_override *o = &no[cs->n_overrides++];
+    memset(o, 0, sizeof *o);
+    o->case_index = ci;
+    cio_key_full(k, o->key, sizeof o->key);
+    snprintf(o->scope, sizeof o->scope, "%s", a->scope);
+    snprintf(o->value, sizeof o->value, "%s", a->value);
+    snprintf(o->replaced, sizeof o->replaced, "%s", replaced);
+    if (!strstr(c->overridden, o->key)) {
+        size_t l = strlen(c->overridden);
+        snprintf(c->overridden + l, sizeof c->overridden - l, "%s%s", l ? ", " : "", o->key);
+    }
+    return CP_OK;
+}
+
 static cp_status cio_build(cp_case *c, int from_file, const char *path, const cio_source *src,
-                           size_t n_src, cp_error *err)
+                           size_t n_src, cp_caseset *cs, size_t ci, cp_error *err)
 {
     cio_track t;
     memset(&t, 0, sizeof t);
@@ -911,8 +1035,14 @@ static cp_status cio_build(cp_case *c, int from_file, const char *path, const ci
                 const cio_assign *a = &src[s].list->v[i];
                 if ((a->key->kind == CIO_G) != (pass == 0) || !cio_takes(&src[s], a))
                     continue;
+                char replaced[256] = "";
+                if (a->line == 0)
+                    cio_prior_text(c, a->key, src, s, i, replaced, sizeof replaced);
                 if ((st = cio_set(c, a->key, a->value, &t, a->line, err)) != CP_OK)
                     return cio_where(err, path ? path : "", a);
+                if (a->line == 0 &&
+                    (st = cio_note_override(cs, ci, c, a->key, a, replaced, err)) != CP_OK)
+                    return st;
             }
     if (from_file) {
         static const struct { unsigned bit; const char *key, *what; } need[] = {
@@ -1104,7 +1234,7 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
     }
     if (st == CP_OK) {
         cio_source base_src[2] = {{&r.base, 0, 0, NULL}, {&cli, 0, 0, base_name}};
-        st = cio_build(&out->cases[0], path != NULL, path, base_src, 2, err);
+        st = cio_build(&out->cases[0], path != NULL, path, base_src, 2, out, 0, err);
         if (st == CP_OK) {
             cp_case *c = &out->cases[0];
             snprintf(c->name, sizeof c->name, "%s", base_name);
@@ -1118,7 +1248,7 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
                              {&s->sets, 0, 0, NULL},
                              {&cli, 0, 0, s->name}};
         cp_case *c = &out->cases[1 + i];
-        st = cio_build(c, 1, path, src, 3, err);
+        st = cio_build(c, 1, path, src, 3, out, 1 + i, err);
         if (st == CP_OK) {
             snprintf(c->name, sizeof c->name, "%s", s->name);
             if ((st = cp_case_validate(c, err)) != CP_OK)
@@ -1139,6 +1269,7 @@ void cp_caseset_free(cp_caseset *cs)
     if (!cs)
         return;
     free(cs->cases);
+    free(cs->overrides);
     memset(cs, 0, sizeof *cs);
 }
 
@@ -1148,4 +1279,95 @@ const cp_case *cp_caseset_find(const cp_caseset *cs, const char *name)
         if (strcmp(cs->cases[i].name, name) == 0)
             return &cs->cases[i];
     return NULL;
+}
+
+/* ---- canonical text of a case ----------------------------------------------- */
+
+static int cio_canon_append(char **buf, size_t *len, size_t *cap, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 4, 5)))
+#endif
+    ;
+
+static int cio_canon_append(char **buf, size_t *len, size_t *cap, const char *fmt, ...)
+{
+    for (;;) {
+        va_list ap;
+        va_start(ap, fmt);
+        int w = vsnprintf(*buf + *len, *cap - *len, fmt, ap);
+        va_end(ap);
+        if (w < 0)
+            return -1;
+        if ((size_t)w < *cap - *len) {
+            *len += (size_t)w;
+            return 0;
+        }
+        size_t nc = *cap * 2 + (size_t)w;
+        char *nb = realloc(*buf, nc);
+        if (!nb)
+            return -1;
+        *buf = nb;
+        *cap = nc;
+    }
+}
+
+cp_status cp_case_canonical(const cp_case *c, char **out, size_t *len_out, cp_error *err)
+{
+    size_t cap = 4096, len = 0;
+    char *buf = malloc(cap);
+    *out = NULL;
+    *len_out = 0;
+    if (!buf)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+    buf[0] = '\0';
+    int bad = cio_canon_append(&buf, &len, &cap, "name = %s\n", c->name);
+    for (size_t i = 0; i < CIO_NKEYS && !bad; i++) {
+        const cio_key *k = &cio_keys[i];
+        if (k->kind == CIO_NAME || k->kind == CIO_WEIGHT || k->kind == CIO_PUBNOTE)
+            continue; /* the name leads; a weight is the mass; notes below */
+        char full[64];
+        cio_key_full(k, full, sizeof full);
+        const char *field = (const char *)c + k->off;
+        double v;
+        cp_opt o;
+        long l;
+        switch (k->kind) {
+        case CIO_STR:
+            /* text with its line breaks written as \n, so one key is one line */
+            bad |= cio_canon_append(&buf, &len, &cap, "%s = \"", full);
+            for (const char *p = field; *p && !bad; p++)
+                bad |= *p == '\n'  ? cio_canon_append(&buf, &len, &cap, "\\n")
+                       : *p == '\\' ? cio_canon_append(&buf, &len, &cap, "\\\\")
+                                     : cio_canon_append(&buf, &len, &cap, "%c", *p);
+            bad |= cio_canon_append(&buf, &len, &cap, "\"\n");
+            break;
+        case CIO_OPT:
+        case CIO_OPT_IN_G:
+            memcpy(&o, field, sizeof o);
+            bad |= o.set ? cio_canon_append(&buf, &len, &cap, "%s = %.17g\n", full, o.value)
+                         : cio_canon_append(&buf, &len, &cap, "%s = unset\n", full);
+            break;
+        case CIO_LONG:
+            memcpy(&l, field, sizeof l);
+            bad |= cio_canon_append(&buf, &len, &cap, "%s = %ld\n", full, l);
+            break;
+        case CIO_INTEGRATOR:
+            bad |= cio_canon_append(&buf, &len, &cap, "%s = %s\n", full,
+                                    c->sim.integrator == CP_INTEGRATOR_RKG ? "rkg" : "arkode");
+            break;
+        default:
+            memcpy(&v, field, sizeof v);
+            bad |= cio_canon_append(&buf, &len, &cap, "%s = %.17g\n", full, v);
+            break;
+        }
+    }
+    if (!bad)
+        bad |= cio_canon_append(&buf, &len, &cap, "paper.notes = \"%s\"\n", c->published.notes);
+    if (bad) {
+        free(buf);
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+    }
+    *out = buf;
+    *len_out = len;
+    return CP_OK;
 }

@@ -14,12 +14,18 @@ static const cp_qty qtys[] = {
     {"dv2", "Δv₂, m/s", CP_DIM_SPEED, "m/s", 3},
     {"v10", "v₁₀, m/s", CP_DIM_SPEED, "m/s", 3},
     {"dv1", "Δv₁, m/s", CP_DIM_SPEED, "m/s", 3},
+    {"dv1peak", "Δv₁ peak (largest during contact), m/s", CP_DIM_SPEED, "m/s", 3},
+    {"tdv1peak", "time of Δv₁ peak, s", CP_DIM_TIME, "s", 4},
+    {"dv2peak", "Δv₂ peak (largest during contact), m/s", CP_DIM_SPEED, "m/s", 3},
     {"dt", "Δt, s", CP_DIM_TIME, "s", 4},
     {"e", "e", CP_DIM_NONE, "", 3},
     {"pf", "P_f, N·s", CP_DIM_IMPULSE, "N.s", 0},
     {"peak1", "peak accel. struck car, g", CP_DIM_ACCEL, "g", 3},
     {"avg1", "average accel. struck, g", CP_DIM_ACCEL, "g", 3},
     {"ratio1", "peak / average, struck", CP_DIM_NONE, "", 2},
+    {"avg1p", "average accel. struck to Δv₁ peak, g", CP_DIM_ACCEL, "g", 3},
+    {"ratio1p", "peak / average to Δv₁ peak, struck", CP_DIM_NONE, "", 2},
+    {"pfheld", "P_f held at rest (static part), N·s", CP_DIM_IMPULSE, "N.s", 0},
     {"tpeak1", "time of peak, struck, s", CP_DIM_TIME, "s", 4},
     {"peak2", "peak accel. striking car, g", CP_DIM_ACCEL, "g", 3},
     {"avg2", "average accel. striking, g", CP_DIM_ACCEL, "g", 3},
@@ -79,6 +85,13 @@ static int run_value(const cp_case *c, const cp_run *r, const cp_qty *q, double 
     else if (is(q, "v10")) *v = c->struck.speed;
     else if (is(q, "dv1")) *v = r->dv1;
     else if (is(q, "dv2")) *v = r->dv2;
+    else if (is(q, "dv1peak")) *v = r->dv1_peak;
+    else if (is(q, "tdv1peak")) *v = r->t_dv1_peak;
+    else if (is(q, "dv2peak")) *v = r->dv2_peak;
+    else if (is(q, "avg1p")) *v = r->avg_accel1_pulse;
+    else if (is(q, "ratio1p") && isfinite(r->ratio1_pulse)) *v = r->ratio1_pulse;
+    else if (is(q, "ratio1p")) return 0;
+    else if (is(q, "pfheld")) *v = r->pf_static1 + r->pf_static2;
     else if (is(q, "dt")) *v = r->dt;
     else if (is(q, "e")) *v = r->e;
     else if (is(q, "pf")) *v = r->pf1 + r->pf2;
@@ -265,7 +278,9 @@ typedef enum src_kind {
     SRC_PAGE,
     SRC_SCEN_TEXT,  /* scenario.title, struck.name, ... */
     SRC_SCEN_NUM,   /* struck.mass, contact.k, ... */
-    SRC_MODEL       /* nonlinear.dv1, ... */
+    SRC_MODEL,      /* nonlinear.dv1, ... */
+    SRC_COUNTER,    /* table.next, figure.next: numbers tables and figures get */
+    SRC_SENTENCE    /* summary.struck_dv: words built from the analysis */
 } src_kind;
 
 typedef struct field_def {
@@ -284,6 +299,14 @@ static const field_def defs[] = {
     {"template.sha256", SRC_META_TEXT, CP_DIM_NONE, "", 0},
     {"report.analyst", SRC_META_TEXT, CP_DIM_NONE, "", 0},
     {"report.firm", SRC_META_TEXT, CP_DIM_NONE, "", 0},
+    {"report.case_number", SRC_META_TEXT, CP_DIM_NONE, "", 0},
+    {"report.draft", SRC_META_TEXT, CP_DIM_NONE, "", 0},
+    {"summary.struck_dv", SRC_SENTENCE, CP_DIM_NONE, "", 0},
+    {"table.next", SRC_COUNTER, CP_DIM_NONE, "", 0},
+    {"table.next+1", SRC_COUNTER, CP_DIM_NONE, "", 1},
+    {"table.next+2", SRC_COUNTER, CP_DIM_NONE, "", 2},
+    {"figure.next", SRC_COUNTER, CP_DIM_NONE, "", 0},
+    {"figure.next+3", SRC_COUNTER, CP_DIM_NONE, "", 3},
     {"report.date", SRC_META_TEXT, CP_DIM_NONE, "", 0},
     {"report.title", SRC_META_TEXT, CP_DIM_NONE, "", 0},
     {"crashpulse.version", SRC_META_TEXT, CP_DIM_NONE, "", 0},
@@ -375,7 +398,8 @@ static cp_status parse_ph(const char *body, size_t len, int pages_ok, ph *p, cp_
                                 "placeholder {%s} is only available in @header and @footer",
                                 p->name);
         int text = p->def->src == SRC_META_TEXT || p->def->src == SRC_SCEN_TEXT ||
-                   p->def->src == SRC_PAGE;
+                   p->def->src == SRC_PAGE || p->def->src == SRC_COUNTER ||
+                   p->def->src == SRC_SENTENCE;
         if (text && (p->has_unit || p->decimals >= 0))
             return cp_error_set(err, CP_ERR_INPUT,
                                 "placeholder {%.*s}: %s is text and takes no unit or decimals",
@@ -483,6 +507,8 @@ static const char *meta_text(const cp_report_meta *m, const char *name)
     else if (strcmp(name, "template.sha256") == 0) v = m->template_sha256;
     else if (strcmp(name, "report.analyst") == 0) v = m->analyst;
     else if (strcmp(name, "report.firm") == 0) v = m->firm;
+    else if (strcmp(name, "report.case_number") == 0) v = m->case_number;
+    else if (strcmp(name, "report.draft") == 0) v = m->draft;
     else if (strcmp(name, "report.date") == 0) v = m->date;
     else if (strcmp(name, "report.title") == 0) v = m->title;
     else if (strcmp(name, "crashpulse.version") == 0) v = m->version;
@@ -520,6 +546,29 @@ static void format_num(double v, cp_dim dim, const ph *p, const char *default_un
     cp_field_number(x, d, out, n);
 }
 
+/* The struck car's speed change for a summary sentence: the peak value
+ * where braking took part of it back during contact (MODEL.md). */
+static void struck_dv_sentence(const cp_analysis *a, char *out, size_t n)
+{
+    const cp_run *r = &a->nonlinear;
+    char v[32], kmh[32], mph[32], t[32], end[32];
+    cp_field_number(r->dv1_peak, 3, v, sizeof v);
+    cp_field_number(r->dv1_peak * 3.6, 2, kmh, sizeof kmh);
+    cp_field_number(r->dv1_peak * 3600.0 / 1609.344, 2, mph, sizeof mph);
+    if (fabs(r->dv1_peak - r->dv1) <= 1e-3 + 0.01 * fabs(r->dv1_peak)) {
+        snprintf(out, n, "a speed change of the struck car of %s m/s (%s km/h, %s mph)", v, kmh,
+                 mph);
+        return;
+    }
+    cp_field_number(r->t_dv1_peak, 3, t, sizeof t);
+    cp_field_number(r->dv1, 3, end, sizeof end);
+    snprintf(out, n,
+             "a peak speed change of the struck car of %s m/s (%s km/h, %s mph), reached at "
+             "t = %s s; its brakes then slowed it while the bumpers were still in contact, so "
+             "that its speed change at the end of contact is only %s m/s",
+             v, kmh, mph, t, end);
+}
+
 static void expand_one(const cp_field_ctx *ctx, const ph *p, char *out, size_t n)
 {
     const cp_report_meta *m = ctx->meta;
@@ -555,6 +604,16 @@ static void expand_one(const cp_field_ctx *ctx, const ph *p, char *out, size_t n
                            p->def->decimals, g, out, n);
             return;
         case SRC_MODEL: return;
+        case SRC_COUNTER:
+            /* the def's decimals field holds the offset from the next number */
+            snprintf(out, n, "%d",
+                     (p->name[0] == 't' ? ctx->next_table : ctx->next_figure) +
+                         p->def->decimals);
+            return;
+        case SRC_SENTENCE:
+            if (a)
+                struck_dv_sentence(a, out, n);
+            return;
         }
         return;
     }

@@ -25,6 +25,8 @@ typedef struct cp_report_meta {
     const char *case_title, *case_file, *case_sha256;
     const char *template_file, *template_sha256;
     const char *analyst, *firm, *date, *title;
+    const char *case_number;
+    const char *draft; /* a sentence when no analyst is named, else "" */
     const char *version, *rev;
     const char *solver;  /* "ARKODE ERK (adaptive, root finding)" ... */
     double rtol, atol, g;
@@ -35,6 +37,7 @@ typedef struct cp_field_ctx {
     const cp_report_meta *meta;
     const cp_analysis *a; /* the scenario placeholders refer to */
     int page, pages;      /* > 0 only while drawing headers and footers */
+    int next_table, next_figure; /* numbers the next table and figure get */
 } cp_field_ctx;
 
 /* The models of a results column. */

@@ -37,6 +37,7 @@ void cp_figure_opts_default(cp_figure_opts *o)
     o->us_units = 0;
     o->overlay_linear = 0;
     o->caption = NULL;
+    o->caption_prefix = NULL;
 }
 
 const char *cp_figure_kind_name(cp_figure_kind kind)
@@ -167,6 +168,8 @@ static double pulse_xmax(const cp_analysis *const *a, size_t n)
         const cp_history *h = &a[i]->nonlinear.hist;
         double tiny = 1e-6 * a[i]->input.g;
         dt = fmax(dt, a[i]->nonlinear.dt);
+        if (a[i]->nonlinear.second_impact)
+            dt = fmax(dt, a[i]->nonlinear.t_second_impact);
         tend = fmax(tend, h->t[h->n - 1]);
         for (size_t k = 0; k < h->n; k++)
             if (fabs(h->a1[k]) > tiny || fabs(h->a2[k]) > tiny)
@@ -221,12 +224,14 @@ static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
         const cp_analysis *a0 = a[0];
         const cp_history *ha = &a0->lin_a.run.hist;
         cp_series_style st = style(n, 1);
-        if (ha->n > 1)
+        /* an implausible law (analysis.h) would set the force scale alone
+         * and hide the pulse: left out, and the caption says why */
+        if (a0->have_lin_a && !a0->lin_a_implausible && ha->n > 1)
             TRY(add_scaled(p, ha->t, 1.0, ha->force, 1e-3, ha->n, "linear A (Eq 2, 3)", &st,
                            err));
         const cp_history *hb = &a0->lin_b.run.hist;
         st = style(n + 1, 3);
-        if (a0->have_lin_b && hb->n > 1)
+        if (a0->have_lin_b && !a0->lin_b_implausible && hb->n > 1)
             TRY(add_scaled(p, hb->t, 1.0, hb->force, 1e-3, hb->n, "linear B (simulated Δt)",
                            &st, err));
     }
@@ -417,9 +422,12 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
     if (kind == CP_FIGURE_FORCE && o->overlay_linear) {
         char b1[32], b2[32], b3[32], b4[32];
         const cp_linear *la = &a[0]->lin_a, *lb = &a[0]->lin_b;
-        cat(cap, n, " Linear A: k_L = %s kN/m, c_L = %s kN·s/m (Eq 2, 3: Δt = %s s, e = %s).",
-            num(la->k / 1e3, 1, b1, sizeof b1), num(la->c / 1e3, 2, b2, sizeof b2),
-            num(la->dt_nominal, 3, b3, sizeof b3), num(la->e_nominal, 3, b4, sizeof b4));
+        if (a[0]->have_lin_a)
+            cat(cap, n, " Linear A: k_L = %s kN/m, c_L = %s kN·s/m (Eq 2, 3: Δt = %s s, e = %s)%s.",
+                num(la->k / 1e3, 1, b1, sizeof b1), num(la->c / 1e3, 2, b2, sizeof b2),
+                num(la->dt_nominal, 3, b3, sizeof b3), num(la->e_nominal, 3, b4, sizeof b4),
+                a[0]->lin_a_implausible ? ", not drawn: its force is implausible next to "
+                                          "the nonlinear pulse" : "");
         if (a[0]->have_lin_b) {
             cat(cap, n,
                 " Linear B: k_L = %s kN/m, c_L = %s kN·s/m (Eq 2, 3: Δt = %s s, e = %s",
@@ -430,7 +438,10 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
                 cat(cap, n, "; the paper gives %s s, %s",
                     num(pb->lin_b_dt_nominal.value, 3, b1, sizeof b1),
                     num(pb->lin_b_e_nominal.value, 3, b2, sizeof b2));
-            cat(cap, n, ").");
+            cat(cap, n, ")%s.", a[0]->lin_b_implausible
+                                    ? ", not drawn: its force is implausible next to the "
+                                      "nonlinear pulse"
+                                    : "");
         } else {
             /* the reason is a paragraph of its own in the report's notes */
             cat(cap, n, " Linear B not found.");
@@ -473,18 +484,20 @@ cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size
         st = cp_figure_set_title(fig, title, err);
     }
     if (st == CP_OK) {
-        if (o->caption) {
-            st = cp_figure_set_caption(fig, o->caption, err);
+        size_t cap_n = 4096;
+        char *cap = malloc(cap_n);
+        if (!cap) {
+            st = cp_error_set(err, CP_ERR_NOMEM, "out of memory for a caption");
         } else {
-            size_t cap_n = 4096;
-            char *cap = malloc(cap_n);
-            if (!cap) {
-                st = cp_error_set(err, CP_ERR_NOMEM, "out of memory for a caption");
-            } else {
-                auto_caption(cap, cap_n, kind, a, n, o);
-                st = cp_figure_set_caption(fig, cap, err);
-                free(cap);
-            }
+            /* "Figure 3. " (a report's numbering) before the caption */
+            snprintf(cap, cap_n, "%s", o->caption_prefix ? o->caption_prefix : "");
+            size_t k = strlen(cap);
+            if (o->caption)
+                snprintf(cap + k, cap_n - k, "%s", o->caption);
+            else
+                auto_caption(cap + k, cap_n - k, kind, a, n, o);
+            st = cp_figure_set_caption(fig, cap, err);
+            free(cap);
         }
     }
     if (st != CP_OK) {

@@ -43,7 +43,10 @@ typedef struct builder {
     const cp_analysis *const *a;
     size_t n;
     cp_report_meta meta;
-    char case_sha[65], date[32], title[512], solver[160];
+    char case_sha[65], inputs_sha[65], date[32], title[512], solver[160];
+    char analyst[400], firm[CP_TITLE_MAX], case_number[CP_NAME_MAX];
+    int draft;       /* nobody named as the analyst */
+    int n_table, n_figure; /* numbers given so far */
     cp_field_ctx ctx;
     cp_hpdf *doc;
     cp_layout lay;
@@ -62,6 +65,8 @@ static int failed(const builder *b) { return b->st != CP_OK; }
 
 static void expand(builder *b, const char *text, char *out, size_t n)
 {
+    b->ctx.next_table = b->n_table + 1;
+    b->ctx.next_figure = b->n_figure + 1;
     cp_field_expand(&b->ctx, text ? text : "", out, n);
 }
 
@@ -107,6 +112,28 @@ static void put_table(builder *b, cp_table *t)
     cp_table_free(t);
 }
 
+/* "Table 3. caption" above the next table. */
+static void table_caption(builder *b, const char *caption)
+{
+    char line[600];
+    snprintf(line, sizeof line, "Table %d. %s", ++b->n_table, caption);
+    cp_layout_paragraph(&b->lay, line, CP_FONT_BOLD, TABLE_SIZE);
+}
+
+/* A solver or library diagnostic is not for a report's reader: such text
+ * is replaced by a plain sentence (the full diagnostic stays in
+ * `simulate --format json` and on stderr with --verbose). */
+static const char *plain_reason(const char *msg)
+{
+    static const char *const lib[] = {"ARKODE", "ARK_", "ERKStep", "arkStop", "SUNDIALS",
+                                      "cairo", "HPDF"};
+    for (size_t i = 0; i < sizeof lib / sizeof lib[0]; i++)
+        if (strstr(msg, lib[i]))
+            return "the search for it did not converge (a trial law could not be simulated "
+                   "to its end).";
+    return msg;
+}
+
 static const char *integrator_name(const cp_case *c)
 {
     return c->sim.integrator == CP_INTEGRATOR_RKG
@@ -129,6 +156,31 @@ static void item_provenance(builder *b)
     table_add(b, &t, CP_ROW_BODY, "Source revision (git)", CP_GIT_REV, NULL, NULL);
     table_add(b, &t, CP_ROW_BODY, "Case file", b->meta.case_file, NULL, NULL);
     table_add(b, &t, CP_ROW_BODY, "Case file SHA-256", b->meta.case_sha256, NULL, NULL);
+    table_add(b, &t, CP_ROW_BODY, "Inputs as run, SHA-256", b->inputs_sha, NULL, NULL);
+    if (b->o->command_line)
+        table_add(b, &t, CP_ROW_BODY, "Command line", b->o->command_line, NULL, NULL);
+    if (b->o->n_overrides == 0) {
+        table_add(b, &t, CP_ROW_BODY, "Overrides (--set)", "none: every input is the case file's",
+                  NULL, NULL);
+    } else {
+        /* each override once, with the values it replaced in the reported cases */
+        for (size_t i = 0; i < b->o->n_overrides && !failed(b); i++) {
+            const cp_override *ov = &b->o->overrides[i];
+            int shown = 0, dup = 0;
+            for (size_t j = 0; j < i; j++)
+                if (strcmp(b->o->overrides[j].key, ov->key) == 0 &&
+                    strcmp(b->o->overrides[j].value, ov->value) == 0 &&
+                    strcmp(b->o->overrides[j].scope, ov->scope) == 0 &&
+                    strcmp(b->o->overrides[j].replaced, ov->replaced) == 0)
+                    dup = 1;
+            if (dup)
+                continue;
+            char line[1024];
+            snprintf(line, sizeof line, "%s%s%s = %s (replaced %s)", ov->scope,
+                     ov->scope[0] ? ":" : "", ov->key, ov->value, ov->replaced);
+            table_add(b, &t, CP_ROW_BODY, shown ? "" : "Override (--set)", line, NULL, NULL);
+        }
+    }
     table_add(b, &t, CP_ROW_BODY, "Report template", b->meta.template_file, NULL, NULL);
     table_add(b, &t, CP_ROW_BODY, "Template SHA-256", b->meta.template_sha256, NULL, NULL);
     table_add(b, &t, CP_ROW_BODY, "Solver", integrator_name(c), NULL, NULL);
@@ -182,6 +234,9 @@ static void item_inputs(builder *b, const cp_analysis *an)
 {
     const cp_case *c = &an->input;
     double g = c->g;
+    char cap[300];
+    snprintf(cap, sizeof cap, "Inputs of scenario \"%s\".", c->name);
+    table_caption(b, cap);
     cp_table t;
     cp_table_init(&t, 3, TABLE_SIZE);
     t.width[0] = 0.40;
@@ -258,6 +313,13 @@ static void item_results(builder *b, const cp_tmpl_item *it, const cp_analysis *
         if (nc + 1 < CP_TABLE_MAX_COLS)
             cols[nc++] = it->cols[i];
     }
+    char cap[300];
+    snprintf(cap, sizeof cap, "Results of scenario \"%s\" (the layout of the paper's Table 1)%s.",
+             an->input.name,
+             an->lin_a_implausible || an->lin_b_implausible
+                 ? "; * marks a linear law that is implausible next to the nonlinear pulse"
+                 : "");
+    table_caption(b, cap);
     cp_table t;
     cp_table_init(&t, nc + 1, TABLE_SIZE);
     t.width[0] = nc > 4 ? 0.30 : 0.36;
@@ -265,8 +327,13 @@ static void item_results(builder *b, const cp_tmpl_item *it, const cp_analysis *
         t.width[i + 1] = (1.0 - t.width[0]) / (double)nc;
     const char *cells[CP_TABLE_MAX_COLS];
     cells[0] = "quantity";
-    for (size_t i = 0; i < nc; i++)
+    for (size_t i = 0; i < nc; i++) {
         cells[i + 1] = cp_model_col_heading(cols[i]);
+        if (cols[i] == CP_COL_LIN_A && an->lin_a_implausible)
+            cells[i + 1] = "linear A*";
+        if (cols[i] == CP_COL_LIN_B && an->lin_b_implausible)
+            cells[i + 1] = "linear B*";
+    }
     if (cp_table_add(&t, CP_ROW_HEADER, cells) != CP_OK)
         b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
     char vals[CP_TABLE_MAX_COLS][64];
@@ -292,7 +359,7 @@ static void item_results(builder *b, const cp_tmpl_item *it, const cp_analysis *
             continue;
         char msg[512];
         snprintf(msg, sizeof msg, "Linear curve %c could not be found: %s", k == 0 ? 'A' : 'B',
-                 k == 0 ? an->lin_a_msg : an->lin_b_msg);
+                 plain_reason(k == 0 ? an->lin_a_msg : an->lin_b_msg));
         cp_layout_paragraph(&b->lay, msg, CP_FONT_ITALIC, TABLE_SIZE);
     }
 }
@@ -311,12 +378,17 @@ static void pct(char *buf, size_t n, double got, double want)
 static void item_linear(builder *b, const cp_analysis *an)
 {
     const cp_published *pub = &an->input.published;
+    int paper = pub->lin_b_dt_nominal.set || pub->lin_b_e_nominal.set;
+    char cap[300];
+    snprintf(cap, sizeof cap, "Linear curves of scenario \"%s\".", an->input.name);
+    table_caption(b, cap);
     cp_table t;
-    cp_table_init(&t, 4, TABLE_SIZE);
+    cp_table_init(&t, paper ? 4 : 3, TABLE_SIZE);
     t.width[0] = 0.40;
-    t.width[1] = t.width[2] = t.width[3] = 0.20;
-    table_add(b, &t, CP_ROW_HEADER, "linear model F = c_L δ' + k_L δ (Eq 1)", "curve A",
-              "curve B", "paper, curve B");
+    t.width[1] = t.width[2] = t.width[3] = paper ? 0.20 : 0.30;
+    table_add(b, &t, CP_ROW_HEADER, "linear model F = c_L δ' + k_L δ (Eq 1)",
+              an->lin_a_implausible ? "curve A*" : "curve A",
+              an->lin_b_implausible ? "curve B*" : "curve B", paper ? "paper, curve B" : NULL);
     const cp_linear *L[2] = {an->have_lin_a ? &an->lin_a : NULL, an->have_lin_b ? &an->lin_b : NULL};
     char v[3][64];
     struct {
@@ -354,7 +426,7 @@ static void item_linear(builder *b, const cp_analysis *an)
             cp_field_number(pub->lin_b_dt_nominal.value, 3, v[2], sizeof v[2]);
         if (rows[r].which == 5 && pub->lin_b_e_nominal.set)
             cp_field_number(pub->lin_b_e_nominal.value, 3, v[2], sizeof v[2]);
-        table_add(b, &t, CP_ROW_BODY, rows[r].label, v[0], v[1], v[2]);
+        table_add(b, &t, CP_ROW_BODY, rows[r].label, v[0], v[1], paper ? v[2] : NULL);
     }
     put_table(b, &t);
 }
@@ -374,20 +446,26 @@ static const char *vehicle_word(int v)
 }
 
 /* One published value against the computed one, as numbers. */
-static void compare(builder *b, const char *what, const char *model, double got, cp_opt pub,
-                    const char *unit, int dec)
+static void compare(builder *b, const cp_published *pb, const char *key, const char *what,
+                    const char *model, double got, cp_opt pub, const char *unit, int dec)
 {
     if (!pub.set)
         return;
-    char g[64], w[64], p[64], line[512];
+    char g[64], w[64], p[64], line[1200], why[CP_NOTES_MAX];
     cp_field_number(got, dec, g, sizeof g);
     /* the paper's value as printed: no digits it does not give */
     cp_qty as_printed = {"", "", CP_DIM_NONE, "", dec};
     cp_qty_format_measured(&as_printed, pub.value, 1.0, w, sizeof w);
     pct(p, sizeof p, got, pub.value);
-    snprintf(line, sizeof line, "%s (%s) %s%s%s against the paper's %s%s%s%s%s%s", what, model,
-             g, unit[0] ? " " : "", unit, w, unit[0] ? " " : "", unit, p[0] ? " (" : "", p,
-             p[0] ? ")" : "");
+    /* a difference within the paper's rounding needs no explanation */
+    char wr[64];
+    cp_field_number(got, dec, wr, sizeof wr);
+    int same = strcmp(wr, w) == 0 || fabs(got - pub.value) <= 0.005 * fabs(pub.value);
+    int has_why = cp_published_note(pb, key, why, sizeof why);
+    snprintf(line, sizeof line, "%s (%s) %s%s%s against the paper's %s%s%s%s%s%s%s%s", what,
+             model, g, unit[0] ? " " : "", unit, w, unit[0] ? " " : "", unit, p[0] ? " (" : "",
+             p, p[0] ? ")" : "", has_why ? ": " : same ? "" : ": not explained",
+             has_why ? why : "");
     note(b, line);
 }
 
@@ -435,12 +513,31 @@ static void item_notes(builder *b, const cp_analysis *an)
         note(b, line);
     }
     if (!an->have_lin_a) {
-        snprintf(line, sizeof line, "Linear curve A not found: %s", an->lin_a_msg);
+        snprintf(line, sizeof line, "Linear curve A not found: %s", plain_reason(an->lin_a_msg));
         note(b, line);
     }
     if (!an->have_lin_b) {
-        snprintf(line, sizeof line, "Linear curve B not found: %s", an->lin_b_msg);
+        snprintf(line, sizeof line, "Linear curve B not found: %s", plain_reason(an->lin_b_msg));
         note(b, line);
+    }
+    if (an->n_warnings) {
+        cp_layout_gap(&b->lay, 4);
+        cp_layout_paragraph(&b->lay, "Warnings:", CP_FONT_BOLD, BODY_SIZE);
+        for (size_t i = 0; i < an->n_warnings; i++)
+            note(b, an->warnings[i]);
+    }
+    if (an->input.overridden[0]) {
+        snprintf(line, sizeof line,
+                 "Inputs overridden on the command line for this scenario: %s (values on the "
+                 "title page). Its title and the case file's notes were written for the file's "
+                 "inputs.",
+                 an->input.overridden);
+        note(b, line);
+    }
+    if (an->input.notes[0]) {
+        cp_layout_gap(&b->lay, 4);
+        cp_layout_paragraph(&b->lay, "Notes of the case file:", CP_FONT_BOLD, BODY_SIZE);
+        cp_layout_paragraph(&b->lay, an->input.notes, CP_FONT_REGULAR, BODY_SIZE);
     }
 
     const cp_published *p = &an->input.published;
@@ -454,25 +551,25 @@ static void item_notes(builder *b, const cp_analysis *an)
     cp_layout_paragraph(&b->lay, "Differences from the values the paper publishes:",
                         CP_FONT_BOLD, BODY_SIZE);
     double g = an->input.g;
-    compare(b, "Δt", "nonlinear", r->dt, p->dt, "s", 4);
-    compare(b, "e", "nonlinear", r->e, p->e, "", 3);
-    compare(b, "Δv₁", "nonlinear", r->dv1, p->dv1, "m/s", 3);
-    compare(b, "Δv₂", "nonlinear", r->dv2, p->dv2, "m/s", 3);
-    compare(b, "P_f", "nonlinear", r->pf1 + r->pf2, p->pf, "N·s", 0);
-    compare(b, "P", "nonlinear", r->impulse, p->impulse, "N·s", 0);
-    compare(b, "peak acceleration, struck", "nonlinear", r->peak_accel1 / g, p->peak_accel1_g,
+    compare(b, p, "dt", "Δt", "nonlinear", r->dt, p->dt, "s", 4);
+    compare(b, p, "e", "e", "nonlinear", r->e, p->e, "", 3);
+    compare(b, p, "dv1", "Δv₁", "nonlinear", r->dv1, p->dv1, "m/s", 3);
+    compare(b, p, "dv2", "Δv₂", "nonlinear", r->dv2, p->dv2, "m/s", 3);
+    compare(b, p, "pf", "P_f", "nonlinear", r->pf1 + r->pf2, p->pf, "N·s", 0);
+    compare(b, p, "impulse", "P", "nonlinear", r->impulse, p->impulse, "N·s", 0);
+    compare(b, p, "peak_accel1", "peak acceleration, struck", "nonlinear", r->peak_accel1 / g, p->peak_accel1_g,
             "g", 3);
-    compare(b, "peak acceleration, striking", "nonlinear", r->peak_accel2 / g,
+    compare(b, p, "peak_accel2", "peak acceleration, striking", "nonlinear", r->peak_accel2 / g,
             p->peak_accel2_g, "g", 3);
-    compare(b, "Δt", "impulse & momentum", m->dt, p->mom_dt, "s", 4);
-    compare(b, "e", "impulse & momentum", m->e_effective, p->mom_e, "", 3);
-    compare(b, "Δv₁", "impulse & momentum", m->dv1, p->mom_dv1, "m/s", 3);
-    compare(b, "Δv₂", "impulse & momentum", m->dv2, p->mom_dv2, "m/s", 3);
-    compare(b, "P_f", "impulse & momentum", m->pf1 + m->pf2, p->mom_pf, "N·s", 0);
+    compare(b, p, "momentum_dt", "Δt", "impulse & momentum", m->dt, p->mom_dt, "s", 4);
+    compare(b, p, "momentum_e", "e", "impulse & momentum", m->e_effective, p->mom_e, "", 3);
+    compare(b, p, "momentum_dv1", "Δv₁", "impulse & momentum", m->dv1, p->mom_dv1, "m/s", 3);
+    compare(b, p, "momentum_dv2", "Δv₂", "impulse & momentum", m->dv2, p->mom_dv2, "m/s", 3);
+    compare(b, p, "momentum_pf", "P_f", "impulse & momentum", m->pf1 + m->pf2, p->mom_pf, "N·s", 0);
     if (an->have_lin_b) {
-        compare(b, "Eq 2 nominal Δt", "linear B", an->lin_b.dt_nominal, p->lin_b_dt_nominal,
+        compare(b, p, "linear_b_dt_nominal", "Eq 2 nominal Δt", "linear B", an->lin_b.dt_nominal, p->lin_b_dt_nominal,
                 "s", 3);
-        compare(b, "Eq 3 nominal e", "linear B", an->lin_b.e_nominal, p->lin_b_e_nominal, "",
+        compare(b, p, "linear_b_e_nominal", "Eq 3 nominal e", "linear B", an->lin_b.e_nominal, p->lin_b_e_nominal, "",
                 3);
     }
 }
@@ -482,6 +579,8 @@ static void item_notes(builder *b, const cp_analysis *an)
 static void item_summary(builder *b, const cp_tmpl_item *it)
 {
     size_t nc = it->n_rows < CP_TABLE_MAX_COLS - 1 ? it->n_rows : CP_TABLE_MAX_COLS - 1;
+    table_caption(b, "Every scenario of this report, nonlinear simulation; Δv₁ peak is the "
+                     "struck car's largest speed change during contact.");
     cp_table t;
     cp_table_init(&t, nc + 1, TABLE_SIZE);
     t.width[0] = 0.34;
@@ -496,7 +595,10 @@ static void item_summary(builder *b, const cp_tmpl_item *it)
     char vals[CP_TABLE_MAX_COLS][64];
     for (size_t s = 0; s < b->n && !failed(b); s++) {
         const cp_analysis *an = b->a[s];
-        cells[0] = an->input.title[0] ? an->input.title : an->input.name;
+        char name[CP_TITLE_MAX + 64];
+        snprintf(name, sizeof name, "%s%s", an->input.title[0] ? an->input.title : an->input.name,
+                 an->input.overridden[0] ? " (overridden)" : "");
+        cells[0] = name;
         for (size_t i = 0; i < nc; i++) {
             double v;
             if (cp_qty_value(an, CP_COL_NONLINEAR, it->rows[i], &v))
@@ -525,10 +627,9 @@ static void item_signature(builder *b)
     cp_canvas_move_to(cv, x + W * 0.65, y + 26);
     cp_canvas_line_to(cv, x + W, y + 26);
     cp_canvas_stroke(cv);
-    char who[600];
-    snprintf(who, sizeof who, "%s%s%s", b->meta.analyst, b->meta.firm[0] ? ", " : "",
-             b->meta.firm);
-    cp_canvas_text(cv, x, y + 37, who[0] ? who : "Analyst", CP_FONT_REGULAR, 8.5, 0);
+    char who[800];
+    snprintf(who, sizeof who, "%s, %s", b->analyst, b->firm);
+    cp_canvas_text(cv, x, y + 37, who, CP_FONT_REGULAR, 8.5, 0);
     cp_canvas_text(cv, x + W * 0.65, y + 37, "Date", CP_FONT_REGULAR, 8.5, 0);
 }
 
@@ -554,19 +655,32 @@ static void keep_figure(builder *b, cp_figure *fig, const char *name, double w, 
     k->h = h;
 }
 
-static void item_figure(builder *b, const cp_tmpl_item *it, int per_scenario)
+/* One figure of analyses set[0..n-1] at the layout's position; part > 0
+ * numbers the parts of a figure split across several (of parts). */
+static void one_figure(builder *b, const cp_tmpl_item *it, int per_scenario,
+                       const cp_analysis *const *set, size_t n, size_t part, size_t parts,
+                       size_t first)
 {
     static const cp_figure_kind kinds[CP_TFIG_COUNT] = {
         CP_FIGURE_FORCE,      CP_FIGURE_ACCEL,   CP_FIGURE_VELOCITY,
         CP_FIGURE_CRUSH,      CP_FIGURE_HYSTERESIS, CP_FIGURE_SUMMARY,
         CP_FIGURE_STRUCK_ACCEL_OVERLAY};
     int across = it->figure == CP_TFIG_SUMMARY || it->figure == CP_TFIG_OVERLAY;
-    const cp_analysis *const *set = across ? b->a : &b->a[b->scenario];
-    size_t n = across ? b->n : 1;
-    char caption[2048] = "";
+    char caption[2048] = "", prefix[64];
     if (it->text)
         expand(b, it->text, caption, sizeof caption);
-    cp_figure_opts fo = {b->t->us_units, it->figure == CP_TFIG_FORCE, caption[0] ? caption : NULL};
+    if (parts > 1) {
+        size_t k = strlen(caption);
+        snprintf(caption + k, sizeof caption - k, "%sPart %zu of %zu: scenarios %zu to %zu of %zu.",
+                 k ? " " : "", part, parts, first + 1, first + n, b->n);
+    }
+    snprintf(prefix, sizeof prefix, "Figure %d. ", ++b->n_figure);
+    cp_figure_opts fo;
+    cp_figure_opts_default(&fo);
+    fo.us_units = b->t->us_units;
+    fo.overlay_linear = it->figure == CP_TFIG_FORCE;
+    fo.caption = caption[0] ? caption : NULL;
+    fo.caption_prefix = prefix;
     cp_figure *fig = NULL;
     cp_error ferr;
     if (cp_figure_build(kinds[it->figure], set, n, &fo, &fig, &ferr) != CP_OK) {
@@ -589,7 +703,9 @@ static void item_figure(builder *b, const cp_tmpl_item *it, int per_scenario)
         return;
     }
     char name[160];
-    if (across || !per_scenario)
+    if (across && parts > 1)
+        snprintf(name, sizeof name, "all-%s-%zu", cp_tmpl_figure_name(it->figure), part);
+    else if (across || !per_scenario)
         snprintf(name, sizeof name, "%s-%s", across ? "all" : b->a[b->scenario]->input.name,
                  cp_tmpl_figure_name(it->figure));
     else
@@ -602,6 +718,98 @@ static void item_figure(builder *b, const cp_tmpl_item *it, int per_scenario)
             return;
         }
     keep_figure(b, fig, name, W, H);
+}
+
+/* A figure across scenarios takes at most CP_FIGURE_MAX_ANALYSES: more are
+ * split evenly into as many figures as needed, each saying which it shows. */
+static void item_figure(builder *b, const cp_tmpl_item *it, int per_scenario)
+{
+    int across = it->figure == CP_TFIG_SUMMARY || it->figure == CP_TFIG_OVERLAY;
+    if (!across) {
+        one_figure(b, it, per_scenario, &b->a[b->scenario], 1, 1, 1, b->scenario);
+        return;
+    }
+    size_t parts = (b->n + CP_FIGURE_MAX_ANALYSES - 1) / CP_FIGURE_MAX_ANALYSES;
+    size_t per = (b->n + parts - 1) / parts;
+    for (size_t k = 0; k < parts && !failed(b); k++) {
+        size_t first = k * per, n = b->n - first < per ? b->n - first : per;
+        one_figure(b, it, per_scenario, &b->a[first], n, k + 1, parts, first);
+    }
+}
+
+/* ---- assumptions and references -------------------------------------------- */
+
+static void item_assumptions(builder *b)
+{
+    int braked = 0, fast = 0, lin_b = 0, creep = 0;
+    double vmax = 0.0;
+    for (size_t i = 0; i < b->n; i++) {
+        const cp_case *c = &b->a[i]->input;
+        double vc = c->striking.speed - c->struck.speed;
+        braked |= c->struck.brake > 0.0 || c->striking.brake > 0.0;
+        fast |= vc > CP_CALIBRATED_SPEED;
+        vmax = fmax(vmax, vc);
+        lin_b |= b->a[i]->have_lin_b;
+        for (size_t k = 0; k < b->a[i]->nonlinear.n_events; k++)
+            creep |= b->a[i]->nonlinear.events[k].kind == CP_EV_CREEP_STOP;
+    }
+    note(b, "The impact is one-dimensional and collinear: both vehicles move along one line, "
+            "with no rotation, pitch or lateral motion, and each vehicle is a single rigid mass "
+            "(no suspension, seat or occupant).");
+    note(b, "The bumpers' contact force is the nonlinear law of the paper (Eq 6, 7); its "
+            "coefficients k and c'_d and exponents a, b, c, d are inputs of the case, not "
+            "measured for these vehicles unless the case says so.");
+    note(b, braked ? "Braking is Coulomb tire drag (Eq 4, 5): a force f m g against the motion "
+                     "while a vehicle slides, static friction up to the same limit while it is "
+                     "held at rest; the coefficient does not change with speed."
+                   : "No vehicle is braked: the tires exert no force during the impact.");
+    char line[600];
+    snprintf(line, sizeof line,
+             "The model's coefficients come from tests at closing speeds of 0 to %.1f m/s "
+             "(15 ft/s; paper Fig 3). %s",
+             CP_CALIBRATED_SPEED,
+             fast ? "At least one scenario is faster: its results are an extrapolation."
+                  : "Every scenario of this report lies within that range.");
+    note(b, line);
+    (void)vmax;
+    note(b, "Linear curve A takes k_L and c_L from the closed-form half period and restitution "
+            "of a free oscillator (Eq 2, 3); curve B is the linear law whose simulated pulse, "
+            "which ends when the force returns to zero, has the target duration and "
+            "restitution. Neither is a description of the vehicles; they show what a linear "
+            "spring-damper would imply.");
+    if (lin_b || braked)
+        note(b, "Impulse and momentum treats the impact as instantaneous with the given duration "
+                "and restitution; tire friction acts over that duration at its sliding value.");
+    if (creep)
+        note(b, "Where a braked vehicle is pushed at its friction limit, the run ends the "
+                "contact once it creeps slower than sim.rest_speed; the duration depends on "
+                "that setting.");
+    note(b, "Results are those of the numerical model at the stated tolerances; the "
+            "uncertainty of the inputs is not propagated in this report.");
+}
+
+static void item_references(builder *b)
+{
+    note(b, "R. M. Brach, \"Modeling of Low-Speed, Front-to-Rear Vehicle Impacts\", SAE "
+            "Technical Paper 2003-01-0491, SAE International, 2003.");
+    /* each source a case cites, once */
+    for (size_t i = 0; i < b->n; i++) {
+        const char *refs = b->a[i]->input.references;
+        for (const char *l = refs; *l;) {
+            const char *end = strchr(l, '\n');
+            size_t len = end ? (size_t)(end - l) : strlen(l);
+            int dup = 0;
+            for (size_t j = 0; j < i && !dup; j++)
+                if (strcmp(b->a[j]->input.references, refs) == 0)
+                    dup = 1;
+            if (len > 0 && !dup) {
+                char line[CP_NOTES_MAX];
+                snprintf(line, sizeof line, "%.*s", (int)len, l);
+                note(b, line);
+            }
+            l += len + (end ? 1 : 0);
+        }
+    }
 }
 
 /* ---- the walk ----------------------------------------------------------------- */
@@ -635,6 +843,8 @@ static void run_item(builder *b, const cp_tmpl_item *it, int per_scenario)
         break;
     case CP_ITEM_SPACE: cp_layout_gap(&b->lay, it->height); break;
     case CP_ITEM_SIGNATURE: item_signature(b); break;
+    case CP_ITEM_ASSUMPTIONS: item_assumptions(b); break;
+    case CP_ITEM_REFERENCES: item_references(b); break;
     }
     free(text);
 }
@@ -721,16 +931,71 @@ static cp_status build(builder *b, unsigned char **pdf, size_t *len)
         snprintf(b->case_sha, sizeof b->case_sha, "(built-in default case, no file)");
     }
     cp_prov_date_text(o->date, b->date, sizeof b->date);
+    /* the inputs as run: every analysed case's canonical text, in order */
+    {
+        size_t tot = 0, cap = 0;
+        unsigned char *all = NULL;
+        for (size_t i = 0; i < b->n; i++) {
+            char *txt = NULL;
+            size_t tl = 0;
+            cp_status st = cp_case_canonical(&b->a[i]->input, &txt, &tl, b->err);
+            if (st != CP_OK) {
+                free(all);
+                return st;
+            }
+            if (tot + tl > cap) {
+                size_t nc = (tot + tl) * 2;
+                unsigned char *na = realloc(all, nc);
+                if (!na) {
+                    free(txt);
+                    free(all);
+                    return cp_error_set(b->err, CP_ERR_NOMEM, "out of memory");
+                }
+                all = na;
+                cap = nc;
+            }
+            memcpy(all + tot, txt, tl);
+            tot += tl;
+            free(txt);
+        }
+        cp_prov_sha256_hex(all, tot, b->inputs_sha);
+        free(all);
+    }
+    /* who signs: the command line, else the case's [report], else the
+     * template; nothing: obvious placeholders, and the report is a draft */
+    const cp_report_info *ri = &base->report;
+    const char *an = o->analyst ? o->analyst : ri->analyst[0] ? ri->analyst : t->analyst;
+    const char *cr = o->credentials ? o->credentials : ri->credentials;
+    const char *fi = o->firm ? o->firm : ri->firm[0] ? ri->firm : t->firm;
+    const char *cn = o->case_number ? o->case_number : ri->case_number;
+    b->draft = !an[0];
+    snprintf(b->analyst, sizeof b->analyst, "%s%s%s", an[0] ? an : "[analyst name]",
+             cr[0] ? ", " : "", cr);
+    snprintf(b->firm, sizeof b->firm, "%s", fi[0] ? fi : "[firm]");
+    snprintf(b->case_number, sizeof b->case_number, "%s", cn[0] ? cn : "[case number]");
     snprintf(b->solver, sizeof b->solver, "%s", integrator_name(base));
     m->case_title = base->case_title[0] ? base->case_title
                     : base->title[0]    ? base->title
                                         : base->name;
+    int any_override = 0;
+    for (size_t i = 0; i < b->n; i++)
+        any_override |= b->a[i]->input.overridden[0] != '\0';
+    char case_title[CP_TITLE_MAX + 64];
+    if (any_override) {
+        /* the file's title describes the file's inputs, not the run's */
+        snprintf(case_title, sizeof case_title, "%s (inputs overridden)", m->case_title);
+        m->case_title = case_title;
+    }
     m->case_file = o->case_path ? o->case_path : "(built-in default case)";
     m->case_sha256 = b->case_sha;
     m->template_file = t->path;
     m->template_sha256 = t->sha256;
-    m->analyst = t->analyst;
-    m->firm = t->firm;
+    m->analyst = b->analyst;
+    m->firm = b->firm;
+    m->case_number = b->case_number;
+    m->draft = b->draft ? "DRAFT: no analyst is named (give [report] analyst in the case or "
+                          "--analyst); not for signature."
+                        : "";
     m->date = b->date;
     m->version = CP_VERSION;
     m->rev = CP_GIT_REV;
@@ -759,8 +1024,7 @@ static cp_status build(builder *b, unsigned char **pdf, size_t *len)
     if (!failed(b)) {
         char creator[64], author[600], subject[600], keywords[1024] = "";
         snprintf(creator, sizeof creator, "crashpulse %s", CP_VERSION);
-        snprintf(author, sizeof author, "%s%s%s", t->analyst, t->firm[0] && t->analyst[0] ? ", " : "",
-                 t->firm);
+        snprintf(author, sizeof author, "%s, %s", b->analyst, b->firm);
         expand(b, t->subject, subject, sizeof subject);
         for (size_t i = 0; i < b->n; i++) {
             size_t k = strlen(keywords);

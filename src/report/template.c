@@ -368,6 +368,8 @@ static const struct body_directive {
     {"notes", CP_ITEM_NOTES, ARG_NONE},          {"summary", CP_ITEM_SUMMARY, ARG_OPTIONAL},
     {"newpage", CP_ITEM_NEWPAGE, ARG_NONE},      {"space", CP_ITEM_SPACE, ARG_TEXT},
     {"signature", CP_ITEM_SIGNATURE, ARG_NONE},
+    {"assumptions", CP_ITEM_ASSUMPTIONS, ARG_NONE},
+    {"references", CP_ITEM_REFERENCES, ARG_NONE},
 };
 
 static cp_status directive(parser *p, const char *line)
@@ -462,7 +464,7 @@ static cp_status directive(parser *p, const char *line)
                     "unknown directive @%s; expected a setting (@analyst @firm @paper "
                     "@document @subject @header @footer @units), @section, or one of @title "
                     "@heading @subheading @provenance @inputs @results @linear @figure @notes "
-                    "@summary @newpage @space @signature", name);
+                    "@summary @newpage @space @signature @assumptions @references", name);
     if (!p->sec)
         return perr(p, "@%s before the first @section", name);
     if (bd->arg == ARG_NONE && *arg)

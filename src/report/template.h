@@ -41,7 +41,9 @@ typedef enum cp_tmpl_item_kind {
     CP_ITEM_SUMMARY,     /* one row per scenario */
     CP_ITEM_NEWPAGE,
     CP_ITEM_SPACE,       /* vertical gap, points */
-    CP_ITEM_SIGNATURE    /* signature and date lines for the analyst */
+    CP_ITEM_SIGNATURE,   /* signature and date lines for the analyst */
+    CP_ITEM_ASSUMPTIONS, /* assumptions and limitations, from the model and the cases */
+    CP_ITEM_REFERENCES   /* the paper and every source the cases cite */
 } cp_tmpl_item_kind;
 
 typedef enum cp_tmpl_figure {
