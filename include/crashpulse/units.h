@@ -8,7 +8,23 @@
  *     // k = 72969.3... N/m; a bare number ("73000") is taken as SI.
  *
  * Spellings: products may be written with a middle dot, '*', '-' or a space
- * ("N·s/m²", "N*s/m2", "kN-s/m^2", "lb s/ft^2"); powers with or without '^'.
+ * ("N·s/m²", "N*s/m2", "kN-s/m^2", "lb s/ft^2"); powers with or without '^',
+ * or as a repeated divisor ("ft/s/s"). Informal spellings are read as the
+ * unit they name: sec and secs as s, msec as ms, hr as h (km/hr), lbs as lb,
+ * fps as ft/s, kph and kmh as km/h, G, gs, Gs, g's and G's as g.
+ * Case: US customary and informal symbols (lb, lbs, lbm, lbf, ft, in, mph,
+ * fps, kph, kmh, hr, sec, secs) are matched in any case ("MPH", "LBS/IN"),
+ * and in a unit that has one the seconds may be written S ("FT/S",
+ * "LB-S/FT^2"). SI symbols and prefixes are case-sensitive: "Mm", "MS", "n"
+ * and "kn" (the knot) are refused, not read as mm, ms, N or kN; the one
+ * exception is "KN", read as kN (no unit is written KN). msec is
+ * lower-case only ("Msec" would be mega).
+ * "lb" (and "lbs") is a pound mass for a mass and a pound-force for a force
+ * (a weight), as in lb/ft and lb·s/ft². "g" is standard gravity's symbol for
+ * an acceleration, never a gram: "5 g" for a mass is refused.
+ * A refused unit's message names what was expected and what was found, lists
+ * what the dimension accepts and suggests the nearest accepted unit of that
+ * dimension ("unknown unit 'kmph' ... (did you mean 'km/h'?)").
  * lbf = 0.45359237 kg x 9.80665 m/s^2 always (standard gravity); the g
  * argument only converts weights given for a mass and accelerations in g.
  * Numbers are read in the "C" locale's format whatever the locale ('.' is the

@@ -8,6 +8,13 @@
  * with g_n, never with the case's g; only a weight given as the mass of a
  * vehicle (m = W/g) and accelerations in "g" use the g passed in.
  *
+ * A unit is read in two steps. units_canonical brings the spelling to one
+ * form (separators and powers normalised, each symbol through units_symbols,
+ * which also holds the case rule), then units_find looks that form up in
+ * units_table under the dimension expected. Both are tables: a new spelling
+ * is a row, not a special case. A unit not found gets the nearest unit of the
+ * expected dimension suggested (units_suggest).
+ *
  * Numbers are read by a strict scanner (sign, digits, one point, exponent),
  * and only the scanned characters are handed to strtod. strtod honours
  * LC_NUMERIC; crashpulse never calls setlocale, so that is the "C" locale and
@@ -31,95 +38,144 @@
 #define UNITS_MPH 0.44704           /* m/s, exact */
 
 #define UNITS_TEXT_MAX 64
+#define UNITS_TOKENS_MAX 16
 
+/* Units, each under its canonical spelling (see units_canonical): products
+ * written with '.', powers as trailing digits, every symbol in its canonical
+ * form. Within a dimension the preferred spelling of a quantity comes first:
+ * suggestions for a misspelt unit go to the first of equally near entries.
+ * A spelling may appear under two dimensions ("lb": a mass, and a force
+ * where a weight is meant); the expected dimension picks the entry. */
 typedef struct units_entry {
-    const char *name; /* normalised spelling (see units_normalise) */
+    const char *name;  /* canonical spelling */
+    const char *shown; /* how messages write it */
     cp_dim dim;
-    double factor;    /* SI per unit */
-    int is_g;         /* factor is the g passed in ("g" as acceleration) */
+    double factor;     /* SI per unit */
+    int is_g;          /* factor is the g passed in ("g" as acceleration) */
 } units_entry;
 
-/* Normalised spellings: products written with '.', powers without '^'. */
 static const units_entry units_table[] = {
-    {"kg", CP_DIM_MASS, 1.0, 0},
-    {"lb", CP_DIM_MASS, UNITS_LB, 0},
-    {"lbm", CP_DIM_MASS, UNITS_LB, 0},
-    {"lbs", CP_DIM_MASS, UNITS_LB, 0},
-    {"N", CP_DIM_FORCE, 1.0, 0},
-    {"kN", CP_DIM_FORCE, 1e3, 0},
-    {"lbf", CP_DIM_FORCE, UNITS_LBF, 0},
-    {"m/s", CP_DIM_SPEED, 1.0, 0},
-    {"km/h", CP_DIM_SPEED, 1.0 / 3.6, 0},
-    {"km/hr", CP_DIM_SPEED, 1.0 / 3.6, 0},
-    {"kph", CP_DIM_SPEED, 1.0 / 3.6, 0},
-    {"mph", CP_DIM_SPEED, UNITS_MPH, 0},
-    {"ft/s", CP_DIM_SPEED, UNITS_FT, 0},
-    {"m", CP_DIM_LENGTH, 1.0, 0},
-    {"mm", CP_DIM_LENGTH, 1e-3, 0},
-    {"cm", CP_DIM_LENGTH, 1e-2, 0},
-    {"in", CP_DIM_LENGTH, UNITS_IN, 0},
-    {"ft", CP_DIM_LENGTH, UNITS_FT, 0},
-    {"s", CP_DIM_TIME, 1.0, 0},
-    {"ms", CP_DIM_TIME, 1e-3, 0},
-    {"m/s2", CP_DIM_ACCEL, 1.0, 0},
-    {"ft/s2", CP_DIM_ACCEL, UNITS_FT, 0},
-    {"g", CP_DIM_ACCEL, 0.0, 1},
-    {"N/m", CP_DIM_STIFFNESS, 1.0, 0},
-    {"N/mm", CP_DIM_STIFFNESS, 1e3, 0},
-    {"kN/m", CP_DIM_STIFFNESS, 1e3, 0},
-    {"lb/ft", CP_DIM_STIFFNESS, UNITS_LBF / UNITS_FT, 0},
-    {"lbf/ft", CP_DIM_STIFFNESS, UNITS_LBF / UNITS_FT, 0},
-    {"lb/in", CP_DIM_STIFFNESS, UNITS_LBF / UNITS_IN, 0},
-    {"lbf/in", CP_DIM_STIFFNESS, UNITS_LBF / UNITS_IN, 0},
-    {"N.s/m2", CP_DIM_DAMPING, 1.0, 0},
-    {"kN.s/m2", CP_DIM_DAMPING, 1e3, 0},
-    {"lb.s/ft2", CP_DIM_DAMPING, UNITS_LBF / (UNITS_FT * UNITS_FT), 0},
-    {"lbf.s/ft2", CP_DIM_DAMPING, UNITS_LBF / (UNITS_FT * UNITS_FT), 0},
-    {"N.s", CP_DIM_IMPULSE, 1.0, 0},
-    {"kN.s", CP_DIM_IMPULSE, 1e3, 0},
-    {"lb.s", CP_DIM_IMPULSE, UNITS_LBF, 0},
-    {"lbf.s", CP_DIM_IMPULSE, UNITS_LBF, 0},
-    {"J", CP_DIM_ENERGY, 1.0, 0},
-    {"kJ", CP_DIM_ENERGY, 1e3, 0},
-    {"ft.lb", CP_DIM_ENERGY, UNITS_LBF * UNITS_FT, 0},
-    {"ft.lbf", CP_DIM_ENERGY, UNITS_LBF * UNITS_FT, 0},
+    {"kg", "kg", CP_DIM_MASS, 1.0, 0},
+    {"lb", "lb", CP_DIM_MASS, UNITS_LB, 0},
+    {"lbm", "lbm", CP_DIM_MASS, UNITS_LB, 0},
+    {"N", "N", CP_DIM_FORCE, 1.0, 0},
+    {"kN", "kN", CP_DIM_FORCE, 1e3, 0},
+    {"lbf", "lbf", CP_DIM_FORCE, UNITS_LBF, 0},
+    {"lb", "lb", CP_DIM_FORCE, UNITS_LBF, 0}, /* "weight = 4100 lb" */
+    {"m/s", "m/s", CP_DIM_SPEED, 1.0, 0},
+    {"km/h", "km/h", CP_DIM_SPEED, 1.0 / 3.6, 0},
+    {"mph", "mph", CP_DIM_SPEED, UNITS_MPH, 0},
+    {"ft/s", "ft/s", CP_DIM_SPEED, UNITS_FT, 0},
+    {"kph", "kph", CP_DIM_SPEED, 1.0 / 3.6, 0},
+    {"kmh", "kmh", CP_DIM_SPEED, 1.0 / 3.6, 0},
+    {"fps", "fps", CP_DIM_SPEED, UNITS_FT, 0},
+    {"m", "m", CP_DIM_LENGTH, 1.0, 0},
+    {"mm", "mm", CP_DIM_LENGTH, 1e-3, 0},
+    {"cm", "cm", CP_DIM_LENGTH, 1e-2, 0},
+    {"in", "in", CP_DIM_LENGTH, UNITS_IN, 0},
+    {"ft", "ft", CP_DIM_LENGTH, UNITS_FT, 0},
+    {"s", "s", CP_DIM_TIME, 1.0, 0},
+    {"ms", "ms", CP_DIM_TIME, 1e-3, 0},
+    {"m/s2", "m/s²", CP_DIM_ACCEL, 1.0, 0},
+    {"ft/s2", "ft/s²", CP_DIM_ACCEL, UNITS_FT, 0},
+    {"g", "g", CP_DIM_ACCEL, 0.0, 1},
+    {"N/m", "N/m", CP_DIM_STIFFNESS, 1.0, 0},
+    {"kN/m", "kN/m", CP_DIM_STIFFNESS, 1e3, 0},
+    {"N/mm", "N/mm", CP_DIM_STIFFNESS, 1e3, 0},
+    {"lb/ft", "lb/ft", CP_DIM_STIFFNESS, UNITS_LBF / UNITS_FT, 0},
+    {"lbf/ft", "lbf/ft", CP_DIM_STIFFNESS, UNITS_LBF / UNITS_FT, 0},
+    {"lb/in", "lb/in", CP_DIM_STIFFNESS, UNITS_LBF / UNITS_IN, 0},
+    {"lbf/in", "lbf/in", CP_DIM_STIFFNESS, UNITS_LBF / UNITS_IN, 0},
+    {"N.s/m2", "N·s/m²", CP_DIM_DAMPING, 1.0, 0},
+    {"kN.s/m2", "kN·s/m²", CP_DIM_DAMPING, 1e3, 0},
+    {"lb.s/ft2", "lb·s/ft²", CP_DIM_DAMPING, UNITS_LBF / (UNITS_FT * UNITS_FT), 0},
+    {"lbf.s/ft2", "lbf·s/ft²", CP_DIM_DAMPING, UNITS_LBF / (UNITS_FT * UNITS_FT), 0},
+    {"N.s", "N·s", CP_DIM_IMPULSE, 1.0, 0},
+    {"kN.s", "kN·s", CP_DIM_IMPULSE, 1e3, 0},
+    {"lb.s", "lb·s", CP_DIM_IMPULSE, UNITS_LBF, 0},
+    {"lbf.s", "lbf·s", CP_DIM_IMPULSE, UNITS_LBF, 0},
+    {"J", "J", CP_DIM_ENERGY, 1.0, 0},
+    {"kJ", "kJ", CP_DIM_ENERGY, 1e3, 0},
+    {"ft.lbf", "ft·lbf", CP_DIM_ENERGY, UNITS_LBF * UNITS_FT, 0},
+    {"ft.lb", "ft·lb", CP_DIM_ENERGY, UNITS_LBF * UNITS_FT, 0},
 };
+
+/* Symbols written otherwise than canonically, and the case rule. A symbol
+ * marked fold is US customary or informal (no SI symbol is spelt like it
+ * in any case), so it is matched whatever its case; in a unit that has one,
+ * the seconds may also be written "S" ("FT/S", "LB-S/FT^2"). Every other
+ * symbol is matched exactly: SI symbols and prefixes are case-sensitive
+ * ("mm" is not "Mm", "ms" not "Ms", "N" not "n", "kN" not "kn", the knot).
+ * Symbols not listed are their own canonical form, matched exactly. */
+typedef struct units_symbol {
+    const char *spelling;
+    const char *canonical;
+    int fold;
+} units_symbol;
+
+static const units_symbol units_symbols[] = {
+    {"lb", "lb", 1},
+    {"lbs", "lb", 1},
+    {"lbm", "lbm", 1},
+    {"lbf", "lbf", 1},
+    {"ft", "ft", 1},
+    {"in", "in", 1},
+    {"mph", "mph", 1},
+    {"fps", "fps", 1},
+    {"kph", "kph", 1},
+    {"kmh", "kmh", 1},
+    {"hr", "h", 1},
+    {"sec", "s", 1},
+    {"secs", "s", 1},
+    {"msec", "ms", 0}, /* "Msec" would read as mega */
+    {"KN", "kN", 0},   /* no unit is written KN; "kn" (knot) stays refused */
+    {"G", "g", 0},     /* standard gravity: the only acceleration spelt G */
+    {"gs", "g", 0},
+    {"Gs", "g", 0},
+    {"g's", "g", 0},
+    {"G's", "g", 0},
+};
+
+#define UNITS_COUNT(a) (sizeof(a) / sizeof((a)[0]))
+
+/* Per dimension: what messages call it. */
+typedef struct units_dim_info {
+    const char *accepts; /* cp_units_dim_str */
+    const char *what;    /* a unit of this dimension found where another was expected */
+} units_dim_info;
+
+static const units_dim_info units_dims[] = {
+    [CP_DIM_NONE] = {"a plain number without unit", "a plain number"},
+    [CP_DIM_MASS] = {"a mass (kg, lb) or weight (N, kN, lbf)", "a mass"},
+    [CP_DIM_FORCE] = {"a force (N, kN, lbf)", "a force"},
+    [CP_DIM_SPEED] = {"a speed (m/s, km/h, mph, ft/s)", "a speed"},
+    [CP_DIM_LENGTH] = {"a length (m, mm, cm, in, ft)", "a length"},
+    [CP_DIM_TIME] = {"a time (s, ms)", "a time"},
+    [CP_DIM_ACCEL] = {"an acceleration (m/s^2, ft/s^2, g)", "an acceleration"},
+    [CP_DIM_STIFFNESS] = {"a stiffness (N/m, kN/m, lb/ft, lbf/in)", "a stiffness"},
+    [CP_DIM_DAMPING] = {"a damping coefficient (N·s/m², kN·s/m², lb·s/ft²)",
+                        "a damping coefficient"},
+    [CP_DIM_IMPULSE] = {"an impulse (N·s, kN·s, lb·s)", "an impulse"},
+    [CP_DIM_ENERGY] = {"an energy (J, kJ, ft·lbf)", "an energy"},
+};
+
+static const units_dim_info *units_dim_info_of(cp_dim dim)
+{
+    unsigned d = (unsigned)dim;
+    return d < UNITS_COUNT(units_dims) ? &units_dims[d] : NULL;
+}
 
 const char *cp_units_dim_str(cp_dim dim)
 {
-    switch (dim) {
-    case CP_DIM_NONE: return "a plain number without unit";
-    case CP_DIM_MASS: return "a mass (kg, lb) or weight (N, kN, lbf)";
-    case CP_DIM_FORCE: return "a force (N, kN, lbf)";
-    case CP_DIM_SPEED: return "a speed (m/s, km/h, mph, ft/s)";
-    case CP_DIM_LENGTH: return "a length (m, mm, cm, in, ft)";
-    case CP_DIM_TIME: return "a time (s, ms)";
-    case CP_DIM_ACCEL: return "an acceleration (m/s^2, ft/s^2, g)";
-    case CP_DIM_STIFFNESS: return "a stiffness (N/m, kN/m, lb/ft, lbf/in)";
-    case CP_DIM_DAMPING: return "a damping coefficient (N·s/m², kN·s/m², lb·s/ft²)";
-    case CP_DIM_IMPULSE: return "an impulse (N·s, kN·s, lb·s)";
-    case CP_DIM_ENERGY: return "an energy (J, kJ, ft·lbf)";
-    }
-    return "a value";
+    const units_dim_info *i = units_dim_info_of(dim);
+    return i ? i->accepts : "a value";
 }
 
 /* What a unit of dimension dim is called when it was not what was expected. */
 static const char *units_found_str(cp_dim dim)
 {
-    switch (dim) {
-    case CP_DIM_NONE: return "a plain number";
-    case CP_DIM_MASS: return "a mass";
-    case CP_DIM_FORCE: return "a force";
-    case CP_DIM_SPEED: return "a speed";
-    case CP_DIM_LENGTH: return "a length";
-    case CP_DIM_TIME: return "a time";
-    case CP_DIM_ACCEL: return "an acceleration";
-    case CP_DIM_STIFFNESS: return "a stiffness";
-    case CP_DIM_DAMPING: return "a damping coefficient";
-    case CP_DIM_IMPULSE: return "an impulse";
-    case CP_DIM_ENERGY: return "an energy";
-    }
-    return "a value";
+    const units_dim_info *i = units_dim_info_of(dim);
+    return i ? i->what : "a value";
 }
 
 /* Spelling variants to one form: "N·s/m²", "N s/m^2", "N*s/m2" and
@@ -141,6 +197,9 @@ static int units_normalise(const char *in, char *out, size_t n)
         } else if (p[0] == 0xC2 && p[1] == 0xB2) { /* U+00B2 superscript two */
             ch = '2';
             adv = 2;
+        } else if (p[0] == 0xE2 && p[1] == 0x80 && p[2] == 0x99) { /* U+2019 in "g’s" */
+            ch = '\'';
+            adv = 3;
         } else if (*p == '*' || *p == '-' || isspace(*p)) {
             ch = '.';
         } else if (*p == '^') {
@@ -165,15 +224,213 @@ static int units_normalise(const char *in, char *out, size_t n)
     return 1;
 }
 
-static const units_entry *units_lookup(const char *unit)
+static int units_strcaseeq(const char *a, const char *b)
+{
+    for (; *a && *b; a++, b++)
+        if (tolower((unsigned char)*a) != tolower((unsigned char)*b))
+            return 0;
+    return *a == *b;
+}
+
+/* One factor of a unit: what joins it to the previous one ('\0' for the
+ * first, '.' or '/'), its symbol and its power as written (digits). */
+typedef struct units_token {
+    char sep;
+    const char *sym;
+    size_t sym_len;
+    const char *pow;
+    size_t pow_len;
+} units_token;
+
+/* The symbols table's canonical form of sym (exact match, else a fold
+ * symbol in any case), or NULL when sym is not listed. */
+static const units_symbol *units_symbol_find(const char *sym, size_t len)
+{
+    char s[UNITS_TEXT_MAX];
+    if (len >= sizeof s)
+        return NULL;
+    memcpy(s, sym, len);
+    s[len] = '\0';
+    for (size_t i = 0; i < UNITS_COUNT(units_symbols); i++)
+        if (strcmp(units_symbols[i].spelling, s) == 0)
+            return &units_symbols[i];
+    for (size_t i = 0; i < UNITS_COUNT(units_symbols); i++)
+        if (units_symbols[i].fold && units_strcaseeq(units_symbols[i].spelling, s))
+            return &units_symbols[i];
+    return NULL;
+}
+
+/* A unit as written into its canonical spelling: separators and powers
+ * normalised (units_normalise), each symbol through units_symbols, and a
+ * repeated divisor as a power ("ft/s/s" is "ft/s2"). Returns 0 when the
+ * text does not fit. */
+static int units_canonical(const char *in, char *out, size_t n)
 {
     char norm[UNITS_TEXT_MAX];
-    if (!units_normalise(unit, norm, sizeof norm))
+    if (!units_normalise(in, norm, sizeof norm))
+        return 0;
+
+    units_token tok[UNITS_TOKENS_MAX];
+    size_t nt = 0;
+    int any_fold = 0;
+    for (const char *p = norm; *p;) {
+        if (nt == UNITS_TOKENS_MAX)
+            return 0;
+        units_token *t = &tok[nt++];
+        t->sep = '\0';
+        if (*p == '.' || *p == '/')
+            t->sep = *p++;
+        t->sym = p;
+        while (*p && *p != '.' && *p != '/' && !isdigit((unsigned char)*p))
+            p++;
+        t->sym_len = (size_t)(p - t->sym);
+        t->pow = p;
+        while (isdigit((unsigned char)*p))
+            p++;
+        t->pow_len = (size_t)(p - t->pow);
+        const units_symbol *s = units_symbol_find(t->sym, t->sym_len);
+        if (s) {
+            t->sym = s->canonical;
+            t->sym_len = strlen(s->canonical);
+            any_fold |= s->fold;
+        }
+    }
+    for (size_t i = 0; i < nt; i++) {
+        units_token *t = &tok[i];
+        if (any_fold && t->sym_len == 1 && t->sym[0] == 'S')
+            t->sym = "s";
+        /* "/X/X": the second divisor squares the first. */
+        if (i > 0 && t->sep == '/' && tok[i - 1].sep == '/' && t->pow_len == 0 &&
+            tok[i - 1].pow_len == 0 && t->sym_len == tok[i - 1].sym_len &&
+            memcmp(t->sym, tok[i - 1].sym, t->sym_len) == 0) {
+            tok[i - 1].pow = "2";
+            tok[i - 1].pow_len = 1;
+            memmove(&tok[i], &tok[i + 1], (nt - i - 1) * sizeof tok[0]);
+            nt--;
+            i--;
+        }
+    }
+    size_t o = 0;
+    for (size_t i = 0; i < nt; i++) {
+        const units_token *t = &tok[i];
+        if (o + 1 + t->sym_len + t->pow_len >= n)
+            return 0;
+        if (t->sep)
+            out[o++] = t->sep;
+        memcpy(out + o, t->sym, t->sym_len);
+        o += t->sym_len;
+        memcpy(out + o, t->pow, t->pow_len);
+        o += t->pow_len;
+    }
+    out[o] = '\0';
+    return 1;
+}
+
+/* Does entry e measure dim, directly or as a weight for a mass? */
+static int units_entry_fits(const units_entry *e, cp_dim dim)
+{
+    return e->dim == dim || (dim == CP_DIM_MASS && e->dim == CP_DIM_FORCE);
+}
+
+/* The entry for unit as written: of dimension dim if the spelling has one,
+ * else a weight for a mass, else of any dimension (for "found a speed").
+ * NULL for an unknown unit. */
+static const units_entry *units_find(const char *unit, cp_dim dim)
+{
+    char canon[UNITS_TEXT_MAX];
+    if (!units_canonical(unit, canon, sizeof canon))
         return NULL;
-    for (size_t i = 0; i < sizeof units_table / sizeof units_table[0]; i++)
-        if (strcmp(units_table[i].name, norm) == 0)
-            return &units_table[i];
-    return NULL;
+    const units_entry *fits = NULL, *other = NULL;
+    for (size_t i = 0; i < UNITS_COUNT(units_table); i++) {
+        const units_entry *e = &units_table[i];
+        if (strcmp(e->name, canon) != 0)
+            continue;
+        if (e->dim == dim)
+            return e;
+        if (!fits && units_entry_fits(e, dim))
+            fits = e;
+        if (!other)
+            other = e;
+    }
+    return fits ? fits : other;
+}
+
+/* Levenshtein distance between a and b, case-folded. */
+static size_t units_distance(const char *a, const char *b)
+{
+    size_t la = strlen(a), lb = strlen(b);
+    if (la >= UNITS_TEXT_MAX || lb >= UNITS_TEXT_MAX)
+        return (size_t)-1;
+    size_t row[UNITS_TEXT_MAX + 1];
+    for (size_t j = 0; j <= lb; j++)
+        row[j] = j;
+    for (size_t i = 1; i <= la; i++) {
+        size_t diag = row[0];
+        row[0] = i;
+        for (size_t j = 1; j <= lb; j++) {
+            size_t up = row[j];
+            int same = tolower((unsigned char)a[i - 1]) == tolower((unsigned char)b[j - 1]);
+            size_t best = diag + (same ? 0 : 1);
+            if (up + 1 < best)
+                best = up + 1;
+            if (row[j - 1] + 1 < best)
+                best = row[j - 1] + 1;
+            row[j] = best;
+            diag = up;
+        }
+    }
+    return row[lb];
+}
+
+/* The accepted unit of dimension dim nearest to unit (case-folded edit
+ * distance over canonical spellings, the unit taken both as written and in
+ * canonical form), or NULL when none is within 2 edits and closer than the
+ * unit's own length. *case_only is set when they differ only in case. */
+static const units_entry *units_suggest(const char *unit, cp_dim dim, int *case_only)
+{
+    char forms[2][UNITS_TEXT_MAX];
+    int nforms = 0;
+    if (units_normalise(unit, forms[nforms], sizeof forms[0]))
+        nforms++;
+    if (units_canonical(unit, forms[nforms], sizeof forms[0]))
+        nforms++;
+    const units_entry *best = NULL;
+    size_t best_d = (size_t)-1, best_len = 0;
+    for (size_t i = 0; i < UNITS_COUNT(units_table); i++) {
+        const units_entry *e = &units_table[i];
+        if (!units_entry_fits(e, dim))
+            continue;
+        for (int f = 0; f < nforms; f++) {
+            size_t d = units_distance(forms[f], e->name);
+            if (d < best_d) {
+                best = e;
+                best_d = d;
+                best_len = strlen(forms[f]);
+            }
+        }
+    }
+    *case_only = best_d == 0;
+    if (!best || best_d > 2 || best_d >= best_len)
+        return NULL;
+    return best;
+}
+
+/* "unknown unit 'kmph' in "3 kmph" (did you mean 'km/h'?); expected a
+ * speed (...)" with or without the suggestion; context is the whole text
+ * given (NULL for a bare unit). */
+static cp_status units_unknown(cp_error *err, const char *unit, const char *context, cp_dim dim)
+{
+    char in[UNITS_TEXT_MAX + 16] = "";
+    if (context)
+        snprintf(in, sizeof in, " in \"%s\"", context);
+    char hint[UNITS_TEXT_MAX + 64] = "";
+    int case_only = 0;
+    const units_entry *s = units_suggest(unit, dim, &case_only);
+    if (s)
+        snprintf(hint, sizeof hint, " (did you mean '%s'?%s)", s->shown,
+                 case_only ? " SI symbols are case-sensitive" : "");
+    return cp_error_set(err, CP_ERR_INPUT, "unknown unit '%s'%s%s; expected %s", unit, in, hint,
+                        cp_units_dim_str(dim));
 }
 
 /* Factor of entry u for expected dimension dim, or 0 when u does not
@@ -205,10 +462,9 @@ cp_status cp_units_factor(const char *unit, cp_dim dim, double g, double *f, cp_
         *f = 1.0;
         return CP_OK;
     }
-    const units_entry *u = units_lookup(unit);
+    const units_entry *u = units_find(unit, dim);
     if (!u)
-        return cp_error_set(err, CP_ERR_INPUT, "unknown unit '%s'; expected %s", unit,
-                            cp_units_dim_str(dim));
+        return units_unknown(err, unit, NULL, dim);
     if ((u->is_g || (dim == CP_DIM_MASS && u->dim == CP_DIM_FORCE)) && !units_g_ok(g))
         return cp_error_set(err, CP_ERR_INPUT, "unit '%s' needs a gravity g > 0, found %g",
                             unit, g);
@@ -316,7 +572,7 @@ cp_status cp_units_parse(const char *text, cp_dim dim, double g, double *si, cp_
 
     double f = 1.0;
     if (ulen > 0) {
-        if (dim == CP_DIM_NONE && !units_lookup(unit))
+        if (dim == CP_DIM_NONE && !units_find(unit, dim))
             return cp_error_set(err, CP_ERR_INPUT,
                                 "expected a plain number, found unexpected text '%s' after "
                                 "the number in \"%s\"", unit, text);
@@ -324,19 +580,18 @@ cp_status cp_units_parse(const char *text, cp_dim dim, double g, double *si, cp_
             unit[0] == '-')
             return cp_error_set(err, CP_ERR_INPUT,
                                 "unexpected text '%s' after the number in \"%s\"", unit, text);
-        const units_entry *e = units_lookup(unit);
+        const units_entry *e = units_find(unit, dim);
         if (!e) {
             /* "5 kg extra": a known unit followed by junk reads better as such. */
             char first[UNITS_TEXT_MAX];
             size_t k = strcspn(unit, " \t");
             memcpy(first, unit, k);
             first[k] = '\0';
-            if (k < ulen && units_lookup(first))
+            if (k < ulen && units_find(first, dim))
                 return cp_error_set(err, CP_ERR_INPUT,
                                     "unexpected text '%s' after \"%.*s\"", unit + k + 1,
                                     (int)(u - text) + (int)k, text);
-            return cp_error_set(err, CP_ERR_INPUT, "unknown unit '%s' in \"%s\"; expected %s",
-                                unit, text, cp_units_dim_str(dim));
+            return units_unknown(err, unit, text, dim);
         }
         if (dim == CP_DIM_NONE)
             return units_wrong_dim(err, e, unit, dim, text);
