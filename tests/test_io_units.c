@@ -1,7 +1,7 @@
 /* test_io_units.c — every unit and spelling against its definition, weights
  * with a given g, which spellings are read in any case and which are not,
  * each class of bad input with the content of its message (suggestions
- * included).
+ * included), and the US customary output units.
  *
  * Expected values are computed here from the exact definitions (NIST SP 811:
  * lb = 0.45359237 kg, ft = 0.3048 m, in = 0.0254 m, mile = 1609.344 m,
@@ -9,6 +9,7 @@
 #include "support/testutil.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "crashpulse/case.h"
@@ -434,6 +435,76 @@ static void test_weight_in_lbs(void **state)
     assert_non_null(strstr(err.msg, "found a mass kg"));
 }
 
+typedef struct us_case {
+    cp_dim dim;
+    const char *si_name;
+    const char *us_name; /* NULL: no US unit */
+    double factor;       /* SI per US unit */
+} us_case;
+
+/* cp_units_si_name and cp_units_us against the definitions, and each
+ * printed value read back by cp_units_parse. */
+static void test_us_output(void **state)
+{
+    (void)state;
+    const us_case cases[] = {
+        {CP_DIM_NONE, "", NULL, 1.0},
+        {CP_DIM_MASS, "kg", "lb", LB},
+        {CP_DIM_FORCE, "N", "lbf", LBF},
+        {CP_DIM_SPEED, "m/s", "mph", MILE / 3600.0},
+        {CP_DIM_LENGTH, "m", "in", FT / 12},
+        {CP_DIM_TIME, "s", NULL, 1.0},
+        {CP_DIM_ACCEL, "m/s\xc2\xb2", "ft/s\xc2\xb2", FT},
+        {CP_DIM_STIFFNESS, "N/m", "lb/ft", LBF / FT},
+        {CP_DIM_DAMPING, "N\xc2\xb7s/m\xc2\xb2", "lb\xc2\xb7s/ft\xc2\xb2", LBF / (FT * FT)},
+        {CP_DIM_IMPULSE, "N\xc2\xb7s", "lbf\xc2\xb7s", LBF},
+        {CP_DIM_ENERGY, "J", "ft\xc2\xb7lbf", FT * LBF},
+    };
+    const double values[] = {1.0, 1859.7, -0.57, 72969.3, 1e-3, 0.0};
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const us_case *k = &cases[i];
+        assert_string_equal(cp_units_si_name(k->dim), k->si_name);
+        for (size_t j = 0; j < sizeof values / sizeof values[0]; j++) {
+            double si = values[j], v = NAN;
+            const char *unit = NULL;
+            int has = cp_units_us(k->dim, si, &v, &unit);
+            assert_non_null(unit);
+            if (!k->us_name) {
+                assert_int_equal(has, 0);
+                assert_rel(v, si, 0.0);
+                assert_string_equal(unit, k->si_name);
+                continue;
+            }
+            assert_int_equal(has, 1);
+            assert_string_equal(unit, k->us_name);
+            assert_rel(v, si / k->factor, 1e-15);
+            /* Printed with its unit, the value reads back as si. */
+            char text[96];
+            snprintf(text, sizeof text, "%.17g %s", v, unit);
+            double back = NAN;
+            cp_error err;
+            if (cp_units_parse(text, k->dim, 9.81, &back, &err) != CP_OK)
+                fail_msg("\"%s\": %s", text, err.msg);
+            assert_rel(back, si, 1e-15);
+        }
+        /* The SI name reads back as a factor of 1. */
+        if (k->si_name[0]) {
+            double f = 0.0;
+            assert_int_equal(cp_units_factor(k->si_name, k->dim, GN, &f, NULL), CP_OK);
+            assert_rel(f, 1.0, 0.0);
+        }
+    }
+    /* value and unit may be NULL; an unknown dimension has no unit. */
+    assert_int_equal(cp_units_us(CP_DIM_SPEED, 1.0, NULL, NULL), 1);
+    double v = NAN;
+    const char *unit = NULL;
+    assert_int_equal(cp_units_us((cp_dim)99, 2.0, &v, &unit), 0);
+    assert_rel(v, 2.0, 0.0);
+    assert_string_equal(unit, "");
+    assert_string_equal(cp_units_si_name((cp_dim)99), "");
+    assert_string_equal(cp_units_dim_str((cp_dim)99), "a value");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -446,6 +517,7 @@ int main(void)
         cmocka_unit_test(test_case_sensitive),
         cmocka_unit_test(test_suggestions),
         cmocka_unit_test(test_weight_in_lbs),
+        cmocka_unit_test(test_us_output),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -62,4 +62,25 @@ cp_status cp_units_factor(const char *unit, cp_dim dim, double g, double *f, cp_
  * "a speed (m/s, km/h, mph, ft/s)". Never NULL. */
 const char *cp_units_dim_str(cp_dim dim);
 
+/* The SI unit crashpulse prints for dim: "kg", "N", "m/s", "m", "s",
+ * "m/s²", "N/m", "N·s/m²", "N·s", "J" (UTF-8); "" for CP_DIM_NONE or an
+ * unknown dim. Never NULL. */
+const char *cp_units_si_name(cp_dim dim);
+
+/* The SI value si in the US customary unit of dim, for output:
+ *
+ *     mass lb, force lbf, speed mph, length in, acceleration ft/s²,
+ *     stiffness lb/ft, damping lb·s/ft² (lb meaning lbf, as in the paper),
+ *     impulse lbf·s, energy ft·lbf.
+ *
+ * Returns 1 and sets *value = si / factor and *unit to the unit's static
+ * UTF-8 name (which cp_units_parse reads back). Returns 0 for a dimension
+ * without a US unit of its own (CP_DIM_NONE, CP_DIM_TIME, an unknown dim),
+ * with *value = si and *unit = cp_units_si_name(dim). The factors are the
+ * exact ones cp_units_parse uses (lbf with standard gravity; the case's g
+ * plays no part). Accelerations in g are the caller's: si / g. As with the
+ * SI units, lb/ft and lb·s/ft² mean what they say only for a = 1 and
+ * b = c = 1. value or unit may be NULL. */
+int cp_units_us(cp_dim dim, double si, double *value, const char **unit);
+
 #endif

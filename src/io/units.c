@@ -48,7 +48,7 @@
  * where a weight is meant); the expected dimension picks the entry. */
 typedef struct units_entry {
     const char *name;  /* canonical spelling */
-    const char *shown; /* how messages write it */
+    const char *shown; /* how messages and cp_units_us write it */
     cp_dim dim;
     double factor;     /* SI per unit */
     int is_g;          /* factor is the g passed in ("g" as acceleration) */
@@ -138,25 +138,29 @@ static const units_symbol units_symbols[] = {
 
 #define UNITS_COUNT(a) (sizeof(a) / sizeof((a)[0]))
 
-/* Per dimension: what messages call it. */
+/* Per dimension: what messages call it, its SI unit and its US customary
+ * unit (canonical spellings in units_table; NULL when there is none). */
 typedef struct units_dim_info {
     const char *accepts; /* cp_units_dim_str */
     const char *what;    /* a unit of this dimension found where another was expected */
+    const char *si;
+    const char *us;
 } units_dim_info;
 
 static const units_dim_info units_dims[] = {
-    [CP_DIM_NONE] = {"a plain number without unit", "a plain number"},
-    [CP_DIM_MASS] = {"a mass (kg, lb) or weight (N, kN, lbf)", "a mass"},
-    [CP_DIM_FORCE] = {"a force (N, kN, lbf)", "a force"},
-    [CP_DIM_SPEED] = {"a speed (m/s, km/h, mph, ft/s)", "a speed"},
-    [CP_DIM_LENGTH] = {"a length (m, mm, cm, in, ft)", "a length"},
-    [CP_DIM_TIME] = {"a time (s, ms)", "a time"},
-    [CP_DIM_ACCEL] = {"an acceleration (m/s^2, ft/s^2, g)", "an acceleration"},
-    [CP_DIM_STIFFNESS] = {"a stiffness (N/m, kN/m, lb/ft, lbf/in)", "a stiffness"},
+    [CP_DIM_NONE] = {"a plain number without unit", "a plain number", NULL, NULL},
+    [CP_DIM_MASS] = {"a mass (kg, lb) or weight (N, kN, lbf)", "a mass", "kg", "lb"},
+    [CP_DIM_FORCE] = {"a force (N, kN, lbf)", "a force", "N", "lbf"},
+    [CP_DIM_SPEED] = {"a speed (m/s, km/h, mph, ft/s)", "a speed", "m/s", "mph"},
+    [CP_DIM_LENGTH] = {"a length (m, mm, cm, in, ft)", "a length", "m", "in"},
+    [CP_DIM_TIME] = {"a time (s, ms)", "a time", "s", NULL},
+    [CP_DIM_ACCEL] = {"an acceleration (m/s^2, ft/s^2, g)", "an acceleration", "m/s2", "ft/s2"},
+    [CP_DIM_STIFFNESS] = {"a stiffness (N/m, kN/m, lb/ft, lbf/in)", "a stiffness", "N/m",
+                          "lb/ft"},
     [CP_DIM_DAMPING] = {"a damping coefficient (N·s/m², kN·s/m², lb·s/ft²)",
-                        "a damping coefficient"},
-    [CP_DIM_IMPULSE] = {"an impulse (N·s, kN·s, lb·s)", "an impulse"},
-    [CP_DIM_ENERGY] = {"an energy (J, kJ, ft·lbf)", "an energy"},
+                        "a damping coefficient", "N.s/m2", "lb.s/ft2"},
+    [CP_DIM_IMPULSE] = {"an impulse (N·s, kN·s, lb·s)", "an impulse", "N.s", "lbf.s"},
+    [CP_DIM_ENERGY] = {"an energy (J, kJ, ft·lbf)", "an energy", "J", "ft.lbf"},
 };
 
 static const units_dim_info *units_dim_info_of(cp_dim dim)
@@ -473,6 +477,31 @@ cp_status cp_units_factor(const char *unit, cp_dim dim, double g, double *f, cp_
         return units_wrong_dim(err, u, unit, dim, unit);
     *f = v;
     return CP_OK;
+}
+
+const char *cp_units_si_name(cp_dim dim)
+{
+    const units_dim_info *i = units_dim_info_of(dim);
+    const units_entry *e = i && i->si ? units_find(i->si, dim) : NULL;
+    return e ? e->shown : "";
+}
+
+int cp_units_us(cp_dim dim, double si, double *value, const char **unit)
+{
+    const units_dim_info *i = units_dim_info_of(dim);
+    const units_entry *e = i && i->us ? units_find(i->us, dim) : NULL;
+    if (!e || e->dim != dim || e->is_g) {
+        if (value)
+            *value = si;
+        if (unit)
+            *unit = cp_units_si_name(dim);
+        return 0;
+    }
+    if (value)
+        *value = si / e->factor;
+    if (unit)
+        *unit = e->shown;
+    return 1;
 }
 
 /* Length of the number at the start of s ([+-]digits[.digits][e[+-]digits]),
