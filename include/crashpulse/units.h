@@ -8,7 +8,23 @@
  *     // k = 72969.3... N/m; a bare number ("73000") is taken as SI.
  *
  * Spellings: products may be written with a middle dot, '*', '-' or a space
- * ("N·s/m²", "N*s/m2", "kN-s/m^2", "lb s/ft^2"); powers with or without '^'.
+ * ("N·s/m²", "N*s/m2", "kN-s/m^2", "lb s/ft^2"); powers with or without '^',
+ * or as a repeated divisor ("ft/s/s"). Informal spellings are read as the
+ * unit they name: sec and secs as s, msec as ms, hr as h (km/hr), lbs as lb,
+ * fps as ft/s, kph and kmh as km/h, G, gs, Gs, g's and G's as g.
+ * Case: US customary and informal symbols (lb, lbs, lbm, lbf, ft, in, mph,
+ * fps, kph, kmh, hr, sec, secs) are matched in any case ("MPH", "LBS/IN"),
+ * and in a unit that has one the seconds may be written S ("FT/S",
+ * "LB-S/FT^2"). SI symbols and prefixes are case-sensitive: "Mm", "MS", "n"
+ * and "kn" (the knot) are refused, not read as mm, ms, N or kN; the one
+ * exception is "KN", read as kN (no unit is written KN). msec is
+ * lower-case only ("Msec" would be mega).
+ * "lb" (and "lbs") is a pound mass for a mass and a pound-force for a force
+ * (a weight), as in lb/ft and lb·s/ft². "g" is standard gravity's symbol for
+ * an acceleration, never a gram: "5 g" for a mass is refused.
+ * A refused unit's message names what was expected and what was found, lists
+ * what the dimension accepts and suggests the nearest accepted unit of that
+ * dimension ("unknown unit 'kmph' ... (did you mean 'km/h'?)").
  * lbf = 0.45359237 kg x 9.80665 m/s^2 always (standard gravity); the g
  * argument only converts weights given for a mass and accelerations in g.
  * Numbers are read in the "C" locale's format whatever the locale ('.' is the
@@ -45,5 +61,26 @@ cp_status cp_units_factor(const char *unit, cp_dim dim, double g, double *f, cp_
 /* Static description of what a dimension accepts, for messages:
  * "a speed (m/s, km/h, mph, ft/s)". Never NULL. */
 const char *cp_units_dim_str(cp_dim dim);
+
+/* The SI unit crashpulse prints for dim: "kg", "N", "m/s", "m", "s",
+ * "m/s²", "N/m", "N·s/m²", "N·s", "J" (UTF-8); "" for CP_DIM_NONE or an
+ * unknown dim. Never NULL. */
+const char *cp_units_si_name(cp_dim dim);
+
+/* The SI value si in the US customary unit of dim, for output:
+ *
+ *     mass lb, force lbf, speed mph, length in, acceleration ft/s²,
+ *     stiffness lb/ft, damping lb·s/ft² (lb meaning lbf, as in the paper),
+ *     impulse lbf·s, energy ft·lbf.
+ *
+ * Returns 1 and sets *value = si / factor and *unit to the unit's static
+ * UTF-8 name (which cp_units_parse reads back). Returns 0 for a dimension
+ * without a US unit of its own (CP_DIM_NONE, CP_DIM_TIME, an unknown dim),
+ * with *value = si and *unit = cp_units_si_name(dim). The factors are the
+ * exact ones cp_units_parse uses (lbf with standard gravity; the case's g
+ * plays no part). Accelerations in g are the caller's: si / g. As with the
+ * SI units, lb/ft and lb·s/ft² mean what they say only for a = 1 and
+ * b = c = 1. value or unit may be NULL. */
+int cp_units_us(cp_dim dim, double si, double *value, const char **unit);
 
 #endif
