@@ -53,6 +53,10 @@ static void good_runs(void **state)
     expect("simulate --set struck.brake=0.35 --set striking.brake=0.35", 0, "at rest");
     expect("simulate --set 'contact.k=5000 lb/ft'", 0, "nonlinear");
     expect("fit --dt '186 ms' --e 0.228 --format json", 0, "\"cd\"");
+    expect("simulate --units us", 0, "Δv1, mph");
+    expect("simulate --units=both", 0, "P_f1 (struck), lbf·s");
+    expect("simulate --units si --format json", 0, "\"scenarios\"");
+    expect("simulate --help", 0, "--units");
 }
 
 static void bad_input_exit_2(void **state)
@@ -68,6 +72,9 @@ static void bad_input_exit_2(void **state)
     expect("simulate --set 'striking.speed=1 furlong'", 2, "furlong");
     expect("simulate --format xml", 2, "--format");
     expect("simulate --bogus", 2, "unknown option");
+    expect("simulate --units bogus", 2, "--units: expected si, us or both, found 'bogus'");
+    expect("simulate --units us --format json", 2, "--format json is always SI");
+    expect("simulate --format csv --units both", 2, "--format csv is always SI");
     expect("simulate --set nosuchkey", 2, "section.key=value");
     expect("simulate --scenario nope", 2, "no scenario named 'nope'");
     expect("fit --dt 0.2", 2, "both --dt and --e");
@@ -128,6 +135,30 @@ static void json_matches_engine(void **state)
     free(out);
 }
 
+/* --units si is the default table, byte for byte; us and both differ. */
+static void units_si_is_default(void **state)
+{
+    (void)state;
+    int st;
+    char *def = run("simulate --set struck.brake=0.35", 0, &st);
+    assert_int_equal(st, 0);
+    char *si = run("simulate --set struck.brake=0.35 --units si", 0, &st);
+    assert_int_equal(st, 0);
+    assert_string_equal(def, si);
+    char *us = run("simulate --set struck.brake=0.35 --units us", 0, &st);
+    assert_int_equal(st, 0);
+    assert_null(strstr(us, "Δv1, m/s"));
+    assert_non_null(strstr(us, "Δv1, mph"));
+    char *both = run("simulate --set struck.brake=0.35 --units both", 0, &st);
+    assert_int_equal(st, 0);
+    assert_non_null(strstr(both, "Δv1, m/s"));
+    assert_non_null(strstr(both, "Δv1, mph"));
+    free(def);
+    free(si);
+    free(us);
+    free(both);
+}
+
 /* CSV: a header naming every column with its unit, then one row per sample:
  * at least t_end / sample + 1 rows, t non-decreasing. */
 static void csv_histories(void **state)
@@ -161,6 +192,7 @@ int main(void)
         cmocka_unit_test(failures_inside_exit_1),
         cmocka_unit_test(json_matches_engine),
         cmocka_unit_test(csv_histories),
+        cmocka_unit_test(units_si_is_default),
     };
     return cmocka_run_group_tests_name("cli_simulate", tests, NULL, NULL);
 }

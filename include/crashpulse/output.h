@@ -13,8 +13,23 @@
 #include "crashpulse/fit.h"
 #include "crashpulse/status.h"
 
-/* Table 1 layout, one block per analysis. */
+/* Units of the table's dimensional quantities. */
+typedef enum cp_output_units {
+    CP_UNITS_SI,  /* m/s, N·s, m, kN; k_L in kN/m, c_L in kN·s/m */
+    CP_UNITS_US,  /* mph, lbf·s, in, lbf; k_L in lb/ft, c_L in lb·s/ft; masses in lb */
+    CP_UNITS_BOTH /* each such row in SI, then a row of the same quantity in US units;
+                   * SI values with the US ones in parentheses in the text lines */
+} cp_output_units;
+
+/* Table 1 layout, one block per analysis, in SI. */
 cp_status cp_output_table(FILE *f, const cp_analysis *const *a, size_t n, cp_error *err);
+/* The same in the units u. Times stay in s, accelerations in g (the case's g)
+ * and e, ratios and friction coefficients are plain numbers in every mode;
+ * warnings are printed as the analysis wrote them. cp_output_table(...) is
+ * cp_output_table_units(..., CP_UNITS_SI, ...). CP_ERR_INPUT for a u that is
+ * none of the three. */
+cp_status cp_output_table_units(FILE *f, const cp_analysis *const *a, size_t n,
+                                cp_output_units u, cp_error *err);
 /* {"crashpulse": VERSION, "scenarios": [ ... ]}, SI. */
 cp_status cp_output_json(FILE *f, const cp_analysis *const *a, size_t n, cp_error *err);
 /* Nonlinear time histories; with several analyses a "scenario" column leads. */

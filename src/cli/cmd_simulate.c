@@ -1,5 +1,6 @@
 /* cmd_simulate.c — `crashpulse simulate`: every model of the paper for the
- * selected scenarios, printed as the Table 1 layout, JSON or CSV. */
+ * selected scenarios, printed as the Table 1 layout (in SI, US customary or
+ * both units), JSON or CSV (SI only). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,7 +12,7 @@
 static void help(void)
 {
     printf("usage: crashpulse simulate [CASE] [--scenario NAME|all] [--set SECTION.KEY=VALUE]...\n"
-           "                           [--format table|json|csv]\n\n"
+           "                           [--format table|json|csv] [--units si|us|both]\n\n"
            "Simulate the case (default: the paper's test without braking) with the\n"
            "nonlinear model, linear curves A and B and impulse & momentum.\n\n"
            "  CASE               case file (INI); see README 'Case files'\n"
@@ -19,13 +20,19 @@ static void help(void)
            "  --set K=V          override a key, e.g. --set struck.brake=0.35\n"
            "                     --set contact.k=\"5000 lb/ft\"; repeatable\n"
            "  --format FMT       table (default), json (SI, README 'JSON output'),\n"
-           "                     csv (time histories of the nonlinear run)\n");
+           "                     csv (time histories of the nonlinear run)\n"
+           "  --units U          units of the table: si (default), us (mph, lbf·s, in, lbf,\n"
+           "                     lb, lb/ft, lb·s/ft) or both (each dimensional row in SI,\n"
+           "                     then in US units); times stay in s and accelerations in\n"
+           "                     g. JSON and CSV are always SI: --units us or both with\n"
+           "                     --format json or csv is a usage error\n");
 }
 
 int cp_cmd_simulate(int argc, char **argv)
 {
     cp_cli_case opt = {0};
     const char *format = "table";
+    const char *units = "si";
     for (int i = 1; i < argc;) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             help();
@@ -42,6 +49,12 @@ int cp_cmd_simulate(int argc, char **argv)
         } else if (strncmp(argv[i], "--format=", 9) == 0) {
             format = argv[i] + 9;
             i++;
+        } else if (strcmp(argv[i], "--units") == 0 && i + 1 < argc) {
+            units = argv[i + 1];
+            i += 2;
+        } else if (strncmp(argv[i], "--units=", 8) == 0) {
+            units = argv[i] + 8;
+            i++;
         } else {
             return cp_cli_usage("simulate", "unknown option '%s'", argv[i]);
         }
@@ -56,6 +69,18 @@ int cp_cmd_simulate(int argc, char **argv)
     else
         return cp_cli_usage("simulate", "--format: expected table, json or csv, found '%s'",
                             format);
+    cp_output_units u;
+    if (strcmp(units, "si") == 0)
+        u = CP_UNITS_SI;
+    else if (strcmp(units, "us") == 0)
+        u = CP_UNITS_US;
+    else if (strcmp(units, "both") == 0)
+        u = CP_UNITS_BOTH;
+    else
+        return cp_cli_usage("simulate", "--units: expected si, us or both, found '%s'", units);
+    if (fmt != 0 && u != CP_UNITS_SI)
+        return cp_cli_usage("simulate", "--units %s: only the table has US units; --format "
+                            "%s is always SI", units, format);
 
     cp_caseset cs;
     size_t *sel, n_sel;
@@ -69,7 +94,7 @@ int cp_cmd_simulate(int argc, char **argv)
     cp_status st = cp_cli_analyze(&cs, sel, n_sel, fmt == 2 ? CP_SIM_HISTORY : 0, &runs, &err);
     if (st == CP_OK) {
         if (fmt == 0)
-            st = cp_output_table(stdout, runs.ptrs, n_sel, &err);
+            st = cp_output_table_units(stdout, runs.ptrs, n_sel, u, &err);
         else if (fmt == 1)
             st = cp_output_json(stdout, runs.ptrs, n_sel, &err);
         else

@@ -3,9 +3,10 @@
  *
  * Everything is SI except the table, which prints accelerations in g (the
  * case's g, as the paper divides by its own g) and the friction impulses and
- * coefficients in the units the paper uses. JSON carries full precision
- * (17 significant digits) and maps a non-finite number to null, since JSON
- * has no NaN.
+ * coefficients in the units the paper uses; on request it prints US
+ * customary units instead of or beside the SI ones (cp_output_table_units).
+ * JSON carries full precision (17 significant digits) and maps a non-finite
+ * number to null, since JSON has no NaN.
  */
 #include "crashpulse/output.h"
 
@@ -69,9 +70,42 @@ static void out_pad(FILE *f, const char *s, size_t width, int right)
 
 enum { COL_EXP, COL_NL, COL_LA, COL_LB, COL_MOM, NCOL };
 
+/* What a row measures, for its US customary row: speeds go to mph, impulses
+ * to lbf·s, lengths to in, forces to lbf. Times stay in s, accelerations in
+ * g and ratios are plain numbers in both systems (OUT_Q_SAME). */
+typedef enum { OUT_Q_SAME, OUT_Q_SPEED, OUT_Q_IMPULSE, OUT_Q_LENGTH, OUT_Q_FORCE, OUT_NQ } out_qty;
+
+static const char *const out_us_unit[OUT_NQ] = {NULL, "mph", "lbf·s", "in", "lbf"};
+
+/* Factors f with value_in_unit = si / f, from cp_units_factor so that the
+ * exact definitions of the units live in one place. */
+typedef struct out_us {
+    double q[OUT_NQ]; /* by out_qty; q[OUT_Q_SAME] = 1 */
+    double mass;      /* lb */
+    double stiffness; /* lb/ft */
+    double damping;   /* lb·s/ft: c_L is a force per speed, lbf over ft/s */
+} out_us;
+
+static cp_status out_us_factors(out_us *u, cp_error *err)
+{
+    double lbf = 1.0, fts = 1.0;
+    u->q[OUT_Q_SAME] = 1.0;
+    cp_status st;
+    if ((st = cp_units_factor("mph", CP_DIM_SPEED, 1.0, &u->q[OUT_Q_SPEED], err)) != CP_OK ||
+        (st = cp_units_factor("lbf.s", CP_DIM_IMPULSE, 1.0, &u->q[OUT_Q_IMPULSE], err)) != CP_OK ||
+        (st = cp_units_factor("in", CP_DIM_LENGTH, 1.0, &u->q[OUT_Q_LENGTH], err)) != CP_OK ||
+        (st = cp_units_factor("lbf", CP_DIM_FORCE, 1.0, &u->q[OUT_Q_FORCE], err)) != CP_OK ||
+        (st = cp_units_factor("lb", CP_DIM_MASS, 1.0, &u->mass, err)) != CP_OK ||
+        (st = cp_units_factor("lb/ft", CP_DIM_STIFFNESS, 1.0, &u->stiffness, err)) != CP_OK ||
+        (st = cp_units_factor("lbf", CP_DIM_FORCE, 1.0, &lbf, err)) != CP_OK ||
+        (st = cp_units_factor("ft/s", CP_DIM_SPEED, 1.0, &fts, err)) != CP_OK)
+        return st;
+    u->damping = lbf / fts;
+    return CP_OK;
+}
+
+/* One quantity: its values in SI (accelerations already in g) by column. */
 typedef struct out_row {
-    const char *label;
-    int maxdec;
     int has[NCOL];
     double v[NCOL];
 } out_row;
@@ -92,6 +126,40 @@ enum {
     ROW_V20, ROW_DV2, ROW_V10, ROW_DV1, ROW_DV1P, ROW_TDV1P, ROW_DV2P, ROW_DT, ROW_E, ROW_PF,
     ROW_PF1, ROW_PF2, ROW_PFS, ROW_PEAK1, ROW_PEAK2, ROW_AVG1, ROW_RATIO1, ROW_AVG1P,
     ROW_RATIO1P, ROW_TP, ROW_CRUSH, ROW_FORCE, NROW
+};
+
+/* Label "<name>, <unit>" (or the name alone without unit); the SI row
+ * prints value / si_div with at most si_dec decimals, the US row (of a
+ * quantity other than OUT_Q_SAME) value / factor with at most us_dec. */
+static const struct {
+    const char *name, *si_unit;
+    double si_div;
+    int si_dec;
+    out_qty qty;
+    int us_dec;
+} out_def[NROW] = {
+    {"v20", "m/s", 1.0, 3, OUT_Q_SPEED, 3},
+    {"Δv2", "m/s", 1.0, 3, OUT_Q_SPEED, 3},
+    {"v10", "m/s", 1.0, 3, OUT_Q_SPEED, 3},
+    {"Δv1", "m/s", 1.0, 3, OUT_Q_SPEED, 3},
+    {"Δv1 peak", "m/s", 1.0, 3, OUT_Q_SPEED, 3},
+    {"t at Δv1 peak", "s", 1.0, 3, OUT_Q_SAME, 0},
+    {"Δv2 peak", "m/s", 1.0, 3, OUT_Q_SPEED, 3},
+    {"Δt", "s", 1.0, 3, OUT_Q_SAME, 0},
+    {"e", NULL, 1.0, 3, OUT_Q_SAME, 0},
+    {"P_f", "N·s", 1.0, 0, OUT_Q_IMPULSE, 0},
+    {"P_f1 (struck)", "N·s", 1.0, 0, OUT_Q_IMPULSE, 0},
+    {"P_f2 (striking)", "N·s", 1.0, 0, OUT_Q_IMPULSE, 0},
+    {"  of which held at rest", "N·s", 1.0, 0, OUT_Q_IMPULSE, 0},
+    {"peak accel struck", "g", 1.0, 3, OUT_Q_SAME, 0},
+    {"peak accel striking", "g", 1.0, 3, OUT_Q_SAME, 0},
+    {"average accel struck", "g", 1.0, 3, OUT_Q_SAME, 0},
+    {"peak/average struck", NULL, 1.0, 2, OUT_Q_SAME, 0},
+    {"avg accel struck to Δv1 peak", "g", 1.0, 3, OUT_Q_SAME, 0},
+    {"peak/average to Δv1 peak", NULL, 1.0, 2, OUT_Q_SAME, 0},
+    {"t_p", "s", 1.0, 3, OUT_Q_SAME, 0},
+    {"max crush", "m", 1.0, 4, OUT_Q_LENGTH, 3},
+    {"peak force", "kN", 1e3, 3, OUT_Q_FORCE, 0},
 };
 
 /* The columns one simulated run fills. */
@@ -118,26 +186,12 @@ static void out_run_col(out_row *rows, int col, const cp_case *c, const cp_run *
     out_set(&rows[ROW_RATIO1P], col, r->ratio1_pulse);
     out_set(&rows[ROW_TP], col, r->t_p);
     out_set(&rows[ROW_CRUSH], col, r->max_crush);
-    out_set(&rows[ROW_FORCE], col, r->peak_force / 1e3);
+    out_set(&rows[ROW_FORCE], col, r->peak_force);
 }
 
 static void out_table_rows(const cp_analysis *a, out_row *rows)
 {
-    static const struct { const char *label; int maxdec; } def[NROW] = {
-        {"v20, m/s", 3}, {"Δv2, m/s", 3}, {"v10, m/s", 3}, {"Δv1, m/s", 3},
-        {"Δv1 peak, m/s", 3}, {"t at Δv1 peak, s", 3}, {"Δv2 peak, m/s", 3},
-        {"Δt, s", 3}, {"e", 3}, {"P_f, N·s", 0}, {"P_f1 (struck), N·s", 0},
-        {"P_f2 (striking), N·s", 0}, {"  of which held at rest, N·s", 0},
-        {"peak accel struck, g", 3}, {"peak accel striking, g", 3},
-        {"average accel struck, g", 3}, {"peak/average struck", 2},
-        {"avg accel struck to Δv1 peak, g", 3}, {"peak/average to Δv1 peak", 2},
-        {"t_p, s", 3}, {"max crush, m", 4}, {"peak force, kN", 3},
-    };
     memset(rows, 0, NROW * sizeof *rows);
-    for (int i = 0; i < NROW; i++) {
-        rows[i].label = def[i].label;
-        rows[i].maxdec = def[i].maxdec;
-    }
     const cp_case *c = &a->input;
     const cp_experiment *x = &c->experiment;
     out_set_opt(&rows[ROW_V20], COL_EXP, x->v20);
@@ -170,13 +224,52 @@ static void out_table_rows(const cp_analysis *a, out_row *rows)
         out_set(&rows[ROW_AVG1], COL_MOM, m->dv1 / m->dt / c->g);
 }
 
+/* One printed line of the table: a quantity in SI or in US units. */
+typedef struct out_line {
+    char label[64];
+    char cell[NCOL][40];
+} out_line;
+
+static void out_line_fill(out_line *ln, const out_row *row, int i, int us, const out_us *fac)
+{
+    const char *unit = us ? out_us_unit[out_def[i].qty] : out_def[i].si_unit;
+    double div = us ? fac->q[out_def[i].qty] : out_def[i].si_div;
+    int dec = us ? out_def[i].us_dec : out_def[i].si_dec;
+    if (unit)
+        snprintf(ln->label, sizeof ln->label, "%s, %s", out_def[i].name, unit);
+    else
+        snprintf(ln->label, sizeof ln->label, "%s", out_def[i].name);
+    for (int j = 0; j < NCOL; j++) {
+        if (row->has[j])
+            out_num(ln->cell[j], sizeof ln->cell[j], row->v[j] / div, dec);
+        else
+            snprintf(ln->cell[j], sizeof ln->cell[j], "%s", OUT_DASH);
+    }
+}
+
 static const char *out_vehicle(int v)
 {
     return v == 1 ? "struck car" : v == 2 ? "striking car" : "";
 }
 
+/* "<SI> <unit>", "<US> <unit>" or "<SI> <unit> (<US> <unit>)" of one value. */
+static void out_both(FILE *f, cp_output_units u, double si, double si_div, const char *si_unit,
+                     double us_div, const char *us_unit)
+{
+    char a[32], b[32];
+    out_num(a, sizeof a, si / si_div, 3);
+    out_num(b, sizeof b, si / us_div, 3);
+    if (u == CP_UNITS_SI)
+        fprintf(f, "%s %s", a, si_unit);
+    else if (u == CP_UNITS_US)
+        fprintf(f, "%s %s", b, us_unit);
+    else
+        fprintf(f, "%s %s (%s %s)", a, si_unit, b, us_unit);
+}
+
 static void out_linear_line(FILE *f, const char *curve, int have, const cp_linear *l,
-                            const char *msg, const cp_published *p)
+                            const char *msg, const cp_published *p, cp_output_units u,
+                            const out_us *fac)
 {
     if (!have) {
         if (msg[0])
@@ -185,15 +278,17 @@ static void out_linear_line(FILE *f, const char *curve, int have, const cp_linea
             fprintf(f, "  linear %s: not computed\n", curve);
         return;
     }
-    char k[32], c[32], dtn[32], en[32], dtt[32], et[32];
-    out_num(k, sizeof k, l->k / 1e3, 3);
-    out_num(c, sizeof c, l->c / 1e3, 3);
+    char dtn[32], en[32], dtt[32], et[32];
     out_num(dtn, sizeof dtn, l->dt_nominal, 3);
     out_num(en, sizeof en, l->e_nominal, 3);
     out_num(dtt, sizeof dtt, l->dt_target, 3);
     out_num(et, sizeof et, l->e_target, 3);
-    fprintf(f, "  linear %s: k_L = %s kN/m, c_L = %s kN·s/m; Eq 2-3 give Δt = %s s, e = %s "
-            "(target Δt = %s s, e = %s)", curve, k, c, dtn, en, dtt, et);
+    fprintf(f, "  linear %s: k_L = ", curve);
+    out_both(f, u, l->k, 1e3, "kN/m", fac->stiffness, "lb/ft");
+    fputs(", c_L = ", f);
+    out_both(f, u, l->c, 1e3, "kN·s/m", fac->damping, "lb·s/ft");
+    fprintf(f, "; Eq 2-3 give Δt = %s s, e = %s (target Δt = %s s, e = %s)", dtn, en, dtt,
+            et);
     if (curve[0] == 'B' && p->lin_b_dt_nominal.set && p->lin_b_e_nominal.set) {
         char pd[32], pe[32];
         out_num(pd, sizeof pd, p->lin_b_dt_nominal.value, 3);
@@ -203,16 +298,36 @@ static void out_linear_line(FILE *f, const char *curve, int have, const cp_linea
     fputc('\n', f);
 }
 
-static void out_table_one(FILE *f, const cp_analysis *a)
+/* The line naming the two cars: SI and US share one line, both units give
+ * each car its own line so that it stays readable. */
+static void out_vehicles(FILE *f, const cp_case *c, cp_output_units u, const out_us *fac)
+{
+    const cp_vehicle *v1 = &c->struck, *v2 = &c->striking;
+    const double ms = fac->q[OUT_Q_SPEED];
+    if (u == CP_UNITS_SI)
+        fprintf(f, "  struck: %s, %.6g kg, %.3g m/s, f1 = %.3g;  striking: %s, %.6g kg, "
+                "%.3g m/s, f2 = %.3g\n", v1->name, v1->mass, v1->speed, v1->brake, v2->name,
+                v2->mass, v2->speed, v2->brake);
+    else if (u == CP_UNITS_US)
+        fprintf(f, "  struck: %s, %.6g lb, %.3g mph, f1 = %.3g;  striking: %s, %.6g lb, "
+                "%.3g mph, f2 = %.3g\n", v1->name, v1->mass / fac->mass, v1->speed / ms,
+                v1->brake, v2->name, v2->mass / fac->mass, v2->speed / ms, v2->brake);
+    else
+        fprintf(f, "  struck: %s, %.6g kg (%.6g lb), %.3g m/s (%.3g mph), f1 = %.3g\n"
+                "  striking: %s, %.6g kg (%.6g lb), %.3g m/s (%.3g mph), f2 = %.3g\n",
+                v1->name, v1->mass, v1->mass / fac->mass, v1->speed, v1->speed / ms,
+                v1->brake, v2->name, v2->mass, v2->mass / fac->mass, v2->speed,
+                v2->speed / ms, v2->brake);
+}
+
+static void out_table_one(FILE *f, const cp_analysis *a, cp_output_units u, const out_us *fac)
 {
     const cp_case *c = &a->input;
     if (c->title[0])
         fprintf(f, "%s %s %s\n", c->name, OUT_DASH, c->title);
     else
         fprintf(f, "%s\n", c->name);
-    fprintf(f, "  struck: %s, %.6g kg, %.3g m/s, f1 = %.3g;  striking: %s, %.6g kg, %.3g m/s, "
-            "f2 = %.3g\n", c->struck.name, c->struck.mass, c->struck.speed, c->struck.brake,
-            c->striking.name, c->striking.mass, c->striking.speed, c->striking.brake);
+    out_vehicles(f, c, u, fac);
 
     out_row rows[NROW];
     out_table_rows(a, rows);
@@ -222,21 +337,27 @@ static void out_table_one(FILE *f, const cp_analysis *a)
         head[COL_LA] = "linear A*";
     if (a->lin_b_implausible)
         head[COL_LB] = "linear B*";
-    char cell[NROW][NCOL][40];
+    /* SI: the SI line of each quantity; US: its US line (the SI one when the
+     * unit is the same in both); both: the SI line, then the US line of a
+     * quantity whose units differ. */
+    out_line lines[2 * NROW];
+    size_t n = 0;
+    for (int i = 0; i < NROW; i++) {
+        int differs = out_def[i].qty != OUT_Q_SAME;
+        if (u != CP_UNITS_US || !differs)
+            out_line_fill(&lines[n++], &rows[i], i, 0, fac);
+        if (u != CP_UNITS_SI && differs)
+            out_line_fill(&lines[n++], &rows[i], i, 1, fac);
+    }
     size_t wlabel = strlen("quantity"), wcol[NCOL];
     for (int j = 0; j < NCOL; j++)
         wcol[j] = out_width(head[j]);
-    for (int i = 0; i < NROW; i++) {
-        if (out_width(rows[i].label) > wlabel)
-            wlabel = out_width(rows[i].label);
-        for (int j = 0; j < NCOL; j++) {
-            if (rows[i].has[j])
-                out_num(cell[i][j], sizeof cell[i][j], rows[i].v[j], rows[i].maxdec);
-            else
-                snprintf(cell[i][j], sizeof cell[i][j], "%s", OUT_DASH);
-            if (out_width(cell[i][j]) > wcol[j])
-                wcol[j] = out_width(cell[i][j]);
-        }
+    for (size_t i = 0; i < n; i++) {
+        if (out_width(lines[i].label) > wlabel)
+            wlabel = out_width(lines[i].label);
+        for (int j = 0; j < NCOL; j++)
+            if (out_width(lines[i].cell[j]) > wcol[j])
+                wcol[j] = out_width(lines[i].cell[j]);
     }
     fputs("  ", f);
     out_pad(f, "quantity", wlabel, 0);
@@ -245,12 +366,12 @@ static void out_table_one(FILE *f, const cp_analysis *a)
         out_pad(f, head[j], wcol[j], 1);
     }
     fputc('\n', f);
-    for (int i = 0; i < NROW; i++) {
+    for (size_t i = 0; i < n; i++) {
         fputs("  ", f);
-        out_pad(f, rows[i].label, wlabel, 0);
+        out_pad(f, lines[i].label, wlabel, 0);
         for (int j = 0; j < NCOL; j++) {
             fputs("  ", f);
-            out_pad(f, cell[i][j], wcol[j], 1);
+            out_pad(f, lines[i].cell[j], wcol[j], 1);
         }
         fputc('\n', f);
     }
@@ -276,8 +397,8 @@ static void out_table_one(FILE *f, const cp_analysis *a)
     if (a->momentum.stopped2)
         fprintf(f, "  impulse & momentum: friction brings the striking car to rest (it does "
                 "not reverse)\n");
-    out_linear_line(f, "A", a->have_lin_a, &a->lin_a, a->lin_a_msg, &c->published);
-    out_linear_line(f, "B", a->have_lin_b, &a->lin_b, a->lin_b_msg, &c->published);
+    out_linear_line(f, "A", a->have_lin_a, &a->lin_a, a->lin_a_msg, &c->published, u, fac);
+    out_linear_line(f, "B", a->have_lin_b, &a->lin_b, a->lin_b_msg, &c->published, u, fac);
     for (size_t i = 0; i < a->n_warnings; i++)
         fprintf(f, "  warning: %s\n", a->warnings[i]);
 }
@@ -289,14 +410,27 @@ static cp_status out_check(FILE *f, cp_error *err)
     return CP_OK;
 }
 
-cp_status cp_output_table(FILE *f, const cp_analysis *const *a, size_t n, cp_error *err)
+cp_status cp_output_table_units(FILE *f, const cp_analysis *const *a, size_t n,
+                                cp_output_units u, cp_error *err)
 {
+    if (u != CP_UNITS_SI && u != CP_UNITS_US && u != CP_UNITS_BOTH)
+        return cp_error_set(err, CP_ERR_INPUT, "table units: expected SI, US or both, found %d",
+                            (int)u);
+    out_us fac;
+    cp_status st = out_us_factors(&fac, err);
+    if (st != CP_OK)
+        return st;
     for (size_t i = 0; i < n; i++) {
         if (i)
             fputc('\n', f);
-        out_table_one(f, a[i]);
+        out_table_one(f, a[i], u, &fac);
     }
     return out_check(f, err);
+}
+
+cp_status cp_output_table(FILE *f, const cp_analysis *const *a, size_t n, cp_error *err)
+{
+    return cp_output_table_units(f, a, n, CP_UNITS_SI, err);
 }
 
 /* ---- JSON ---------------------------------------------------------------------- */
