@@ -434,7 +434,13 @@ static cp_status cio_set(cp_case *c, const cio_key *k, const char *value, cio_tr
         rest[o] = '\0';
         if (strchr(value, '\t'))
             return cp_error_set(err, CP_ERR_INPUT, "expected text without tabs");
-        int w = snprintf(notes, CP_NOTES_MAX, "%s%s\t%s\n", rest, key, value);
+        /* one line per key: continuation lines join with a space */
+        char text[CP_NOTES_MAX];
+        snprintf(text, sizeof text, "%s", value);
+        for (char *q = text; *q; q++)
+            if (*q == '\n')
+                *q = ' ';
+        int w = snprintf(notes, CP_NOTES_MAX, "%s%s\t%s\n", rest, key, text);
         if (w < 0 || (size_t)w >= CP_NOTES_MAX)
             return cp_error_set(err, CP_ERR_INPUT,
                                 "the [paper] notes together exceed %d characters",
@@ -855,14 +861,17 @@ static int cio_handler(void *user, const char *section, const char *name, const 
                 k = NULL; /* a scenario's own title and notes are plain keys */
             if (!k)
                 return cio_unknown_key(r, name);
-            cio_strip_hash_comment(v);
+            if (k->kind == CIO_STR || k->kind == CIO_PUBNOTE)
+                r->cont_ok = 1; /* text: may go on on indented lines */
+            else
+                cio_strip_hash_comment(v);
         }
         return cio_add(r, &s->sets, k, v);
     }
     const cio_key *k = cio_find_key(r->section, name);
     if (!k)
         return cio_unknown_key(r, name);
-    if (k->kind == CIO_STR && strcmp(k->section, "case") == 0)
+    if (k->kind == CIO_STR || k->kind == CIO_PUBNOTE)
         r->cont_ok = 1;
     else
         cio_strip_hash_comment(v);

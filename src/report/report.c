@@ -144,6 +144,7 @@ static const char *integrator_name(const cp_case *c)
 static void item_provenance(builder *b)
 {
     const cp_case *c = &b->a[0]->input;
+    table_caption(b, "Provenance: the program, the inputs as run and how they were given.");
     cp_table t;
     cp_table_init(&t, 2, TABLE_SIZE);
     t.width[0] = 0.28;
@@ -457,10 +458,13 @@ static void compare(builder *b, const cp_published *pb, const char *key, const c
     cp_qty as_printed = {"", "", CP_DIM_NONE, "", dec};
     cp_qty_format_measured(&as_printed, pub.value, 1.0, w, sizeof w);
     pct(p, sizeof p, got, pub.value);
-    /* a difference within the paper's rounding needs no explanation */
+    /* a difference within the paper's rounding (the computed value rounded
+     * to the decimals the paper prints is the paper's) needs no explanation */
+    const char *pt = strchr(w, '.');
+    int pdec = pt ? (int)strlen(pt + 1) : 0;
     char wr[64];
-    cp_field_number(got, dec, wr, sizeof wr);
-    int same = strcmp(wr, w) == 0 || fabs(got - pub.value) <= 0.005 * fabs(pub.value);
+    cp_field_number(got, pdec, wr, sizeof wr);
+    int same = strcmp(wr, w) == 0;
     int has_why = cp_published_note(pb, key, why, sizeof why);
     snprintf(line, sizeof line, "%s (%s) %s%s%s against the paper's %s%s%s%s%s%s%s%s", what,
              model, g, unit[0] ? " " : "", unit, w, unit[0] ? " " : "", unit, p[0] ? " (" : "",
