@@ -24,6 +24,7 @@
 
 #include "crashpulse/analysis.h"
 #include "crashpulse/caseio.h"
+#include "crashpulse/output.h"
 #include "crashpulse/status.h"
 
 typedef struct cp_report_template cp_report_template;
@@ -52,6 +53,10 @@ typedef struct cp_report_opts {
      * and the template's @analyst / @firm. Nothing anywhere: the report
      * prints "[analyst name]"-style placeholders and is marked a draft. */
     const char *analyst, *credentials, *firm, *case_number;
+    /* Units of the results and summary tables: CP_UNITS_SI (default; the
+     * inputs table shows US beside SI whatever this is), CP_UNITS_US (US
+     * customary instead of SI), CP_UNITS_BOTH (a US row under each SI row). */
+    cp_output_units units;
 } cp_report_opts;
 
 /* case_path, out_path, figures_dir NULL; date from SOURCE_DATE_EPOCH when

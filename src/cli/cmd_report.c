@@ -28,6 +28,8 @@ static void help(void)
            "  --credentials TEXT the analyst's credentials (else [report] credentials)\n"
            "  --firm TEXT        the firm (else [report] firm)\n"
            "  --case-number TEXT the case number (else [report] case_number)\n"
+           "  --units U          results in si (default), us (mph, lbf·s, in, lbf) or\n"
+           "                     both (a US row under each SI row); inputs show both\n"
            "Without an analyst the report prints [analyst name] and says it is a draft.\n"
            "The title page lists the command line and every --set with the value it\n"
            "replaced, and the SHA-256 of the inputs as run beside the case file's.\n\n"
@@ -74,6 +76,7 @@ int cp_cmd_report(int argc, char **argv)
     cp_cli_case opt = {0};
     const char *tmpl_path = NULL, *out = NULL, *figdir = NULL;
     const char *analyst = NULL, *credentials = NULL, *firm = NULL, *case_number = NULL;
+    const char *units = "si";
     for (int i = 1; i < argc;) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             help();
@@ -94,6 +97,8 @@ int cp_cmd_report(int argc, char **argv)
             r = option_value(argc, argv, &i, "--firm", &firm);
         if (r == 0)
             r = option_value(argc, argv, &i, "--case-number", &case_number);
+        if (r == 0)
+            r = option_value(argc, argv, &i, "--units", &units);
         if (r < 0)
             return cp_cli_usage("report", "option '%s' needs a value", argv[i]);
         if (r > 0)
@@ -107,6 +112,16 @@ int cp_cmd_report(int argc, char **argv)
     }
     if ((out && !*out) || (figdir && !*figdir) || (tmpl_path && !*tmpl_path))
         return cp_cli_usage("report", "empty file name given to an option");
+
+    cp_output_units ounits;
+    if (strcmp(units, "si") == 0)
+        ounits = CP_UNITS_SI;
+    else if (strcmp(units, "us") == 0)
+        ounits = CP_UNITS_US;
+    else if (strcmp(units, "both") == 0)
+        ounits = CP_UNITS_BOTH;
+    else
+        return cp_cli_usage("report", "--units: expected si, us or both, found '%s'", units);
 
     char def_case[CP_PATH_MAX];
     if (!opt.case_path)
@@ -165,6 +180,7 @@ int cp_cmd_report(int argc, char **argv)
         ro.credentials = credentials;
         ro.firm = firm;
         ro.case_number = case_number;
+        ro.units = ounits;
         st = cp_report_write(tmpl, &ro, runs.ptrs, n_sel, &err);
     }
     free(ovr);

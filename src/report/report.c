@@ -304,6 +304,30 @@ static int has_experiment(const cp_case *c)
            x->pf.set;
 }
 
+/* The US customary form of quantity q (label and unit), or 0 when q has
+ * the same unit in both systems (time, g, plain numbers). */
+static int us_qty(const cp_qty *q, cp_qty *out, char *label, size_t n)
+{
+    static const struct { cp_dim dim; const char *unit, *shown; int dec; } us[] = {
+        {CP_DIM_SPEED, "mph", "mph", 2},     {CP_DIM_IMPULSE, "lbf.s", "lbf·s", 0},
+        {CP_DIM_LENGTH, "in", "in", 2},      {CP_DIM_FORCE, "lbf", "lbf", 0},
+        {CP_DIM_ENERGY, "ft.lbf", "ft·lbf", 0}, {CP_DIM_STIFFNESS, "lb/ft", "lb/ft", 0},
+    };
+    for (size_t i = 0; i < sizeof us / sizeof us[0]; i++) {
+        if (q->dim != us[i].dim)
+            continue;
+        const char *comma = strrchr(q->label, ',');
+        size_t keep = comma ? (size_t)(comma - q->label) : strlen(q->label);
+        snprintf(label, n, "%.*s, %s", (int)keep, q->label, us[i].shown);
+        *out = *q;
+        out->label = label;
+        out->unit = us[i].unit;
+        out->decimals = us[i].dec;
+        return 1;
+    }
+    return 0;
+}
+
 static void item_results(builder *b, const cp_tmpl_item *it, const cp_analysis *an)
 {
     cp_model_col cols[CP_TMPL_MAX_COLS];
@@ -338,8 +362,20 @@ static void item_results(builder *b, const cp_tmpl_item *it, const cp_analysis *
     if (cp_table_add(&t, CP_ROW_HEADER, cells) != CP_OK)
         b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
     char vals[CP_TABLE_MAX_COLS][64];
-    for (size_t r = 0; r < it->n_rows && !failed(b); r++) {
+    cp_output_units units = b->o->units;
+    for (size_t rr = 0; rr < 2 * it->n_rows && !failed(b); rr++) {
+        size_t r = rr / 2;
+        int us_row = (int)(rr % 2);
+        cp_qty uq;
+        char ulabel[160];
         const cp_qty *q = it->rows[r];
+        int has_us = us_qty(q, &uq, ulabel, sizeof ulabel);
+        if (us_row && !(has_us && units == CP_UNITS_BOTH))
+            continue; /* a second row only for both, where the units differ */
+        if (!us_row && has_us && units == CP_UNITS_US)
+            q = &uq;
+        if (us_row)
+            q = &uq;
         cells[0] = q->label;
         for (size_t i = 0; i < nc; i++) {
             double v;
@@ -592,8 +628,16 @@ static void item_summary(builder *b, const cp_tmpl_item *it)
         t.width[i + 1] = 0.66 / (double)nc;
     const char *cells[CP_TABLE_MAX_COLS];
     cells[0] = "scenario (nonlinear simulation)";
-    for (size_t i = 0; i < nc; i++)
-        cells[i + 1] = it->rows[i]->label;
+    /* US units in the summary for us and both (one row per scenario) */
+    cp_qty uq[CP_TABLE_MAX_COLS];
+    char ulab[CP_TABLE_MAX_COLS][160];
+    const cp_qty *rowq[CP_TABLE_MAX_COLS];
+    for (size_t i = 0; i < nc; i++) {
+        rowq[i] = it->rows[i];
+        if (b->o->units != CP_UNITS_SI && us_qty(it->rows[i], &uq[i], ulab[i], sizeof ulab[i]))
+            rowq[i] = &uq[i];
+        cells[i + 1] = rowq[i]->label;
+    }
     if (cp_table_add(&t, CP_ROW_HEADER, cells) != CP_OK)
         b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
     char vals[CP_TABLE_MAX_COLS][64];
@@ -606,7 +650,7 @@ static void item_summary(builder *b, const cp_tmpl_item *it)
         for (size_t i = 0; i < nc; i++) {
             double v;
             if (cp_qty_value(an, CP_COL_NONLINEAR, it->rows[i], &v))
-                cp_qty_format(it->rows[i], v, an->input.g, vals[i], sizeof vals[i]);
+                cp_qty_format(rowq[i], v, an->input.g, vals[i], sizeof vals[i]);
             else
                 snprintf(vals[i], sizeof vals[i], DASH);
             cells[i + 1] = vals[i];
