@@ -138,7 +138,7 @@ static const char *integrator_name(const cp_case *c)
 {
     return c->sim.integrator == CP_INTEGRATOR_RKG
                ? "Runge-Kutta-Gill, fixed step (as in the paper)"
-               : "SUNDIALS ARKODE explicit Runge-Kutta, adaptive, events by root finding";
+               : "SUNDIALS explicit Runge-Kutta integrator (Cash-Karp 5(4), adaptive), events located by root finding";
 }
 
 static void item_provenance(builder *b)

@@ -1,0 +1,257 @@
+/* test_report_signable.c — what a report an expert signs must say: the
+ * struck car's peak speed change under braking, warnings instead of
+ * silence, no solver text, the overrides and the inputs as run, who signs
+ * (or an obvious draft), and any number of scenarios. Each report is read
+ * back with pdftotext; the expected numbers come from cp_analyze of the
+ * same case, run here. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "crashpulse/analysis.h"
+#include "crashpulse/caseio.h"
+#include "support/enginetest.h"
+#include "support/testutil.h"
+
+static char tmpdir[256];
+
+/* A user's own case in US units: the struck sedan braked at 0.6, struck by
+ * a pickup at 6 mph. */
+static const char *const us_case =
+    "title = Pickup into sedan, struck at 6 mph\n"
+    "[case]\nname = us-braked\ntitle = Sedan braked, struck at 6 mph\n"
+    "notes = Statement of the sedan's driver: foot on the brake.\n"
+    "[struck]\nname = Sedan\nweight = 3200 lbs\nspeed = 0 mph\nbrake = 0.6\n"
+    "[striking]\nname = Pickup\nweight = 4100 lbs\nspeed = 6 MPH\n"
+    "[contact]\nk = 5000 lbs/ft\ncd = 2000 lbf-sec/ft^2\na = 1\nb = 1\nc = 1\nd = 3\n";
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/cp_test_signable_XXXXXX");
+    if (!mkdtemp(tmpdir))
+        return -1;
+    char p[512];
+    snprintf(p, sizeof p, "%s/us.ini", tmpdir);
+    FILE *f = fopen(p, "w");
+    if (!f)
+        return -1;
+    fputs(us_case, f);
+    fclose(f);
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
+    free(cp_test_run(cmd, NULL));
+    return 0;
+}
+
+/* Run `crashpulse report ARGS -o tmpdir/NAME.pdf`, assert exit 0, return
+ * the PDF's text (pdftotext -layout would break sentences; raw order is
+ * kept with line breaks joined). */
+static char *report_text_mode(const char *name, const char *args, int layout)
+{
+    char cmd[4096], pdf[512];
+    snprintf(pdf, sizeof pdf, "%s/%s.pdf", tmpdir, name);
+    snprintf(cmd, sizeof cmd, "SOURCE_DATE_EPOCH=1700000000 '%s' report %s -o '%s' 2>&1",
+             cp_test_bin(), args, pdf);
+    int rc;
+    char *out = cp_test_run(cmd, &rc);
+    if (rc != 0)
+        fail_msg("report %s: exit %d: %s", args, rc, out ? out : "");
+    free(out);
+    snprintf(cmd, sizeof cmd, "pdftotext -enc UTF-8 %s '%s' - | tr '\\n' ' '",
+             layout ? "-layout" : "", pdf);
+    char *text = cp_test_run(cmd, &rc);
+    assert_int_equal(rc, 0);
+    assert_non_null(text);
+    return text;
+}
+
+static char *report_text(const char *name, const char *args)
+{
+    return report_text_mode(name, args, 0);
+}
+
+static void analyze_file(const char *path, const char *const *sets, size_t n_sets,
+                         cp_analysis *a)
+{
+    cp_caseset cs;
+    cp_error err;
+    if (cp_caseset_load(&cs, path, sets, n_sets, &err) != CP_OK)
+        fail_msg("%s", err.msg);
+    cp_solver *s = cp_test_solver();
+    cp_analysis_init(a);
+    if (cp_analyze(s, &cs.cases[0], 0, a, &err) != CP_OK)
+        fail_msg("%s", err.msg);
+    cp_solver_free(s);
+    cp_caseset_free(&cs);
+}
+
+static void assert_has(const char *text, const char *want)
+{
+    if (!strstr(text, want))
+        fail_msg("the report does not say \"%s\"", want);
+}
+
+static void braked_us_case(void **state)
+{
+    (void)state;
+    char ini[512], args[1024], want[256];
+    snprintf(ini, sizeof ini, "%s/us.ini", tmpdir);
+    cp_analysis a;
+    analyze_file(ini, NULL, 0, &a);
+    assert_true(a.nonlinear.dv1_peak > 1.0);
+    assert_rel(a.nonlinear.dv1, 0.0, 0.0);
+    snprintf(args, sizeof args, "'%s'", ini);
+    char *t = report_text("us", args);
+    /* the summary sentence gives the peak, not the 0 at the end of contact */
+    snprintf(want, sizeof want, "peak speed change of the struck car of %.3f m/s",
+             a.nonlinear.dv1_peak);
+    assert_has(t, want);
+    assert_has(t, "Warnings:");
+    assert_has(t, "reached a speed change of");
+    if (a.lin_b_implausible)
+        assert_has(t, "linear B*");
+    /* the case's notes, the draft placeholders, and no solver text */
+    assert_has(t, "foot on the brake");
+    assert_has(t, "[analyst name]");
+    assert_has(t, "DRAFT");
+    assert_null(strstr(t, "ARK"));
+    assert_null(strstr(t, "ARK_"));
+    assert_null(strstr(t, "arkStop"));
+    /* no [paper] values: no paper column and no comparison */
+    assert_null(strstr(t, "paper, curve B"));
+    assert_null(strstr(t, "against the paper"));
+    /* court-report sections */
+    assert_has(t, "Assumptions and limitations");
+    assert_has(t, "References");
+    assert_has(t, "Table 1.");
+    assert_has(t, "Figure 1.");
+    free(t);
+    cp_analysis_free(&a);
+}
+
+static void overrides_are_listed(void **state)
+{
+    (void)state;
+    char ini[512], args[1024];
+    snprintf(ini, sizeof ini, "%s/us.ini", tmpdir);
+    snprintf(args, sizeof args, "'%s' --set 'striking.speed=9 mph' --analyst 'J. Roe' "
+             "--credentials P.E. --firm 'Roe Engineering' --case-number 2026-117", ini);
+    char *t = report_text("over", args);
+    assert_has(t, "striking.speed = 9 mph (replaced 6 MPH)");
+    assert_has(t, "(inputs overridden)");
+    assert_has(t, "--set 'striking.speed=9 mph'");
+    assert_has(t, "J. Roe, P.E.");
+    assert_has(t, "Roe Engineering");
+    assert_has(t, "2026-117");
+    assert_null(strstr(t, "[analyst name]"));
+    assert_null(strstr(t, "DRAFT"));
+    /* the results are for 9 mph: the closing speed printed in the text */
+    cp_analysis a;
+    const char *sets[] = {"striking.speed=9 mph"};
+    analyze_file(ini, sets, 1, &a);
+    char want[128];
+    snprintf(want, sizeof want, "contact duration of %.4f s", a.nonlinear.dt);
+    assert_has(t, want);
+    free(t);
+    cp_analysis_free(&a);
+}
+
+/* The SHA-256 of the inputs as run: the same for the same inputs written
+ * in other units, different for another input; the file's hash follows the
+ * bytes. */
+static char *sha_of(const char *text, const char *label)
+{
+    const char *p = strstr(text, label);
+    assert_non_null(p);
+    p += strlen(label);
+    while (*p == ' ')
+        p++;
+    char *out = calloc(65, 1);
+    assert_non_null(out);
+    memcpy(out, p, 64);
+    return out;
+}
+
+static void inputs_hash_follows_the_inputs(void **state)
+{
+    (void)state;
+    /* 73 kN/m and 73000 N/m are the same number exactly (73 x 1000) */
+    static const char *const ks[3] = {"73 kN/m", "73000 N/m", "74 kN/m"};
+    char *file_sha[3], *run_sha[3];
+    for (int k = 0; k < 3; k++) {
+        char ini[512], args[600], name[16];
+        snprintf(ini, sizeof ini, "%s/h%d.ini", tmpdir, k);
+        FILE *f = fopen(ini, "w");
+        assert_non_null(f);
+        fprintf(f, "[struck]\nmass = 1287 kg\nspeed = 0\n[striking]\nmass = 1637 kg\n"
+                   "speed = 1.08 m/s\n[contact]\nk = %s\ncd = 96 kN*s/m^2\nd = 3\n",
+                ks[k]);
+        fclose(f);
+        snprintf(args, sizeof args, "'%s'", ini);
+        snprintf(name, sizeof name, "h%d", k);
+        char *t = report_text_mode(name, args, 1);
+        file_sha[k] = sha_of(t, "Case file SHA-256");
+        run_sha[k] = sha_of(t, "Inputs as run, SHA-256");
+        free(t);
+    }
+    assert_string_not_equal(file_sha[0], file_sha[1]);
+    assert_string_equal(run_sha[0], run_sha[1]);
+    assert_string_not_equal(run_sha[0], run_sha[2]);
+    for (int k = 0; k < 3; k++) {
+        free(file_sha[k]);
+        free(run_sha[k]);
+    }
+}
+
+/* 13 scenarios: a full report, the overlay split into two figures and the
+ * summary table listing every scenario. */
+static void thirteen_scenarios(void **state)
+{
+    (void)state;
+    char ini[512];
+    snprintf(ini, sizeof ini, "%s/many.ini", tmpdir);
+    FILE *f = fopen(ini, "w");
+    assert_non_null(f);
+    fputs("title = Sensitivity to striking speed\n[case]\nname = v100\n[struck]\nmass = 1287 "
+          "kg\nspeed = 0\n[striking]\nmass = 1637 kg\nspeed = 1.00 m/s\n[contact]\nk = 73 "
+          "kN/m\ncd = 96 kN*s/m^2\nd = 3\n",
+          f);
+    for (int k = 1; k <= 12; k++)
+        fprintf(f, "[scenario v%d]\nstriking.speed = %.2f m/s\n", 100 + 10 * k,
+                1.0 + 0.1 * k);
+    fclose(f);
+    char args[600];
+    snprintf(args, sizeof args, "'%s'", ini);
+    char *t = report_text("many", args);
+    assert_has(t, "Part 1 of 2: scenarios 1 to 7 of 13");
+    assert_has(t, "Part 2 of 2: scenarios 8 to 13 of 13");
+    for (int k = 0; k <= 12; k++) {
+        char want[64];
+        snprintf(want, sizeof want, "Scenario \"v%d\"", 100 + 10 * k);
+        assert_has(t, want);
+    }
+    free(t);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(braked_us_case),
+        cmocka_unit_test(overrides_are_listed),
+        cmocka_unit_test(inputs_hash_follows_the_inputs),
+        cmocka_unit_test(thirteen_scenarios),
+    };
+    return cmocka_run_group_tests_name("report_signable", tests, setup, teardown);
+}
