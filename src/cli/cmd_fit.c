@@ -7,6 +7,7 @@
 #include "cli/cli.h"
 #include "crashpulse/fit.h"
 #include "crashpulse/output.h"
+#include "crashpulse/analysis.h"
 #include "crashpulse/units.h"
 
 static void help(void)
@@ -97,6 +98,9 @@ int cp_cmd_fit(int argc, char **argv)
         st = cp_fit_solve(solver, c, dt, e, &fit, &err);
     if (st == CP_OK)
         st = cp_output_fit_result(stdout, c, dt, e, &fit, json, &err);
+    char warning[CP_WARNING_MAX];
+    if (st == CP_OK && cp_fit_target_warning(dt, e, warning, sizeof warning))
+        fprintf(stderr, "crashpulse: warning: %s\n", warning);
     if (st == CP_OK && (fflush(stdout) != 0 || ferror(stdout)))
         st = cp_error_set(&err, CP_ERR_IO, "cannot write to standard output");
     rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);

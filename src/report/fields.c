@@ -14,17 +14,17 @@ static const cp_qty qtys[] = {
     {"dv2", "Δv₂, m/s", CP_DIM_SPEED, "m/s", 3},
     {"v10", "v₁₀, m/s", CP_DIM_SPEED, "m/s", 3},
     {"dv1", "Δv₁, m/s", CP_DIM_SPEED, "m/s", 3},
-    {"dv1peak", "Δv₁ peak (largest during contact), m/s", CP_DIM_SPEED, "m/s", 3},
+    {"dv1peak", "Δv₁ peak, m/s", CP_DIM_SPEED, "m/s", 3},
     {"tdv1peak", "time of Δv₁ peak, s", CP_DIM_TIME, "s", 4},
-    {"dv2peak", "Δv₂ peak (largest during contact), m/s", CP_DIM_SPEED, "m/s", 3},
+    {"dv2peak", "Δv₂ peak, m/s", CP_DIM_SPEED, "m/s", 3},
     {"dt", "Δt, s", CP_DIM_TIME, "s", 4},
     {"e", "e", CP_DIM_NONE, "", 3},
     {"pf", "P_f, N·s", CP_DIM_IMPULSE, "N.s", 0},
     {"peak1", "peak accel. struck car, g", CP_DIM_ACCEL, "g", 3},
     {"avg1", "average accel. struck, g", CP_DIM_ACCEL, "g", 3},
     {"ratio1", "peak / average, struck", CP_DIM_NONE, "", 2},
-    {"avg1p", "average accel. struck to Δv₁ peak, g", CP_DIM_ACCEL, "g", 3},
-    {"ratio1p", "peak / average to Δv₁ peak, struck", CP_DIM_NONE, "", 2},
+    {"avg1p", "avg. accel. struck to Δv₁ peak, g", CP_DIM_ACCEL, "g", 3},
+    {"ratio1p", "peak / avg. to Δv₁ peak", CP_DIM_NONE, "", 2},
     {"pfheld", "P_f held at rest (static part), N·s", CP_DIM_IMPULSE, "N.s", 0},
     {"tpeak1", "time of peak, struck, s", CP_DIM_TIME, "s", 4},
     {"peak2", "peak accel. striking car, g", CP_DIM_ACCEL, "g", 3},
@@ -595,7 +595,10 @@ static void expand_one(const cp_field_ctx *ctx, const ph *p, char *out, size_t n
             snprintf(out, n, "%d", strcmp(p->name, "page") == 0 ? ctx->page : ctx->pages);
             return;
         case SRC_SCEN_TEXT:
-            if (a)
+            /* a page outside the scenarios: its title is the case's */
+            if (ctx->outside && m && strcmp(p->name, "scenario.title") == 0)
+                snprintf(out, n, "%s", m->case_title);
+            else if (a)
                 snprintf(out, n, "%s", scen_text(&a->input, p->name));
             return;
         case SRC_SCEN_NUM:

@@ -38,6 +38,7 @@ typedef struct cp_field_ctx {
     const cp_analysis *a; /* the scenario placeholders refer to */
     int page, pages;      /* > 0 only while drawing headers and footers */
     int next_table, next_figure; /* numbers the next table and figure get */
+    int outside; /* a page outside the scenario sections (running texts) */
 } cp_field_ctx;
 
 /* The models of a results column. */

@@ -9,6 +9,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -47,6 +48,7 @@ typedef struct builder {
     char analyst[400], firm[CP_TITLE_MAX], case_number[CP_NAME_MAX];
     int draft;       /* nobody named as the analyst */
     int n_table, n_figure; /* numbers given so far */
+    int in_scenarios; /* laying out a scenarios section */
     cp_field_ctx ctx;
     cp_hpdf *doc;
     cp_layout lay;
@@ -902,17 +904,27 @@ static void track_pages(builder *b);
 static void run_section(builder *b, const cp_tmpl_section *s)
 {
     size_t reps = s->kind == CP_SEC_SCENARIOS ? b->n : 1;
+    b->in_scenarios = s->kind == CP_SEC_SCENARIOS;
     for (size_t k = 0; k < reps && !failed(b); k++) {
         b->scenario = s->kind == CP_SEC_SCENARIOS ? k : 0;
         b->ctx.a = b->a[b->scenario];
         for (size_t i = 0; i < s->n_items && !failed(b); i++) {
-            run_item(b, &s->items[i], s->kind == CP_SEC_SCENARIOS);
+            const cp_tmpl_item *it = &s->items[i];
+            /* a heading right before a figure goes to the figure's page */
+            if ((it->kind == CP_ITEM_HEADING || it->kind == CP_ITEM_SUBHEADING) &&
+                i + 1 < s->n_items && s->items[i + 1].kind == CP_ITEM_FIGURE) {
+                const cp_tmpl_item *f = &s->items[i + 1];
+                double W = cp_layout_width(&b->lay);
+                cp_layout_ensure(&b->lay, (f->height > 0 ? f->height : W * 0.62) + 40.0);
+            }
+            run_item(b, it, s->kind == CP_SEC_SCENARIOS);
             track_pages(b);
             if (!failed(b))
                 b->st = cp_hpdf_status(b->doc, b->err);
         }
     }
     b->scenario = 0;
+    b->in_scenarios = 0;
     b->ctx.a = b->a[0];
 }
 
@@ -929,7 +941,7 @@ static void track_pages(builder *b)
     }
     b->page_scenario = np;
     for (size_t i = b->n_page_scenario; i < pages; i++)
-        np[i] = b->scenario;
+        np[i] = b->in_scenarios ? b->scenario : SIZE_MAX;
     b->n_page_scenario = pages;
 }
 
@@ -940,7 +952,9 @@ static void running_texts(builder *b)
     for (size_t p = 0; p < pages && !failed(b); p++) {
         cp_hpdf_select_page(b->doc, p);
         /* scenario placeholders in headers name the page's own scenario */
-        b->ctx.a = b->a[p < b->n_page_scenario ? b->page_scenario[p] : 0];
+        size_t ps = p < b->n_page_scenario ? b->page_scenario[p] : SIZE_MAX;
+        b->ctx.outside = ps == SIZE_MAX;
+        b->ctx.a = b->a[ps == SIZE_MAX ? 0 : ps];
         b->ctx.page = (int)p + 1;
         b->ctx.pages = (int)pages;
         for (int f = 0; f < 2; f++)
@@ -952,6 +966,7 @@ static void running_texts(builder *b)
         b->st = cp_hpdf_status(b->doc, b->err);
     }
     b->ctx.page = b->ctx.pages = 0;
+    b->ctx.outside = 0;
     b->ctx.a = b->a[0];
 }
 
