@@ -115,7 +115,10 @@ TEST_SUPPORT := $(BUILD)/obj/tests/support/testutil.o $(BUILD)/obj/tests/support
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $$(call layer_libs,$$*) $(TEST_SUPPORT)
 	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS) $< $(TEST_SUPPORT) $(call layer_libs,$*) $(LDLIBS) -lcmocka -o $@
+	$(CC) $(LDFLAGS) $(LDFLAGS_$*) $< $(TEST_SUPPORT) $(call layer_libs,$*) $(LDLIBS) -lcmocka -o $@
+
+# Fault injection by the linker: the solver's set-up fails in this test.
+LDFLAGS_test_engine_solver_faults := -Wl,--wrap=ERKStepSetTableNum
 
 $(BUILD)/obj/tests/support/%.o: tests/support/%.c | $(DEPS_STAMP)
 	@mkdir -p $(@D)
