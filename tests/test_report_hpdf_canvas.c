@@ -259,6 +259,100 @@ static void text_metrics(void **state)
     free(out);
 }
 
+/* UTF-8 of code point c (below U+10000) appended at p; returns the end. */
+static char *put_utf8(char *p, unsigned c)
+{
+    if (c < 0x80) {
+        *p++ = (char)c;
+    } else if (c < 0x800) {
+        *p++ = (char)(0xC0 | (c >> 6));
+        *p++ = (char)(0x80 | (c & 0x3F));
+    } else {
+        *p++ = (char)(0xE0 | (c >> 12));
+        *p++ = (char)(0x80 | ((c >> 6) & 0x3F));
+        *p++ = (char)(0x80 | (c & 0x3F));
+    }
+    *p = '\0';
+    return p;
+}
+
+/* Every character shown comes back from pdftotext, with no warning from
+ * the readers, and the ToUnicode maps are bfchar/bfrange maps (libharu's
+ * own was a cidrange copy of the encoding). The text has a run crossing a
+ * high-byte boundary (U+00FD..U+0102, two bfranges), more than 100 lone
+ * codes (every other letter of Latin Extended-A and Cyrillic: more than one
+ * bfchar block) and the report's symbols. */
+static void to_unicode_maps(void **state)
+{
+    (void)state;
+    cp_hpdf *d;
+    cp_error err;
+    assert_int_equal(cp_hpdf_new(&d, &err), CP_OK);
+    assert_int_equal(cp_hpdf_add_page(d, CP_HPDF_A4_WIDTH, CP_HPDF_A4_HEIGHT), CP_OK);
+    cp_canvas *cv = cp_hpdf_canvas(d);
+    char lines[4][512]; /* up to 64 letters of three bytes */
+    char *p = lines[0];
+    for (unsigned c = 0xFD; c <= 0x102; c++)
+        p = put_utf8(p, c);
+    p = lines[1];
+    for (unsigned c = 0x104; c < 0x180; c += 2)
+        p = put_utf8(p, c);
+    p = lines[2];
+    for (unsigned c = 0x400; c < 0x460; c += 2)
+        p = put_utf8(p, c);
+    snprintf(lines[3], sizeof lines[3], "Δv₁ = 0.75 m/s · 96 kN·s/m² − δ′");
+    int n_lone = (0x180 - 0x104) / 2 + (0x460 - 0x400) / 2;
+    assert_true(n_lone > 100);
+    for (int i = 0; i < 4; i++)
+        cp_canvas_text(cv, 40, 80 + 30 * i, lines[i], i == 3 ? CP_FONT_BOLD : CP_FONT_REGULAR, 9,
+                       0);
+    char pdf[512], qdf[512], cmd[1200];
+    snprintf(pdf, sizeof pdf, "%s/tounicode.pdf", tmpdir);
+    snprintf(qdf, sizeof qdf, "%s/tounicode-qdf.pdf", tmpdir);
+    write_pdf(d, pdf);
+    cp_hpdf_free(d);
+
+    int rc;
+    char *err_text;
+    snprintf(cmd, sizeof cmd, "pdftotext '%s' -", pdf);
+    char *out = cp_test_run_split(cmd, &rc, &err_text);
+    assert_int_equal(rc, 0);
+    if (err_text[0]) {
+        print_error("pdftotext wrote to standard error:\n%s", err_text);
+        fail();
+    }
+    for (int i = 0; i < 4; i++)
+        if (!strstr(out, lines[i]))
+            fail_msg("pdftotext lost line %d \"%s\"", i, lines[i]);
+    free(out);
+    free(err_text);
+
+    /* the uncompressed file (qpdf keeps the objects the pages use): only
+     * ToUnicode syntax, one map for each of the two faces drawn */
+    snprintf(cmd, sizeof cmd, "qpdf --qdf --object-streams=disable '%s' '%s'", pdf, qdf);
+    out = cp_test_run_split(cmd, &rc, &err_text);
+    assert_int_equal(rc, 0);
+    assert_string_equal(err_text, "");
+    free(out);
+    free(err_text);
+    size_t len;
+    char *q = (char *)cp_test_slurp(qdf, &len);
+    assert_non_null(q);
+    q = realloc(q, len + 1);
+    assert_non_null(q);
+    q[len] = '\0';
+    int maps = 0;
+    for (const char *m = q; (m = strstr(m, "/CMapName /Adobe-Identity-UCS")) != NULL; m++)
+        maps++;
+    assert_int_equal(maps, 2);
+    assert_null(strstr(q, "begincidrange"));
+    assert_null(strstr(q, "/CMapName /UTF-8"));
+    assert_non_null(strstr(q, "<00FD> <00FF> <00FD>"));
+    assert_non_null(strstr(q, "<0100> <0102> <0100>"));
+    assert_non_null(strstr(q, "100 beginbfchar"));
+    free(q);
+}
+
 /* The same drawing twice gives the same bytes. */
 static void deterministic(void **state)
 {
@@ -356,6 +450,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(geometry_and_clip),
         cmocka_unit_test(text_metrics),
+        cmocka_unit_test(to_unicode_maps),
         cmocka_unit_test(deterministic),
         cmocka_unit_test(errors_are_values),
     };

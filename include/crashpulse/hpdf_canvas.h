@@ -24,6 +24,10 @@
  * failure do nothing, and cp_hpdf_finish (or cp_hpdf_status) returns it as
  * CP_ERR_INTERNAL naming the libharu error code and the operation.
  *
+ * Text extraction: each font's ToUnicode map (written here, not libharu's)
+ * maps every character code drawn in that face to its character, so
+ * pdftotext finds the text, symbols included, and readers print no warning.
+ *
  * Deterministic output: libharu 2.3 writes no /ID and no time of its own;
  * the only dates are those given to cp_hpdf_set_info, so equal input gives
  * equal bytes.

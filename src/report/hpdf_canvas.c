@@ -9,11 +9,15 @@
  * setting is written only when it differs from what the page already has.
  * The state applied to the page is saved and restored together with the
  * PDF graphics state around each clip (q ... Q).
+ *
+ * Each font's ToUnicode CMap is written here rather than by libharu; see
+ * write_to_unicode below for why.
  */
 #include "crashpulse/hpdf_canvas.h"
 
 #include <hpdf.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -39,10 +43,14 @@ typedef struct gstate {
 
 #define MAX_CLIP_DEPTH 24
 #define MAX_ALPHAS 32
+#define N_CODES 65536 /* libharu's UTF-8 encoder writes two-byte codes */
 
 struct cp_hpdf {
     HPDF_Doc pdf;
     HPDF_Font font[CP_FONT_COUNT];
+    HPDF_Encoder utf8;
+    /* the character codes shown in each face, one bit per code */
+    unsigned char used[CP_FONT_COUNT][N_CODES / 8];
 
     HPDF_Page *pages;
     size_t n_pages, cap_pages;
@@ -373,9 +381,40 @@ static void op_clip_pop(void *impl)
     d->have_valid = d->saved_valid[d->clip_depth];
 }
 
+static int face_index(cp_font_face face)
+{
+    return (face >= 0 && face < CP_FONT_COUNT) ? (int)face : (int)CP_FONT_REGULAR;
+}
+
 static HPDF_Font face_font(const cp_hpdf *d, cp_font_face face)
 {
-    return d->font[(face >= 0 && face < CP_FONT_COUNT) ? face : CP_FONT_REGULAR];
+    return d->font[face_index(face)];
+}
+
+/* Note the codes libharu writes into the page for utf8 in face, for the
+ * ToUnicode CMap. They come from the same encoder function that
+ * HPDF_Page_ShowText uses, on the same bytes (capped at the same length),
+ * so the map covers exactly the codes in the content streams, including
+ * libharu's own treatment of malformed UTF-8. */
+static void note_codes(cp_hpdf *d, cp_font_face face, const char *utf8)
+{
+    size_t len = strlen(utf8);
+    if (len > HPDF_LIMIT_MAX_STRING_LEN)
+        len = HPDF_LIMIT_MAX_STRING_LEN;
+    if (len == 0 || !d->utf8 || !d->utf8->encode_text_fn)
+        return;
+    HPDF_UINT n = 0;
+    char *codes = d->utf8->encode_text_fn(d->utf8, utf8, (HPDF_UINT)len, &n);
+    if (!codes) {
+        fail(d, CP_ERR_NOMEM, "out of memory noting the characters of a text");
+        return;
+    }
+    unsigned char *bits = d->used[face_index(face)];
+    for (HPDF_UINT i = 0; i + 1 < n; i += 2) {
+        unsigned code = (unsigned)(unsigned char)codes[i] << 8 | (unsigned char)codes[i + 1];
+        bits[code >> 3] |= (unsigned char)(1u << (code & 7));
+    }
+    free(codes); /* the encoder allocates with malloc */
 }
 
 static void op_text(void *impl, double x, double y, const char *utf8, cp_font_face face,
@@ -395,6 +434,8 @@ static void op_text(void *impl, double x, double y, const char *utf8, cp_font_fa
                             (HPDF_REAL)c, X(x), Y(d, y));
     HPDF_Page_ShowText(d->page, utf8);
     HPDF_Page_EndText(d->page);
+    if (d->status == CP_OK)
+        note_codes(d, face, utf8);
 }
 
 /* Widths come from the embedded font's own metrics (1/1000 em), the same
@@ -448,6 +489,7 @@ cp_status cp_hpdf_new(cp_hpdf **out, cp_error *err)
     HPDF_SetCompressionMode(d->pdf, HPDF_COMP_ALL);
     HPDF_UseUTFEncodings(d->pdf);
     HPDF_SetCurrentEncoder(d->pdf, "UTF-8");
+    d->utf8 = HPDF_GetEncoder(d->pdf, "UTF-8");
     for (int f = 0; f < CP_FONT_COUNT && d->status == CP_OK; f++) {
         char path[CP_PATH_MAX];
         cp_data_path(path, sizeof path, "fonts", cp_font_file((cp_font_face)f));
@@ -622,6 +664,161 @@ cp_status cp_hpdf_status(const cp_hpdf *d, cp_error *err)
     return cp_error_set(err, d->status, "%s", d->msg);
 }
 
+/* ---- ToUnicode CMaps ------------------------------------------------------ */
+
+/* Why: libharu 2.3.0 gives each UTF-8 TrueType font (Type0, Identity-H,
+ * two-byte codes equal to the characters' UCS-2 values) a ToUnicode entry
+ * that is a copy of its encoding CMap: "begincidrange <0000> <FFFF> 0",
+ * code-to-CID syntax that has no place in a ToUnicode CMap (PDF 1.7,
+ * 9.10.3: bfchar and bfrange only), plus /Type /CMap, /CMapName and
+ * /CIDSystemInfo keys in the stream dictionary. Poppler rejects such a map
+ * with a warning ("Invalid 'begincidrange' operator in ToUnicode CMap") on
+ * every font each time a report is read (pdftotext, pdffonts, pdfinfo:
+ * some 78 lines for a report), and text extraction then rests on its
+ * guesses. So before saving, the same stream object is emptied and given a
+ * proper map: every code shown in that face (note_codes) to the UTF-16BE
+ * of the same character, in ascending order of code, so equal documents
+ * keep equal bytes. */
+
+typedef struct text_buf {
+    char *p;
+    size_t n, cap;
+    int oom;
+} text_buf;
+
+static void put(text_buf *b, const char *fmt, ...)
+{
+    if (b->oom)
+        return;
+    for (;;) {
+        va_list ap;
+        va_start(ap, fmt);
+        size_t room = b->cap - b->n;
+        int k = vsnprintf(b->p ? b->p + b->n : NULL, b->p ? room : 0, fmt, ap);
+        va_end(ap);
+        if (k < 0) {
+            b->oom = 1;
+            return;
+        }
+        if (b->p && (size_t)k < room) {
+            b->n += (size_t)k;
+            return;
+        }
+        size_t nc = b->cap ? b->cap * 2 : 4096;
+        while (nc < b->n + (size_t)k + 1)
+            nc *= 2;
+        char *np = realloc(b->p, nc);
+        if (!np) {
+            b->oom = 1;
+            return;
+        }
+        b->p = np;
+        b->cap = nc;
+    }
+}
+
+static int code_used(const unsigned char *bits, unsigned code)
+{
+    /* 0xD800-0xDFFF are not characters: such a code (from malformed
+     * UTF-8) stays unmapped rather than mapped to a lone surrogate */
+    if (code >= 0xD800 && code <= 0xDFFF)
+        return 0;
+    return (bits[code >> 3] >> (code & 7)) & 1;
+}
+
+typedef struct cmap_block {
+    int ranges, n;
+    unsigned lo[100], hi[100]; /* 100: the most entries a CMap block may hold */
+} cmap_block;
+
+static void flush_block(text_buf *b, cmap_block *k)
+{
+    if (k->n == 0)
+        return;
+    put(b, "%d %s\n", k->n, k->ranges ? "beginbfrange" : "beginbfchar");
+    for (int i = 0; i < k->n; i++) {
+        if (k->ranges)
+            put(b, "<%04X> <%04X> <%04X>\n", k->lo[i], k->hi[i], k->lo[i]);
+        else
+            put(b, "<%04X> <%04X>\n", k->lo[i], k->lo[i]);
+    }
+    put(b, "%s\n", k->ranges ? "endbfrange" : "endbfchar");
+    k->n = 0;
+}
+
+/* Runs of used codes that share their high byte (a bfrange may vary only
+ * the last byte): with ranges set, the runs of two or more codes as bfrange
+ * entries; else the single codes as bfchar entries. Every code maps to the
+ * character of the same value. */
+static void cmap_mappings(text_buf *b, const unsigned char *bits, int ranges)
+{
+    cmap_block k;
+    k.ranges = ranges;
+    k.n = 0;
+    for (unsigned c = 0; c < N_CODES;) {
+        if (!code_used(bits, c)) {
+            c++;
+            continue;
+        }
+        unsigned e = c;
+        while ((e & 0xFF) != 0xFF && code_used(bits, e + 1))
+            e++;
+        if ((e > c) == (ranges != 0)) {
+            k.lo[k.n] = c;
+            k.hi[k.n] = e;
+            if (++k.n == 100)
+                flush_block(b, &k);
+        }
+        c = e + 1;
+    }
+    flush_block(b, &k);
+}
+
+static void write_to_unicode(cp_hpdf *d)
+{
+    static const char *const stale[] = {"Type", "CMapName", "CIDSystemInfo", "WMode",
+                                        "UseCMap"};
+    d->doing = "writing a ToUnicode map";
+    for (int f = 0; f < CP_FONT_COUNT && d->status == CP_OK; f++) {
+        HPDF_Dict map = HPDF_Dict_GetItem(d->font[f], "ToUnicode", HPDF_OCLASS_DICT);
+        if (!map || !map->stream || map->stream->type != HPDF_STREAM_MEMORY) {
+            fail(d, CP_ERR_INTERNAL,
+                 "a font has no ToUnicode stream to rewrite (not the libharu 2.3 layout)");
+            return;
+        }
+        text_buf b = {0};
+        put(&b, "/CIDInit /ProcSet findresource begin\n"
+                "12 dict begin\n"
+                "begincmap\n"
+                "/CIDSystemInfo << /Registry (Adobe) /Ordering (UCS) /Supplement 0 >> def\n"
+                "/CMapName /Adobe-Identity-UCS def\n"
+                "/CMapType 2 def\n"
+                "1 begincodespacerange\n<0000> <FFFF>\nendcodespacerange\n");
+        cmap_mappings(&b, d->used[f], 1);
+        cmap_mappings(&b, d->used[f], 0);
+        put(&b, "endcmap\n"
+                "CMapName currentdict /CMap defineresource pop\n"
+                "end\n"
+                "end\n");
+        if (b.oom) {
+            free(b.p);
+            fail(d, CP_ERR_NOMEM, "out of memory writing a ToUnicode map");
+            return;
+        }
+        for (size_t i = 0; i < sizeof stale / sizeof stale[0]; i++)
+            HPDF_Dict_RemoveElement(map, stale[i]); /* absent keys are fine */
+        HPDF_MemStream_FreeData(map->stream);
+        HPDF_STATUS st = HPDF_Stream_Write(map->stream, (const HPDF_BYTE *)b.p, (HPDF_UINT)b.n);
+        free(b.p);
+        if (st != HPDF_OK && d->status == CP_OK) {
+            d->status = CP_ERR_INTERNAL;
+            snprintf(d->msg, sizeof d->msg,
+                     "PDF library (libharu) error 0x%04lX while writing a ToUnicode map",
+                     (unsigned long)st);
+        }
+    }
+}
+
 cp_status cp_hpdf_finish(cp_hpdf *d, unsigned char **buf, size_t *len, cp_error *err)
 {
     *buf = NULL;
@@ -630,6 +827,9 @@ cp_status cp_hpdf_finish(cp_hpdf *d, unsigned char **buf, size_t *len, cp_error 
         fail(d, CP_ERR_INTERNAL, "document finished with a clip region still pushed");
     if (d->status == CP_OK && d->n_pages == 0)
         fail(d, CP_ERR_INTERNAL, "document has no pages");
+    if (d->status != CP_OK)
+        return cp_hpdf_status(d, err);
+    write_to_unicode(d);
     if (d->status != CP_OK)
         return cp_hpdf_status(d, err);
     d->doing = "serialising the PDF";

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 void cp_assert_rel(double got, double want, double rel, const char *expr,
                    const char *file, int line)
@@ -59,6 +60,29 @@ char *cp_test_run(const char *cmd, int *exit_status)
     int st = pclose(p);
     if (exit_status)
         *exit_status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return out;
+}
+
+char *cp_test_run_split(const char *cmd, int *exit_status, char **err_text)
+{
+    char path[] = "/tmp/cp_test_stderr_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    close(fd);
+    size_t n = strlen(cmd) + sizeof path + 16;
+    char *full = malloc(n);
+    assert_non_null(full);
+    snprintf(full, n, "{ %s\n} 2>'%s'", cmd, path);
+    char *out = cp_test_run(full, exit_status);
+    free(full);
+    size_t len = 0;
+    unsigned char *e = cp_test_slurp(path, &len);
+    unlink(path);
+    assert_non_null(e);
+    char *text = realloc(e, len + 1);
+    assert_non_null(text);
+    text[len] = '\0';
+    *err_text = text;
     return out;
 }
 

@@ -24,6 +24,11 @@ void cp_assert_near(double got, double want, double tol, const char *expr,
  * exit_status is not NULL, its exit status (-1 if it did not exit). */
 char *cp_test_run(const char *cmd, int *exit_status);
 
+/* As cp_test_run, with standard error kept apart: *err_text (caller frees)
+ * receives everything the command wrote there. cmd must not redirect
+ * standard error itself. */
+char *cp_test_run_split(const char *cmd, int *exit_status, char **err_text);
+
 /* Run pdffonts on pdf and assert it succeeds and that every font is
  * embedded, subset and has a ToUnicode map (the emb, sub and uni columns
  * say "yes"); when name_has is not NULL every font name contains it, when
