@@ -271,7 +271,7 @@ static void render_pair(const cp_figure *fig, const char *name, image *png_im, i
     assert_int_equal(cp_cairo_write(fig, pdf, W_PT, H_PT, PDF_DPI, &err), CP_OK);
     assert_int_equal(cp_cairo_write(fig, png, W_PT, H_PT, PDF_DPI, &err), CP_OK);
     snprintf(cmd, sizeof cmd, "pdftoppm -r %g -png -singlefile '%s' '%s'", PDF_DPI, pdf, ras);
-    assert_int_equal(system(cmd), 0);
+    free(cp_test_tool(cmd));
     strcat(ras, ".png");
     assert_int_equal(load_png(png, png_im), 0);
     assert_int_equal(load_png(ras, pdf_im), 0);
@@ -358,14 +358,14 @@ static void pdf_passes_real_tools(void **state)
     cp_figure *fig = pulse_figure();
     assert_int_equal(cp_cairo_write(fig, pdf, W_PT, H_PT, 72.0, &err), CP_OK);
     cp_figure_free(fig);
-    snprintf(cmd, sizeof cmd, "qpdf --check '%s' >/dev/null 2>&1", pdf);
-    assert_int_equal(system(cmd), 0);
+    snprintf(cmd, sizeof cmd, "qpdf --check '%s'", pdf);
+    free(cp_test_tool(cmd));
 
     /* every font is a DejaVu face, embedded */
     assert_true(cp_test_pdf_fonts(pdf, "DejaVuSans", NULL) >= 1);
 
     snprintf(cmd, sizeof cmd, "pdftotext -enc UTF-8 '%s' -", pdf);
-    char *text = run_ok(cmd);
+    char *text = cp_test_tool(cmd);
     assert_non_null(strstr(text, "Contact force F (kN)"));
     assert_non_null(strstr(text, "Time t (s)"));
     assert_non_null(strstr(text, "F (lbf)"));

@@ -127,10 +127,8 @@ static void geometry_and_clip(void **state)
     cp_hpdf_free(d);
 
     snprintf(png, sizeof png, "%s/geom", tmpdir);
-    snprintf(cmd, sizeof cmd, "pdftoppm -r 72 -singlefile '%s' '%s' 2>&1", pdf, png);
-    int rc;
-    free(cp_test_run(cmd, &rc));
-    assert_int_equal(rc, 0);
+    snprintf(cmd, sizeof cmd, "pdftoppm -r 72 -singlefile '%s' '%s'", pdf, png);
+    free(cp_test_tool(cmd));
     snprintf(png, sizeof png, "%s/geom.ppm", tmpdir);
     ppm im = read_ppm(png);
     assert_int_equal(im.w, 200);
@@ -230,27 +228,23 @@ static void text_metrics(void **state)
     write_pdf(d, pdf);
     cp_hpdf_free(d);
 
-    int rc;
-    snprintf(cmd, sizeof cmd, "qpdf --check '%s' 2>&1", pdf);
-    char *out = cp_test_run(cmd, &rc);
-    assert_int_equal(rc, 0);
+    snprintf(cmd, sizeof cmd, "qpdf --check '%s'", pdf);
+    char *out = cp_test_tool(cmd);
     assert_non_null(strstr(out, "No syntax or stream encoding errors"));
     free(out);
 
     /* the four faces, each embedded */
     assert_int_equal(cp_test_pdf_fonts(pdf, NULL, NULL), 4);
 
-    snprintf(cmd, sizeof cmd, "pdftotext -layout '%s' - 2>/dev/null", pdf);
-    out = cp_test_run(cmd, &rc);
-    assert_int_equal(rc, 0);
+    snprintf(cmd, sizeof cmd, "pdftotext -layout '%s' -", pdf);
+    out = cp_test_tool(cmd);
     assert_non_null(strstr(out, "Δv₁ = 0.75 m/s, ζ², 5 µs · x"));
     assert_non_null(strstr(out, "Bold heading"));
     assert_non_null(strstr(out, "mono 0123"));
     free(out);
 
-    snprintf(cmd, sizeof cmd, "pdfinfo '%s' 2>/dev/null", pdf);
-    out = cp_test_run(cmd, &rc);
-    assert_int_equal(rc, 0);
+    snprintf(cmd, sizeof cmd, "pdfinfo '%s'", pdf);
+    out = cp_test_tool(cmd);
     assert_non_null(strstr(out, "Canvas test Δv"));
     assert_non_null(strstr(out, "An Analyst"));
     assert_non_null(strstr(out, "crashpulse test"));
@@ -312,29 +306,21 @@ static void to_unicode_maps(void **state)
     write_pdf(d, pdf);
     cp_hpdf_free(d);
 
-    int rc;
-    char *err_text;
     snprintf(cmd, sizeof cmd, "pdftotext '%s' -", pdf);
-    char *out = cp_test_run_split(cmd, &rc, &err_text);
-    assert_int_equal(rc, 0);
-    if (err_text[0]) {
-        print_error("pdftotext wrote to standard error:\n%s", err_text);
-        fail();
-    }
+    char *out = cp_test_tool(cmd);
     for (int i = 0; i < 4; i++)
         if (!strstr(out, lines[i]))
             fail_msg("pdftotext lost line %d \"%s\"", i, lines[i]);
     free(out);
-    free(err_text);
+    snprintf(cmd, sizeof cmd, "pdffonts '%s'", pdf);
+    free(cp_test_tool(cmd));
+    snprintf(cmd, sizeof cmd, "pdfinfo '%s'", pdf);
+    free(cp_test_tool(cmd));
 
     /* the uncompressed file (qpdf keeps the objects the pages use): only
      * ToUnicode syntax, one map for each of the two faces drawn */
     snprintf(cmd, sizeof cmd, "qpdf --qdf --object-streams=disable '%s' '%s'", pdf, qdf);
-    out = cp_test_run_split(cmd, &rc, &err_text);
-    assert_int_equal(rc, 0);
-    assert_string_equal(err_text, "");
-    free(out);
-    free(err_text);
+    free(cp_test_tool(cmd));
     size_t len;
     char *q = (char *)cp_test_slurp(qdf, &len);
     assert_non_null(q);

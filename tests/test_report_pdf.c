@@ -1,5 +1,6 @@
 /* test_report_pdf.c — the report end to end, through the crashpulse
- * binary: it builds; qpdf, pdfinfo, pdffonts and pdfimages accept it; its
+ * binary: it builds; qpdf, pdfinfo, pdffonts, pdfimages and pdftotext read
+ * it without a word on standard error (tests/support: cp_test_tool); its
  * text holds each scenario's title and the Table 1 values the engine
  * computes (run here with cp_analyze, formatted here); its bytes repeat
  * under one SOURCE_DATE_EPOCH; a page matches a reviewed baseline image;
@@ -22,6 +23,7 @@
 static char tmpdir[256];
 static char pdf[512]; /* the default report, built once */
 static char *text;    /* its pdftotext -layout output */
+static char *text_err; /* and what pdftotext wrote to standard error */
 
 
 
@@ -48,8 +50,8 @@ static int setup(void **state)
         return -1;
     }
     free(out);
-    snprintf(cmd, sizeof cmd, "pdftotext -layout '%s' - 2>/dev/null", pdf);
-    text = cp_test_run(cmd, &rc);
+    snprintf(cmd, sizeof cmd, "pdftotext -layout '%s' -", pdf);
+    text = cp_test_run_split(cmd, &rc, &text_err);
     return rc == 0 ? 0 : -1;
 }
 
@@ -57,6 +59,7 @@ static int teardown(void **state)
 {
     (void)state;
     free(text);
+    free(text_err);
     char cmd[512];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
     return system(cmd) == 0 ? 0 : -1;
@@ -66,26 +69,62 @@ static void qpdf_check(void **state)
 {
     (void)state;
     char cmd[1024];
-    int rc;
-    snprintf(cmd, sizeof cmd, "qpdf --check '%s' 2>&1", pdf);
-    char *out = cp_test_run(cmd, &rc);
-    assert_int_equal(rc, 0);
+    snprintf(cmd, sizeof cmd, "qpdf --check '%s'", pdf);
+    char *out = cp_test_tool(cmd);
     assert_non_null(strstr(out, "No syntax or stream encoding errors"));
     free(out);
+}
+
+/* The helper the checks below rely on keeps standard error apart. */
+static void stderr_is_captured(void **state)
+{
+    (void)state;
+    int rc;
+    char *err_text;
+    char *out = cp_test_run_split("printf 'out\\n'; printf 'Syntax Warning: x\\n' >&2; exit 3",
+                                  &rc, &err_text);
+    assert_int_equal(rc, 3);
+    assert_string_equal(out, "out\n");
+    assert_string_equal(err_text, "Syntax Warning: x\n");
+    free(out);
+    free(err_text);
+    out = cp_test_run_split("printf 'quiet'", &rc, &err_text);
+    assert_int_equal(rc, 0);
+    assert_string_equal(out, "quiet");
+    assert_string_equal(err_text, "");
+    free(out);
+    free(err_text);
+}
+
+/* Readers say nothing while reading the report: no warning on standard
+ * error from pdftotext (the run in setup and a plain one), pdffonts,
+ * pdfinfo or qpdf (libharu's own ToUnicode maps made poppler warn ~78
+ * times, "Invalid 'begincidrange' operator in ToUnicode CMap"). */
+static void readers_print_no_warning(void **state)
+{
+    (void)state;
+    if (text_err[0] != '\0') {
+        print_error("pdftotext -layout %s wrote to standard error:\n%s", pdf, text_err);
+        fail();
+    }
+    static const char *const tools[] = {"pdftotext", "pdffonts", "pdfinfo", "qpdf --check"};
+    for (size_t i = 0; i < sizeof tools / sizeof tools[0]; i++) {
+        char cmd[1024];
+        snprintf(cmd, sizeof cmd, "%s '%s'%s", tools[i], pdf, i == 0 ? " -" : "");
+        free(cp_test_tool(cmd));
+    }
 }
 
 static void info_fonts_images(void **state)
 {
     (void)state;
     char cmd[1024], ini[CP_PATH_MAX];
-    int rc;
     cp_caseset cs;
     cp_error err;
     assert_int_equal(cp_caseset_load(&cs, case_path(ini, sizeof ini), NULL, 0, &err), CP_OK);
 
-    snprintf(cmd, sizeof cmd, "pdfinfo '%s' 2>/dev/null", pdf);
-    char *out = cp_test_run(cmd, &rc);
-    assert_int_equal(rc, 0);
+    snprintf(cmd, sizeof cmd, "pdfinfo '%s'", pdf);
+    char *out = cp_test_tool(cmd);
     /* title from the template: the case file's own title */
     assert_true(cs.cases[0].case_title[0] != '\0');
     assert_non_null(strstr(out, cs.cases[0].case_title));
@@ -110,9 +149,8 @@ static void info_fonts_images(void **state)
     /* every font embedded, with libharu's Identity-H encoding */
     assert_true(cp_test_pdf_fonts(pdf, NULL, "Identity-H") >= 3);
 
-    snprintf(cmd, sizeof cmd, "pdfimages -list '%s' 2>/dev/null", pdf);
-    out = cp_test_run(cmd, &rc);
-    assert_int_equal(rc, 0);
+    snprintf(cmd, sizeof cmd, "pdfimages -list '%s'", pdf);
+    out = cp_test_tool(cmd);
     int lines = 0;
     for (char *p = out; *p; p++)
         lines += *p == '\n';
@@ -120,9 +158,8 @@ static void info_fonts_images(void **state)
     free(out);
 
     /* bookmarks: every scenario title and the summary */
-    snprintf(cmd, sizeof cmd, "qpdf --json --json-key=outlines '%s' 2>/dev/null", pdf);
-    out = cp_test_run(cmd, &rc);
-    assert_int_equal(rc, 0);
+    snprintf(cmd, sizeof cmd, "qpdf --json --json-key=outlines '%s'", pdf);
+    out = cp_test_tool(cmd);
     for (size_t i = 0; i < cs.n; i++)
         assert_non_null(strstr(out, cs.cases[i].title));
     assert_non_null(strstr(out, "Summary across scenarios"));
@@ -307,10 +344,8 @@ static void baseline_page(void **state)
         fail_msg("report failed: %s", msg);
     free(msg);
     snprintf(png, sizeof png, "%s/page", tmpdir);
-    snprintf(cmd, sizeof cmd, "pdftoppm -r 80 -png -f 1 -l 1 -singlefile '%s' '%s' 2>/dev/null",
-             out, png);
-    free(cp_test_run(cmd, &rc));
-    assert_int_equal(rc, 0);
+    snprintf(cmd, sizeof cmd, "pdftoppm -r 80 -png -f 1 -l 1 -singlefile '%s' '%s'", out, png);
+    free(cp_test_tool(cmd));
     snprintf(png, sizeof png, "%s/page.png", tmpdir);
     snprintf(base, sizeof base, "%s/baselines/report-scenario-page.png", cp_test_dir());
 
@@ -434,6 +469,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(qpdf_check),
+        cmocka_unit_test(stderr_is_captured),
+        cmocka_unit_test(readers_print_no_warning),
         cmocka_unit_test(info_fonts_images),
         cmocka_unit_test(table1_values),
         cmocka_unit_test(reproducible),

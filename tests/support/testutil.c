@@ -86,6 +86,23 @@ char *cp_test_run_split(const char *cmd, int *exit_status, char **err_text)
     return out;
 }
 
+char *cp_test_tool_at(const char *cmd, const char *file, int line)
+{
+    int st;
+    char *err_text;
+    char *out = cp_test_run_split(cmd, &st, &err_text);
+    if (st != 0 || err_text[0] != '\0') {
+        print_error("%s\n  exit status %d, standard error:\n%s%s", cmd, st, err_text,
+                    err_text[0] ? "" : "(empty)\n");
+        free(err_text);
+        free(out);
+        _fail(file, line);
+        return NULL;
+    }
+    free(err_text);
+    return out;
+}
+
 unsigned char *cp_test_slurp(const char *path, size_t *len)
 {
     FILE *f = fopen(path, "rb");
@@ -111,10 +128,8 @@ unsigned char *cp_test_slurp(const char *path, size_t *len)
 int cp_test_pdf_fonts(const char *pdf, const char *name_has, const char *encoding)
 {
     char cmd[4200];
-    snprintf(cmd, sizeof cmd, "pdffonts '%s' 2>/dev/null", pdf);
-    int st;
-    char *out = cp_test_run(cmd, &st);
-    assert_int_equal(st, 0);
+    snprintf(cmd, sizeof cmd, "pdffonts '%s'", pdf);
+    char *out = cp_test_tool(cmd);
     int fonts = 0, line_no = 0;
     char *save = NULL;
     for (char *l = strtok_r(out, "\n", &save); l; l = strtok_r(NULL, "\n", &save)) {

@@ -29,9 +29,17 @@ char *cp_test_run(const char *cmd, int *exit_status);
  * standard error itself. */
 char *cp_test_run_split(const char *cmd, int *exit_status, char **err_text);
 
-/* Run pdffonts on pdf and assert it succeeds and that every font is
- * embedded, subset and has a ToUnicode map (the emb, sub and uni columns
- * say "yes"); when name_has is not NULL every font name contains it, when
+/* Run a checking tool (pdftotext, pdffonts, pdfinfo, pdfimages, pdftoppm,
+ * qpdf, ...) on a file and return its standard output (caller frees). The
+ * test fails, printing the command, its exit status and its standard error,
+ * unless the tool exits 0 and writes nothing to standard error: a warning
+ * from a reader is a defect of the file it read. */
+#define cp_test_tool(cmd) cp_test_tool_at((cmd), __FILE__, __LINE__)
+char *cp_test_tool_at(const char *cmd, const char *file, int line);
+
+/* Run pdffonts on pdf (through cp_test_tool: exit 0, no warning) and
+ * assert that every font is embedded, subset and has a ToUnicode map (the
+ * emb, sub and uni columns say "yes"); when name_has is not NULL every font name contains it, when
  * encoding is not NULL every font has that encoding. Returns the number of
  * fonts. */
 int cp_test_pdf_fonts(const char *pdf, const char *name_has, const char *encoding);
