@@ -1,7 +1,9 @@
 /*
  * test_io_fileio.c — output files (fileio.h): a regular file is replaced
  * only when the new one is complete; a device or FIFO is written through and
- * never replaced; a symbolic link keeps naming the file it names.
+ * never replaced; a symbolic link keeps naming the file it names; a set of
+ * files appears all at once or not at all; directories are made as by
+ * mkdir -p and removed again.
  */
 #include "support/testutil.h"
 
@@ -148,6 +150,136 @@ static void symlink_kept(void **state)
     expect_text(target, "via the link");
 }
 
+static int exists(const char *path)
+{
+    struct stat st;
+    return lstat(path, &st) == 0;
+}
+
+/* Entries of d whose name starts with a dot (cp_atomic's temporaries). */
+static int dot_files(const char *d)
+{
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "ls -A '%s' | grep -c '^\\.' || true", d);
+    int st;
+    char *out = cp_test_run(cmd, &st);
+    int n = atoi(out);
+    free(out);
+    return n;
+}
+
+/* Nothing of a set shows before commit; abort leaves the old file. */
+static void set_all_or_nothing(void **state)
+{
+    (void)state;
+    char sub[512], p[3][600];
+    snprintf(sub, sizeof sub, "%s/set", dir);
+    assert_int_equal(mkdir(sub, 0777), 0);
+    for (int i = 0; i < 3; i++)
+        snprintf(p[i], sizeof p[i], "%s/f%d.txt", sub, i);
+    put(p[1], "old");
+    cp_atomic_set set;
+    cp_atomic *a;
+    cp_error err;
+    for (int round = 0; round < 2; round++) {
+        cp_atomic_set_init(&set);
+        for (int i = 0; i < 3; i++) {
+            assert_int_equal(cp_atomic_set_begin(&set, p[i], &a, &err), CP_OK);
+            fprintf(a->fp, "new %d", i);
+        }
+        assert_false(exists(p[0]));
+        expect_text(p[1], "old");
+        if (round == 0) {
+            cp_atomic_set_abort(&set);
+            assert_false(exists(p[0]));
+            assert_false(exists(p[2]));
+            expect_text(p[1], "old");
+            assert_int_equal(dot_files(sub), 0);
+        } else {
+            assert_int_equal(cp_atomic_set_commit(&set, &err), CP_OK);
+            expect_text(p[0], "new 0");
+            expect_text(p[1], "new 1");
+            expect_text(p[2], "new 2");
+        }
+    }
+    /* a path that cannot be begun adds nothing to the set */
+    cp_atomic_set_init(&set);
+    assert_int_equal(cp_atomic_set_begin(&set, sub, &a, &err), CP_ERR_IO);
+    assert_null(a);
+    assert_int_equal(set.n, 0);
+    cp_atomic_set_abort(&set);
+}
+
+/* A rename that fails at commit (the second name became a directory
+ * meanwhile): the first file, new, is taken away again, the third never
+ * appears, no temporary file stays. */
+static void set_commit_failure_rolls_back(void **state)
+{
+    (void)state;
+    char sub[512], p[3][600];
+    snprintf(sub, sizeof sub, "%s/setfail", dir);
+    assert_int_equal(mkdir(sub, 0777), 0);
+    for (int i = 0; i < 3; i++)
+        snprintf(p[i], sizeof p[i], "%s/g%d.txt", sub, i);
+    cp_atomic_set set;
+    cp_atomic *a;
+    cp_error err;
+    cp_atomic_set_init(&set);
+    for (int i = 0; i < 3; i++) {
+        assert_int_equal(cp_atomic_set_begin(&set, p[i], &a, &err), CP_OK);
+        fputs("x", a->fp);
+    }
+    assert_int_equal(mkdir(p[1], 0777), 0); /* no file is renamed over a directory */
+    assert_int_equal(cp_atomic_set_commit(&set, &err), CP_ERR_IO);
+    assert_non_null(strstr(err.msg, "g1.txt"));
+    assert_false(exists(p[0]));
+    assert_false(exists(p[2]));
+    assert_int_equal(dot_files(sub), 0);
+}
+
+static void make_dirs_like_mkdir_p(void **state)
+{
+    (void)state;
+    char d[600], deep[700], f[700];
+    cp_error err;
+    size_t made = 99;
+    snprintf(d, sizeof d, "%s/mk", dir);
+    snprintf(deep, sizeof deep, "%s//a/b/", d);
+    assert_int_equal(cp_make_dirs(deep, &made, &err), CP_OK);
+    assert_int_equal(made, 3); /* mk, a, b */
+    snprintf(f, sizeof f, "%s/a/b", d);
+    struct stat st;
+    assert_int_equal(stat(f, &st), 0);
+    assert_true(S_ISDIR(st.st_mode));
+    assert_int_equal(cp_make_dirs(deep, &made, &err), CP_OK);
+    assert_int_equal(made, 0); /* all there already */
+    assert_int_equal(cp_make_dirs(dir, NULL, &err), CP_OK);
+
+    /* removed again: the three it made, not the directory above them */
+    cp_remove_made_dirs(deep, 3);
+    assert_false(exists(d));
+    assert_true(exists(dir));
+
+    /* a file in the way: CP_ERR_IO naming it, nothing made */
+    snprintf(f, sizeof f, "%s/plain", dir);
+    put(f, "x");
+    assert_int_equal(cp_make_dirs(f, &made, &err), CP_ERR_IO);
+    assert_non_null(strstr(err.msg, "not a directory"));
+    snprintf(deep, sizeof deep, "%s/plain/sub/deeper", dir);
+    assert_int_equal(cp_make_dirs(deep, &made, &err), CP_ERR_IO);
+    assert_non_null(strstr(err.msg, "plain: exists and is not a directory"));
+    assert_int_equal(made, 0);
+
+    /* a directory with something in it is never removed */
+    snprintf(d, sizeof d, "%s/busy/inner", dir);
+    assert_int_equal(cp_make_dirs(d, &made, &err), CP_OK);
+    assert_int_equal(made, 2);
+    snprintf(f, sizeof f, "%s/busy/inner/file", dir);
+    put(f, "x");
+    cp_remove_made_dirs(d, made);
+    assert_true(exists(f));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -156,6 +288,9 @@ int main(void)
         cmocka_unit_test(fifo_written_through),
         cmocka_unit_test(full_device_reports_its_error),
         cmocka_unit_test(symlink_kept),
+        cmocka_unit_test(set_all_or_nothing),
+        cmocka_unit_test(set_commit_failure_rolls_back),
+        cmocka_unit_test(make_dirs_like_mkdir_p),
     };
     return cmocka_run_group_tests_name("io_fileio", tests, setup, teardown);
 }

@@ -43,6 +43,54 @@ cp_status cp_atomic_commit(cp_atomic *a, cp_error *err);
 /* Close and remove the temporary file. Safe to call twice. */
 void cp_atomic_abort(cp_atomic *a);
 
+/* A set of files written all or nothing: each is begun (and written) as
+ * with cp_atomic_begin, and none is renamed into place until
+ * cp_atomic_set_commit, so a failure while any of them is being produced
+ * leaves no new file and every earlier one as it was.
+ *
+ *     cp_atomic_set set;
+ *     cp_atomic *a;
+ *     cp_atomic_set_init(&set);
+ *     for (...) {
+ *         if (cp_atomic_set_begin(&set, path, &a, &err) != CP_OK) goto fail;
+ *         ... write to a->fp; on failure: goto fail ...
+ *     }
+ *     return cp_atomic_set_commit(&set, &err);   // frees the set
+ *   fail:
+ *     cp_atomic_set_abort(&set);                  // frees the set
+ *
+ * Renaming n files is not one atomic step: when a rename itself fails (after
+ * every file was complete), the files the set had newly added are removed
+ * again, but an earlier file that one of the renames already replaced keeps
+ * its new content. */
+typedef struct cp_atomic_set {
+    cp_atomic **files;
+    unsigned char *existed; /* the final path existed before the set began it */
+    size_t n, cap;
+} cp_atomic_set;
+
+void cp_atomic_set_init(cp_atomic_set *s);
+/* Begin one more file of the set; *out (owned by the set) is open on its
+ * temporary file. On failure nothing is added and the set is unchanged. */
+cp_status cp_atomic_set_begin(cp_atomic_set *s, const char *path, cp_atomic **out,
+                              cp_error *err);
+/* Commit the files in the order they were begun. On the first failure the
+ * rest are aborted and the files committed before it that did not exist
+ * before are removed. Frees the set either way. */
+cp_status cp_atomic_set_commit(cp_atomic_set *s, cp_error *err);
+/* Abort every file of the set and free it. Safe on an empty set. */
+void cp_atomic_set_abort(cp_atomic_set *s);
+
+/* Create directory dir and any missing parents, as mkdir -p (mode 0777
+ * less the umask). *n_made (may be NULL) receives how many directories
+ * were created: the last *n_made components of dir, for
+ * cp_remove_made_dirs. CP_ERR_IO when a component exists and is not a
+ * directory, or cannot be created. */
+cp_status cp_make_dirs(const char *dir, size_t *n_made, cp_error *err);
+/* Remove the n_made innermost directories of dir that cp_make_dirs
+ * created, as long as they are empty (a directory holding anything stays). */
+void cp_remove_made_dirs(const char *dir, size_t n_made);
+
 /* Directory holding fonts/ and templates/: $CRASHPULSE_DATA_DIR if set, else
  * the source tree the program was built from. Never NULL. */
 const char *cp_data_dir(void);

@@ -166,6 +166,160 @@ void cp_atomic_abort(cp_atomic *a)
     a->through = 0;
 }
 
+/* ---- sets of files ------------------------------------------------------ */
+
+void cp_atomic_set_init(cp_atomic_set *s) { memset(s, 0, sizeof *s); }
+
+static void set_free(cp_atomic_set *s)
+{
+    for (size_t i = 0; i < s->n; i++)
+        free(s->files[i]);
+    free(s->files);
+    free(s->existed);
+    cp_atomic_set_init(s);
+}
+
+cp_status cp_atomic_set_begin(cp_atomic_set *s, const char *path, cp_atomic **out,
+                              cp_error *err)
+{
+    *out = NULL;
+    if (s->n == s->cap) {
+        size_t nc = s->cap ? s->cap * 2 : 16;
+        cp_atomic **nf = realloc(s->files, nc * sizeof *nf);
+        if (!nf)
+            return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", path);
+        s->files = nf;
+        unsigned char *ne = realloc(s->existed, nc);
+        if (!ne)
+            return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", path);
+        s->existed = ne;
+        s->cap = nc;
+    }
+    cp_atomic *a = malloc(sizeof *a);
+    if (!a)
+        return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", path);
+    struct stat st;
+    int existed = lstat(path, &st) == 0;
+    cp_status rc = cp_atomic_begin(a, path, err);
+    if (rc != CP_OK) {
+        free(a);
+        return rc;
+    }
+    s->files[s->n] = a;
+    s->existed[s->n] = (unsigned char)existed;
+    s->n++;
+    *out = a;
+    return CP_OK;
+}
+
+cp_status cp_atomic_set_commit(cp_atomic_set *s, cp_error *err)
+{
+    cp_status rc = CP_OK;
+    size_t i = 0;
+    for (; i < s->n && rc == CP_OK; i++)
+        rc = cp_atomic_commit(s->files[i], err);
+    if (rc != CP_OK) {
+        /* files[i - 1] failed and was aborted by cp_atomic_commit */
+        for (size_t k = i; k < s->n; k++)
+            cp_atomic_abort(s->files[k]);
+        for (size_t k = 0; k + 1 < i; k++)
+            if (!s->existed[k] && !s->files[k]->through)
+                unlink(s->files[k]->path);
+    }
+    set_free(s);
+    return rc;
+}
+
+void cp_atomic_set_abort(cp_atomic_set *s)
+{
+    for (size_t i = 0; i < s->n; i++)
+        cp_atomic_abort(s->files[i]);
+    set_free(s);
+}
+
+/* ---- directories --------------------------------------------------------- */
+
+/* dir without trailing slashes (but "/" stays "/"), into buf. */
+static int trimmed(const char *dir, char *buf, size_t n)
+{
+    size_t len = strlen(dir);
+    while (len > 1 && dir[len - 1] == '/')
+        len--;
+    if (len == 0 || len >= n)
+        return -1;
+    memcpy(buf, dir, len);
+    buf[len] = '\0';
+    return 0;
+}
+
+cp_status cp_make_dirs(const char *dir, size_t *n_made, cp_error *err)
+{
+    if (n_made)
+        *n_made = 0;
+    char buf[CP_PATH_MAX], deepest[CP_PATH_MAX] = "";
+    if (!dir || trimmed(dir, buf, sizeof buf) != 0)
+        return cp_error_set(err, CP_ERR_INPUT, "directory path is empty or too long");
+    size_t made = 0;
+    cp_status rc = CP_OK;
+    /* Each prefix that ends before a '/', then the whole path, in turn. */
+    for (char *p = buf + 1; rc == CP_OK; p++) {
+        if (*p != '/' && *p != '\0')
+            continue;
+        char saved = *p;
+        *p = '\0';
+        struct stat st;
+        if (p[-1] == '/') {
+            /* an empty component ("a//b", or the root): nothing to make */
+        } else if (stat(buf, &st) == 0) {
+            if (!S_ISDIR(st.st_mode))
+                rc = cp_error_set(err, CP_ERR_IO, "%s: exists and is not a directory", buf);
+        } else if (mkdir(buf, 0777) == 0) {
+            made++;
+            snprintf(deepest, sizeof deepest, "%s", buf);
+        } else {
+            int e = errno;
+            if (e == EEXIST) /* a dangling link, or made meanwhile */
+                rc = stat(buf, &st) == 0 && S_ISDIR(st.st_mode)
+                         ? CP_OK
+                         : cp_error_set(err, CP_ERR_IO, "%s: exists and is not a directory",
+                                        buf);
+            else
+                rc = cp_error_set(err, CP_ERR_IO, "%s: cannot create the directory: %s", buf,
+                                  strerror(e));
+        }
+        *p = saved;
+        if (saved == '\0')
+            break;
+    }
+    if (rc != CP_OK) {
+        cp_remove_made_dirs(deepest, made);
+        return rc;
+    }
+    if (n_made)
+        *n_made = made;
+    return CP_OK;
+}
+
+void cp_remove_made_dirs(const char *dir, size_t n_made)
+{
+    char buf[CP_PATH_MAX];
+    if (!dir || trimmed(dir, buf, sizeof buf) != 0)
+        return;
+    for (size_t i = 0; i < n_made; i++) {
+        if (rmdir(buf) != 0)
+            return;
+        /* up one component, skipping repeated slashes */
+        char *slash = strrchr(buf, '/');
+        if (!slash)
+            return;
+        while (slash > buf && slash[-1] == '/')
+            slash--;
+        if (slash == buf)
+            return;
+        *slash = '\0';
+    }
+}
+
 const char *cp_data_dir(void)
 {
     const char *d = getenv("CRASHPULSE_DATA_DIR");
