@@ -1,19 +1,25 @@
 /* test_report_figures.c — the standard figures (figures.h) and the
  * `crashpulse plot` / `crashpulse figures` commands: every kind builds, the
  * unit factors are the definitions, bad input exits 2 and leaves no file,
- * and the same command gives the same bytes in another process. */
+ * the same command gives the same bytes in another process, and `figures`
+ * makes its output directory, writes the whole documented set (PNGs that
+ * libpng decodes, PDFs that qpdf accepts) or, on failure, nothing. */
 #include "support/testutil.h"
 
+#include <dirent.h>
+#include <png.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "crashpulse/analysis.h"
 #include "crashpulse/cairo_out.h"
 #include "crashpulse/caseio.h"
 #include "crashpulse/figures.h"
+#include "crashpulse/fileio.h"
 #include "crashpulse/model.h"
 #include "plot/figure_impl.h"
 
@@ -181,7 +187,14 @@ static void cli_bad_input_exit_2(void **state)
     }
     snprintf(a, sizeof a, "plot --figure force -o '%s/no-such-dir/x.png'", out_dir);
     assert_int_equal(run_cli(a), 2);
-    snprintf(a, sizeof a, "figures -o '%s/no-such-dir'", out_dir);
+    /* an output "directory" that is a file, or lies under one */
+    snprintf(f, sizeof f, "%s/cli-not-a-dir", out_dir);
+    FILE *fp = fopen(f, "w");
+    assert_non_null(fp);
+    assert_int_equal(fclose(fp), 0);
+    snprintf(a, sizeof a, "figures -o '%s'", f);
+    assert_int_equal(run_cli(a), 2);
+    snprintf(a, sizeof a, "figures -o '%s/sub'", f);
     assert_int_equal(run_cli(a), 2);
     assert_int_equal(run_cli("figures --dpi 0"), 2);
 }
@@ -203,6 +216,233 @@ static void cli_same_bytes_across_processes(void **state)
     }
 }
 
+/* The files `figures` writes, as figures.h and the README name them: each
+ * stem as PNG and PDF, nothing else. */
+static const char *const paper_stems[] = {
+    "fig02_03_restitution_duration", "fig06_force",
+    "fig07_linear",                  "fig08_struck_braked_f035",
+    "fig09_struck_braked_f050",      "fig10_velocity_struck_braked",
+    "fig13_pulse_shapes",            "fig14_striking_braked",
+};
+#define N_STEMS (sizeof paper_stems / sizeof paper_stems[0])
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+/* The entries of dir (without . and ..), sorted, joined by newlines. */
+static char *listing(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return NULL;
+    char *names[256];
+    size_t n = 0, total = 1;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+            continue;
+        assert_true(n < 256);
+        names[n] = strdup(e->d_name);
+        assert_non_null(names[n]);
+        total += strlen(names[n]) + 1;
+        n++;
+    }
+    closedir(d);
+    qsort(names, n, sizeof names[0], cmp_str);
+    char *out = malloc(total);
+    assert_non_null(out);
+    out[0] = '\0';
+    for (size_t i = 0; i < n; i++) {
+        strcat(out, names[i]);
+        strcat(out, "\n");
+        free(names[i]);
+    }
+    return out;
+}
+
+static char *expected_listing(void)
+{
+    const char *names[2 * N_STEMS];
+    char buf[2 * N_STEMS][64];
+    for (size_t i = 0; i < N_STEMS; i++)
+        for (int k = 0; k < 2; k++) {
+            snprintf(buf[2 * i + (size_t)k], sizeof buf[0], "%s.%s", paper_stems[i],
+                     k ? "pdf" : "png");
+            names[2 * i + (size_t)k] = buf[2 * i + (size_t)k];
+        }
+    qsort(names, 2 * N_STEMS, sizeof names[0], cmp_str);
+    char *out = malloc(2 * N_STEMS * 64 + 1);
+    assert_non_null(out);
+    out[0] = '\0';
+    for (size_t i = 0; i < 2 * N_STEMS; i++) {
+        strcat(out, names[i]);
+        strcat(out, "\n");
+    }
+    return out;
+}
+
+/* libpng decodes path; the image is w_px wide and not blank (more than one
+ * colour). */
+static void assert_png_drawn(const char *path, unsigned w_px)
+{
+    png_image im;
+    memset(&im, 0, sizeof im);
+    im.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_file(&im, path))
+        fail_msg("%s: libpng: %s", path, im.message);
+    im.format = PNG_FORMAT_RGBA;
+    size_t size = PNG_IMAGE_SIZE(im);
+    png_bytep px = malloc(size);
+    assert_non_null(px);
+    if (!png_image_finish_read(&im, NULL, px, 0, NULL))
+        fail_msg("%s: libpng: %s", path, im.message);
+    assert_int_equal(im.width, w_px);
+    assert_true(im.height > 0);
+    size_t other = 0;
+    for (size_t i = 4; i < size; i += 4)
+        other += memcmp(px + i, px, 4) != 0;
+    if (other == 0)
+        fail_msg("%s: every pixel has one colour", path);
+    free(px);
+}
+
+/* Starts with the XML declaration and an <svg> element, ends with </svg>. */
+static void assert_svg_whole(const char *path)
+{
+    size_t n;
+    char *s = (char *)cp_test_slurp(path, &n);
+    assert_non_null(s);
+    s = realloc(s, n + 1);
+    assert_non_null(s);
+    s[n] = '\0';
+    assert_memory_equal(s, "<?xml", 5);
+    assert_non_null(strstr(s, "<svg"));
+    while (n > 0 && (s[n - 1] == '\n' || s[n - 1] == ' '))
+        s[--n] = '\0';
+    assert_true(n >= 6);
+    assert_string_equal(s + n - 6, "</svg>");
+    free(s);
+}
+
+static void remove_tree(const char *dir)
+{
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+/* `figures -o NEW/a/b`, none of which exists: made like mkdir -p, and every
+ * documented file is there and reads back. */
+static void cli_figures_into_new_dir(void **state)
+{
+    (void)state;
+    char top[1200], dir[1400], a[4096], path[2048];
+    snprintf(top, sizeof top, "%s/figures-new", out_dir);
+    remove_tree(top);
+    snprintf(dir, sizeof dir, "%s/a/b", top);
+    /* 50 dpi keeps the run short: 6.4 in wide pages are 320 px */
+    snprintf(a, sizeof a, "'%s' figures -o '%s' --dpi 50 2>&1", cp_test_bin(), dir);
+    int rc;
+    char *out = cp_test_run(a, &rc);
+    if (rc != 0)
+        fail_msg("figures failed (%d): %s", rc, out);
+    char want_msg[64];
+    snprintf(want_msg, sizeof want_msg, "wrote %zu files", 2 * N_STEMS);
+    assert_non_null(strstr(out, want_msg));
+    free(out);
+
+    char *got = listing(dir), *want = expected_listing();
+    assert_non_null(got);
+    assert_string_equal(got, want);
+    free(got);
+    free(want);
+    for (size_t i = 0; i < N_STEMS; i++) {
+        snprintf(path, sizeof path, "%s/%s.png", dir, paper_stems[i]);
+        assert_png_drawn(path, 320);
+        snprintf(path, sizeof path, "%s/%s.pdf", dir, paper_stems[i]);
+        snprintf(a, sizeof a, "qpdf --check '%s'", path);
+        free(cp_test_tool(a));
+        assert_true(cp_test_pdf_fonts(path, "DejaVuSans", NULL) >= 1);
+    }
+    /* the directory is an ordinary one: plot writes an SVG into it too */
+    snprintf(path, sizeof path, "%s/force.svg", dir);
+    snprintf(a, sizeof a, "plot --figure force -o '%s'", path);
+    assert_int_equal(run_cli(a), 0);
+    assert_svg_whole(path);
+    /* and a second run into the existing directory replaces the set */
+    snprintf(a, sizeof a, "figures -o '%s' --dpi 50", dir);
+    assert_int_equal(run_cli(a), 0);
+    remove_tree(top);
+}
+
+/* One figure that cannot be written (its name is taken by a directory)
+ * fails the command: no figure file appears, an earlier one is untouched,
+ * no temporary file stays. */
+static void cli_figures_all_or_nothing(void **state)
+{
+    (void)state;
+    char dir[1200], a[4096], path[2048];
+    snprintf(dir, sizeof dir, "%s/figures-fail", out_dir);
+    remove_tree(dir);
+    assert_int_equal(mkdir(dir, 0777), 0);
+    /* the PDF of the next-to-last figure: written late in the run */
+    snprintf(path, sizeof path, "%s/fig14_striking_braked.pdf", dir);
+    assert_int_equal(mkdir(path, 0777), 0);
+    snprintf(path, sizeof path, "%s/fig06_force.png", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs("earlier figure", f);
+    assert_int_equal(fclose(f), 0);
+    char *before = listing(dir);
+    assert_non_null(before);
+
+    snprintf(a, sizeof a, "'%s' figures -o '%s' --dpi 50 2>&1", cp_test_bin(), dir);
+    int rc;
+    char *out = cp_test_run(a, &rc);
+    assert_int_equal(rc, 2);
+    assert_non_null(strstr(out, "fig14_striking_braked.pdf"));
+    free(out);
+    char *after = listing(dir); /* dot files (temporaries) included */
+    assert_string_equal(after, before);
+    free(before);
+    free(after);
+    size_t n;
+    unsigned char *old = cp_test_slurp(path, &n);
+    assert_non_null(old);
+    assert_int_equal(n, strlen("earlier figure"));
+    assert_memory_equal(old, "earlier figure", n);
+    free(old);
+    remove_tree(dir);
+}
+
+/* A failure in a directory the run made removes the directories again:
+ * here no fonts can be loaded (a data directory with the templates only). */
+static void cli_figures_failure_removes_new_dirs(void **state)
+{
+    (void)state;
+    char data[1200], dir[1400], a[8192], tmpl[CP_PATH_MAX];
+    snprintf(data, sizeof data, "%s/figures-nofonts", out_dir);
+    remove_tree(data);
+    assert_int_equal(mkdir(data, 0777), 0);
+    cp_data_path(tmpl, sizeof tmpl, "templates", "");
+    snprintf(dir, sizeof dir, "%s/templates", data);
+    assert_int_equal(symlink(tmpl, dir), 0);
+    snprintf(dir, sizeof dir, "%s/out/a", data);
+    snprintf(a, sizeof a, "CRASHPULSE_DATA_DIR='%s' '%s' figures -o '%s' --dpi 50 2>&1", data,
+             cp_test_bin(), dir);
+    int rc;
+    char *out = cp_test_run(a, &rc);
+    assert_true(rc != 0);
+    assert_non_null(strstr(out, "DejaVuSans"));
+    free(out);
+    char *left = listing(data);
+    assert_string_equal(left, "templates\n"); /* no out/ */
+    free(left);
+    remove_tree(data);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -212,6 +452,9 @@ int main(void)
         cmocka_unit_test(bad_arguments),
         cmocka_unit_test(cli_bad_input_exit_2),
         cmocka_unit_test(cli_same_bytes_across_processes),
+        cmocka_unit_test(cli_figures_into_new_dir),
+        cmocka_unit_test(cli_figures_all_or_nothing),
+        cmocka_unit_test(cli_figures_failure_removes_new_dirs),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

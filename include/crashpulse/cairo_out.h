@@ -26,6 +26,7 @@
 #include <stdio.h>
 
 #include "crashpulse/canvas.h"
+#include "crashpulse/fileio.h"
 #include "crashpulse/plot.h"
 #include "crashpulse/status.h"
 
@@ -51,6 +52,14 @@ cp_status cp_cairo_check_size(cp_cairo_format fmt, double width_pt, double heigh
  * to path atomically. dpi is used for PNG only. */
 cp_status cp_cairo_write(const cp_figure *fig, const char *path, double width_pt,
                          double height_pt, double dpi, cp_error *err);
+
+/* As cp_cairo_write, as one file of a set written all or nothing
+ * (fileio.h): the figure is rendered into a temporary file that set holds,
+ * renamed into place only by cp_atomic_set_commit. On failure the file may
+ * stay in set; the caller then aborts the set. */
+cp_status cp_cairo_write_staged(const cp_figure *fig, const char *path, double width_pt,
+                                double height_pt, double dpi, cp_atomic_set *set,
+                                cp_error *err);
 
 /* Lower level, for callers drawing more than one figure or their own shapes:
  * a backend writing to an open stream fp (kept open; the caller closes it). */

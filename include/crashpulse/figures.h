@@ -74,8 +74,11 @@ void cp_figure_default_size(cp_figure_kind kind, double *w_pt, double *h_pt);
  *   fig06_force, fig07_linear, fig08_struck_braked_f035,
  *   fig09_struck_braked_f050, fig10_velocity_struck_braked,
  *   fig13_pulse_shapes, fig14_striking_braked, fig02_03_restitution_duration.
- * Each file is written atomically. n_written (may be NULL) receives the
- * number of files written. */
+ * The set is written all or nothing (cp_atomic_set, fileio.h): every file
+ * is rendered to a temporary file first and renamed into place only when
+ * all of them are complete, so a failure leaves no new file and the
+ * earlier figures as they were. n_written (may be NULL) receives the
+ * number of files written (0 on failure). */
 cp_status cp_figures_paper(const cp_caseset *cs, const char *dir, double dpi,
                            size_t *n_written, cp_error *err);
 

@@ -1,9 +1,10 @@
 /* cmd_figures.c — `crashpulse figures`: regenerate the simulation side of
- * the paper's figures from templates/brach2003.ini as PNG and PDF. */
-#include <errno.h>
+ * the paper's figures from templates/brach2003.ini as PNG and PDF, into an
+ * output directory created here when missing (parents too, as mkdir -p).
+ * The set is written all or nothing: on failure no figure file is left and
+ * the directories this run created are removed again. */
 #include <stdio.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include "cli/cli.h"
@@ -18,15 +19,13 @@ static void help(void)
     printf("usage: crashpulse figures [-o DIR] [--dpi N]\n\n"
            "Regenerate the simulation side of the paper's figures (Figs 6-10, 13, 14 and\n"
            "the trend of Figs 2, 3) from templates/brach2003.ini, as PNG and PDF.\n\n"
-           "  -o DIR     existing output directory (default %s, created if missing)\n"
+           "  -o DIR     output directory, created with any missing parents\n"
+           "             (default %s)\n"
            "  --dpi N    PNG resolution, 10 to 1200 (default 200)\n\n"
-           "Exit status: 0 written, 1 failure inside, 2 bad input.\n",
+           "All files are written or none: after a failure no new file is left.\n"
+           "Exit status: 0 written, 1 failure inside, 2 bad input (including an\n"
+           "output path that exists and is not a directory, or cannot be written).\n",
            DEFAULT_DIR);
-}
-
-static int make_dir(const char *d)
-{
-    return mkdir(d, 0777) == 0 || errno == EEXIST ? 0 : -1;
 }
 
 int cp_cmd_figures(int argc, char **argv)
@@ -59,36 +58,34 @@ int cp_cmd_figures(int argc, char **argv)
             return cp_cli_usage("figures", "--dpi: expected %g to %g, found %s",
                                 CP_CAIRO_MIN_DPI, CP_CAIRO_MAX_DPI, dpi_text);
     }
-    if (!dir) {
-        /* The default place is ours to create; a directory the user names must exist. */
+    if (!dir)
         dir = DEFAULT_DIR;
-        if (make_dir("reports") != 0 || make_dir(DEFAULT_DIR) != 0) {
-            fprintf(stderr, "crashpulse figures: cannot create %s: %s\n", DEFAULT_DIR,
-                    strerror(errno));
-            return CP_EXIT_USAGE;
-        }
-    }
-    struct stat st;
-    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        fprintf(stderr, "crashpulse figures: %s: output directory does not exist\n", dir);
+    cp_error err;
+    size_t made = 0;
+    if (cp_make_dirs(dir, &made, &err) != CP_OK) {
+        fprintf(stderr, "crashpulse figures: %s\n", err.msg);
         return CP_EXIT_USAGE;
     }
     if (access(dir, W_OK) != 0) {
         fprintf(stderr, "crashpulse figures: %s: output directory is not writable\n", dir);
+        cp_remove_made_dirs(dir, made);
         return CP_EXIT_USAGE;
     }
 
     char path[CP_PATH_MAX];
     cp_data_path(path, sizeof path, "templates", "brach2003.ini");
     cp_caseset cs;
-    cp_error err;
-    if (cp_caseset_load(&cs, path, NULL, 0, &err) != CP_OK)
+    if (cp_caseset_load(&cs, path, NULL, 0, &err) != CP_OK) {
+        cp_remove_made_dirs(dir, made);
         return cp_cli_fail(&err);
+    }
     size_t n = 0;
     cp_status s = cp_figures_paper(&cs, dir, dpi, &n, &err);
     cp_caseset_free(&cs);
-    if (s != CP_OK)
+    if (s != CP_OK) {
+        cp_remove_made_dirs(dir, made); /* empty again: the set left no file */
         return cp_cli_fail(&err);
+    }
     printf("crashpulse figures: wrote %zu files to %s\n", n, dir);
     return CP_EXIT_OK;
 }

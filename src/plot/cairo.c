@@ -701,38 +701,70 @@ cp_status cp_cairo_finish(cp_cairo *c, cp_error *err)
     return st;
 }
 
-cp_status cp_cairo_write(const cp_figure *fig, const char *path, double w_pt, double h_pt,
-                         double dpi, cp_error *err)
+/* Check, then begin the output file of path: alone (set NULL) or as one
+ * more file of set. */
+static cp_status begin_output(const cp_figure *fig, const char *path, double w_pt, double h_pt,
+                              double dpi, cp_atomic_set *set, cp_atomic *alone,
+                              cp_atomic **a, cp_cairo_format *fmt, cp_error *err)
 {
-    cp_cairo_format fmt;
-    cp_status st = cp_cairo_format_from_path(path, &fmt, err);
+    cp_status st = cp_cairo_format_from_path(path, fmt, err);
     if (st != CP_OK)
         return st;
     if (!fig)
         return cp_error_set(err, CP_ERR_INPUT, "%s: no figure to write", path);
-    st = cp_cairo_check_size(fmt, w_pt, h_pt, dpi, err);
+    st = cp_cairo_check_size(*fmt, w_pt, h_pt, dpi, err);
     if (st != CP_OK)
         return cp_error_prefix(err, "%s: ", path);
-    cp_atomic a;
-    st = cp_atomic_begin(&a, path, err);
-    if (st != CP_OK)
-        return st;
+    if (set)
+        return cp_atomic_set_begin(set, path, a, err);
+    *a = alone;
+    return cp_atomic_begin(alone, path, err);
+}
+
+/* Render fig into the open output a (of format fmt, for path). */
+static cp_status render_into(const cp_figure *fig, cp_cairo_format fmt, cp_atomic *a,
+                             const char *path, double w_pt, double h_pt, double dpi,
+                             cp_error *err)
+{
     cp_cairo *c;
-    st = cp_cairo_open(&c, fmt, a.fp, w_pt, h_pt, dpi, err);
-    if (st != CP_OK) {
-        cp_atomic_abort(&a);
+    cp_status st = cp_cairo_open(&c, fmt, a->fp, w_pt, h_pt, dpi, err);
+    if (st != CP_OK)
         return cp_error_prefix(err, "%s: ", path);
-    }
     st = cp_figure_render(fig, cp_cairo_canvas(c), 0.0, 0.0, w_pt, h_pt, err);
     if (st != CP_OK) {
         cp_cairo_free(c);
-        cp_atomic_abort(&a);
         return cp_error_prefix(err, "%s: ", path);
     }
     st = cp_cairo_finish(c, err);
-    if (st != CP_OK) {
-        cp_atomic_abort(&a);
+    if (st != CP_OK)
         return cp_error_prefix(err, "%s: ", path);
+    return CP_OK;
+}
+
+cp_status cp_cairo_write(const cp_figure *fig, const char *path, double w_pt, double h_pt,
+                         double dpi, cp_error *err)
+{
+    cp_atomic alone, *a;
+    cp_cairo_format fmt;
+    cp_status st = begin_output(fig, path, w_pt, h_pt, dpi, NULL, &alone, &a, &fmt, err);
+    if (st != CP_OK)
+        return st;
+    st = render_into(fig, fmt, a, path, w_pt, h_pt, dpi, err);
+    if (st != CP_OK) {
+        cp_atomic_abort(a);
+        return st;
     }
-    return cp_atomic_commit(&a, err);
+    return cp_atomic_commit(a, err);
+}
+
+cp_status cp_cairo_write_staged(const cp_figure *fig, const char *path, double w_pt,
+                                double h_pt, double dpi, cp_atomic_set *set, cp_error *err)
+{
+    cp_atomic *a;
+    cp_cairo_format fmt;
+    cp_status st = begin_output(fig, path, w_pt, h_pt, dpi, set, NULL, &a, &fmt, err);
+    if (st != CP_OK)
+        return st;
+    /* on failure the file stays in the set, aborted with it by the caller */
+    return render_into(fig, fmt, a, path, w_pt, h_pt, dpi, err);
 }

@@ -497,8 +497,10 @@ cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size
 
 /* --- the paper's figures --------------------------------------------------------- */
 
+/* PNG and PDF of fig, staged in set (committed by cp_figures_paper). */
 static cp_status write_both(const cp_figure *fig, const char *dir, const char *stem, double w,
-                            double h, double dpi, size_t *count, cp_error *err)
+                            double h, double dpi, cp_atomic_set *set, size_t *count,
+                            cp_error *err)
 {
     static const char *const ext[2] = {"png", "pdf"};
     char path[CP_PATH_MAX];
@@ -507,7 +509,7 @@ static cp_status write_both(const cp_figure *fig, const char *dir, const char *s
         if (len < 0 || (size_t)len >= sizeof path)
             return cp_error_set(err, CP_ERR_INPUT, "output directory path is too long: %.60s...",
                                 dir);
-        TRY(cp_cairo_write(fig, path, w, h, dpi, err));
+        TRY(cp_cairo_write_staged(fig, path, w, h, dpi, set, err));
         (*count)++;
     }
     return CP_OK;
@@ -526,7 +528,8 @@ static cp_status run_nonlinear(cp_solver *s, const cp_case *c, cp_analysis *an, 
 
 static cp_status paper_figure(cp_figure_kind kind, const cp_analysis *const *a, size_t n,
                               const cp_figure_opts *o, const char *title, const char *dir,
-                              const char *stem, double dpi, size_t *count, cp_error *err)
+                              const char *stem, double dpi, cp_atomic_set *set, size_t *count,
+                              cp_error *err)
 {
     cp_figure *fig;
     TRY(cp_figure_build(kind, a, n, o, &fig, err));
@@ -534,14 +537,15 @@ static cp_status paper_figure(cp_figure_kind kind, const cp_analysis *const *a, 
     cp_figure_default_size(kind, &w, &h);
     cp_status st = cp_figure_set_title(fig, title, err);
     if (st == CP_OK)
-        st = write_both(fig, dir, stem, w, h, dpi, count, err);
+        st = write_both(fig, dir, stem, w, h, dpi, set, count, err);
     cp_figure_free(fig);
     return st;
 }
 
 /* Figs 2, 3 trend: e and dt of the no-braking case against closing speed. */
 static cp_status restitution_sweep(cp_solver *s, const cp_case *base, const char *dir,
-                                   double dpi, size_t *count, cp_error *err)
+                                   double dpi, cp_atomic_set *set, size_t *count,
+                                   cp_error *err)
 {
     enum { NV = 42 };
     double v[NV], e[NV], dt[NV];
@@ -596,7 +600,7 @@ static cp_status restitution_sweep(cp_solver *s, const cp_case *base, const char
         (st = cp_panel_add_series(pd, v, dt, NV, NULL, &md, err)) == CP_OK) {
         cp_figure_share_x(fig, 1);
         st = write_both(fig, dir, "fig02_03_restitution_duration", 6.4 * 72, 6.0 * 72, dpi,
-                        count, err);
+                        set, count, err);
     }
     cp_figure_free(fig);
     return st;
@@ -645,6 +649,8 @@ cp_status cp_figures_paper(const cp_caseset *cs, const char *dir, double dpi,
     for (int i = 0; i < NS && st == CP_OK; i++)
         st = run_nonlinear(s, sc[i], &an[i], err);
 
+    cp_atomic_set set; /* every file renamed into place only once all are written */
+    cp_atomic_set_init(&set);
     cp_figure_opts o;
     cp_figure_opts_default(&o);
     const cp_analysis *one[1], *two[2], *four[4];
@@ -652,55 +658,59 @@ cp_status cp_figures_paper(const cp_caseset *cs, const char *dir, double dpi,
         one[0] = &base;
         st = paper_figure(CP_FIGURE_FORCE, one, 1, &o,
                           "Fig 6 — nonlinear contact force, no braking", dir, "fig06_force",
-                          dpi, &count, err);
+                          dpi, &set, &count, err);
     }
     if (st == CP_OK) {
         o.overlay_linear = 1;
         st = paper_figure(CP_FIGURE_FORCE, one, 1, &o,
                           "Fig 7 — linear curves A and B with the nonlinear pulse", dir,
-                          "fig07_linear", dpi, &count, err);
+                          "fig07_linear", dpi, &set, &count, err);
         o.overlay_linear = 0;
     }
     if (st == CP_OK) {
         one[0] = &an[0];
         st = paper_figure(CP_FIGURE_ACCEL, one, 1, &o,
                           "Fig 8 — struck car braked, f₁ = 0.35: accelerations", dir,
-                          "fig08_struck_braked_f035", dpi, &count, err);
+                          "fig08_struck_braked_f035", dpi, &set, &count, err);
     }
     if (st == CP_OK) {
         one[0] = &an[1];
         st = paper_figure(CP_FIGURE_ACCEL, one, 1, &o,
                           "Fig 9 — struck car braked, f₁ = 0.50: accelerations", dir,
-                          "fig09_struck_braked_f050", dpi, &count, err);
+                          "fig09_struck_braked_f050", dpi, &set, &count, err);
     }
     if (st == CP_OK) {
         one[0] = &an[0];
         st = paper_figure(CP_FIGURE_VELOCITY, one, 1, &o,
                           "Fig 10 — velocities with the braked struck car, f₁ = 0.35", dir,
-                          "fig10_velocity_struck_braked", dpi, &count, err);
+                          "fig10_velocity_struck_braked", dpi, &set, &count, err);
     }
     if (st == CP_OK) {
         for (int i = 0; i < 4; i++)
             four[i] = &an[3 + i];
         st = paper_figure(CP_FIGURE_STRUCK_ACCEL_OVERLAY, four, 4, &o,
                           "Fig 13 — pulse shapes A to D (Table 2)", dir, "fig13_pulse_shapes",
-                          dpi, &count, err);
+                          dpi, &set, &count, err);
     }
     if (st == CP_OK) {
         two[0] = &base;
         two[1] = &an[2];
         st = paper_figure(CP_FIGURE_ACCEL, two, 2, &o,
                           "Fig 14 — striking car braked, f₂ = 0.35 (dashed), no braking (solid)",
-                          dir, "fig14_striking_braked", dpi, &count, err);
+                          dir, "fig14_striking_braked", dpi, &set, &count, err);
     }
     if (st == CP_OK)
-        st = restitution_sweep(s, &cs->cases[0], dir, dpi, &count, err);
+        st = restitution_sweep(s, &cs->cases[0], dir, dpi, &set, &count, err);
 
+    if (st == CP_OK)
+        st = cp_atomic_set_commit(&set, err);
+    else
+        cp_atomic_set_abort(&set);
     for (int i = 0; i < NS; i++)
         cp_analysis_free(&an[i]);
     cp_analysis_free(&base);
     cp_solver_free(s);
     if (n_written)
-        *n_written = count;
+        *n_written = st == CP_OK ? count : 0;
     return st;
 }
