@@ -2,6 +2,8 @@
 #
 #   make            build build/crashpulse and build/libcrashpulse.a
 #   make test       build and run every test (also under ASan+UBSan: make test-asan)
+#   make update-baselines  rewrite the golden images of tests/baselines/ from
+#                   this build (CP_UPDATE_BASELINES=1; review before committing)
 #   make bench      run the benchmarks (not tests; prints "bench NAME median VALUE UNIT (n=N)")
 #   make report     write reports/brach2003.pdf and its figures
 #   make figures    regenerate the paper's figures under reports/figures/
@@ -58,7 +60,7 @@ endif
 
 .SECONDEXPANSION:
 .SECONDARY:
-.PHONY: all deps test test-asan bench report figures clean check-deps
+.PHONY: all deps test test-asan update-baselines bench report figures clean check-deps
 .DEFAULT_GOAL := all
 
 all: $(BIN) $(LIB)
@@ -111,7 +113,8 @@ $(BUILD)/obj/tests/%.o: tests/%.c | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(Q)$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MMD -MP -c $< -o $@
 
-TEST_SUPPORT := $(BUILD)/obj/tests/support/testutil.o $(BUILD)/obj/tests/support/enginetest.o
+TEST_SUPPORT := $(BUILD)/obj/tests/support/testutil.o $(BUILD)/obj/tests/support/enginetest.o \
+                $(BUILD)/obj/tests/support/imagecmp.o
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $$(call layer_libs,$$*) $(TEST_SUPPORT)
 	@mkdir -p $(@D)
@@ -123,6 +126,15 @@ $(BUILD)/obj/tests/support/%.o: tests/support/%.c | $(DEPS_STAMP)
 
 test: $(TEST_BIN) $(BIN)
 	@CP_BIN=$(abspath $(BIN)) CP_BUILD=$(abspath $(BUILD)) sh tests/run.sh $(TEST_BIN)
+
+# The programs that compare images with tests/baselines/ (tests/support/imagecmp.h),
+# run so that every baseline whose pixels differ is rewritten instead of compared.
+BASELINE_TESTS := $(BUILD)/tests/test_report_pdf $(BUILD)/tests/test_plot_golden
+
+update-baselines: $(BASELINE_TESTS) $(BIN)
+	@CP_UPDATE_BASELINES=1 CP_BIN=$(abspath $(BIN)) CP_BUILD=$(abspath $(BUILD)) \
+	  sh tests/run.sh $(BASELINE_TESTS)
+	@git status --short tests/baselines
 
 test-asan:
 	$(MAKE) BUILD=build-asan OPT="-O1 -g -fno-omit-frame-pointer" \

@@ -7,8 +7,8 @@
  * faults leave earlier reports alone. Commands are built from fixed text
  * and paths chosen by this test only. */
 #include "support/testutil.h"
+#include "support/imagecmp.h"
 
-#include <cairo.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -317,63 +317,95 @@ static void reproducible(void **state)
     cp_test_assert_same_bytes(pdf, again);
 }
 
-/* A scenario page rendered at 80 dpi against tests/baselines/. The
- * template is written here so that nothing on the page depends on the
- * revision or the date. */
-static void baseline_page(void **state)
+/* The scenario page of the baseline: a template written here so that
+ * nothing on the page depends on the revision or the date. */
+static const char page_template[] =
+    "@analyst A. Tester\n@firm Baseline Lab\n@paper a4\n"
+    "@header {case.title} | | {report.firm}\n@footer {report.analyst} | | {page} of {pages}\n"
+    "@section scenarios\n@heading {scenario.title}\n"
+    "Closing speed {closing_speed} m/s ({closing_speed:km/h} km/h).\n"
+    "@inputs\n@results v20 dv2 v10 dv1 dt e pf\n";
+
+/* 16 x 16 px blocks at 80 dpi (about 5 x 5 mm of the page), each within
+ * RMS 4 of the baseline, and the whole page within its former limit of
+ * RMS 2 (0-255 scale). */
+#define PAGE_TOL ((cp_image_tol){16, 4.0, 2.0})
+
+/* Write template text to tmpdir/<name>.tmpl, report the nobrake scenario
+ * with it (and extra, fixed options), rasterise page 1 at 80 dpi into
+ * png (tmpdir/<name>.png). */
+static void render_page(const char *name, const char *template_text, const char *extra,
+                        char *png, size_t png_n)
 {
-    (void)state;
-    char tmpl[512], out[512], png[512], cmd[2048], base[1024], ini[CP_PATH_MAX];
-    snprintf(tmpl, sizeof tmpl, "%s/page.tmpl", tmpdir);
+    char tmpl[512], out[512], cmd[4096], ini[CP_PATH_MAX], stem[512];
+    snprintf(tmpl, sizeof tmpl, "%s/%s.tmpl", tmpdir, name);
     FILE *f = fopen(tmpl, "w");
     assert_non_null(f);
-    fputs("@analyst A. Tester\n@firm Baseline Lab\n@paper a4\n"
-          "@header {case.title} | | {report.firm}\n@footer {report.analyst} | | {page} of {pages}\n"
-          "@section scenarios\n@heading {scenario.title}\n"
-          "Closing speed {closing_speed} m/s ({closing_speed:km/h} km/h).\n"
-          "@inputs\n@results v20 dv2 v10 dv1 dt e pf\n",
-          f);
+    fputs(template_text, f);
     assert_int_equal(fclose(f), 0);
-    snprintf(out, sizeof out, "%s/page.pdf", tmpdir);
+    snprintf(out, sizeof out, "%s/%s.pdf", tmpdir, name);
     snprintf(cmd, sizeof cmd,
-             "SOURCE_DATE_EPOCH=0 '%s' report '%s' --scenario nobrake --template '%s' -o '%s' 2>&1",
-             cp_test_bin(), case_path(ini, sizeof ini), tmpl, out);
+             "SOURCE_DATE_EPOCH=0 '%s' report '%s' --scenario nobrake --template '%s' %s "
+             "-o '%s' 2>&1",
+             cp_test_bin(), case_path(ini, sizeof ini), tmpl, extra, out);
     int rc;
     char *msg = cp_test_run(cmd, &rc);
     if (rc != 0)
         fail_msg("report failed: %s", msg);
     free(msg);
-    snprintf(png, sizeof png, "%s/page", tmpdir);
-    snprintf(cmd, sizeof cmd, "pdftoppm -r 80 -png -f 1 -l 1 -singlefile '%s' '%s'", out, png);
+    snprintf(stem, sizeof stem, "%s/%s", tmpdir, name);
+    snprintf(cmd, sizeof cmd, "pdftoppm -r 80 -png -f 1 -l 1 -singlefile '%s' '%s'", out, stem);
     free(cp_test_tool(cmd));
-    snprintf(png, sizeof png, "%s/page.png", tmpdir);
-    snprintf(base, sizeof base, "%s/baselines/report-scenario-page.png", cp_test_dir());
+    snprintf(png, png_n, "%s.png", stem);
+}
 
-    cairo_surface_t *got = cairo_image_surface_create_from_png(png);
-    cairo_surface_t *exp = cairo_image_surface_create_from_png(base);
-    assert_int_equal(cairo_surface_status(got), CAIRO_STATUS_SUCCESS);
-    if (cairo_surface_status(exp) != CAIRO_STATUS_SUCCESS)
-        fail_msg("baseline %s missing; the rendered page is %s", base, png);
-    int w = cairo_image_surface_get_width(got), h = cairo_image_surface_get_height(got);
-    assert_int_equal(w, cairo_image_surface_get_width(exp));
-    assert_int_equal(h, cairo_image_surface_get_height(exp));
-    cairo_surface_flush(got);
-    cairo_surface_flush(exp);
-    const unsigned char *pg = cairo_image_surface_get_data(got);
-    const unsigned char *pe = cairo_image_surface_get_data(exp);
-    int sg = cairo_image_surface_get_stride(got), se = cairo_image_surface_get_stride(exp);
-    double sum = 0;
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w * 4; x++) {
-            double d = (double)pg[y * sg + x] - (double)pe[y * se + x];
-            sum += d * d;
-        }
-    double rms = sqrt(sum / ((double)w * h * 4));
-    /* as matplotlib's image comparison: RMS over channels, 0-255 scale */
-    if (rms > 2.0)
-        fail_msg("page differs from %s: RMS %.3f > 2.0 (rendered: %s)", base, rms, png);
-    cairo_surface_destroy(got);
-    cairo_surface_destroy(exp);
+/* The scenario page against tests/baselines/report-scenario-page.png
+ * (CP_UPDATE_BASELINES=1 rewrites it: tests/support/imagecmp.h). */
+static void baseline_page(void **state)
+{
+    (void)state;
+    char png[600], base[1024];
+    render_page("page", page_template, "", png, sizeof png);
+    snprintf(base, sizeof base, "%s/baselines/report-scenario-page.png", cp_test_dir());
+    cp_test_assert_image_matches(png, base, "report-scenario-page", PAGE_TOL);
+}
+
+/* The comparison sees what a whole-page RMS of 2 let through: the
+ * stiffness 73 -> 74 kN/m (page RMS about 2.4) and a one-letter change of
+ * the firm in the running header; the same inputs rendered again match. */
+static void baseline_comparison_is_sensitive(void **state)
+{
+    (void)state;
+    char a[600], again[600], stiff[600], head[600], msg[512];
+    render_page("sens-a", page_template, "", a, sizeof a);
+    render_page("sens-again", page_template, "", again, sizeof again);
+    render_page("sens-k74", page_template, "--set 'contact.k=74 kN/m'", stiff, sizeof stiff);
+    char changed[sizeof page_template];
+    snprintf(changed, sizeof changed, "%s", page_template);
+    char *firm = strstr(changed, "@firm Baseline Lab");
+    assert_non_null(firm);
+    firm[strlen("@firm Baseline La")] = 'p'; /* "Baseline Lap" */
+    render_page("sens-header", changed, "", head, sizeof head);
+
+    cp_image ia, iagain, istiff, ihead;
+    assert_int_equal(cp_image_load_png(a, &ia), 0);
+    assert_int_equal(cp_image_load_png(again, &iagain), 0);
+    assert_int_equal(cp_image_load_png(stiff, &istiff), 0);
+    assert_int_equal(cp_image_load_png(head, &ihead), 0);
+    cp_image_diff d;
+    int same = cp_image_compare(&iagain, &ia, PAGE_TOL, &d);
+    print_message("same inputs: %s\n", cp_image_describe(&d, PAGE_TOL, msg, sizeof msg));
+    assert_true(same);
+    int k_match = cp_image_compare(&istiff, &ia, PAGE_TOL, &d);
+    print_message("k = 74 kN/m: %s\n", cp_image_describe(&d, PAGE_TOL, msg, sizeof msg));
+    assert_false(k_match);
+    int h_match = cp_image_compare(&ihead, &ia, PAGE_TOL, &d);
+    print_message("header: %s\n", cp_image_describe(&d, PAGE_TOL, msg, sizeof msg));
+    assert_false(h_match);
+    cp_image_free(&ia);
+    cp_image_free(&iagain);
+    cp_image_free(&istiff);
+    cp_image_free(&ihead);
 }
 
 /* Faults: the error is reported (exit 2) and the earlier report stays. */
@@ -475,6 +507,7 @@ int main(void)
         cmocka_unit_test(table1_values),
         cmocka_unit_test(reproducible),
         cmocka_unit_test(baseline_page),
+        cmocka_unit_test(baseline_comparison_is_sensitive),
         cmocka_unit_test(faults_leave_reports_alone),
     };
     return cmocka_run_group_tests_name("report_pdf", tests, setup, teardown);
