@@ -3,12 +3,15 @@
  * every run, PDF checked with qpdf/pdffonts/pdftotext, atomic output.
  *
  * The figures are synthetic (closed-form pulses), so the baselines do not
- * move when the engine changes. Images are compared as matplotlib's
- * compare_images does: the RMS of the RGB differences (0-255) against a
- * tolerance; on failure a diff image is written beside the output under
- * $CP_BUILD/test-out/. A missing baseline fails and leaves the candidate
- * there, to be looked at before it is copied into tests/baselines/. */
+ * move when the engine changes. Golden images are compared block by block
+ * (tests/support/imagecmp.h: every 16 x 16 px block within RMS 4 of the
+ * baseline, the whole image within RMS 1, 0-255 scale); on failure a diff
+ * image is written under tests/out/ and its path printed. A missing
+ * baseline fails and names the candidate, to be looked at before it
+ * becomes the baseline (CP_UPDATE_BASELINES=1, `make update-baselines`).
+ * The PDF against the PNG uses block averages instead (below). */
 #include "support/testutil.h"
+#include "support/imagecmp.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -114,46 +117,9 @@ static cp_figure *stacked_figure(void)
     return fig;
 }
 
-typedef struct image {
-    int w, h;
-    unsigned char *rgb; /* w*h*3 */
-} image;
+typedef cp_image image; /* tests/support/imagecmp.h */
 
-static int load_png(const char *path, image *im)
-{
-    cairo_surface_t *s = cairo_image_surface_create_from_png(path);
-    if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(s);
-        return -1;
-    }
-    /* Normalise any PNG (RGB, gray, alpha) to RGB24 by painting it. */
-    int w = cairo_image_surface_get_width(s), h = cairo_image_surface_get_height(s);
-    cairo_surface_t *d = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
-    cairo_t *cr = cairo_create(d);
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
-    cairo_set_source_surface(cr, s, 0, 0);
-    cairo_paint(cr);
-    cairo_destroy(cr);
-    cairo_surface_flush(d);
-    im->w = w;
-    im->h = h;
-    im->rgb = malloc((size_t)w * (size_t)h * 3);
-    const unsigned char *data = cairo_image_surface_get_data(d);
-    int stride = cairo_image_surface_get_stride(d);
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++) {
-            unsigned px;
-            memcpy(&px, data + (size_t)y * (size_t)stride + 4 * (size_t)x, 4);
-            unsigned char *o = im->rgb + 3 * ((size_t)y * (size_t)w + (size_t)x);
-            o[0] = (unsigned char)((px >> 16) & 0xff);
-            o[1] = (unsigned char)((px >> 8) & 0xff);
-            o[2] = (unsigned char)(px & 0xff);
-        }
-    cairo_surface_destroy(d);
-    cairo_surface_destroy(s);
-    return 0;
-}
+static int load_png(const char *path, image *im) { return cp_image_load_png(path, im); }
 
 /* RMS difference of two images (inf when the sizes differ); writes a diff
  * image (differences x 10) to diff_path when it is not NULL. */
@@ -213,35 +179,25 @@ static double rms_blocks(const image *a, const image *b, int bs)
     return sqrt(sum / (double)n);
 }
 
-static void compare_to_baseline(const char *name, const cp_figure *fig, double dpi, double tol)
+/* Whole-image RMS within 1, as this comparison always asked, and now each
+ * 16 x 16 px block within 4 too. */
+#define GOLDEN_TOL ((cp_image_tol){16, 4.0, 1.0})
+
+static void compare_to_baseline(const char *name, const cp_figure *fig, double dpi)
 {
-    char png[2048], base[2048], diff[2048];
+    char png[2048], base[2048];
     cp_error err;
     snprintf(png, sizeof png, "%s/%s.png", out_dir, name);
     snprintf(base, sizeof base, "%s/baselines/%s.png", cp_test_dir(), name);
-    snprintf(diff, sizeof diff, "%s/%s-diff.png", out_dir, name);
     assert_int_equal(cp_cairo_write(fig, png, W_PT, H_PT, dpi, &err), CP_OK);
-    image got, want;
-    assert_int_equal(load_png(png, &got), 0);
-    if (load_png(base, &want) != 0) {
-        free(got.rgb);
-        fail_msg("no baseline %s: look at %s and copy it there if it is right", base, png);
-    }
-    double r = rms(&got, &want, NULL);
-    if (!(r <= tol)) {
-        rms(&got, &want, diff);
-        print_error("%s: RMS %.3f > %.3f; diff image %s\n", name, r, tol, diff);
-    }
-    free(got.rgb);
-    free(want.rgb);
-    assert_true(r <= tol);
+    cp_test_assert_image_matches(png, base, name, GOLDEN_TOL);
 }
 
 static void golden_pulse(void **state)
 {
     (void)state;
     cp_figure *fig = pulse_figure();
-    compare_to_baseline("pulse", fig, 100.0, 1.0);
+    compare_to_baseline("pulse", fig, 100.0);
     cp_figure_free(fig);
 }
 
@@ -249,7 +205,7 @@ static void golden_stacked(void **state)
 {
     (void)state;
     cp_figure *fig = stacked_figure();
-    compare_to_baseline("stacked", fig, 100.0, 1.0);
+    compare_to_baseline("stacked", fig, 100.0);
     cp_figure_free(fig);
 }
 
