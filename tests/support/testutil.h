@@ -24,9 +24,22 @@ void cp_assert_near(double got, double want, double tol, const char *expr,
  * exit_status is not NULL, its exit status (-1 if it did not exit). */
 char *cp_test_run(const char *cmd, int *exit_status);
 
-/* Run pdffonts on pdf and assert it succeeds and that every font is
- * embedded, subset and has a ToUnicode map (the emb, sub and uni columns
- * say "yes"); when name_has is not NULL every font name contains it, when
+/* As cp_test_run, with standard error kept apart: *err_text (caller frees)
+ * receives everything the command wrote there. cmd must not redirect
+ * standard error itself. */
+char *cp_test_run_split(const char *cmd, int *exit_status, char **err_text);
+
+/* Run a checking tool (pdftotext, pdffonts, pdfinfo, pdfimages, pdftoppm,
+ * qpdf, ...) on a file and return its standard output (caller frees). The
+ * test fails, printing the command, its exit status and its standard error,
+ * unless the tool exits 0 and writes nothing to standard error: a warning
+ * from a reader is a defect of the file it read. */
+#define cp_test_tool(cmd) cp_test_tool_at((cmd), __FILE__, __LINE__)
+char *cp_test_tool_at(const char *cmd, const char *file, int line);
+
+/* Run pdffonts on pdf (through cp_test_tool: exit 0, no warning) and
+ * assert that every font is embedded, subset and has a ToUnicode map (the
+ * emb, sub and uni columns say "yes"); when name_has is not NULL every font name contains it, when
  * encoding is not NULL every font has that encoding. Returns the number of
  * fonts. */
 int cp_test_pdf_fonts(const char *pdf, const char *name_has, const char *encoding);
