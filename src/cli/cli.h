@@ -21,6 +21,7 @@ typedef struct cp_cli_case {
     const char *scenario;   /* NULL: the command's default */
     const char *sets[CP_CLI_MAX_SETS];
     size_t n_sets;
+    int verbose;            /* --verbose: solver diagnostics on stderr */
 } cp_cli_case;
 
 /* Try to consume argv[*i] (and its value) as a shared case option or the
@@ -71,5 +72,9 @@ int cp_cmd_report(int argc, char **argv);
  * as OUTPUT, so that where a file was written does not change what is
  * recorded in it. malloc'd, NULL when out of memory. */
 char *cp_cli_command_line(int argc, char **argv, const char *const *outputs);
+
+/* --verbose: for each analysis, the diagnostics the outputs leave out (a
+ * linear curve's solver message, the warnings) on stderr. */
+void cp_cli_verbose(const cp_cli_runs *runs);
 
 #endif

@@ -211,6 +211,8 @@ int cp_cmd_plot(int argc, char **argv)
     cp_error_clear(&err);
     cp_cli_runs runs = {0};
     cp_status st = cp_cli_analyze(&cs, sel, n_sel, CP_SIM_HISTORY, &runs, &err);
+    if (st == CP_OK && opt.verbose)
+        cp_cli_verbose(&runs);
     cp_figure *fig = NULL;
     if (st == CP_OK) {
         cp_figure_opts o;

@@ -30,6 +30,7 @@ static void help(void)
            "  --case-number TEXT the case number (else [report] case_number)\n"
            "  --units U          results in si (default), us (mph, lbf·s, in, lbf) or\n"
            "                     both (a US row under each SI row); inputs show both\n"
+           "  --verbose          solver diagnostics and warnings on stderr (never in the PDF)\n"
            "Without an analyst the report prints [analyst name] and says it is a draft.\n"
            "The title page lists the command line and every --set with the value it\n"
            "replaced, and the SHA-256 of the inputs as run beside the case file's.\n\n"
@@ -149,6 +150,8 @@ int cp_cmd_report(int argc, char **argv)
     cp_cli_runs runs = {0};
     if (st == CP_OK)
         st = cp_cli_analyze(&cs, sel, n_sel, CP_SIM_HISTORY, &runs, &err);
+    if (st == CP_OK && opt.verbose)
+        cp_cli_verbose(&runs);
     /* the overrides of the reported cases, for the title page */
     cp_override *ovr = NULL;
     size_t n_ovr = 0;

@@ -92,6 +92,8 @@ int cp_cmd_simulate(int argc, char **argv)
     cp_error_clear(&err);
     cp_cli_runs runs = {0};
     cp_status st = cp_cli_analyze(&cs, sel, n_sel, fmt == 2 ? CP_SIM_HISTORY : 0, &runs, &err);
+    if (st == CP_OK && opt.verbose)
+        cp_cli_verbose(&runs);
     if (st == CP_OK) {
         if (fmt == 0)
             st = cp_output_table_units(stdout, runs.ptrs, n_sel, u, &err);

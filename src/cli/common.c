@@ -91,6 +91,11 @@ int cp_cli_case_arg(cp_cli_case *o, int argc, char **argv, int *i)
         (*i)++;
         return 1;
     }
+    if (strcmp(argv[*i], "--verbose") == 0 || strcmp(argv[*i], "-v") == 0) {
+        o->verbose = 1;
+        (*i)++;
+        return 1;
+    }
     const char *a = argv[*i];
     if (a[0] != '-' || strcmp(a, "-") == 0) {
         if (o->case_path) {
@@ -259,4 +264,23 @@ char *cp_cli_command_line(int argc, char **argv, const char *const *outputs)
     }
     out[o] = '\0';
     return out;
+}
+
+void cp_cli_verbose(const cp_cli_runs *runs)
+{
+    for (size_t k = 0; k < runs->n; k++) {
+        const cp_analysis *a = &runs->an[k];
+        const char *name = a->input.name;
+        fprintf(stderr, "crashpulse: %s: nonlinear run: %ld steps, %zu events\n", name,
+                a->nonlinear.steps, a->nonlinear.n_events);
+        if (!a->have_lin_a)
+            fprintf(stderr, "crashpulse: %s: linear curve A: %s\n", name, a->lin_a_msg);
+        if (!a->have_lin_b)
+            fprintf(stderr, "crashpulse: %s: linear curve B: %s\n", name, a->lin_b_msg);
+        if (a->lin_b_detail[0])
+            fprintf(stderr, "crashpulse: %s: linear curve B, solver: %s\n", name,
+                    a->lin_b_detail);
+        for (size_t i = 0; i < a->n_warnings; i++)
+            fprintf(stderr, "crashpulse: %s: warning: %s\n", name, a->warnings[i]);
+    }
 }
