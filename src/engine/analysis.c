@@ -172,11 +172,12 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
     if ((st = cp_simulate(s, c, flags, &out->nonlinear, err)) != CP_OK)
         return cp_error_prefix(err, "nonlinear model: ");
     const cp_run *nl = &out->nonlinear;
-    /* A contact that outlasts sim.end: the histories (for the plots) are
-     * recorded again up to a fifth past the end of contact, and the linear
-     * curves use the same end time. The case reported stays the one given. */
+    /* A contact that outlasts sim.end, or ends too close to it for a plot
+     * to show its end: the histories are recorded again up to a fifth past
+     * the end of contact, and the linear curves use the same end time. The
+     * case reported stays the one given. */
     cp_case ext;
-    if (nl->dt > c->sim.t_end && (flags & CP_SIM_HISTORY)) {
+    if (nl->dt > c->sim.t_end / 1.1 && (flags & CP_SIM_HISTORY)) {
         ext = *c;
         ext.sim.t_end = 1.2 * nl->dt;
         if ((st = cp_simulate(s, &ext, flags, &out->nonlinear, err)) != CP_OK)
