@@ -2,15 +2,19 @@
  * bench_engine.c — cost of one cp_simulate (contact only, no history, the
  * default tolerances and every event function active), timed per solve with
  * CLOCK_MONOTONIC on one thread; prints "bench NAME median VALUE UNIT (n=N)".
+ * analysis.braked times one whole cp_analyze (nonlinear run, linear curves A
+ * and B, impulse and momentum) of the paper's struck-braked scenario.
  */
 #include "support/benchutil.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
 
+#include "crashpulse/analysis.h"
 #include "crashpulse/model.h"
 
 #define N_SOLVES 20000
+#define N_ANALYSES 200
 
 /* Median time of n solves of c, in microseconds; -1 on failure. */
 static double median_us(cp_solver *s, const cp_case *c, int n, double *times)
@@ -28,6 +32,25 @@ static double median_us(cp_solver *s, const cp_case *c, int n, double *times)
         times[i] = cp_bench_now_us() - t0;
     }
     cp_run_free(&r);
+    return cp_bench_median(times, (size_t)n);
+}
+
+/* Median time of n analyses of c, in milliseconds; -1 on failure. */
+static double analysis_median_ms(cp_solver *s, const cp_case *c, int n, double *times)
+{
+    cp_analysis a;
+    cp_error err;
+    for (int i = 0; i < n; i++) {
+        cp_analysis_init(&a);
+        double t0 = cp_bench_now_ms();
+        cp_status st = cp_analyze(s, c, 0, &a, &err);
+        times[i] = cp_bench_now_ms() - t0;
+        cp_analysis_free(&a);
+        if (st != CP_OK) {
+            fprintf(stderr, "bench_engine: %s\n", err.msg);
+            return -1.0;
+        }
+    }
     return cp_bench_median(times, (size_t)n);
 }
 
@@ -64,6 +87,18 @@ int main(void)
     m = median_us(s, &c, N_SOLVES / 4, times);
     rc |= m < 0.0;
     printf("bench simulate.rkg median %.2f us (n=%d)\n", m, N_SOLVES / 4);
+
+    /* templates/brach2003.ini, scenario struck-braked: f1 = 0.35, g = 9.81,
+     * the test's measured dt and e (e < 0, so the linear curves target the
+     * nonlinear run's dt and e, as cp_analyze chooses). */
+    cp_case_default(&c);
+    c.g = 9.81;
+    c.struck.brake = 0.35;
+    c.experiment.dt = (cp_opt){1, 0.432};
+    c.experiment.e = (cp_opt){1, -0.620};
+    m = analysis_median_ms(s, &c, N_ANALYSES, times);
+    rc |= m < 0.0;
+    printf("bench analysis.braked median %.2f ms (n=%d)\n", m, N_ANALYSES);
 
     /* throughput: batches of 100 scenarios with varying speeds and braking */
     enum { BATCH = 100, N_BATCH = 200 };
