@@ -212,6 +212,232 @@ static void curve_b_braked(void **state)
     cp_linear_free(&b);
 }
 
+/* theta in (0, pi/2) with tan(theta) = 2 theta / L, L = ln(1/e) < 2 (bisection:
+ * tan(th)/th rises from 1 to infinity). */
+static double theta_of(double L)
+{
+    double lo = 1e-12, hi = M_PI / 2.0 - 1e-12;
+    for (int i = 0; i < 200; i++) {
+        double th = 0.5 * (lo + hi);
+        if (tan(th) / th < 2.0 / L)
+            lo = th;
+        else
+            hi = th;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* Without braking curve B is curve A moved by a closed-form amount. Both
+ * laws decay at sigma = c / (2 mbar), and each curve's e is the envelope
+ * exp(-sigma dt) at its own end time dt (curve A: Eq 3 over the half period
+ * dt; curve B: the rebound speed where the force returns to 0, file
+ * comment), so c_A = c_B = 2 mbar ln(1/e) / dt. Their damped frequencies
+ * differ: wd_A dt = pi (Eq 2), wd_B dt = 2 theta with cos theta = zeta_B,
+ * so tan theta = wd_B / sigma = 2 theta / ln(1/e). With k = mbar (sigma^2 +
+ * wd^2): k_A - k_B = mbar (pi^2 - 4 theta^2) / dt^2 (zeta_B < 1, e > e^-2). */
+static void curve_b_is_curve_a_moved_without_braking(void **state)
+{
+    cp_solver *solver = *state;
+    const double dts[] = {0.08, 0.187, 0.35}, es[] = {0.2, 0.228, 0.5, 0.8};
+    const double masses[][2] = {{1287.0, 1637.0}, {900.0, 2400.0}};
+    for (size_t m = 0; m < 2; m++)
+        for (size_t i = 0; i < 3; i++)
+            for (size_t j = 0; j < 4; j++) {
+                cp_case c;
+                cp_case_default(&c);
+                c.struck.mass = masses[m][0];
+                c.striking.mass = masses[m][1];
+                double mbar = cp_case_mbar(&c), dt = dts[i], e = es[j];
+                cp_linear a, b;
+                cp_linear_init(&a);
+                cp_linear_init(&b);
+                cp_error err;
+                assert_int_equal(cp_linear_curve_a(solver, &c, dt, e, 0, &a, &err), CP_OK);
+                assert_int_equal(cp_linear_curve_b(solver, &c, dt, e, 0, &b, &err), CP_OK);
+                /* the simulated pulse of curve B ends at the target */
+                assert_rel(b.run.dt, dt, 1e-6);
+                assert_near(b.run.e, e, 1e-6);
+                assert_rel(b.c, a.c, 1e-6);
+                assert_rel(a.c, 2.0 * mbar * log(1.0 / e) / dt, 1e-12);
+                double th = theta_of(log(1.0 / e));
+                assert_rel(a.k - b.k, mbar * (M_PI * M_PI - 4.0 * th * th) / (dt * dt), 1e-5);
+                /* the closed form starts the search at the answer */
+                assert_true(b.n_sims >= 2 && b.n_sims <= 4);
+                assert_int_equal(a.n_sims, 1);
+                assert_string_equal(a.detail, "");
+                cp_linear_free(&a);
+                cp_linear_free(&b);
+            }
+}
+
+/* A curve B failure: CP_ERR_UNREACHABLE in one plain sentence with the
+ * targets and the closest run, the solver's own text only in detail. */
+static void assert_plain_unreachable(cp_status st, const cp_error *err, const cp_linear *b)
+{
+    assert_int_equal(st, CP_ERR_UNREACHABLE);
+    const char *words[] = {"ARKODE", "ARK_", "arkStopTests", "cp_", "fit:", "k_L", "Root"};
+    for (size_t i = 0; i < sizeof words / sizeof *words; i++)
+        if (strstr(err->msg, words[i])) {
+            print_error("message names \"%s\": %s\n", words[i], err->msg);
+            fail();
+        }
+    assert_non_null(strstr(err->msg, "no linear spring-damper reproduces both the target"));
+    assert_non_null(strstr(err->msg, "the closest found gave"));
+    assert_null(strchr(err->msg, '\n'));
+    assert_non_null(strstr(b->detail, "simulations"));
+    assert_non_null(strstr(b->detail, "closest law"));
+    assert_true(isfinite(b->k) && b->k > 0.0 && isfinite(b->c) && b->c > 0.0);
+}
+
+/* The braked scenarios of templates/brach2003.ini (g = 9.81), with the
+ * targets cp_analyze gives them: the nonlinear run's dt and e (the struck-
+ * braked test's measured e = -0.620 is no restitution of an oscillator).
+ * Curve B either matches them or says plainly that it cannot, within the
+ * cap. */
+static void curve_b_braked_paper_scenarios(void **state)
+{
+    cp_solver *solver = *state;
+    const double brakes[][2] = {{0.35, 0.0}, {0.50, 0.0}, {0.0, 0.35}};
+    for (size_t i = 0; i < 3; i++) {
+        cp_case c;
+        cp_case_default(&c);
+        c.g = 9.81;
+        c.struck.brake = brakes[i][0];
+        c.striking.brake = brakes[i][1];
+        cp_run nl;
+        cp_run_init(&nl);
+        cp_test_simulate_ok(solver, &c, 0, &nl);
+        cp_linear b;
+        cp_linear_init(&b);
+        cp_error err;
+        cp_error_clear(&err);
+        cp_status st = cp_linear_curve_b(solver, &c, nl.dt, nl.e, CP_SIM_HISTORY, &b, &err);
+        assert_true(b.n_sims > 0 && b.n_sims <= CP_LINEAR_B_MAX_SIMS);
+        assert_non_null(strstr(b.detail, "simulations"));
+        if (st == CP_OK) {
+            assert_rel(b.run.dt, nl.dt, 1e-6);
+            assert_near(b.run.e, nl.e, 1e-6);
+            assert_true(b.run.hist.n > 100);
+        } else {
+            assert_plain_unreachable(st, &err, &b);
+        }
+        cp_linear_free(&b);
+        cp_run_free(&nl);
+    }
+}
+
+/* Struck car braked hard (f1 = 0.6) at 6 mph, the nonlinear run's target:
+ * the cars slide to rest as one, and only a law stiff enough to lock the
+ * bumpers gives so long a pulse with so little rebound. Curve B finds it
+ * (k_L in the MN/m, millimetres of crush): the definition's answer,
+ * however implausible as a bumper. */
+static void curve_b_locked_pulse(void **state)
+{
+    cp_solver *solver = *state;
+    cp_case c;
+    cp_case_default(&c);
+    c.struck.brake = 0.6;
+    c.striking.speed = 2.68224;
+    cp_run nl;
+    cp_run_init(&nl);
+    cp_test_simulate_ok(solver, &c, 0, &nl);
+    cp_linear b;
+    cp_linear_init(&b);
+    cp_error err;
+    assert_int_equal(cp_linear_curve_b(solver, &c, nl.dt, nl.e, 0, &b, &err), CP_OK);
+    assert_rel(b.run.dt, nl.dt, 1e-6);
+    assert_near(b.run.e, nl.e, 1e-6);
+    assert_true(b.n_sims <= CP_LINEAR_B_MAX_SIMS);
+    /* the struck car stops before the contact ends */
+    const cp_event *stop = cp_test_find_event(&b.run, CP_EV_STOP, 1);
+    assert_non_null(stop);
+    assert_true(stop->t < b.run.dt);
+    assert_true(b.k > 1e6);
+    assert_true(b.run.max_crush < 0.01);
+    cp_linear_free(&b);
+    cp_run_free(&nl);
+}
+
+/* Over braked cases of all kinds, with targets from nonlinear runs (often
+ * out of the linear law's reach) and from linear laws (in reach by
+ * construction): never more runs than the cap, and a miss is a plain
+ * CP_ERR_UNREACHABLE. A law's own target is always found. */
+static void curve_b_never_exceeds_the_cap(void **state)
+{
+    cp_solver *solver = *state;
+    const double f[][2] = {{0.35, 0.0}, {0.7, 0.0}, {0.0, 0.5}, {0.5, 0.2}, {0.2, 0.6}};
+    const double v[] = {0.6, 1.08, 2.5};
+    const double law[][2] = {{1e5, 1e4}, {4e5, 3e4}};
+    int checked = 0, found = 0;
+    for (size_t i = 0; i < sizeof f / sizeof *f; i++)
+        for (size_t j = 0; j < sizeof v / sizeof *v; j++) {
+            cp_case c;
+            cp_case_default(&c);
+            c.g = 9.81;
+            c.struck.brake = f[i][0];
+            c.striking.brake = f[i][1];
+            c.striking.speed = v[j];
+            cp_run r;
+            cp_run_init(&r);
+            for (size_t k = 0; k < 3; k++) {
+                cp_case src = c;
+                if (k > 0)
+                    cp_linear_case(&c, law[k - 1][0], law[k - 1][1], &src);
+                cp_test_simulate_ok(solver, &src, CP_SIM_CONTACT_ONLY, &r);
+                if (!(r.e > 0.0 && r.e < 1.0))
+                    continue;
+                cp_linear b;
+                cp_linear_init(&b);
+                cp_error err;
+                cp_error_clear(&err);
+                cp_status st = cp_linear_curve_b(solver, &c, r.dt, r.e, 0, &b, &err);
+                assert_true(b.n_sims > 0 && b.n_sims <= CP_LINEAR_B_MAX_SIMS);
+                if (st == CP_OK) {
+                    assert_rel(b.run.dt, r.dt, 1e-6);
+                    assert_near(b.run.e, r.e, 1e-6);
+                    found++;
+                } else {
+                    if (k > 0)
+                        print_error("a linear law's own target missed: f1 %g f2 %g v %g: %s\n",
+                                    c.struck.brake, c.striking.brake, c.striking.speed,
+                                    err.msg);
+                    assert_int_equal(k, 0);
+                    assert_plain_unreachable(st, &err, &b);
+                }
+                checked++;
+                cp_linear_free(&b);
+            }
+            cp_run_free(&r);
+        }
+    assert_true(checked >= 30);
+    assert_true(found >= checked / 2);
+}
+
+/* The paper's struck-braked scenario (f1 = 0.35) and its nonlinear run's
+ * dt and e: no linear law gets there (laws a little stiffer than the
+ * closest jump to pulses that end before the struck car stops). The search
+ * sees it before the cap, and says so plainly. */
+static void curve_b_unreachable_stops_early(void **state)
+{
+    cp_solver *solver = *state;
+    cp_case c;
+    cp_case_default(&c);
+    c.g = 9.81;
+    c.struck.brake = 0.35;
+    cp_run nl;
+    cp_run_init(&nl);
+    cp_test_simulate_ok(solver, &c, 0, &nl);
+    cp_linear b;
+    cp_linear_init(&b);
+    cp_error err;
+    cp_status st = cp_linear_curve_b(solver, &c, nl.dt, nl.e, 0, &b, &err);
+    assert_plain_unreachable(st, &err, &b);
+    assert_true(b.n_sims < CP_LINEAR_B_MAX_SIMS);
+    assert_null(strstr(b.detail, "budget"));
+    cp_linear_free(&b);
+    cp_run_free(&nl);
+}
+
 static void curve_b_rejects_impossible_targets(void **state)
 {
     cp_solver *solver = *state;
@@ -240,6 +466,11 @@ int main(void)
         cmocka_unit_test(curve_a_paper_target),
         cmocka_unit_test(curve_b_paper_target),
         cmocka_unit_test(curve_b_braked),
+        cmocka_unit_test(curve_b_is_curve_a_moved_without_braking),
+        cmocka_unit_test(curve_b_braked_paper_scenarios),
+        cmocka_unit_test(curve_b_locked_pulse),
+        cmocka_unit_test(curve_b_never_exceeds_the_cap),
+        cmocka_unit_test(curve_b_unreachable_stops_early),
         cmocka_unit_test(curve_b_rejects_impossible_targets),
     };
     return cmocka_run_group_tests_name("engine_linear", tests, cp_test_solver_setup, cp_test_solver_teardown);
