@@ -236,6 +236,9 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
             *err = lerr;
         return cp_error_prefix(err, "linear curve B: ");
     }
+    /* the search's own account (runs, why it stopped, solver messages):
+     * for JSON and --verbose only */
+    snprintf(out->lin_b_detail, sizeof out->lin_b_detail, "%s", out->lin_b.detail);
 
     double mom_dt = pick(&c->momentum_dt, NULL, nl->dt);
     double mom_e = pick(&c->momentum_e, NULL, nl->e);

@@ -428,7 +428,15 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
                 num(la->dt_nominal, 3, b3, sizeof b3), num(la->e_nominal, 3, b4, sizeof b4),
                 a[0]->lin_a_implausible ? ", not drawn: its force is implausible next to "
                                           "the nonlinear pulse" : "");
-        if (a[0]->have_lin_b) {
+        if (a[0]->have_lin_b && !isfinite(lb->dt_nominal)) {
+            cat(cap, n,
+                " Linear B: k_L = %s kN/m, c_L = %s kN·s/m (overdamped: Eq 2, 3 give no half "
+                "period)%s.",
+                num(lb->k / 1e3, 1, b1, sizeof b1), num(lb->c / 1e3, 2, b2, sizeof b2),
+                a[0]->lin_b_implausible ? ", not drawn: its force is implausible next to the "
+                                          "nonlinear pulse"
+                                        : "");
+        } else if (a[0]->have_lin_b) {
             cat(cap, n,
                 " Linear B: k_L = %s kN/m, c_L = %s kN·s/m (Eq 2, 3: Δt = %s s, e = %s",
                 num(lb->k / 1e3, 1, b1, sizeof b1), num(lb->c / 1e3, 2, b2, sizeof b2),
