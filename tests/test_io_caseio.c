@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "crashpulse/caseio.h"
 
@@ -503,6 +504,79 @@ static void test_template(void **state)
     json_decref(pv);
 }
 
+/* ---- what the file alone does not show -------------------------------------- */
+
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+/* A bare weight is newtons, with a warning; with a unit, none. Overrides
+ * are recorded with the text they replaced, per case, and mark the cases. */
+static void test_warnings_and_overrides(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/cp_test_caseio_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char p[256];
+    snprintf(p, sizeof p, "%s/w.ini", dir);
+    write_text(p, "[struck]\nweight = 4100\nspeed = 0\n[striking]\nweight = 4100 lbs\n"
+                  "speed = 6 mph\n[contact]\nk = 73 kN/m\ncd = 96 kN*s/m^2\n"
+                  "[paper]\ndt = 0.2 s\ndt.note = first line\n    and its continuation\n"
+                  "[scenario fast]\nstriking.speed = 9 mph\n");
+    const char *sets[] = {"striking.speed=7 mph", "fast:contact.k=80 kN/m"};
+    cp_caseset cs;
+    load_ok(&cs, p, sets, 2);
+    const cp_case *base = &cs.cases[0], *fast = &cs.cases[1];
+    assert_int_equal(base->n_input_warnings, 1);
+    assert_non_null(strstr(base->input_warnings[0], "struck.weight = 4100 has no unit"));
+    assert_rel(base->struck.mass, 4100.0 / GN, 1e-15);
+    assert_rel(base->striking.mass, 4100.0 * LB, 1e-15); /* lbs: pounds */
+    /* the note joins its lines */
+    char note[256];
+    assert_int_equal(cp_published_note(&base->published, "dt", note, sizeof note), 1);
+    assert_string_equal(note, "first line and its continuation");
+    assert_int_equal(cp_published_note(&base->published, "e", note, sizeof note), 0);
+    /* overrides: the base's speed replaced the file's 6 mph; the scenario's
+     * replaced its own 9 mph; k only in "fast" */
+    assert_string_equal(base->overridden, "striking.speed");
+    assert_string_equal(fast->overridden, "striking.speed, contact.k");
+    assert_int_equal(cs.n_overrides, 3);
+    assert_int_equal(cs.overrides[0].case_index, 0);
+    assert_string_equal(cs.overrides[0].key, "striking.speed");
+    assert_string_equal(cs.overrides[0].value, "7 mph");
+    assert_string_equal(cs.overrides[0].replaced, "6 mph");
+    assert_int_equal(cs.overrides[1].case_index, 1);
+    assert_string_equal(cs.overrides[1].replaced, "9 mph");
+    assert_string_equal(cs.overrides[2].key, "contact.k");
+    assert_string_equal(cs.overrides[2].scope, "fast");
+    assert_string_equal(cs.overrides[2].replaced, "73 kN/m");
+    assert_rel(fast->striking.speed, 7.0 * MPH, 1e-15);
+    /* canonical text: equal inputs give equal text, whatever the spelling */
+    char *t0 = NULL, *t1 = NULL;
+    size_t l0, l1;
+    cp_error err;
+    cp_case c1 = *base;
+    c1.striking.speed = 7.0 * MPH;
+    assert_int_equal(cp_case_canonical(base, &t0, &l0, &err), CP_OK);
+    assert_int_equal(cp_case_canonical(&c1, &t1, &l1, &err), CP_OK);
+    assert_int_equal(l0, l1);
+    assert_memory_equal(t0, t1, l0);
+    assert_non_null(strstr(t0, "contact.k = 73000\n"));
+    free(t1);
+    c1.contact.k = 73001.0;
+    assert_int_equal(cp_case_canonical(&c1, &t1, &l1, &err), CP_OK);
+    assert_true(l0 != l1 || memcmp(t0, t1, l0) != 0);
+    free(t0);
+    free(t1);
+    cp_caseset_free(&cs);
+    remove(p);
+    rmdir(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -514,6 +588,7 @@ int main(void)
         cmocka_unit_test(test_bad_files),
         cmocka_unit_test(test_missing_file),
         cmocka_unit_test(test_template),
+        cmocka_unit_test(test_warnings_and_overrides),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
