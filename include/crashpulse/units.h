@@ -34,6 +34,8 @@
 #ifndef CRASHPULSE_UNITS_H
 #define CRASHPULSE_UNITS_H
 
+#include <stddef.h>
+
 #include "crashpulse/status.h"
 
 typedef enum cp_dim {
@@ -82,5 +84,10 @@ const char *cp_units_si_name(cp_dim dim);
  * SI units, lb/ft and lb·s/ft² mean what they say only for a = 1 and
  * b = c = 1. value or unit may be NULL. */
 int cp_units_us(cp_dim dim, double si, double *value, const char **unit);
+
+/* Levenshtein distance between a and b, case-folded, for "did you mean"
+ * suggestions (units here, keys in caseio); SIZE_MAX when either is 64
+ * characters or longer. */
+size_t cp_text_distance(const char *a, const char *b);
 
 #endif

@@ -184,32 +184,6 @@ static const cio_key *cio_find_full(const char *full)
 
 /* ---- suggestions: the closest valid name by edit distance --------------- */
 
-static size_t cio_edit_distance(const char *a, const char *b)
-{
-    size_t la = strlen(a), lb = strlen(b);
-    if (la > 63 || lb > 63)
-        return SIZE_MAX;
-    size_t row[64];
-    for (size_t j = 0; j <= lb; j++)
-        row[j] = j;
-    for (size_t i = 1; i <= la; i++) {
-        size_t diag = row[0];
-        row[0] = i;
-        for (size_t j = 1; j <= lb; j++) {
-            size_t up = row[j];
-            size_t cost = tolower((unsigned char)a[i - 1]) == tolower((unsigned char)b[j - 1]) ? 0 : 1;
-            size_t best = diag + cost;
-            if (up + 1 < best)
-                best = up + 1;
-            if (row[j - 1] + 1 < best)
-                best = row[j - 1] + 1;
-            row[j] = best;
-            diag = up;
-        }
-    }
-    return row[lb];
-}
-
 typedef struct cio_suggest {
     const char *want;
     char best[64];
@@ -225,7 +199,7 @@ static void cio_suggest_init(cio_suggest *s, const char *want)
 
 static void cio_suggest_offer(cio_suggest *s, const char *cand)
 {
-    size_t d = cio_edit_distance(s->want, cand);
+    size_t d = cp_text_distance(s->want, cand);
     if (d < s->dist) {
         s->dist = d;
         snprintf(s->best, sizeof s->best, "%s", cand);

@@ -359,8 +359,7 @@ static const units_entry *units_find(const char *unit, cp_dim dim)
     return fits ? fits : other;
 }
 
-/* Levenshtein distance between a and b, case-folded. */
-static size_t units_distance(const char *a, const char *b)
+size_t cp_text_distance(const char *a, const char *b)
 {
     size_t la = strlen(a), lb = strlen(b);
     if (la >= UNITS_TEXT_MAX || lb >= UNITS_TEXT_MAX)
@@ -405,7 +404,7 @@ static const units_entry *units_suggest(const char *unit, cp_dim dim, int *case_
         if (!units_entry_fits(e, dim))
             continue;
         for (int f = 0; f < nforms; f++) {
-            size_t d = units_distance(forms[f], e->name);
+            size_t d = cp_text_distance(forms[f], e->name);
             if (d < best_d) {
                 best = e;
                 best_d = d;
