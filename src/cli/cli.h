@@ -5,6 +5,7 @@
 #include <stddef.h>
 
 #include "crashpulse/analysis.h"
+#include "crashpulse/output.h"
 #include "crashpulse/caseio.h"
 #include "crashpulse/status.h"
 
@@ -76,5 +77,8 @@ char *cp_cli_command_line(int argc, char **argv, const char *const *outputs);
 /* --verbose: for each analysis, the diagnostics the outputs leave out (a
  * linear curve's solver message, the warnings) on stderr. */
 void cp_cli_verbose(const cp_cli_runs *runs);
+
+/* --units si|us|both into *out; -1 (usage message printed) otherwise. */
+int cp_cli_units(const char *cmd, const char *text, cp_output_units *out);
 
 #endif

@@ -115,14 +115,8 @@ int cp_cmd_report(int argc, char **argv)
         return cp_cli_usage("report", "empty file name given to an option");
 
     cp_output_units ounits;
-    if (strcmp(units, "si") == 0)
-        ounits = CP_UNITS_SI;
-    else if (strcmp(units, "us") == 0)
-        ounits = CP_UNITS_US;
-    else if (strcmp(units, "both") == 0)
-        ounits = CP_UNITS_BOTH;
-    else
-        return cp_cli_usage("report", "--units: expected si, us or both, found '%s'", units);
+    if (cp_cli_units("report", units, &ounits) != 0)
+        return CP_EXIT_USAGE;
 
     char def_case[CP_PATH_MAX];
     if (!opt.case_path)

@@ -70,14 +70,8 @@ int cp_cmd_simulate(int argc, char **argv)
         return cp_cli_usage("simulate", "--format: expected table, json or csv, found '%s'",
                             format);
     cp_output_units u;
-    if (strcmp(units, "si") == 0)
-        u = CP_UNITS_SI;
-    else if (strcmp(units, "us") == 0)
-        u = CP_UNITS_US;
-    else if (strcmp(units, "both") == 0)
-        u = CP_UNITS_BOTH;
-    else
-        return cp_cli_usage("simulate", "--units: expected si, us or both, found '%s'", units);
+    if (cp_cli_units("simulate", units, &u) != 0)
+        return CP_EXIT_USAGE;
     if (fmt != 0 && u != CP_UNITS_SI)
         return cp_cli_usage("simulate", "--units %s: only the table has US units; --format "
                             "%s is always SI", units, format);

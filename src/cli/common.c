@@ -284,3 +284,16 @@ void cp_cli_verbose(const cp_cli_runs *runs)
             fprintf(stderr, "crashpulse: %s: warning: %s\n", name, a->warnings[i]);
     }
 }
+
+int cp_cli_units(const char *cmd, const char *text, cp_output_units *out)
+{
+    static const struct { const char *name; cp_output_units u; } names[] = {
+        {"si", CP_UNITS_SI}, {"us", CP_UNITS_US}, {"both", CP_UNITS_BOTH}};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+        if (strcmp(text, names[i].name) == 0) {
+            *out = names[i].u;
+            return 0;
+        }
+    cp_cli_usage(cmd, "--units: expected si, us or both, found '%s'", text);
+    return -1;
+}
