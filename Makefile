@@ -13,7 +13,9 @@
 # runs `make deps` when one is missing (the package list is in .ci/deps).
 # PKG_* are expanded lazily, after the dependency check has run.
 
-VERSION := 0.1.0
+# The version is written once, in include/crashpulse/version.h.
+VERSION := $(shell sed -n 's/^\#define CP_VERSION_STRING "\(.*\)"/\1/p' include/crashpulse/version.h)
+VERSION_MAJOR := $(firstword $(subst ., ,$(VERSION)))
 GIT_REV := $(shell git describe --always --dirty --abbrev=12 2>/dev/null || echo unknown)
 
 CC      ?= cc
@@ -21,14 +23,29 @@ BUILD   ?= build
 CSTD    := -std=c11
 WARN    := -Wall -Wextra -Werror -Wpedantic -Wshadow -Wstrict-prototypes \
            -Wmissing-prototypes -Wpointer-arith -Wcast-qual -Wvla \
-           -Wformat=2 -Wno-format-truncation -Wundef -Wdouble-promotion -Wno-error=double-promotion
+           -Wformat=2 -Wundef -Wdouble-promotion -Wno-error=double-promotion
+# GCC's -Wformat-truncation flags snprintf into fixed buffers that crashpulse
+# sizes on purpose; clang has no such warning (and would reject the flag).
+ifeq ($(shell $(CC) --version 2>/dev/null | grep -c clang),0)
+WARN    += -Wno-format-truncation
+endif
 OPT     ?= -O2 -g
+# Installation (make install): PREFIX is compiled into the library as the
+# data directory it falls back to once the checkout is gone.
+PREFIX  ?= /usr/local
+DESTDIR ?=
+BINDIR  := $(PREFIX)/bin
+LIBDIR  := $(PREFIX)/lib
+INCDIR  := $(PREFIX)/include
+DATADIR := $(PREFIX)/share/crashpulse
+MANDIR  := $(PREFIX)/share/man/man1
 CPPFLAGS += -Iinclude -Isrc -D_XOPEN_SOURCE=700 \
             -DCP_VERSION=\"$(VERSION)\" -DCP_GIT_REV=\"$(GIT_REV)\" \
-            -DCP_DATA_DIR=\"$(CURDIR)\"
+            -DCP_DATA_DIR=\"$(CURDIR)\" -DCP_INSTALL_DATA_DIR=\"$(DATADIR)\"
 PKG_CFLAGS = $(shell pkg-config --cflags cairo freetype2 libpng 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs cairo freetype2 libpng 2>/dev/null)
-CFLAGS  += $(CSTD) $(WARN) $(OPT) $(PKG_CFLAGS) $(EXTRA_CFLAGS)
+# -fPIC: the same objects make the static and the shared library.
+CFLAGS  += $(CSTD) $(WARN) $(OPT) -fPIC $(PKG_CFLAGS) $(EXTRA_CFLAGS)
 LDLIBS  += -lsundials_arkode -lsundials_nvecserial -linih -ljansson -lhpdf \
            $(PKG_LIBS) -lcrypto -lm
 LDFLAGS += $(EXTRA_LDFLAGS)
@@ -42,6 +59,8 @@ SRC_CLI := $(sort $(wildcard src/cli/*.c))
 OBJ_CLI := $(patsubst src/%.c,$(BUILD)/obj/%.o,$(SRC_CLI))
 
 LIB     := $(BUILD)/libcrashpulse.a
+SONAME  := libcrashpulse.so.$(VERSION_MAJOR)
+SOLIB   := $(BUILD)/libcrashpulse.so.$(VERSION)
 BIN     := $(BUILD)/crashpulse
 
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
@@ -60,10 +79,10 @@ endif
 
 .SECONDEXPANSION:
 .SECONDARY:
-.PHONY: all deps test test-asan update-baselines bench report figures clean check-deps
+.PHONY: all deps install uninstall test-install test test-asan update-baselines bench report figures clean check-deps
 .DEFAULT_GOAL := all
 
-all: $(BIN) $(LIB)
+all: $(BIN) $(LIB) $(SOLIB)
 
 # --- dependencies -----------------------------------------------------------
 deps:
@@ -96,6 +115,22 @@ $(LIB): $(OBJ_ALL)
 REV_STAMP := $(BUILD)/rev.stamp
 $(shell mkdir -p $(BUILD) && (echo '$(GIT_REV)' | cmp -s - $(REV_STAMP) || echo '$(GIT_REV)' > $(REV_STAMP)))
 $(OBJ_CLI) $(OBJ_report): $(REV_STAMP)
+# Likewise the install prefix, compiled into the data directory lookup.
+PREFIX_STAMP := $(BUILD)/prefix.stamp
+$(shell mkdir -p $(BUILD) && (echo '$(PREFIX)' | cmp -s - $(PREFIX_STAMP) || echo '$(PREFIX)' > $(PREFIX_STAMP)))
+$(BUILD)/obj/io/fileio.o: $(PREFIX_STAMP)
+
+# The shared library exports the public cp_ names only (src/libcrashpulse.map).
+$(SOLIB): $(OBJ_ALL) src/libcrashpulse.map
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -shared -Wl,-soname,$(SONAME) -Wl,--version-script=src/libcrashpulse.map \
+	  -o $@ $(OBJ_ALL) $(LDLIBS)
+	ln -sf $(notdir $(SOLIB)) $(BUILD)/$(SONAME)
+	ln -sf $(SONAME) $(BUILD)/libcrashpulse.so
+
+$(BUILD)/crashpulse.pc: src/crashpulse.pc.in $(PREFIX_STAMP)
+	@mkdir -p $(@D)
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(VERSION)|g' src/crashpulse.pc.in > $@
 
 $(BIN): $(OBJ_CLI) $(LIB)
 	$(CC) $(LDFLAGS) $(OBJ_CLI) $(LIB) $(LDLIBS) -o $@
@@ -127,7 +162,14 @@ $(BUILD)/obj/tests/support/%.o: tests/support/%.c | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(Q)$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MMD -MP -c $< -o $@
 
-test: $(TEST_BIN) $(BIN)
+# The install test builds the example against a staged install; a
+# sanitizer build (test-asan) leaves it out, since an uninstrumented program
+# cannot link the instrumented library.
+ifeq ($(findstring sanitize,$(EXTRA_CFLAGS)),)
+TEST_INSTALL := test-install
+endif
+
+test: $(TEST_BIN) $(BIN) $(TEST_INSTALL)
 	@CP_BIN=$(abspath $(BIN)) CP_BUILD=$(abspath $(BUILD)) sh tests/run.sh $(TEST_BIN)
 
 # The programs that compare images with tests/baselines/ (tests/support/imagecmp.h),
@@ -162,6 +204,43 @@ report: $(BIN)
 
 figures: $(BIN)
 	$(BIN) figures -o reports/figures
+
+# --- installation -------------------------------------------------------------
+INSTALL_HEADERS := $(sort $(wildcard include/crashpulse/*.h))
+INSTALL_FONTS   := $(sort $(wildcard fonts/*.ttf)) fonts/LICENSE
+INSTALL_TMPL    := $(sort $(wildcard templates/*.tmpl templates/*.ini))
+
+install: all $(BUILD)/crashpulse.pc
+	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(LIBDIR)/pkgconfig $(DESTDIR)$(INCDIR)/crashpulse \
+	  $(DESTDIR)$(DATADIR)/fonts $(DESTDIR)$(DATADIR)/templates $(DESTDIR)$(MANDIR)
+	install -m 755 $(BIN) $(DESTDIR)$(BINDIR)/crashpulse
+	install -m 644 $(LIB) $(DESTDIR)$(LIBDIR)/libcrashpulse.a
+	install -m 755 $(SOLIB) $(DESTDIR)$(LIBDIR)/$(notdir $(SOLIB))
+	ln -sf $(notdir $(SOLIB)) $(DESTDIR)$(LIBDIR)/$(SONAME)
+	ln -sf $(SONAME) $(DESTDIR)$(LIBDIR)/libcrashpulse.so
+	install -m 644 $(BUILD)/crashpulse.pc $(DESTDIR)$(LIBDIR)/pkgconfig/crashpulse.pc
+	install -m 644 include/crashpulse.h $(DESTDIR)$(INCDIR)/crashpulse.h
+	install -m 644 $(INSTALL_HEADERS) $(DESTDIR)$(INCDIR)/crashpulse/
+	install -m 644 $(INSTALL_FONTS) $(DESTDIR)$(DATADIR)/fonts/
+	install -m 644 $(INSTALL_TMPL) $(DESTDIR)$(DATADIR)/templates/
+	install -m 644 src/cli/crashpulse.1 $(DESTDIR)$(MANDIR)/crashpulse.1
+
+# Removes exactly what install wrote, then the directories it made if empty.
+uninstall:
+	rm -f $(DESTDIR)$(BINDIR)/crashpulse $(DESTDIR)$(LIBDIR)/libcrashpulse.a \
+	  $(DESTDIR)$(LIBDIR)/$(notdir $(SOLIB)) $(DESTDIR)$(LIBDIR)/$(SONAME) \
+	  $(DESTDIR)$(LIBDIR)/libcrashpulse.so $(DESTDIR)$(LIBDIR)/pkgconfig/crashpulse.pc \
+	  $(DESTDIR)$(INCDIR)/crashpulse.h $(DESTDIR)$(MANDIR)/crashpulse.1 \
+	  $(addprefix $(DESTDIR)$(INCDIR)/crashpulse/,$(notdir $(INSTALL_HEADERS))) \
+	  $(addprefix $(DESTDIR)$(DATADIR)/fonts/,$(notdir $(INSTALL_FONTS))) \
+	  $(addprefix $(DESTDIR)$(DATADIR)/templates/,$(notdir $(INSTALL_TMPL)))
+	-rmdir $(DESTDIR)$(INCDIR)/crashpulse $(DESTDIR)$(DATADIR)/fonts \
+	  $(DESTDIR)$(DATADIR)/templates $(DESTDIR)$(DATADIR) 2>/dev/null
+
+# A staged install, the example built against it with pkg-config (shared and
+# static) and run, the installed program run from elsewhere, and uninstall.
+test-install: all
+	@CP_BUILD=$(abspath $(BUILD)) sh tests/install_test.sh
 
 clean:
 	rm -rf build build-asan

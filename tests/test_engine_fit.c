@@ -154,7 +154,7 @@ static void unreachable_and_bad_targets(void **state)
     assert_int_equal(cp_fit_solve(solver, &c, 0.186, 1.3, &f, &err), CP_ERR_UNREACHABLE);
     assert_int_equal(cp_fit_solve(solver, &c, 0.186, 0.0, &f, &err), CP_ERR_UNREACHABLE);
     assert_int_equal(cp_fit_solve(solver, &c, 0.0, 0.2, &f, &err), CP_ERR_INPUT);
-    assert_int_equal(cp_fit_solve(solver, &c, 0.186, NAN, &f, &err), CP_ERR_INPUT);
+    assert_int_equal(cp_fit_solve(solver, &c, 0.186, (double)NAN, &f, &err), CP_ERR_INPUT);
     c.striking.speed = 0.0; /* no closing speed: no collision */
     assert_int_equal(cp_fit_solve(solver, &c, 0.186, 0.2, &f, &err), CP_ERR_INPUT);
 }

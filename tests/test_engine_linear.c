@@ -70,7 +70,7 @@ static void from_nominal_round_trip(void **state)
     assert_int_equal(cp_linear_from_nominal(0.187, 0.0, mbar, &k, &c, &err), CP_ERR_INPUT);
     assert_int_equal(cp_linear_from_nominal(-1.0, 0.2, mbar, &k, &c, &err), CP_ERR_INPUT);
     assert_non_null(strstr(err.msg, "duration"));
-    assert_int_equal(cp_linear_from_nominal(NAN, 0.2, mbar, &k, &c, &err), CP_ERR_INPUT);
+    assert_int_equal(cp_linear_from_nominal((double)NAN, 0.2, mbar, &k, &c, &err), CP_ERR_INPUT);
 }
 
 static void linear_case_replaces_law(void **state)
@@ -451,7 +451,7 @@ static void curve_b_rejects_impossible_targets(void **state)
     assert_non_null(strstr(err.msg, "restitution"));
     assert_int_equal(cp_linear_curve_b(solver, &c, 0.187, 1.0, 0, &b, &err),
                      CP_ERR_UNREACHABLE);
-    assert_int_equal(cp_linear_curve_b(solver, &c, 0.187, NAN, 0, &b, &err), CP_ERR_INPUT);
+    assert_int_equal(cp_linear_curve_b(solver, &c, 0.187, (double)NAN, 0, &b, &err), CP_ERR_INPUT);
     assert_int_equal(cp_linear_curve_b(solver, &c, 0.0, 0.2, 0, &b, &err), CP_ERR_INPUT);
     assert_int_equal(cp_linear_curve_a(solver, &c, 0.187, 0.0, 0, &b, &err), CP_ERR_INPUT);
     cp_linear_free(&b);

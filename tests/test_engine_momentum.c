@@ -177,7 +177,7 @@ static void rejects_bad_input(void **state)
     assert_non_null(strstr(err.msg, "momentum.dt"));
     assert_int_equal(cp_momentum_solve(&c, 0.185, 1.5, &m, &err), CP_ERR_INPUT);
     assert_non_null(strstr(err.msg, "momentum.e"));
-    assert_int_equal(cp_momentum_solve(&c, NAN, 0.2, &m, &err), CP_ERR_INPUT);
+    assert_int_equal(cp_momentum_solve(&c, (double)NAN, 0.2, &m, &err), CP_ERR_INPUT);
     c.striking.speed = -1.0;
     assert_int_equal(cp_momentum_solve(&c, 0.185, 0.2, &m, &err), CP_ERR_INPUT);
 }

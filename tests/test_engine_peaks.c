@@ -31,7 +31,7 @@ static double interp(const cp_history *h, const double *y, double t)
             return y[i - 1] + w * (y[i] - y[i - 1]);
         }
     fail_msg("t = %g outside the history", t);
-    return NAN;
+    return (double)NAN;
 }
 
 /* Braked to rest in contact: dv1 at dt is 0, dv1_peak is the speed the car

@@ -176,7 +176,7 @@ static void us_table(void **state)
 
     check_cell(t, "Δv1, mph", COL_NL, a->nonlinear.dv1 * 3600.0 / 1609.344);
     check_cell(t, "Δv1, mph", COL_MOM, a->momentum.dv1 / MPH);
-    check_cell(t, "Δv1, mph", COL_EXP, NAN);
+    check_cell(t, "Δv1, mph", COL_EXP, (double)NAN);
     assert_true(a->have_lin_a && a->have_lin_b);
     check_cell(t, "Δv1, mph", COL_LA, a->lin_a.run.dv1 / MPH);
     check_cell(t, "Δv1, mph", COL_LB, a->lin_b.run.dv1 / MPH);

@@ -35,7 +35,7 @@ typedef struct unit_case {
 static void check_units(const unit_case *cases, size_t n, double rel)
 {
     for (size_t i = 0; i < n; i++) {
-        double v = NAN;
+        double v = (double)NAN;
         cp_error err;
         cp_error_clear(&err);
         cp_status st = cp_units_parse(cases[i].text, cases[i].dim, cases[i].g, &v, &err);
@@ -220,9 +220,9 @@ static void test_weight_needs_g(void **state)
     cp_error err;
     assert_int_equal(cp_units_parse("12.6 kN", CP_DIM_MASS, 0.0, &v, &err), CP_ERR_INPUT);
     assert_non_null(strstr(err.msg, "gravity"));
-    assert_int_equal(cp_units_parse("1 g", CP_DIM_ACCEL, NAN, &v, &err), CP_ERR_INPUT);
+    assert_int_equal(cp_units_parse("1 g", CP_DIM_ACCEL, (double)NAN, &v, &err), CP_ERR_INPUT);
     /* A mass in kg does not need g at all. */
-    assert_int_equal(cp_units_parse("1287 kg", CP_DIM_MASS, NAN, &v, &err), CP_OK);
+    assert_int_equal(cp_units_parse("1287 kg", CP_DIM_MASS, (double)NAN, &v, &err), CP_OK);
     assert_rel(v, 1287.0, 0.0);
 }
 
@@ -465,7 +465,7 @@ static void test_us_output(void **state)
         const us_case *k = &cases[i];
         assert_string_equal(cp_units_si_name(k->dim), k->si_name);
         for (size_t j = 0; j < sizeof values / sizeof values[0]; j++) {
-            double si = values[j], v = NAN;
+            double si = values[j], v = (double)NAN;
             const char *unit = NULL;
             int has = cp_units_us(k->dim, si, &v, &unit);
             assert_non_null(unit);
@@ -481,7 +481,7 @@ static void test_us_output(void **state)
             /* Printed with its unit, the value reads back as si. */
             char text[96];
             snprintf(text, sizeof text, "%.17g %s", v, unit);
-            double back = NAN;
+            double back = (double)NAN;
             cp_error err;
             if (cp_units_parse(text, k->dim, 9.81, &back, &err) != CP_OK)
                 fail_msg("\"%s\": %s", text, err.msg);
@@ -496,7 +496,7 @@ static void test_us_output(void **state)
     }
     /* value and unit may be NULL; an unknown dimension has no unit. */
     assert_int_equal(cp_units_us(CP_DIM_SPEED, 1.0, NULL, NULL), 1);
-    double v = NAN;
+    double v = (double)NAN;
     const char *unit = NULL;
     assert_int_equal(cp_units_us((cp_dim)99, 2.0, &v, &unit), 0);
     assert_rel(v, 2.0, 0.0);

@@ -126,7 +126,7 @@ static int load_png(const char *path, image *im) { return cp_image_load_png(path
 static double rms(const image *a, const image *b, const char *diff_path)
 {
     if (a->w != b->w || a->h != b->h)
-        return INFINITY;
+        return HUGE_VAL;
     double sum = 0.0;
     size_t n = (size_t)a->w * (size_t)a->h * 3;
     cairo_surface_t *d =
@@ -160,7 +160,7 @@ static double rms(const image *a, const image *b, const char *diff_path)
 static double rms_blocks(const image *a, const image *b, int bs)
 {
     if (a->w != b->w || a->h != b->h)
-        return INFINITY;
+        return HUGE_VAL;
     double sum = 0.0;
     size_t n = 0;
     for (int by = 0; by + bs <= a->h; by += bs)
@@ -418,19 +418,19 @@ static void builder_rejects_bad_values(void **state)
     assert_non_null(strstr(err.msg, "no panels"));
     assert_int_equal(cp_figure_add_panel(fig, &p, &err), CP_OK);
     assert_int_equal(cp_panel_set_xlim(p, 1.0, 1.0, &err), CP_ERR_INPUT);
-    assert_int_equal(cp_panel_set_ylim(p, NAN, 1.0, &err), CP_ERR_INPUT);
+    assert_int_equal(cp_panel_set_ylim(p, (double)NAN, 1.0, &err), CP_ERR_INPUT);
     assert_int_equal(cp_panel_set_xstep(p, -1.0, &err), CP_ERR_INPUT);
-    assert_int_equal(cp_panel_set_y2(p, INFINITY, "x", &err), CP_ERR_INPUT);
+    assert_int_equal(cp_panel_set_y2(p, HUGE_VAL, "x", &err), CP_ERR_INPUT);
     assert_int_equal(cp_panel_add_series(p, NULL, NULL, 3, "x", NULL, &err), CP_ERR_INPUT);
     cp_series_style st = cp_series_style_default(0);
     st.width = 0.0;
     double v[2] = {0, 1};
     assert_int_equal(cp_panel_add_series(p, v, v, 2, "x", &st, &err), CP_ERR_INPUT);
-    assert_int_equal(cp_panel_add_vline(p, NAN, "x", &err), CP_ERR_INPUT);
+    assert_int_equal(cp_panel_add_vline(p, (double)NAN, "x", &err), CP_ERR_INPUT);
     assert_int_equal(cp_figure_set_grid(fig, 0, 1, &err), CP_ERR_INPUT);
     assert_int_equal(cp_figure_set_font_scale(fig, 10.0, &err), CP_ERR_INPUT);
     /* Data with gaps, all-NaN and empty series still render. */
-    double x[4] = {0, 1, NAN, 3}, y[4] = {1, NAN, 2, 3}, nan2[2] = {NAN, NAN};
+    double x[4] = {0, 1, (double)NAN, 3}, y[4] = {1, (double)NAN, 2, 3}, nan2[2] = {(double)NAN, (double)NAN};
     assert_int_equal(cp_panel_add_series(p, x, y, 4, "gaps", NULL, &err), CP_OK);
     assert_int_equal(cp_panel_add_series(p, nan2, nan2, 2, "nan", NULL, &err), CP_OK);
     assert_int_equal(cp_panel_add_series(p, NULL, NULL, 0, "empty", NULL, &err), CP_OK);

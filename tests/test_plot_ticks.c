@@ -112,8 +112,8 @@ static void auto_limits(void **state)
         {-2.0, -2.0, 0.05, -2.1, -1.9},    /* flat negative */
         {0.0, 0.0, 0.05, -1.0, 1.0},       /* flat at zero */
         {1000.2, 1000.9, 0.0, 1000.2, 1000.9},
-        {INFINITY, -INFINITY, 0.05, 0.0, 1.0}, /* no data */
-        {NAN, 1.0, 0.05, 0.0, 1.0},
+        {HUGE_VAL, -HUGE_VAL, 0.05, 0.0, 1.0}, /* no data */
+        {(double)NAN, 1.0, 0.05, 0.0, 1.0},
     };
     for (size_t i = 0; i < sizeof lc / sizeof lc[0]; i++) {
         double lo, hi;
@@ -158,8 +158,8 @@ static void number_format(void **state)
     assert_string_equal(cp_plot_format_number(0.05, 3, b, sizeof b), "0.050");
     assert_string_equal(cp_plot_format_number(0.219, 3, b, sizeof b), "0.219");
     assert_string_equal(cp_plot_format_number(1e-20, 3, b, sizeof b), "0.000");
-    assert_string_equal(cp_plot_format_number(NAN, 2, b, sizeof b), "nan");
-    assert_string_equal(cp_plot_format_number(-INFINITY, 2, b, sizeof b), M "inf");
+    assert_string_equal(cp_plot_format_number((double)NAN, 2, b, sizeof b), "nan");
+    assert_string_equal(cp_plot_format_number(-HUGE_VAL, 2, b, sizeof b), M "inf");
     assert_string_equal(cp_plot_format_number(2.5e16, 0, b, sizeof b), "2.500e16");
 }
 

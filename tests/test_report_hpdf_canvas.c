@@ -423,9 +423,9 @@ static void errors_are_values(void **state)
     cp_hpdf_free(d);
 
     /* fonts missing */
-    setenv("CRASHPULSE_DATA_DIR", "/nonexistent-crashpulse-data", 1);
+    assert_int_equal(cp_set_data_dir("/nonexistent-crashpulse-data", &err), CP_OK);
     cp_status st = cp_hpdf_new(&d, &err);
-    unsetenv("CRASHPULSE_DATA_DIR");
+    assert_int_equal(cp_set_data_dir(NULL, &err), CP_OK);
     assert_int_equal(st, CP_ERR_IO);
     assert_null(d);
     assert_non_null(strstr(err.msg, "DejaVuSans.ttf"));

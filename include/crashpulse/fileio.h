@@ -91,9 +91,21 @@ cp_status cp_make_dirs(const char *dir, size_t *n_made, cp_error *err);
  * created, as long as they are empty (a directory holding anything stays). */
 void cp_remove_made_dirs(const char *dir, size_t n_made);
 
-/* Directory holding fonts/ and templates/: $CRASHPULSE_DATA_DIR if set, else
- * the source tree the program was built from. Never NULL. */
+/* Directory holding fonts/ and templates/ (the data directory): what the
+ * program set with cp_set_data_dir, else the one the library was built for
+ * (cp_data_dir_built_in: the checkout for a build in place, or
+ * PREFIX/share/crashpulse for an installed one). Never NULL. The library
+ * reads no environment variable: the crashpulse program looks the
+ * directory up (--data-dir, CRASHPULSE_DATA_DIR, beside the executable,
+ * the checkout; README "Data directory") and sets it. */
 const char *cp_data_dir(void);
+/* Set the data directory for the whole process (NULL: the built-in one);
+ * call it before any other crashpulse call, not while other threads use
+ * the library. CP_ERR_INPUT for an empty or too long path. */
+cp_status cp_set_data_dir(const char *dir, cp_error *err);
+/* The data directory compiled into the library: the checkout it was built
+ * in while that still holds the data, else PREFIX/share/crashpulse. */
+const char *cp_data_dir_built_in(void);
 /* Fill buf with cp_data_dir()/sub/name; returns buf. */
 char *cp_data_path(char *buf, size_t n, const char *sub, const char *name);
 

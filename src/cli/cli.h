@@ -3,10 +3,12 @@
 #define CP_CLI_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "crashpulse/analysis.h"
 #include "crashpulse/output.h"
 #include "crashpulse/caseio.h"
+#include "crashpulse/fileio.h"
 #include "crashpulse/status.h"
 
 /* Exit codes (README): 0 success, 1 failure inside (solver, library), 2 bad
@@ -80,5 +82,18 @@ void cp_cli_verbose(const cp_cli_runs *runs);
 
 /* --units si|us|both into *out; -1 (usage message printed) otherwise. */
 int cp_cli_units(const char *cmd, const char *text, cp_output_units *out);
+
+/* Where a command's data output goes: standard output (path NULL or "-")
+ * or a file written atomically (fileio.h: complete, or not at all). */
+typedef struct cp_cli_out {
+    FILE *fp;
+    int to_file;
+    cp_atomic file;
+} cp_cli_out;
+cp_status cp_cli_out_begin(cp_cli_out *o, const char *path, cp_error *err);
+/* Finish with the command's status st: a file is committed when st is
+ * CP_OK and abandoned otherwise; standard output is flushed and checked.
+ * Returns the final status. */
+cp_status cp_cli_out_end(cp_cli_out *o, cp_status st, cp_error *err);
 
 #endif

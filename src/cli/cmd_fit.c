@@ -13,20 +13,21 @@
 static void help(void)
 {
     printf("usage: crashpulse fit --dt T --e E [CASE] [--scenario NAME] [--set K=V]...\n"
-           "                      [--format table|json]\n\n"
+           "                      [--format table|json] [-o FILE]\n\n"
            "Find the stiffness k and damping cd of the nonlinear contact model for which\n"
            "the simulated collision has contact duration T (s) and restitution E, with\n"
            "the masses, speeds, braking and exponents a, b, c, d of the case (default:\n"
            "the paper's test without braking).\n\n"
            "  --dt T          target contact duration, s (bare number or with unit: \"186 ms\")\n"
            "  --e E           target coefficient of restitution, 0 < E < 1\n"
-           "  --format FMT    table (default) or json: {\"k\", \"cd\", \"dt\", \"e\", ...} in SI\n");
+           "  --format FMT    table (default) or json: {\"k\", \"cd\", \"dt\", \"e\", ...} in SI\n"
+           "  -o FILE         write to FILE (complete or not at all) instead of standard output\n");
 }
 
 int cp_cmd_fit(int argc, char **argv)
 {
     cp_cli_case opt = {0};
-    const char *format = "table", *dt_text = NULL, *e_text = NULL;
+    const char *format = "table", *dt_text = NULL, *e_text = NULL, *out = NULL;
     for (int i = 1; i < argc;) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
@@ -41,6 +42,8 @@ int cp_cmd_fit(int argc, char **argv)
             slot = &e_text, len = 3;
         else if (strncmp(a, "--format", 8) == 0 && (a[8] == '\0' || a[8] == '='))
             slot = &format, len = 8;
+        else if (strcmp(a, "-o") == 0)
+            slot = &out, len = 2;
         if (slot) {
             if (a[len] == '=') {
                 *slot = a + len + 1;
@@ -96,13 +99,12 @@ int cp_cmd_fit(int argc, char **argv)
         st = cp_solver_new(&solver, &err);
     if (st == CP_OK)
         st = cp_fit_solve(solver, c, dt, e, &fit, &err);
-    if (st == CP_OK)
-        st = cp_output_fit_result(stdout, c, dt, e, &fit, json, &err);
+    cp_cli_out o;
+    if (st == CP_OK && (st = cp_cli_out_begin(&o, out, &err)) == CP_OK)
+        st = cp_cli_out_end(&o, cp_output_fit_result(o.fp, c, dt, e, &fit, json, &err), &err);
     char warning[CP_WARNING_MAX];
     if (st == CP_OK && cp_fit_target_warning(dt, e, warning, sizeof warning))
         fprintf(stderr, "crashpulse: warning: %s\n", warning);
-    if (st == CP_OK && (fflush(stdout) != 0 || ferror(stdout)))
-        st = cp_error_set(&err, CP_ERR_IO, "cannot write to standard output");
     rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
     cp_solver_free(solver);
     free(sel);

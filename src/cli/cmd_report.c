@@ -22,7 +22,7 @@ static void help(void)
            "                     templates/report-summary.tmpl is a one-page summary)\n"
            "  --scenario NAME    one scenario, or 'all' (default: all)\n"
            "  --set K=V          override a case key in every scenario; repeatable\n"
-           "  -o FILE.pdf        output (default: reports/<case name>.pdf)\n"
+           "  -o FILE.pdf        output (default: reports/<case name>.pdf); - for standard output\n"
            "  --figures DIR      also write every figure as PNG and PDF into DIR\n"
            "  --analyst TEXT     who signs (else the case's [report] analyst)\n"
            "  --credentials TEXT the analyst's credentials (else [report] credentials)\n"
@@ -113,6 +113,9 @@ int cp_cmd_report(int argc, char **argv)
     }
     if ((out && !*out) || (figdir && !*figdir) || (tmpl_path && !*tmpl_path))
         return cp_cli_usage("report", "empty file name given to an option");
+    if (out && strcmp(out, "-") == 0 && figdir)
+        return cp_cli_usage("report", "-o - (standard output) takes no --figures: the "
+                                      "figures are files; give -o FILE.pdf");
 
     cp_output_units ounits;
     if (cp_cli_units("report", units, &ounits) != 0)
@@ -178,7 +181,18 @@ int cp_cmd_report(int argc, char **argv)
         ro.firm = firm;
         ro.case_number = case_number;
         ro.units = ounits;
-        st = cp_report_write(tmpl, &ro, runs.ptrs, n_sel, &err);
+        if (strcmp(out, "-") == 0) {
+            /* standard output: the whole PDF is built in memory first, so
+             * that a failure writes nothing */
+            unsigned char *pdf = NULL;
+            size_t len = 0;
+            st = cp_report_build(tmpl, &ro, runs.ptrs, n_sel, &pdf, &len, &err);
+            if (st == CP_OK && (fwrite(pdf, 1, len, stdout) != len || fflush(stdout) != 0))
+                st = cp_error_set(&err, CP_ERR_IO, "cannot write the report to standard output");
+            free(pdf);
+        } else {
+            st = cp_report_write(tmpl, &ro, runs.ptrs, n_sel, &err);
+        }
     }
     free(ovr);
     free(cmdline);

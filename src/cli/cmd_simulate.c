@@ -12,7 +12,7 @@
 static void help(void)
 {
     printf("usage: crashpulse simulate [CASE] [--scenario NAME|all] [--set SECTION.KEY=VALUE]...\n"
-           "                           [--format table|json|csv] [--units si|us|both]\n\n"
+           "                           [--format table|json|csv] [--units si|us|both] [-o FILE]\n\n"
            "Simulate the case (default: the paper's test without braking) with the\n"
            "nonlinear model, linear curves A and B and impulse & momentum.\n\n"
            "  CASE               case file (INI); see README 'Case files'\n"
@@ -25,13 +25,17 @@ static void help(void)
            "                     lb, lb/ft, lb·s/ft) or both (each dimensional row in SI,\n"
            "                     then in US units); times stay in s and accelerations in\n"
            "                     g. JSON and CSV are always SI: --units us or both with\n"
-           "                     --format json or csv is a usage error\n");
+           "                     --format json or csv is a usage error\n"
+           "  --verbose          solver diagnostics and warnings on stderr\n"
+           "  -o FILE            write to FILE (complete or not at all) instead of\n"
+           "                     standard output ('-')\n");
 }
 
 int cp_cmd_simulate(int argc, char **argv)
 {
     cp_cli_case opt = {0};
     const char *format = "table";
+    const char *out = NULL; /* -o FILE; NULL or "-": standard output */
     const char *units = "si";
     for (int i = 1; i < argc;) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
@@ -49,6 +53,10 @@ int cp_cmd_simulate(int argc, char **argv)
         } else if (strncmp(argv[i], "--format=", 9) == 0) {
             format = argv[i] + 9;
             i++;
+        } else if ((strcmp(argv[i], "-o") == 0 || strcmp(argv[i], "--output") == 0) &&
+                   i + 1 < argc) {
+            out = argv[i + 1];
+            i += 2;
         } else if (strcmp(argv[i], "--units") == 0 && i + 1 < argc) {
             units = argv[i + 1];
             i += 2;
@@ -88,15 +96,15 @@ int cp_cmd_simulate(int argc, char **argv)
     cp_status st = cp_cli_analyze(&cs, sel, n_sel, fmt == 2 ? CP_SIM_HISTORY : 0, &runs, &err);
     if (st == CP_OK && opt.verbose)
         cp_cli_verbose(&runs);
-    if (st == CP_OK) {
+    cp_cli_out o;
+    if (st == CP_OK && (st = cp_cli_out_begin(&o, out, &err)) == CP_OK) {
         if (fmt == 0)
-            st = cp_output_table_units(stdout, runs.ptrs, n_sel, u, &err);
+            st = cp_output_table_units(o.fp, runs.ptrs, n_sel, u, &err);
         else if (fmt == 1)
-            st = cp_output_json(stdout, runs.ptrs, n_sel, &err);
+            st = cp_output_json(o.fp, runs.ptrs, n_sel, &err);
         else
-            st = cp_output_csv(stdout, runs.ptrs, n_sel, &err);
-        if (st == CP_OK && (fflush(stdout) != 0 || ferror(stdout)))
-            st = cp_error_set(&err, CP_ERR_IO, "cannot write to standard output");
+            st = cp_output_csv(o.fp, runs.ptrs, n_sel, &err);
+        st = cp_cli_out_end(&o, st, &err);
     }
     rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
     cp_cli_runs_free(&runs);

@@ -297,3 +297,32 @@ int cp_cli_units(const char *cmd, const char *text, cp_output_units *out)
     cp_cli_usage(cmd, "--units: expected si, us or both, found '%s'", text);
     return -1;
 }
+
+cp_status cp_cli_out_begin(cp_cli_out *o, const char *path, cp_error *err)
+{
+    memset(o, 0, sizeof *o);
+    if (!path || strcmp(path, "-") == 0) {
+        o->fp = stdout;
+        return CP_OK;
+    }
+    cp_status st = cp_atomic_begin(&o->file, path, err);
+    if (st != CP_OK)
+        return st;
+    o->to_file = 1;
+    o->fp = o->file.fp;
+    return CP_OK;
+}
+
+cp_status cp_cli_out_end(cp_cli_out *o, cp_status st, cp_error *err)
+{
+    if (!o->to_file) {
+        if (st == CP_OK && (fflush(stdout) != 0 || ferror(stdout)))
+            st = cp_error_set(err, CP_ERR_IO, "cannot write to standard output");
+        return st;
+    }
+    if (st != CP_OK) {
+        cp_atomic_abort(&o->file);
+        return st;
+    }
+    return cp_atomic_commit(&o->file, err);
+}

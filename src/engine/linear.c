@@ -61,7 +61,7 @@ void cp_linear_nominal(double k, double c, double mbar, double *dt, double *e)
     if (zeta >= 1.0) {
         /* Critically or over-damped: no oscillation, Eq 2 has no half
          * period and Eq 3 no decay over one. */
-        *dt = INFINITY;
+        *dt = HUGE_VAL;
         *e = 0.0;
         return;
     }
@@ -479,7 +479,7 @@ static cp_status lb_solve(lb_search *ls, lb_trial *cur)
     double B[2][2] = {{1.0, 0.0}, {0.0, 1.0}};
     double delta = LB_STEP0;
     int fresh = 0, refresh = 0, crossings = 0;
-    double cross_merit = INFINITY;
+    double cross_merit = HUGE_VAL;
     cp_status st;
     for (;;) {
         if (matched(cur, ls, LB_TOL)) {
@@ -735,7 +735,7 @@ cp_status cp_linear_curve_b(cp_solver *s, const cp_case *c, double dt, double e,
     out->dt_target = dt;
     out->e_target = e;
     if (!ls.have_best) {
-        out->k = out->c = out->dt_nominal = out->e_nominal = NAN;
+        out->k = out->c = out->dt_nominal = out->e_nominal = (double)NAN;
         lb_detail(&ls, 0, out);
         st = cp_error_set(err, CP_ERR_UNREACHABLE,
                           "no linear spring-damper reproduces both the target duration %.3g s "

@@ -1,5 +1,6 @@
 /* status.c — status names, exit codes and error messages (see status.h). */
 #include "crashpulse/status.h"
+#include "crashpulse/version.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -68,4 +69,16 @@ void cp_error_clear(cp_error *err)
         err->status = CP_OK;
         err->msg[0] = '\0';
     }
+}
+
+/* The version lives beside the status helpers, in the layer every program
+ * that uses crashpulse links. */
+const char *cp_version(void)
+{
+    return CP_VERSION_STRING;
+}
+
+int cp_version_number(void)
+{
+    return CP_VERSION_MAJOR * 10000 + CP_VERSION_MINOR * 100 + CP_VERSION_PATCH;
 }

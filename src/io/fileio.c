@@ -320,10 +320,41 @@ void cp_remove_made_dirs(const char *dir, size_t n_made)
     }
 }
 
+/* Set once by the program before any work (cp_set_data_dir), read by every
+ * layer that loads fonts or templates: a process-wide setting, like the
+ * locale, rather than a parameter threaded through every drawing call. */
+static char data_dir[CP_PATH_MAX];
+
+#ifndef CP_INSTALL_DATA_DIR
+#define CP_INSTALL_DATA_DIR "/usr/local/share/crashpulse"
+#endif
+
 const char *cp_data_dir(void)
 {
-    const char *d = getenv("CRASHPULSE_DATA_DIR");
-    return d && *d ? d : CP_DATA_DIR;
+    return data_dir[0] ? data_dir : cp_data_dir_built_in();
+}
+
+cp_status cp_set_data_dir(const char *dir, cp_error *err)
+{
+    if (!dir) {
+        data_dir[0] = '\0';
+        return CP_OK;
+    }
+    size_t n = strlen(dir);
+    if (n == 0 || n >= sizeof data_dir - 32)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "data directory: expected a path of 1 to %zu characters, found %zu",
+                            sizeof data_dir - 33, n);
+    memcpy(data_dir, dir, n + 1);
+    return CP_OK;
+}
+
+/* The checkout the library was built in while it still holds the data,
+ * else the installed data directory of its PREFIX. */
+const char *cp_data_dir_built_in(void)
+{
+    return access(CP_DATA_DIR "/templates/report-full.tmpl", R_OK) == 0 ? CP_DATA_DIR
+                                                                       : CP_INSTALL_DATA_DIR;
 }
 
 char *cp_data_path(char *buf, size_t n, const char *sub, const char *name)

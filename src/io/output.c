@@ -811,5 +811,5 @@ cp_status cp_output_fit_result(FILE *f, const cp_case *c, double target_dt, doub
 
 cp_status cp_output_fit(FILE *f, const cp_case *c, const cp_fit *fit, int json, cp_error *err)
 {
-    return cp_output_fit_result(f, c, NAN, NAN, fit, json, err);
+    return cp_output_fit_result(f, c, (double)NAN, (double)NAN, fit, json, err);
 }

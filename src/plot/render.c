@@ -49,7 +49,7 @@ static const cp_color black = {0, 0, 0, 1};
 
 static void x_range(const cp_panel *p, double *lo, double *hi)
 {
-    double mn = INFINITY, mx = -INFINITY;
+    double mn = HUGE_VAL, mx = -HUGE_VAL;
     for (size_t i = 0; i < p->n_series; i++) {
         const cp_series *s = &p->series[i];
         for (size_t k = 0; k < s->n; k++)
@@ -70,7 +70,7 @@ static void x_range(const cp_panel *p, double *lo, double *hi)
 /* y range of the data shown inside the x limits. */
 static void y_range(const cp_panel *p, double xlo, double xhi, double *lo, double *hi)
 {
-    double mn = INFINITY, mx = -INFINITY;
+    double mn = HUGE_VAL, mx = -HUGE_VAL;
     double tol = 1e-9 * (xhi - xlo);
     for (size_t i = 0; i < p->n_series; i++) {
         const cp_series *s = &p->series[i];
@@ -496,7 +496,7 @@ static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f,
                             {x - 4.0 - w, y - 4.0 - th, w, th}, {x - 4.0 - w, y + 4.0, w, th},
                             {x + 6.0, y - 0.5 * th, w, th}, {x - 6.0 - w, y - 0.5 * th, w, th}};
             rect r = cand[0];
-            double best = INFINITY;
+            double best = HUGE_VAL;
             for (int k = 0; k < 6; k++) {
                 const rect *q = &cand[k];
                 double b = badness(pl, q, placed);
@@ -594,7 +594,7 @@ static void draw_legend(cp_canvas *cv, const panel_lay *pl, const fonts *f, cons
     case CP_LEGEND_LOWER_RIGHT: first = 3; last = 4; break;
     default: break;
     }
-    double best = INFINITY;
+    double best = HUGE_VAL;
     for (int c = first; c < last; c++) {
         rect r = {cand[c][0], cand[c][1], box.w, box.h};
         double b = badness(pl, &r, placed);
@@ -870,7 +870,7 @@ cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double
     }
     if (fig->share_x)
         for (size_t c = 0; c < cols; c++) {
-            double mn = INFINITY, mx = -INFINITY;
+            double mn = HUGE_VAL, mx = -HUGE_VAL;
             const cp_panel *fixed = NULL;
             for (size_t i = c; i < np; i += cols) {
                 mn = fmin(mn, lay[i].xdmin);

@@ -484,7 +484,7 @@ static double scen_num(const cp_case *c, const char *name)
     if (strcmp(name, "contact.c") == 0) return c->contact.c;
     if (strcmp(name, "contact.d") == 0) return c->contact.d;
     if (strcmp(name, "closing_speed") == 0) return c->striking.speed - c->struck.speed;
-    return NAN;
+    return (double)NAN;
 }
 
 static const char *scen_text(const cp_case *c, const char *name)

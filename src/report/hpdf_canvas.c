@@ -588,8 +588,8 @@ void cp_hpdf_select_page(cp_hpdf *d, size_t index)
         return;
     }
     d->page = d->pages[index];
-    d->page_h = HPDF_Page_GetHeight(d->page);
-    d->canvas.width = HPDF_Page_GetWidth(d->page);
+    d->page_h = (double)HPDF_Page_GetHeight(d->page);
+    d->canvas.width = (double)HPDF_Page_GetWidth(d->page);
     d->canvas.height = d->page_h;
     reset_page_state(d, -1.0);
 }
@@ -685,6 +685,12 @@ typedef struct text_buf {
     size_t n, cap;
     int oom;
 } text_buf;
+
+static void put(text_buf *b, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
 
 static void put(text_buf *b, const char *fmt, ...)
 {

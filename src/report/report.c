@@ -78,7 +78,7 @@ static double to_unit(const char *unit, cp_dim dim, double g, double si)
 {
     double f = 1.0;
     if (cp_units_factor(unit, dim, g, &f, NULL) != CP_OK)
-        return NAN;
+        return (double)NAN;
     return si / f;
 }
 
