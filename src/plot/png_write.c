@@ -18,11 +18,12 @@
  * everything else is a literal. That is why this is several times faster
  * than zlib's fastest level, for a file about the same size.
  *
- * Why not a library: on the 200 dpi summary figure (1280 x 1440 px) zlib's
- * fastest level through libpng took about 10 ms and libdeflate levels 2-6
- * 8-10 ms for the compression alone, the whole budget of a figure
- * (bench/bench_plot.c, target 10 ms); no Debian library offers this
- * run-only deflate. libpng still decodes every output in the tests
+ * Why not a library: zlib offers run-only deflate too (the Z_RLE strategy),
+ * but through libpng with the same Up filter it takes 12 ms on the 200 dpi
+ * summary figure (1280 x 1440 px, 213 kB) against 2.8 ms here (216 kB);
+ * zlib's level 1 with its default strategy takes 12.6 ms (186 kB)
+ * (bench/bench_png.c), and the whole budget of a figure is 10 ms
+ * (bench/bench_plot.c). libpng still decodes every output in the tests
  * (tests/test_plot_png.c), which is what holds this encoder to the format.
  *
  * The Adler-32 is summed run by run in closed form (a run of n bytes v adds
