@@ -557,9 +557,10 @@ static json_t *out_json_paper(out_json *j, const cp_published *p, double g)
     return o;
 }
 
-static json_t *out_json_run(out_json *j, const cp_run *r)
+/* The end-of-contact values every simulated run has (nonlinear or linear):
+ * one list for both JSON objects. */
+static void out_json_run_core(out_json *j, json_t *o, const cp_run *r)
 {
-    json_t *o = json_object();
     jsetn(j, o, "dt", r->dt);
     jsetn(j, o, "e", r->e);
     jsetn(j, o, "v1_final", r->V1);
@@ -569,6 +570,13 @@ static json_t *out_json_run(out_json *j, const cp_run *r)
     jsetn(j, o, "impulse", r->impulse);
     jsetn(j, o, "friction_impulse1", r->pf1);
     jsetn(j, o, "friction_impulse2", r->pf2);
+    jsetn(j, o, "peak_force", r->peak_force);
+}
+
+static json_t *out_json_run(out_json *j, const cp_run *r)
+{
+    json_t *o = json_object();
+    out_json_run_core(j, o, r);
     jsetn(j, o, "static_friction_impulse1", r->pf_static1);
     jsetn(j, o, "static_friction_impulse2", r->pf_static2);
     jsetn(j, o, "dv1_peak", r->dv1_peak);
@@ -577,7 +585,6 @@ static json_t *out_json_run(out_json *j, const cp_run *r)
     jsetn(j, o, "t_dv2_peak", r->t_dv2_peak);
     jsetn(j, o, "t_peak_compression", r->t_p);
     jsetn(j, o, "max_crush", r->max_crush);
-    jsetn(j, o, "peak_force", r->peak_force);
     jsetn(j, o, "t_peak_force", r->t_peak_force);
     jsetn(j, o, "peak_accel1", r->peak_accel1);
     jsetn(j, o, "t_peak_accel1", r->t_peak_accel1);
@@ -619,14 +626,9 @@ static json_t *out_json_linear(out_json *j, const cp_linear *l)
     jsetn(j, o, "e_target", l->e_target);
     jsetn(j, o, "dt_nominal", l->dt_nominal);
     jsetn(j, o, "e_nominal", l->e_nominal);
-    jsetn(j, o, "dt", l->run.dt);
-    jsetn(j, o, "e", l->run.e);
-    jsetn(j, o, "dv1", l->run.dv1);
-    jsetn(j, o, "dv2", l->run.dv2);
-    jsetn(j, o, "impulse", l->run.impulse);
-    jsetn(j, o, "friction_impulse1", l->run.pf1);
-    jsetn(j, o, "friction_impulse2", l->run.pf2);
-    jsetn(j, o, "peak_force", l->run.peak_force);
+    out_json_run_core(j, o, &l->run);
+    jsetn(j, o, "max_crush", l->run.max_crush);
+    jsetn(j, o, "dv1_peak", l->run.dv1_peak);
     return o;
 }
 
