@@ -1123,6 +1123,17 @@ static cp_status check_args(const cp_report_template *t, const cp_report_opts *o
     return CP_OK;
 }
 
+static void builder_init(builder *b, const cp_report_template *t, const cp_report_opts *o,
+                         const cp_analysis *const *a, size_t n, cp_error *err)
+{
+    memset(b, 0, sizeof *b);
+    b->t = t;
+    b->o = o;
+    b->a = a;
+    b->n = n;
+    b->err = err;
+}
+
 cp_status cp_report_build(const cp_report_template *t, const cp_report_opts *o,
                           const cp_analysis *const *a, size_t n, unsigned char **pdf,
                           size_t *len, cp_error *err)
@@ -1132,12 +1143,8 @@ cp_status cp_report_build(const cp_report_template *t, const cp_report_opts *o,
     cp_status st = check_args(t, o, a, n, err);
     if (st != CP_OK)
         return st;
-    builder b = {0};
-    b.t = t;
-    b.o = o;
-    b.a = a;
-    b.n = n;
-    b.err = err;
+    builder b;
+    builder_init(&b, t, o, a, n, err);
     st = build(&b, pdf, len);
     free_kept(&b);
     return st;
@@ -1184,12 +1191,8 @@ cp_status cp_report_write(const cp_report_template *t, const cp_report_opts *o,
         return st;
     if (!o->out_path || !*o->out_path)
         return cp_error_set(err, CP_ERR_INPUT, "report: no output path");
-    builder b = {0};
-    b.t = t;
-    b.o = o;
-    b.a = a;
-    b.n = n;
-    b.err = err;
+    builder b;
+    builder_init(&b, t, o, a, n, err);
     b.keep_figures = o->figures_dir != NULL;
     unsigned char *pdf = NULL;
     size_t len = 0;
