@@ -239,8 +239,10 @@ uninstall:
 
 # A staged install, the example built against it with pkg-config (shared and
 # static) and run, the installed program run from elsewhere, and uninstall.
+# It installs what this build made, with this build's PREFIX, so that
+# nothing is rebuilt while other tests link.
 test-install: all
-	@CP_BUILD=$(abspath $(BUILD)) sh tests/install_test.sh
+	@CP_BUILD=$(abspath $(BUILD)) CP_BUILD_DIR=$(BUILD) CP_PREFIX=$(PREFIX) sh tests/install_test.sh
 
 clean:
 	rm -rf build build-asan

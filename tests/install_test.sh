@@ -24,12 +24,14 @@ check() { # check WHAT COMMAND...
     fi
 }
 
-"$make" -s -C "$top" install DESTDIR="$stage" PREFIX=/usr >"$work/install.log" 2>&1 || {
+prefix=${CP_PREFIX:-/usr/local}
+build=${CP_BUILD_DIR:-build}
+"$make" -s -C "$top" install DESTDIR="$stage" PREFIX="$prefix" BUILD="$build" >"$work/install.log" 2>&1 || {
     cat "$work/install.log"
     echo "0 passed, 1 failed"
     exit 1
 }
-u=$stage/usr
+u=$stage$prefix
 for f in bin/crashpulse lib/libcrashpulse.a lib/libcrashpulse.so.0 lib/libcrashpulse.so \
          lib/pkgconfig/crashpulse.pc include/crashpulse.h include/crashpulse/model.h \
          include/crashpulse/version.h share/crashpulse/fonts/DejaVuSans.ttf \
@@ -68,7 +70,7 @@ check "--data-dir is honoured" \
 check "man page renders without warnings" \
     sh -c "MANWIDTH=80 man --warnings -l '$u/share/man/man1/crashpulse.1' 2>&1 >/dev/null | (! grep -q .)"
 
-"$make" -s -C "$top" uninstall DESTDIR="$stage" PREFIX=/usr >"$work/uninstall.log" 2>&1 || true
+"$make" -s -C "$top" uninstall DESTDIR="$stage" PREFIX="$prefix" BUILD="$build" >"$work/uninstall.log" 2>&1 || true
 check "uninstall removes every file" sh -c "test -z \"\$(find '$stage' -type f -o -type l)\""
 echo "install: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

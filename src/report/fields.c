@@ -243,12 +243,17 @@ char *cp_field_number(double v, int decimals, char *buf, size_t n)
     return buf;
 }
 
-static double to_unit(const cp_qty *q, double si, double g)
+double cp_field_to_unit(double si, cp_dim dim, const char *unit, double g)
 {
     double f = 1.0;
-    if (q->unit[0] && cp_units_factor(q->unit, q->dim, g, &f, NULL) != CP_OK)
-        f = 1.0;
+    if (unit[0] && cp_units_factor(unit, dim, g, &f, NULL) != CP_OK)
+        return (double)NAN; /* printed as n/a: never a number in the wrong unit */
     return si / f;
+}
+
+static double to_unit(const cp_qty *q, double si, double g)
+{
+    return cp_field_to_unit(si, q->dim, q->unit, g);
 }
 
 char *cp_qty_format(const cp_qty *q, double si, double g, char *buf, size_t n)
@@ -522,10 +527,7 @@ static void format_num(double v, cp_dim dim, const ph *p, const char *default_un
                        int default_dec, double g, char *out, size_t n)
 {
     const char *unit = p->has_unit ? p->unit : default_unit;
-    double f = 1.0;
-    if (unit[0] && cp_units_factor(unit, dim, g, &f, NULL) != CP_OK)
-        f = 1.0;
-    double x = v / f;
+    double x = cp_field_to_unit(v, dim, unit, g);
     int d = p->decimals;
     if (d < 0) {
         if (!p->has_unit && default_dec >= 0)

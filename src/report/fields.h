@@ -83,6 +83,9 @@ char *cp_qty_format(const cp_qty *q, double si, double g, char *buf, size_t n);
 /* A measured value as given: the fewest decimals (up to q's) that
  * reproduce it, so "-0.57" stays "-0.57". */
 char *cp_qty_format_measured(const cp_qty *q, double si, double g, char *buf, size_t n);
+/* SI value si of dimension dim in unit ("" : SI); NaN (printed "n/a") when
+ * the unit is not one of dim's. The one conversion for display. */
+double cp_field_to_unit(double si, cp_dim dim, const char *unit, double g);
 /* Fixed decimals, locale-independent, never "-0.000". */
 char *cp_field_number(double v, int decimals, char *buf, size_t n);
 

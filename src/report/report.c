@@ -74,20 +74,13 @@ static void expand(builder *b, const char *text, char *out, size_t n)
 
 /* ---- formatting helpers --------------------------------------------------- */
 
-static double to_unit(const char *unit, cp_dim dim, double g, double si)
-{
-    double f = 1.0;
-    if (cp_units_factor(unit, dim, g, &f, NULL) != CP_OK)
-        return (double)NAN;
-    return si / f;
-}
 
 /* "1287 kg" / "2837 lb": v in unit with decimals. */
 static char *num_unit(char *buf, size_t n, double si, const char *unit, const char *shown,
                       cp_dim dim, double g, int decimals)
 {
     char v[64];
-    cp_field_number(to_unit(unit, dim, g, si), decimals, v, sizeof v);
+    cp_field_number(cp_field_to_unit(si, dim, unit, g), decimals, v, sizeof v);
     snprintf(buf, n, "%s %s", v, shown);
     return buf;
 }
