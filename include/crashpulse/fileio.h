@@ -5,7 +5,15 @@
  * never destroys an earlier one. An existing character device or FIFO
  * (/dev/stdout, /dev/full, a pipe) is written through instead, so that its
  * own error (ENOSPC) is reported and the device node is never replaced; a
- * symbolic link keeps pointing at the file it names, which is replaced.
+ * symbolic link keeps pointing at the file it names, which is replaced; a
+ * dangling symbolic link is refused. Replacing a file keeps its permission
+ * bits and, where permitted, its owner and group.
+ *
+ * Signals: after cp_atomic_install_signal_cleanup (the program calls it
+ * first thing), SIGTERM, SIGINT and SIGHUP remove every temporary file that
+ * exists at that moment and then end the process as the signal would have.
+ * SIGKILL cannot be caught: it may leave a ".NAME.XXXXXX" file beside the
+ * target, never a partial target.
  *
  *     cp_atomic a;
  *     if (cp_atomic_begin(&a, "out/fig.png", &err) != CP_OK) return ...;
@@ -22,7 +30,12 @@
 
 #include "crashpulse/status.h"
 
+#include <stddef.h>
+
 #define CP_PATH_MAX 4096
+/* Temporary files that can exist at once and still be removed on a signal
+ * (a report's figure set takes two per figure). */
+#define CP_ATOMIC_MAX_OPEN 1024
 
 typedef struct cp_atomic {
     char path[CP_PATH_MAX];     /* final path */
@@ -30,7 +43,16 @@ typedef struct cp_atomic {
     FILE *fp;                   /* open for writing ("wb") on tmp_path, or on
                                  * path itself when through is set */
     int through;                /* writing straight to a device or FIFO */
+    int slot;                   /* entry in the signal clean-up table, or -1 */
 } cp_atomic;
+
+/* Install the SIGTERM, SIGINT and SIGHUP handler that removes the
+ * temporary files of every cp_atomic not yet committed or aborted, then
+ * re-raises the signal (default action). A signal the process inherited as
+ * ignored stays ignored. Call once, before any thread starts. */
+void cp_atomic_install_signal_cleanup(void);
+/* Number of temporary files registered for removal right now (tests). */
+size_t cp_atomic_open_count(void);
 
 /* Create the temporary file (or open the device). Fails with CP_ERR_IO
  * naming the directory when it does not exist or is not writable, and for
@@ -59,10 +81,12 @@ void cp_atomic_abort(cp_atomic *a);
  *   fail:
  *     cp_atomic_set_abort(&set);                  // frees the set
  *
- * Renaming n files is not one atomic step: when a rename itself fails (after
- * every file was complete), the files the set had newly added are removed
- * again, but an earlier file that one of the renames already replaced keeps
- * its new content. */
+ * Commit first completes every file on disk (flush, fsync, close), and only
+ * when all are complete renames them: a write error in any (a full disk)
+ * leaves every earlier file as it was. Renaming n files is not one atomic
+ * step: when a rename itself fails (after every file was complete), the
+ * files the set had newly added are removed again, but an earlier file that
+ * one of the renames already replaced keeps its new content. */
 typedef struct cp_atomic_set {
     cp_atomic **files;
     unsigned char *existed; /* the final path existed before the set began it */
@@ -97,7 +121,22 @@ const char *cp_data_dir(void);
 /* Fill buf with cp_data_dir()/sub/name; returns buf. */
 char *cp_data_path(char *buf, size_t n, const char *sub, const char *name);
 
-/* Read a whole file into a NUL-terminated malloc'd buffer (caller frees). */
+/* Largest file cp_read_file reads. */
+#define CP_READ_MAX_BYTES ((size_t)256 << 20)
+/* Largest case file or report template (a case with 60000 scenarios is
+ * about 3 MiB). */
+#define CP_INPUT_MAX_BYTES ((size_t)16 << 20)
+
+/* Read a whole regular file of at most max_bytes into a NUL-terminated
+ * malloc'd buffer (caller frees *data; *len may be NULL). A directory, a
+ * device (/dev/zero), a FIFO or a socket is refused at once, without
+ * reading (a FIFO without a writer does not block): CP_ERR_IO naming what
+ * it is. A file larger than max_bytes is refused before it is read
+ * (CP_ERR_INPUT naming the limit), and one that grows while being read
+ * stops being read at max_bytes + 1. */
+cp_status cp_read_file_max(const char *path, size_t max_bytes, char **data, size_t *len,
+                           cp_error *err);
+/* cp_read_file_max with CP_READ_MAX_BYTES. */
 cp_status cp_read_file(const char *path, char **data, size_t *len, cp_error *err);
 
 #endif

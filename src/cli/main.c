@@ -1,8 +1,10 @@
 /* main.c — crashpulse command-line entry point: dispatch to a subcommand. */
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "cli/cli.h"
+#include "crashpulse/fileio.h"
 
 static const struct {
     const char *name;
@@ -26,7 +28,24 @@ static void usage(FILE *f)
                "Exit status: 0 success, 1 failure inside (solver, library), 2 bad input.\n");
 }
 
-int main(int argc, char **argv)
+/* A command that succeeded has still failed when what it printed could not
+ * be written (--help into /dev/full): standard output is flushed here and
+ * its error reported like any other write error (exit 2). */
+static int finish(int rc)
+{
+    errno = 0;
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        int e = errno;
+        if (rc == CP_EXIT_OK) {
+            fprintf(stderr, "crashpulse: cannot write to standard output: %s\n",
+                    strerror(e ? e : EIO));
+            rc = CP_EXIT_USAGE;
+        }
+    }
+    return rc;
+}
+
+static int dispatch(int argc, char **argv)
 {
     if (argc < 2) {
         usage(stderr);
@@ -47,4 +66,12 @@ int main(int argc, char **argv)
     fprintf(stderr, "crashpulse: unknown command '%s'\n", argv[1]);
     usage(stderr);
     return CP_EXIT_USAGE;
+}
+
+int main(int argc, char **argv)
+{
+    /* SIGTERM, SIGINT, SIGHUP remove the temporary files of the outputs
+     * being written (fileio.h) before the process ends. */
+    cp_atomic_install_signal_cleanup();
+    return finish(dispatch(argc, argv));
 }

@@ -1160,7 +1160,7 @@ static cp_status cio_read(cio_reader *r, const char *path, cp_error *err)
 {
     char *data = NULL;
     size_t len = 0;
-    cp_status st = cp_read_file(path, &data, &len, err);
+    cp_status st = cp_read_file_max(path, CP_INPUT_MAX_BYTES, &data, &len, err);
     if (st != CP_OK)
         return st;
     if (memchr(data, '\0', len)) {

@@ -2,7 +2,10 @@
 #include "crashpulse/fileio.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
+#include <signal.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -23,9 +26,81 @@ static void dir_of(const char *path, char *dir, size_t n)
         snprintf(dir, n, "%.*s", (int)(slash - path), path);
 }
 
+/* ---- temporary files removed on SIGTERM, SIGINT, SIGHUP ------------------
+ *
+ * The one piece of process-wide state in crashpulse: a fixed table of the
+ * temporary files that exist right now, so that a signal handler can remove
+ * them with nothing but unlink (async-signal-safe, POSIX.1-2008 2.4.3). A
+ * slot is claimed and released with lock-free atomics, so threads may begin
+ * and commit files concurrently and the handler never reads a half-written
+ * path: a slot is LIVE only after its path is complete, and is taken back
+ * to FREE before its path may change. */
+enum { TMP_FREE = 0, TMP_WRITING = 1, TMP_LIVE = 2 };
+static struct {
+    atomic_int state;
+    char path[CP_PATH_MAX];
+} tmp_table[CP_ATOMIC_MAX_OPEN];
+
+static int tmp_register(const char *path)
+{
+    for (int i = 0; i < CP_ATOMIC_MAX_OPEN; i++) {
+        int expect = TMP_FREE;
+        if (atomic_compare_exchange_strong(&tmp_table[i].state, &expect, TMP_WRITING)) {
+            snprintf(tmp_table[i].path, sizeof tmp_table[i].path, "%s", path);
+            atomic_store(&tmp_table[i].state, TMP_LIVE);
+            return i;
+        }
+    }
+    return -1;
+}
+
+static void tmp_release(int slot)
+{
+    if (slot >= 0 && slot < CP_ATOMIC_MAX_OPEN)
+        atomic_store(&tmp_table[slot].state, TMP_FREE);
+}
+
+size_t cp_atomic_open_count(void)
+{
+    size_t n = 0;
+    for (int i = 0; i < CP_ATOMIC_MAX_OPEN; i++)
+        n += atomic_load(&tmp_table[i].state) != TMP_FREE;
+    return n;
+}
+
+static void tmp_on_signal(int sig)
+{
+    int saved = errno;
+    for (int i = 0; i < CP_ATOMIC_MAX_OPEN; i++)
+        if (atomic_load(&tmp_table[i].state) == TMP_LIVE)
+            unlink(tmp_table[i].path);
+    errno = saved;
+    /* SA_RESETHAND restored the default action: the signal, unblocked when
+     * the handler returns, ends the process with its usual status. */
+    raise(sig);
+}
+
+void cp_atomic_install_signal_cleanup(void)
+{
+    static const int sigs[] = {SIGTERM, SIGINT, SIGHUP};
+    for (size_t i = 0; i < sizeof sigs / sizeof sigs[0]; i++) {
+        struct sigaction old, sa;
+        if (sigaction(sigs[i], NULL, &old) != 0 || old.sa_handler == SIG_IGN)
+            continue; /* ignored by whoever started us (nohup): keep it so */
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = tmp_on_signal;
+        sigemptyset(&sa.sa_mask);
+        sa.sa_flags = SA_RESETHAND;
+        (void)sigaction(sigs[i], &sa, NULL);
+    }
+}
+
+/* ---- one file ------------------------------------------------------------- */
+
 cp_status cp_atomic_begin(cp_atomic *a, const char *path, cp_error *err)
 {
     memset(a, 0, sizeof *a);
+    a->slot = -1;
     if (!path || !*path)
         return cp_error_set(err, CP_ERR_INPUT, "output path is empty");
     if (strlen(path) + 16 >= sizeof a->path)
@@ -34,12 +109,22 @@ cp_status cp_atomic_begin(cp_atomic *a, const char *path, cp_error *err)
 
     char dir[CP_PATH_MAX];
     dir_of(path, dir, sizeof dir);
-    struct stat st;
+    struct stat st, lst;
     if (stat(dir, &st) != 0)
         return cp_error_set(err, CP_ERR_IO, "%s: output directory %s does not exist",
                             path, dir);
     if (!S_ISDIR(st.st_mode))
         return cp_error_set(err, CP_ERR_IO, "%s: %s is not a directory", path, dir);
+    int have_old = 0; /* the regular file replaced: its mode and owner carry over */
+    struct stat old;
+    if (lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode) && stat(path, &st) != 0)
+        /* A live link is followed (its file is replaced); a dangling one is
+         * refused rather than replaced by a plain file or followed into a
+         * directory nobody checked. */
+        return cp_error_set(err, CP_ERR_IO,
+                            "%s: is a symbolic link to a file that does not exist; refusing "
+                            "to write through it (remove the link or create its target)",
+                            path);
     if (stat(path, &st) == 0) {
         if (S_ISDIR(st.st_mode))
             return cp_error_set(err, CP_ERR_IO, "%s: is a directory, expected a file name",
@@ -59,7 +144,8 @@ cp_status cp_atomic_begin(cp_atomic *a, const char *path, cp_error *err)
                                 "%s: exists and is neither a regular file nor a character "
                                 "device or pipe; refusing to replace it",
                                 path);
-        struct stat lst;
+        have_old = 1;
+        old = st;
         char real[PATH_MAX];
         if (lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode) && realpath(path, real)) {
             /* replace the file the link names, keep the link */
@@ -81,37 +167,37 @@ cp_status cp_atomic_begin(cp_atomic *a, const char *path, cp_error *err)
         return cp_error_set(err, CP_ERR_IO, "%s: cannot write in directory %s: %s", path,
                             dir, strerror(e));
     }
-    /* mkstemp creates 0600; products are ordinary files. */
-    mode_t mask = umask(0);
-    umask(mask);
-    (void)fchmod(fd, 0666 & ~mask);
+    a->slot = tmp_register(a->tmp_path);
+    if (have_old) {
+        /* Replacing a file keeps its permissions (a 0600 report stays 0600)
+         * and, where permitted, its owner and group. */
+        if (fchown(fd, old.st_uid, old.st_gid) != 0 && fchown(fd, (uid_t)-1, old.st_gid) != 0) {
+            /* not permitted: the new file is the writer's, as any new file */
+        }
+        (void)fchmod(fd, old.st_mode & 07777);
+    } else {
+        /* mkstemp creates 0600; a new product is an ordinary file. */
+        mode_t mask = umask(0);
+        umask(mask);
+        (void)fchmod(fd, 0666 & ~mask);
+    }
     a->fp = fdopen(fd, "wb");
     if (!a->fp) {
         int e = errno;
         close(fd);
         unlink(a->tmp_path);
         a->tmp_path[0] = '\0';
+        tmp_release(a->slot);
+        a->slot = -1;
         return cp_error_set(err, CP_ERR_IO, "%s: %s", path, strerror(e));
     }
     return CP_OK;
 }
 
-cp_status cp_atomic_commit(cp_atomic *a, cp_error *err)
+/* Flush, fsync and close the temporary file: everything but the rename.
+ * On failure the temporary file is removed. */
+static cp_status atomic_finish(cp_atomic *a, cp_error *err)
 {
-    if (a->through) {
-        int bad = !a->fp || fflush(a->fp) != 0 || ferror(a->fp);
-        int e = errno;
-        if (a->fp && fclose(a->fp) != 0 && !bad) {
-            bad = 1;
-            e = errno;
-        }
-        a->fp = NULL;
-        a->through = 0;
-        if (bad)
-            return cp_error_set(err, CP_ERR_IO, "%s: write failed: %s", a->path,
-                                strerror(e ? e : EIO));
-        return CP_OK;
-    }
     if (!a->tmp_path[0])
         return cp_error_set(err, CP_ERR_INTERNAL, "%s: no temporary file to commit", a->path);
     if (a->fp) {
@@ -144,13 +230,45 @@ cp_status cp_atomic_commit(cp_atomic *a, cp_error *err)
         }
         fclose(f);
     }
+    return CP_OK;
+}
+
+/* Rename the finished temporary file over the final path. */
+static cp_status atomic_publish(cp_atomic *a, cp_error *err)
+{
     if (rename(a->tmp_path, a->path) != 0) {
         int e = errno;
         cp_atomic_abort(a);
         return cp_error_set(err, CP_ERR_IO, "%s: cannot replace: %s", a->path, strerror(e));
     }
     a->tmp_path[0] = '\0';
+    tmp_release(a->slot);
+    a->slot = -1;
     return CP_OK;
+}
+
+static cp_status through_commit(cp_atomic *a, cp_error *err)
+{
+    int bad = !a->fp || fflush(a->fp) != 0 || ferror(a->fp);
+    int e = errno;
+    if (a->fp && fclose(a->fp) != 0 && !bad) {
+        bad = 1;
+        e = errno;
+    }
+    a->fp = NULL;
+    a->through = 0;
+    if (bad)
+        return cp_error_set(err, CP_ERR_IO, "%s: write failed: %s", a->path,
+                            strerror(e ? e : EIO));
+    return CP_OK;
+}
+
+cp_status cp_atomic_commit(cp_atomic *a, cp_error *err)
+{
+    if (a->through)
+        return through_commit(a, err);
+    cp_status st = atomic_finish(a, err);
+    return st == CP_OK ? atomic_publish(a, err) : st;
 }
 
 void cp_atomic_abort(cp_atomic *a)
@@ -163,6 +281,8 @@ void cp_atomic_abort(cp_atomic *a)
         unlink(a->tmp_path);
         a->tmp_path[0] = '\0';
     }
+    tmp_release(a->slot);
+    a->slot = -1;
     a->through = 0;
 }
 
@@ -214,12 +334,23 @@ cp_status cp_atomic_set_begin(cp_atomic_set *s, const char *path, cp_atomic **ou
 
 cp_status cp_atomic_set_commit(cp_atomic_set *s, cp_error *err)
 {
+    /* First every file is made complete on disk (a full disk shows here, at
+     * fsync or close), and only then is any renamed: a write failure leaves
+     * every earlier file as it was. */
     cp_status rc = CP_OK;
+    for (size_t i = 0; i < s->n && rc == CP_OK; i++)
+        if (!s->files[i]->through)
+            rc = atomic_finish(s->files[i], err);
+    if (rc != CP_OK) {
+        cp_atomic_set_abort(s);
+        return rc;
+    }
     size_t i = 0;
     for (; i < s->n && rc == CP_OK; i++)
-        rc = cp_atomic_commit(s->files[i], err);
+        rc = s->files[i]->through ? through_commit(s->files[i], err)
+                                  : atomic_publish(s->files[i], err);
     if (rc != CP_OK) {
-        /* files[i - 1] failed and was aborted by cp_atomic_commit */
+        /* files[i - 1] failed and was aborted */
         for (size_t k = i; k < s->n; k++)
             cp_atomic_abort(s->files[k]);
         for (size_t k = 0; k + 1 < i; k++)
@@ -334,44 +465,109 @@ char *cp_data_path(char *buf, size_t n, const char *sub, const char *name)
 
 cp_status cp_read_file(const char *path, char **data, size_t *len, cp_error *err)
 {
+    return cp_read_file_max(path, CP_READ_MAX_BYTES, data, len, err);
+}
+
+/* "a character device", ... for a message about a file that is not regular. */
+static const char *file_kind(mode_t m)
+{
+    return S_ISDIR(m)    ? "a directory"
+           : S_ISCHR(m)  ? "a character device"
+           : S_ISBLK(m)  ? "a block device"
+           : S_ISFIFO(m) ? "a pipe (FIFO)"
+           : S_ISSOCK(m) ? "a socket"
+                         : "not a regular file";
+}
+
+static void size_text(size_t n, char *buf, size_t size)
+{
+    if (n >= ((size_t)1 << 20) && n % ((size_t)1 << 20) == 0)
+        snprintf(buf, size, "%zu MiB", n >> 20);
+    else
+        snprintf(buf, size, "%zu bytes", n);
+}
+
+cp_status cp_read_file_max(const char *path, size_t max_bytes, char **data, size_t *len,
+                           cp_error *err)
+{
     *data = NULL;
     if (len)
         *len = 0;
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return cp_error_set(err, CP_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-    size_t cap = 4096, n = 0;
+    /* O_NONBLOCK: opening a FIFO with no writer returns at once, so that it
+     * is refused below instead of waiting for ever. */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+        int e = errno;
+        struct stat st;
+        if (e == EISDIR || (stat(path, &st) == 0 && S_ISDIR(st.st_mode)))
+            return cp_error_set(err, CP_ERR_IO, "%s: is a directory, expected a file", path);
+        return cp_error_set(err, CP_ERR_IO, "%s: cannot open: %s", path, strerror(e));
+    }
+    struct stat st;
+    if (fstat(fd, &st) != 0) {
+        int e = errno;
+        close(fd);
+        return cp_error_set(err, CP_ERR_IO, "%s: cannot read: %s", path, strerror(e));
+    }
+    if (!S_ISREG(st.st_mode)) {
+        close(fd);
+        if (S_ISDIR(st.st_mode))
+            return cp_error_set(err, CP_ERR_IO, "%s: is a directory, expected a file", path);
+        return cp_error_set(err, CP_ERR_IO, "%s: is %s, expected a regular file", path,
+                            file_kind(st.st_mode));
+    }
+    char limit[32];
+    size_text(max_bytes, limit, sizeof limit);
+    if (st.st_size < 0 || (unsigned long long)st.st_size > (unsigned long long)max_bytes) {
+        close(fd);
+        return cp_error_set(err, CP_ERR_INPUT, "%s: file of %lld bytes is larger than %s",
+                            path, (long long)st.st_size, limit);
+    }
+    int fl = fcntl(fd, F_GETFL);
+    if (fl >= 0)
+        (void)fcntl(fd, F_SETFL, fl & ~O_NONBLOCK);
+    /* The size from fstat, plus one byte to see a file that grew meanwhile;
+     * the read never goes past max_bytes + 1. */
+    size_t cap = (size_t)st.st_size + 2, n = 0;
     char *buf = malloc(cap);
     if (!buf) {
-        fclose(f);
+        close(fd);
         return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", path);
     }
     for (;;) {
         if (n + 1 >= cap) {
-            if (cap > ((size_t)1 << 30)) {
+            if (n > max_bytes) {
                 free(buf);
-                fclose(f);
-                return cp_error_set(err, CP_ERR_INPUT, "%s: file larger than 1 GiB", path);
+                close(fd);
+                return cp_error_set(err, CP_ERR_INPUT, "%s: file larger than %s", path, limit);
             }
-            char *nb = realloc(buf, cap * 2);
+            size_t nc = cap * 2 > max_bytes + 2 ? max_bytes + 2 : cap * 2;
+            char *nb = realloc(buf, nc);
             if (!nb) {
                 free(buf);
-                fclose(f);
+                close(fd);
                 return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", path);
             }
             buf = nb;
-            cap *= 2;
+            cap = nc;
         }
-        size_t got = fread(buf + n, 1, cap - 1 - n, f);
-        n += got;
+        ssize_t got = read(fd, buf + n, cap - 1 - n);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0) {
+            int e = errno;
+            free(buf);
+            close(fd);
+            return cp_error_set(err, CP_ERR_IO, "%s: read error: %s", path, strerror(e));
+        }
         if (got == 0)
             break;
+        n += (size_t)got;
     }
-    int bad = ferror(f);
-    fclose(f);
-    if (bad) {
+    close(fd);
+    if (n > max_bytes) {
         free(buf);
-        return cp_error_set(err, CP_ERR_IO, "%s: read error", path);
+        return cp_error_set(err, CP_ERR_INPUT, "%s: file larger than %s", path, limit);
     }
     buf[n] = '\0';
     *data = buf;

@@ -1143,37 +1143,21 @@ cp_status cp_report_build(const cp_report_template *t, const cp_report_opts *o,
     return st;
 }
 
-/* Create dir when missing and its parent exists. */
-static cp_status ensure_dir(const char *dir, cp_error *err)
+/* Stage the finished PDF as one file of the command's set (fileio.h): a
+ * temporary file beside path, renamed over it only with the rest. */
+static cp_status stage_pdf(cp_atomic_set *set, const char *path, const unsigned char *data,
+                           size_t len, cp_error *err)
 {
-    struct stat st;
-    if (stat(dir, &st) == 0) {
-        if (!S_ISDIR(st.st_mode))
-            return cp_error_set(err, CP_ERR_IO, "%s: exists and is not a directory", dir);
-        return CP_OK;
-    }
-    if (mkdir(dir, 0777) != 0)
-        return cp_error_set(err, CP_ERR_IO, "%s: cannot create the figures directory: %s", dir,
-                            strerror(errno));
-    return CP_OK;
-}
-
-/* Put the finished PDF at path without ever leaving half a file
- * (fileio.h: a temporary file renamed over it, or a device written through). */
-static cp_status write_pdf(const char *path, const unsigned char *data, size_t len,
-                           cp_error *err)
-{
-    cp_atomic a;
-    cp_status st = cp_atomic_begin(&a, path, err);
+    cp_atomic *a;
+    cp_status st = cp_atomic_set_begin(set, path, &a, err);
     if (st != CP_OK)
         return st;
-    if (len && fwrite(data, 1, len, a.fp) != len) {
+    if (len && fwrite(data, 1, len, a->fp) != len) {
         int e = errno;
-        cp_atomic_abort(&a);
         return cp_error_set(err, CP_ERR_IO, "%s: write failed: %s", path,
                             strerror(e ? e : EIO));
     }
-    return cp_atomic_commit(&a, err);
+    return CP_OK;
 }
 
 cp_status cp_report_write(const cp_report_template *t, const cp_report_opts *o,
@@ -1194,20 +1178,38 @@ cp_status cp_report_write(const cp_report_template *t, const cp_report_opts *o,
     unsigned char *pdf = NULL;
     size_t len = 0;
     st = build(&b, &pdf, &len);
-    if (st == CP_OK)
-        st = write_pdf(o->out_path, pdf, len, err);
-    free(pdf);
+    /* Every output of the command (the figures and the PDF) is written to a
+     * temporary file first and all are renamed into place together, the PDF
+     * last, only once every one is complete: a failure anywhere leaves the
+     * earlier report and figures as they were, and no new file. */
+    cp_atomic_set set;
+    cp_atomic_set_init(&set);
+    size_t made = 0;
     if (st == CP_OK && o->figures_dir) {
-        st = ensure_dir(o->figures_dir, err);
+        st = cp_make_dirs(o->figures_dir, &made, err);
+        if (st == CP_OK && b.n_kept * 2 + 1 > CP_ATOMIC_MAX_OPEN)
+            st = cp_error_set(err, CP_ERR_INPUT,
+                              "%s: %zu figures, at most %d files can be written at once",
+                              o->figures_dir, b.n_kept * 2, CP_ATOMIC_MAX_OPEN - 1);
         for (size_t i = 0; i < b.n_kept && st == CP_OK; i++) {
             static const char *const ext[2] = {"png", "pdf"};
             for (int k = 0; k < 2 && st == CP_OK; k++) {
                 char path[CP_PATH_MAX];
                 snprintf(path, sizeof path, "%s/%s.%s", o->figures_dir, b.kept[i].name, ext[k]);
-                st = cp_cairo_write(b.kept[i].fig, path, b.kept[i].w, b.kept[i].h, 200, err);
+                st = cp_cairo_write_staged(b.kept[i].fig, path, b.kept[i].w, b.kept[i].h, 200,
+                                           &set, err);
             }
         }
     }
+    if (st == CP_OK)
+        st = stage_pdf(&set, o->out_path, pdf, len, err);
+    free(pdf);
+    if (st == CP_OK)
+        st = cp_atomic_set_commit(&set, err);
+    else
+        cp_atomic_set_abort(&set);
+    if (st != CP_OK && made)
+        cp_remove_made_dirs(o->figures_dir, made);
     free_kept(&b);
     return st;
 }

@@ -603,7 +603,7 @@ cp_status cp_report_template_load(const char *path, cp_report_template **out, cp
     char *text;
     size_t len;
     *out = NULL;
-    cp_status st = cp_read_file(path, &text, &len, err);
+    cp_status st = cp_read_file_max(path, CP_INPUT_MAX_BYTES, &text, &len, err);
     if (st != CP_OK)
         return st;
     if (strlen(text) != len) {
