@@ -74,6 +74,26 @@ void cp_analysis_free(cp_analysis *a); /* frees the runs; init before reuse */
 cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
                      cp_analysis *out, cp_error *err);
 
+/* What one cp_analyze will cost, estimated from the case before it runs.
+ * A command sums these over its scenarios and refuses work beyond the
+ * budgets below (README "Errors"). */
+typedef struct cp_analysis_cost {
+    double samples;   /* time-history samples kept (0 without CP_SIM_HISTORY) */
+    double bytes;     /* memory those samples take, with the figures built on them */
+    double rkg_steps; /* Runge-Kutta-Gill steps of the nonlinear run to sim.end */
+} cp_analysis_cost;
+
+/* Memory per history sample: three runs (nonlinear, linear A, B) of ten
+ * doubles each, the arrays' doubling and a figure's copy (a 2e5-sample
+ * plot measured 370 bytes a sample). */
+#define CP_ANALYSIS_BYTES_PER_SAMPLE 400.0
+/* Budgets of one command, summed over its scenarios: about 400 MiB of
+ * histories, and about 15 s of Runge-Kutta-Gill steps. */
+#define CP_BUDGET_SAMPLES 1e6
+#define CP_BUDGET_RKG_STEPS 5e7
+
+void cp_analysis_estimate(const cp_case *c, unsigned flags, cp_analysis_cost *out);
+
 /* A sentence for a fit target outside the tested range, into buf; returns
  * 0 (buf empty) when the target is inside it. */
 int cp_fit_target_warning(double dt, double e, char *buf, size_t n);

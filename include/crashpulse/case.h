@@ -25,6 +25,10 @@
 #define CP_INPUT_WARN_N 4
 #define CP_INPUT_WARN_MAX 240
 
+/* Largest contact.k (N/m^a) and contact.cd (N s^b/m^(b+c)) a case may have. */
+#define CP_CASE_K_MAX 1e12
+#define CP_CASE_CD_MAX 1e15
+
 /* g used when a case does not set one. */
 #define CP_G_STANDARD 9.80665
 
@@ -138,6 +142,11 @@ void cp_sim_opts_default(cp_sim_opts *o);
  * drag >= 0; exponents in a sane range; v2 > v1; solver settings).  The
  * message names the offending key as "section.key". */
 cp_status cp_case_validate(const cp_case *c, cp_error *err);
+
+/* Step limit of one run: sim.max_steps, and with the Runge-Kutta-Gill
+ * integrator at least 2 sim.end / sim.rkg_step + 2000 (the steps its fixed
+ * step needs, so that every rkg_step the case allows can reach sim.end). */
+long cp_sim_step_limit(const cp_case *c);
 
 /* Effective mass m1 m2 / (m1 + m2), kg. */
 double cp_case_mbar(const cp_case *c);

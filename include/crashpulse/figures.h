@@ -62,6 +62,13 @@ void cp_figure_opts_default(cp_figure_opts *o);
 cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size_t n,
                           const cp_figure_opts *o, cp_figure **out, cp_error *err);
 
+/* The points of a series of n that a figure draws, as indices into x, y in
+ * increasing order, into keep (room for n); returns their count. Up to
+ * 12288 points every one is kept; a longer series keeps, in each of 2048
+ * runs of equal length, its first and last point and those where x and y
+ * are smallest and largest (at most 6 each): every extreme stays exact. */
+size_t cp_figure_thin(const double *x, const double *y, size_t n, size_t *keep);
+
 /* "force", "accel", "velocity", "crush", "hysteresis", "summary", "overlay". */
 cp_status cp_figure_kind_parse(const char *name, cp_figure_kind *kind, cp_error *err);
 /* The name cp_figure_kind_parse accepts for kind (static string). */

@@ -39,6 +39,21 @@ cp_status cp_report_template_parse(const char *text, const char *name,
                                    cp_report_template **out, cp_error *err);
 void cp_report_template_free(cp_report_template *t); /* NULL is allowed */
 
+/* What a template may expand to: in one scenario's pages (its scenarios
+ * sections), and in the pages laid out once, at most ..._PER_PART items and
+ * ..._PER_PART figures each; in the whole report at most CP_REPORT_MAX_ITEMS
+ * and CP_REPORT_MAX_FIGURES (a figure takes some 40 ms to lay out and
+ * draw). A figure across scenarios (summary, overlay) counts once per
+ * CP_FIGURE_MAX_ANALYSES scenarios. */
+#define CP_REPORT_MAX_ITEMS_PER_PART 256
+#define CP_REPORT_MAX_FIGURES_PER_PART 24
+#define CP_REPORT_MAX_ITEMS 20000
+#define CP_REPORT_MAX_FIGURES 1000
+/* Check t against those limits for a report on n_scenarios, before any
+ * analysis runs: CP_ERR_INPUT naming file:line of the item past a limit. */
+cp_status cp_report_template_check(const cp_report_template *t, size_t n_scenarios,
+                                   cp_error *err);
+
 typedef struct cp_report_opts {
     const char *case_path;   /* case file, for the provenance block (NULL: built in) */
     const char *out_path;    /* PDF to write (cp_report_write) */

@@ -43,7 +43,14 @@ typedef struct cp_cli_runs {
     const cp_analysis **ptrs;  /* ptrs[k] = &an[k], for the output functions */
 } cp_cli_runs;
 
-/* Analyse cs->cases[sel[k]] for k < n_sel with cp_analyze(flags). On failure
+/* The selected scenarios' estimated cost (cp_analysis_estimate) against the
+ * budgets CP_BUDGET_SAMPLES and CP_BUDGET_RKG_STEPS: CP_ERR_INPUT naming
+ * the keys, the estimate and the budget when over. */
+cp_status cp_cli_check_budget(const cp_caseset *cs, const size_t *sel, size_t n_sel,
+                              unsigned flags, cp_error *err);
+
+/* Analyse cs->cases[sel[k]] for k < n_sel with cp_analyze(flags), after
+ * cp_cli_check_budget. On failure
  * err names the scenario; *out must still be freed with cp_cli_runs_free. */
 cp_status cp_cli_analyze(const cp_caseset *cs, const size_t *sel, size_t n_sel,
                          unsigned flags, cp_cli_runs *out, cp_error *err);

@@ -94,8 +94,9 @@ int cp_cmd_fit(int argc, char **argv)
     memset(&fit, 0, sizeof fit);
     if (st == CP_OK)
         st = cp_solver_new(&solver, &err);
-    if (st == CP_OK)
-        st = cp_fit_solve(solver, c, dt, e, &fit, &err);
+    if (st == CP_OK && (st = cp_fit_solve(solver, c, dt, e, &fit, &err)) == CP_ERR_INPUT)
+        /* the case was checked: bad input now is the target's */
+        cp_error_prefix(&err, "--dt %s: ", dt_text);
     if (st == CP_OK)
         st = cp_output_fit_result(stdout, c, dt, e, &fit, json, &err);
     char warning[CP_WARNING_MAX];

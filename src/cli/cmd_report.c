@@ -138,6 +138,8 @@ int cp_cmd_report(int argc, char **argv)
     cp_error_clear(&err);
     cp_report_template *tmpl = NULL;
     cp_status st = cp_report_template_load(tmpl_path, &tmpl, &err);
+    if (st == CP_OK) /* what it expands to, before any analysis runs */
+        st = cp_report_template_check(tmpl, n_sel, &err);
 
     char def_out[CP_PATH_MAX];
     if (st == CP_OK && !out) {

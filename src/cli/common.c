@@ -165,10 +165,68 @@ int cp_cli_load(const cp_cli_case *o, const char *default_scenario, cp_caseset *
     return CP_EXIT_OK;
 }
 
+/* "12 MiB", "3.2 GiB": a size for a message. */
+static void bytes_text(double b, char *buf, size_t n)
+{
+    if (b >= 1024.0 * 1024.0 * 1024.0)
+        snprintf(buf, n, "%.1f GiB", b / (1024.0 * 1024.0 * 1024.0));
+    else
+        snprintf(buf, n, "%.0f MiB", b / (1024.0 * 1024.0));
+}
+
+cp_status cp_cli_check_budget(const cp_caseset *cs, const size_t *sel, size_t n_sel,
+                              unsigned flags, cp_error *err)
+{
+    double samples = 0.0, bytes = 0.0, steps = 0.0;
+    size_t worst_s = 0, worst_r = 0; /* the scenario asking most of each */
+    double most_s = -1.0, most_r = -1.0;
+    for (size_t k = 0; k < n_sel; k++) {
+        cp_analysis_cost c;
+        cp_analysis_estimate(&cs->cases[sel[k]], flags, &c);
+        samples += c.samples;
+        bytes += c.bytes;
+        steps += c.rkg_steps;
+        if (c.samples > most_s) {
+            most_s = c.samples;
+            worst_s = sel[k];
+        }
+        if (c.rkg_steps > most_r) {
+            most_r = c.rkg_steps;
+            worst_r = sel[k];
+        }
+    }
+    char need[32], cap[32];
+    if (samples > CP_BUDGET_SAMPLES) {
+        const cp_case *c = &cs->cases[worst_s];
+        bytes_text(bytes, need, sizeof need);
+        bytes_text(CP_BUDGET_SAMPLES * CP_ANALYSIS_BYTES_PER_SAMPLE, cap, sizeof cap);
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "sim.sample = %.6g s up to sim.end = %.6g s%s%s: this command would "
+                            "keep about %.0f time-history samples (about %s of memory); a "
+                            "command keeps at most %.0f (about %s): raise sim.sample or "
+                            "shorten sim.end",
+                            c->sim.sample, c->sim.t_end, n_sel > 1 ? " in scenario " : "",
+                            n_sel > 1 ? c->name : "", samples, need, CP_BUDGET_SAMPLES, cap);
+    }
+    if (steps > CP_BUDGET_RKG_STEPS) {
+        const cp_case *c = &cs->cases[worst_r];
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "sim.rkg_step = %.6g s up to sim.end = %.6g s%s%s: this command "
+                            "would take about %.3g Runge-Kutta-Gill steps; a command takes at "
+                            "most %.0e (about 15 s): raise sim.rkg_step or shorten sim.end",
+                            c->sim.rkg_step, c->sim.t_end, n_sel > 1 ? " in scenario " : "",
+                            n_sel > 1 ? c->name : "", steps, CP_BUDGET_RKG_STEPS);
+    }
+    return CP_OK;
+}
+
 cp_status cp_cli_analyze(const cp_caseset *cs, const size_t *sel, size_t n_sel,
                          unsigned flags, cp_cli_runs *out, cp_error *err)
 {
     out->n = 0;
+    cp_status bst = cp_cli_check_budget(cs, sel, n_sel, flags, err);
+    if (bst != CP_OK)
+        return bst;
     out->an = calloc(n_sel ? n_sel : 1, sizeof *out->an);
     out->ptrs = calloc(n_sel ? n_sel : 1, sizeof *out->ptrs);
     if (!out->an || !out->ptrs)

@@ -256,3 +256,18 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
     collect_warnings(out);
     return CP_OK;
 }
+
+void cp_analysis_estimate(const cp_case *c, unsigned flags, cp_analysis_cost *out)
+{
+    out->samples = 0.0;
+    out->bytes = 0.0;
+    out->rkg_steps = 0.0;
+    const cp_sim_opts *o = &c->sim;
+    if ((flags & CP_SIM_HISTORY) && o->sample > 0.0 && isfinite(o->t_end)) {
+        /* one sample per interval (the few at events are not counted) */
+        out->samples = floor(o->t_end / o->sample * (1.0 + 1e-12));
+        out->bytes = out->samples * CP_ANALYSIS_BYTES_PER_SAMPLE;
+    }
+    if (o->integrator == CP_INTEGRATOR_RKG && o->rkg_step > 0.0)
+        out->rkg_steps = ceil(o->t_end / o->rkg_step);
+}

@@ -87,8 +87,8 @@ cp_status cp_case_validate(const cp_case *c, cp_error *err)
     CHECK("striking.speed", c->striking.speed, -100.0, 0, 100.0, "a speed in [-100, 100] m/s");
     CHECK("struck.brake", c->struck.brake, 0.0, 0, 2.0, "a drag coefficient in [0, 2]");
     CHECK("striking.brake", c->striking.brake, 0.0, 0, 2.0, "a drag coefficient in [0, 2]");
-    CHECK("contact.k", c->contact.k, 0.0, 1, 1e12, "a stiffness > 0");
-    CHECK("contact.cd", c->contact.cd, 0.0, 0, 1e15, "a damping coefficient >= 0");
+    CHECK("contact.k", c->contact.k, 0.0, 1, CP_CASE_K_MAX, "a stiffness > 0");
+    CHECK("contact.cd", c->contact.cd, 0.0, 0, CP_CASE_CD_MAX, "a damping coefficient >= 0");
     CHECK("contact.a", c->contact.a, 0.1, 0, 5.0, "an exponent in [0.1, 5]");
     CHECK("contact.b", c->contact.b, 0.0, 0, 5.0, "an exponent in [0, 5]");
     CHECK("contact.c", c->contact.c, 0.0, 0, 5.0, "an exponent in [0, 5]");
@@ -132,6 +132,20 @@ cp_status cp_case_validate(const cp_case *c, cp_error *err)
     if (c->momentum_e.set)
         CHECK("momentum.e", c->momentum_e.value, 0.0, 0, 1.0, "a restitution in [0, 1]");
     return CP_OK;
+}
+
+long cp_sim_step_limit(const cp_case *c)
+{
+    long limit = c->sim.max_steps;
+    if (c->sim.integrator == CP_INTEGRATOR_RKG && c->sim.rkg_step > 0.0) {
+        /* A fixed step takes sim.end / rkg_step steps to the end: the limit
+         * is at least twice that (a contact may outlast sim.end) plus one
+         * step for each restart at an event. */
+        double need = 2.0 * ceil(c->sim.t_end / c->sim.rkg_step) + 2000.0;
+        if (need > (double)limit)
+            limit = need < 4e18 ? (long)need : (long)4e18;
+    }
+    return limit;
 }
 
 int cp_published_note(const cp_published *p, const char *key, char *buf, size_t n)

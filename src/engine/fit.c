@@ -53,6 +53,22 @@ typedef struct fit_ctx {
 /* Run the work case with k, cd; dt and e of the run. */
 static cp_status run_at(fit_ctx *x, double k, double cd, double *dt, double *e)
 {
+    /* A target the case's ranges cannot reach is the target's fault, not the
+     * trial law's: say so in terms of the target. */
+    if (!(k <= CP_CASE_K_MAX) || !(cd <= CP_CASE_CD_MAX)) {
+        int is_k = !(k <= CP_CASE_K_MAX);
+        double v = is_k ? k : cd;
+        char need[48];
+        if (isfinite(v))
+            snprintf(need, sizeof need, "of about %.3g", v);
+        else
+            snprintf(need, sizeof need, "beyond any finite number");
+        return cp_error_set(x->err, CP_ERR_INPUT,
+                            "fit: the target contact duration %.6g s is too short for this "
+                            "case: it needs a %s %s, more than the %.0e a case may have",
+                            x->dt_t, is_k ? "stiffness k" : "damping cd", need,
+                            is_k ? CP_CASE_K_MAX : CP_CASE_CD_MAX);
+    }
     x->work.contact.k = k;
     x->work.contact.cd = cd;
     x->sims++;

@@ -840,11 +840,12 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
     const int want_hist = (flags & CP_SIM_HISTORY) != 0;
     const int contact_only = (flags & CP_SIM_CONTACT_ONLY) != 0;
     const double t_end = c->sim.t_end, sample = c->sim.sample;
+    const long max_steps = cp_sim_step_limit(c);
 
     cp_impact *im = &s->im;
     cp_impact_setup(im, c);
     s->rhs_bad = 0;
-    s->max_steps = c->sim.max_steps;
+    s->max_steps = max_steps;
     s->lib_msg[0] = '\0';
     s->use_rkg = c->sim.integrator == CP_INTEGRATOR_RKG;
     if (!s->use_rkg) {
@@ -911,11 +912,11 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
             }
         }
         int hit = 0;
-        long budget = c->sim.max_steps - steps_done - backend_steps(s);
+        long budget = max_steps - steps_done - backend_steps(s);
         if (budget <= 0)
             return cp_error_set(err, CP_ERR_SOLVER,
                                 "step limit (sim.max_steps = %ld) reached at t = %.9g s",
-                                c->sim.max_steps, t);
+                                max_steps, t);
         if ((st = backend_advance(s, tout, budget, rs.ended ? NULL : out, &t, y, roots, &hit,
                                   err))
             != CP_OK) {

@@ -92,11 +92,15 @@ cp_status cp_rkg_advance(cp_rkg *r, double tout, long max_steps, double *t, doub
     *hit = 0;
     for (;;) {
         if (!r->have_next) {
-            if (r->steps >= max_steps)
+            if (r->steps >= max_steps) {
+                /* report where it stopped: the last grid point */
+                *t = r->t;
+                memcpy(y, r->y, sizeof r->y);
                 return cp_error_set(err, CP_ERR_SOLVER,
                                     "step limit (sim.max_steps) reached at t = %.9g s with "
                                     "the Runge-Kutta-Gill step %.3g s",
                                     r->t, r->h);
+            }
             r->tn = r->t + r->h;
             if (gill_step(im, r->t, r->y, r->h, r->yn) != 0)
                 return bad_value(err, r->tn);

@@ -37,6 +37,9 @@
 
 /* ---- the keys ------------------------------------------------------------ */
 
+/* Longest value a --set may give: the largest text field (case.notes). */
+#define CIO_SET_VALUE_MAX (CP_NOTES_MAX - 1)
+
 typedef enum cio_kind {
     CIO_G,       /* gravity: an acceleration, "1 g" is standard gravity */
     CIO_NAME,    /* case name (base only) */
@@ -331,8 +334,9 @@ static cp_status cio_set_string(char *dst, size_t size, const char *value, cp_er
 {
     size_t n = strlen(value);
     if (n >= size)
-        return cp_error_set(err, CP_ERR_INPUT, "text too long (%zu bytes, at most %zu)", n,
-                            size - 1);
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "text too long (%zu characters, at most %zu): nothing was cut, "
+                            "shorten it", n, size - 1);
     memcpy(dst, value, n + 1);
     return CP_OK;
 }
@@ -921,13 +925,29 @@ static int cio_takes(const cio_source *src, const cio_assign *a)
     return 1;
 }
 
+/* A --set argument as messages quote it: whole up to 80 bytes, else its
+ * start and its length, so that a long value cannot push the message's
+ * point out of the message. */
+static const char *cio_set_quote(const char *s, char *buf, size_t n)
+{
+    size_t len = strlen(s);
+    if (len <= 80)
+        snprintf(buf, n, "%s", s);
+    else
+        snprintf(buf, n, "%.60s... (%zu characters)", s, len);
+    return buf;
+}
+
 static cp_status cio_where(cp_error *err, const char *path, const cio_assign *a)
 {
     char full[64];
     cio_key_full(a->key, full, sizeof full);
     if (a->line > 0)
         return cp_error_prefix(err, "%s:%d: %s: ", path, a->line, full);
-    return cp_error_prefix(err, "--set '%s': ", a->cli);
+    char q[128];
+    if (strlen(a->cli) <= 80) /* the quote shows the key */
+        return cp_error_prefix(err, "--set '%s': ", a->cli);
+    return cp_error_prefix(err, "--set '%s': %s: ", cio_set_quote(a->cli, q, sizeof q), full);
 }
 
 /* "file:line: " for a file line, "--set: " for the command line (-1). */
@@ -1003,6 +1023,22 @@ static void cio_prior_text(const cp_case *c, const cio_key *k, const cio_source 
     }
 }
 
+/* Text for a report's list of overrides: whole when it fits, else cut at a
+ * character boundary with "..." so that a reader sees it was shortened. */
+static void cio_copy_shown(char *dst, size_t n, const char *src)
+{
+    size_t len = strlen(src);
+    if (len < n) {
+        memcpy(dst, src, len + 1);
+        return;
+    }
+    size_t k = n - 4;
+    while (k > 0 && ((unsigned char)src[k] & 0xC0) == 0x80)
+        k--; /* not inside a UTF-8 sequence */
+    memcpy(dst, src, k);
+    memcpy(dst + k, "...", 4);
+}
+
 /* Record an override of case ci in cs (and in the case's overridden list). */
 static cp_status cio_note_override(cp_caseset *cs, size_t ci, cp_case *c, const cio_key *k,
                                    const cio_assign *a, const char *replaced, cp_error *err)
@@ -1018,8 +1054,8 @@ static cp_status cio_note_override(cp_caseset *cs, size_t ci, cp_case *c, const 
     o->case_index = ci;
     cio_key_full(k, o->key, sizeof o->key);
     snprintf(o->scope, sizeof o->scope, "%s", a->scope);
-    snprintf(o->value, sizeof o->value, "%s", a->value);
-    snprintf(o->replaced, sizeof o->replaced, "%s", replaced);
+    cio_copy_shown(o->value, sizeof o->value, a->value);
+    cio_copy_shown(o->replaced, sizeof o->replaced, replaced);
     if (!strstr(c->overridden, o->key)) {
         size_t l = strlen(c->overridden);
         snprintf(c->overridden + l, sizeof c->overridden - l, "%s%s", l ? ", " : "", o->key);
@@ -1092,17 +1128,19 @@ static cp_status cio_build(cp_case *c, int from_file, const char *path, const ci
 static cp_status cio_parse_sets(cio_list *l, const char *const *sets, size_t n, cp_error *err)
 {
     for (size_t i = 0; i < n; i++) {
-        const char *s = sets[i];
-        const char *eq = s ? strchr(s, '=') : NULL;
+        const char *s0 = sets[i];
+        const char *eq = s0 ? strchr(s0, '=') : NULL;
+        char s[128];
+        cio_set_quote(s0 ? s0 : "", s, sizeof s);
         if (!eq)
             return cp_error_set(err, CP_ERR_INPUT,
                                 "--set '%s': expected section.key=value (e.g. struck.brake=0.35)",
-                                s ? s : "");
+                                s);
         char key[160];
-        size_t kn = (size_t)(eq - s);
+        size_t kn = (size_t)(eq - s0);
         if (kn >= sizeof key)
             return cp_error_set(err, CP_ERR_INPUT, "--set '%s': key too long", s);
-        memcpy(key, s, kn);
+        memcpy(key, s0, kn);
         key[kn] = '\0';
         cio_trim(key);
         char scope[CP_NAME_MAX] = "";
@@ -1135,10 +1173,19 @@ static cp_status cio_parse_sets(cio_list *l, const char *const *sets, size_t n, 
             return cp_error_set(err, CP_ERR_INPUT, "--set '%s': unknown key '%s'%s", s, kp,
                                 cio_suggest_text(&sg, hint, sizeof hint));
         }
-        char value[1024];
-        snprintf(value, sizeof value, "%s", eq + 1);
+        /* The value whole, never cut: a field too small for it says so when
+         * it is set, naming the key and its limit (cio_set_string). */
+        size_t vn = strlen(eq + 1);
+        if (vn > CIO_SET_VALUE_MAX)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "--set '%s': the value of %s is %zu characters long; a value "
+                                "may have at most %d", s, kp, vn, CIO_SET_VALUE_MAX);
+        char *value = strdup(eq + 1);
+        if (!value)
+            return cp_error_set(err, CP_ERR_NOMEM, "out of memory");
         cio_trim(value);
-        cp_status st = cio_list_add(l, k, value, 0, s, err);
+        cp_status st = cio_list_add(l, k, value, 0, s0, err);
+        free(value);
         if (st != CP_OK)
             return st;
         snprintf(l->v[l->n - 1].scope, sizeof l->v[l->n - 1].scope, "%s", scope);
@@ -1230,8 +1277,10 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
             int off = snprintf(names, sizeof names, "%s", base_name);
             for (size_t k = 0; k < r.n_scen && off > 0 && (size_t)off < sizeof names; k++)
                 off += snprintf(names + off, sizeof names - (size_t)off, ", %s", r.scen[k].name);
+            char q[128];
             st = cp_error_set(err, CP_ERR_INPUT, "--set '%s': no case named '%s' in %s (cases: %s)",
-                              cli.v[i].cli, cli.v[i].scope, src_name, names);
+                              cio_set_quote(cli.v[i].cli, q, sizeof q), cli.v[i].scope, src_name,
+                              names);
         }
     }
 

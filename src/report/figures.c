@@ -73,19 +73,73 @@ static cp_series_style style(size_t color, size_t analysis)
     return s;
 }
 
-/* Add points (x[i] * xs, y[i] * ys) for i < n. */
+/* A long history is thinned before it is drawn: a figure never needs more
+ * points than its pixels, and a 100 s run sampled at 50 us would otherwise
+ * cost seconds to stroke. The series is cut into FIG_BUCKETS runs of equal
+ * index length and each keeps, in order, its first and last point and the
+ * points where x and where y are smallest and largest: every peak and the
+ * envelope stay exactly where they were (a min/max decimation in both
+ * coordinates, so a hysteresis loop keeps its corners too). */
+#define FIG_BUCKETS 2048
+#define FIG_KEEP_ALL (6 * FIG_BUCKETS) /* no thinning up to this many points */
+
+size_t cp_figure_thin(const double *x, const double *y, size_t n, size_t *keep)
+{
+    if (n <= FIG_KEEP_ALL) {
+        for (size_t i = 0; i < n; i++)
+            keep[i] = i;
+        return n;
+    }
+    size_t m = 0;
+    for (size_t b = 0; b < FIG_BUCKETS; b++) {
+        size_t lo = n * b / FIG_BUCKETS, hi = n * (b + 1) / FIG_BUCKETS;
+        if (lo >= hi)
+            continue;
+        size_t pick[6] = {lo, hi - 1, lo, lo, lo, lo}; /* first, last, xmin, xmax, ymin, ymax */
+        for (size_t i = lo; i < hi; i++) {
+            if (x[i] < x[pick[2]])
+                pick[2] = i;
+            if (x[i] > x[pick[3]])
+                pick[3] = i;
+            if (y[i] < y[pick[4]])
+                pick[4] = i;
+            if (y[i] > y[pick[5]])
+                pick[5] = i;
+        }
+        /* in index order, each once (insertion sort of six) */
+        for (int i = 1; i < 6; i++)
+            for (int j = i; j > 0 && pick[j - 1] > pick[j]; j--) {
+                size_t t = pick[j];
+                pick[j] = pick[j - 1];
+                pick[j - 1] = t;
+            }
+        for (int i = 0; i < 6; i++)
+            if (i == 0 || pick[i] != pick[i - 1])
+                keep[m++] = pick[i];
+    }
+    return m;
+}
+
+/* Add points (x[i] * xs, y[i] * ys) for i < n, thinned (cp_figure_thin). */
 static cp_status add_scaled(cp_panel *p, const double *x, double xs, const double *y,
                             double ys, size_t n, const char *label, const cp_series_style *st,
                             cp_error *err)
 {
-    double *buf = malloc(2 * (n ? n : 1) * sizeof *buf);
-    if (!buf)
+    size_t *keep = malloc((n ? n : 1) * sizeof *keep);
+    if (!keep)
         return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a figure series");
-    for (size_t i = 0; i < n; i++) {
-        buf[i] = x[i] * xs;
-        buf[n + i] = y[i] * ys;
+    size_t m = cp_figure_thin(x, y, n, keep);
+    double *buf = malloc(2 * (m ? m : 1) * sizeof *buf);
+    if (!buf) {
+        free(keep);
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a figure series");
     }
-    cp_status s = cp_panel_add_series(p, buf, buf + n, n, label, st, err);
+    for (size_t i = 0; i < m; i++) {
+        buf[i] = x[keep[i]] * xs;
+        buf[m + i] = y[keep[i]] * ys;
+    }
+    free(keep);
+    cp_status s = cp_panel_add_series(p, buf, buf + m, m, label, st, err);
     free(buf);
     return s;
 }

@@ -1168,6 +1168,8 @@ cp_status cp_report_write(const cp_report_template *t, const cp_report_opts *o,
         return st;
     if (!o->out_path || !*o->out_path)
         return cp_error_set(err, CP_ERR_INPUT, "report: no output path");
+    if ((st = cp_report_template_check(t, n, err)) != CP_OK)
+        return st;
     builder b = {0};
     b.t = t;
     b.o = o;

@@ -8,8 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "crashpulse/figures.h"
 #include "crashpulse/fileio.h"
 #include "crashpulse/hpdf_canvas.h"
+#include "crashpulse/report.h"
 #include "report/provenance.h"
 
 static const char *fig_names[CP_TFIG_COUNT] = {"force",      "accel",   "velocity", "crush",
@@ -613,4 +615,70 @@ cp_status cp_report_template_load(const char *path, cp_report_template **out, cp
     st = cp_tmpl_parse(text, path, out, err);
     free(text);
     return st;
+}
+
+/* ---- what a template expands to ------------------------------------------ */
+
+cp_status cp_report_template_check(const cp_report_template *t, size_t n_scenarios,
+                                   cp_error *err)
+{
+    if (!t)
+        return CP_OK;
+    size_t n = n_scenarios ? n_scenarios : 1;
+    /* a figure across scenarios is split into parts of at most
+     * CP_FIGURE_MAX_ANALYSES (report.c, item_figure) */
+    size_t parts = (n + CP_FIGURE_MAX_ANALYSES - 1) / CP_FIGURE_MAX_ANALYSES;
+    /* [0]: the sections laid out once, [1]: one scenario's sections */
+    size_t items[2] = {0, 0}, figs[2] = {0, 0};
+    char parts_text[32];
+    snprintf(parts_text, sizeof parts_text, "%d scenarios)", CP_FIGURE_MAX_ANALYSES);
+    for (size_t i = 0; i < t->n_sections; i++) {
+        const cp_tmpl_section *s = &t->sections[i];
+        int per = s->kind == CP_SEC_SCENARIOS;
+        for (size_t j = 0; j < s->n_items; j++) {
+            const cp_tmpl_item *it = &s->items[j];
+            items[per]++;
+            if (it->kind == CP_ITEM_FIGURE)
+                figs[per] += it->figure == CP_TFIG_SUMMARY || it->figure == CP_TFIG_OVERLAY
+                                 ? parts
+                                 : 1;
+            const char *what = NULL;
+            size_t limit = 0, have = 0;
+            if (items[per] > CP_REPORT_MAX_ITEMS_PER_PART) {
+                what = "items";
+                limit = CP_REPORT_MAX_ITEMS_PER_PART;
+                have = items[per];
+            } else if (figs[per] > CP_REPORT_MAX_FIGURES_PER_PART) {
+                what = "figures";
+                limit = CP_REPORT_MAX_FIGURES_PER_PART;
+                have = figs[per];
+            }
+            if (what)
+                return cp_error_set(err, CP_ERR_INPUT,
+                                    "%s:%d: %zu %s in %s; at most %zu are allowed%s%s", t->path,
+                                    it->line, have, what,
+                                    per ? "each scenario's pages"
+                                        : "the pages laid out once (title, summary and text "
+                                          "sections)",
+                                    limit,
+                                    figs[per] > CP_REPORT_MAX_FIGURES_PER_PART
+                                        ? " (a figure across scenarios counts once for every "
+                                        : "",
+                                    figs[per] > CP_REPORT_MAX_FIGURES_PER_PART ? parts_text
+                                                                               : "");
+        }
+    }
+    double total_items = (double)items[0] + (double)n * (double)items[1];
+    double total_figs = (double)figs[0] + (double)n * (double)figs[1];
+    if (total_figs > CP_REPORT_MAX_FIGURES || total_items > CP_REPORT_MAX_ITEMS) {
+        int f = total_figs > CP_REPORT_MAX_FIGURES;
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "%s: with %zu scenarios the report would have %.0f %s; a report "
+                            "may have at most %d (select fewer scenarios with --scenario, or "
+                            "put fewer %s in the template's scenarios sections)",
+                            t->path, n, f ? total_figs : total_items, f ? "figures" : "items",
+                            f ? CP_REPORT_MAX_FIGURES : CP_REPORT_MAX_ITEMS,
+                            f ? "@figure lines" : "items");
+    }
+    return CP_OK;
 }
