@@ -44,6 +44,18 @@ typedef struct cp_caseset {
  * suggests the closest valid key for an unknown one. */
 cp_status cp_caseset_load(cp_caseset *out, const char *path,
                           const char *const *sets, size_t n_sets, cp_error *err);
+/* As cp_caseset_load, building only the cases select names. NULL or "all":
+ * every case; CP_CASESET_BASE_ONLY (""), or the base case's name: the base
+ * case alone; a scenario's name: the base case and that scenario, as
+ * cases[1]. Every scenario of the file is still read and its sections and
+ * keys checked, but values are parsed and validated only in the cases
+ * built, so one scenario of a large file costs little more than reading it.
+ * A name that is no case: CP_ERR_INPUT listing the scenarios. Loading is
+ * linear in the size of the file and the number of overrides. */
+#define CP_CASESET_BASE_ONLY ""
+cp_status cp_caseset_load_select(cp_caseset *out, const char *path,
+                                 const char *const *sets, size_t n_sets, const char *select,
+                                 cp_error *err);
 void cp_caseset_free(cp_caseset *cs);
 
 /* Every effective input of case c as canonical text (one "key = value"

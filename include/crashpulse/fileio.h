@@ -35,7 +35,7 @@
 #define CP_PATH_MAX 4096
 /* Temporary files that can exist at once and still be removed on a signal
  * (a report's figure set takes two per figure). */
-#define CP_ATOMIC_MAX_OPEN 1024
+#define CP_ATOMIC_MAX_OPEN 4096
 
 typedef struct cp_atomic {
     char path[CP_PATH_MAX];     /* final path */
@@ -44,6 +44,7 @@ typedef struct cp_atomic {
                                  * path itself when through is set */
     int through;                /* writing straight to a device or FIFO */
     int slot;                   /* entry in the signal clean-up table, or -1 */
+    int finished;               /* complete on disk and closed (cp_atomic_finish) */
 } cp_atomic;
 
 /* Install the SIGTERM, SIGINT and SIGHUP handler that removes the
@@ -62,6 +63,10 @@ cp_status cp_atomic_begin(cp_atomic *a, const char *path, cp_error *err);
  * path. On any failure the temporary file is removed and the final path is
  * left as it was. A closed a->fp (set to NULL by the caller) is allowed. */
 cp_status cp_atomic_commit(cp_atomic *a, cp_error *err);
+/* Complete the temporary file on disk (flush, fsync, close; a->fp becomes
+ * NULL) without renaming it: a set of many files then holds no descriptor
+ * per file until its commit. On failure the file is removed, as by abort. */
+cp_status cp_atomic_finish(cp_atomic *a, cp_error *err);
 /* Close and remove the temporary file. Safe to call twice. */
 void cp_atomic_abort(cp_atomic *a);
 

@@ -109,26 +109,16 @@ int cp_cli_case_arg(cp_cli_case *o, int argc, char **argv, int *i)
     return 0;
 }
 
-/* Names of all scenarios, for an error message. */
-static void list_names(const cp_caseset *cs, char *buf, size_t n)
-{
-    size_t used = 0;
-    buf[0] = '\0';
-    for (size_t k = 0; k < cs->n && used + 2 < n; k++) {
-        int w = snprintf(buf + used, n - used, "%s%s", k ? ", " : "", cs->cases[k].name);
-        if (w < 0)
-            break;
-        used += (size_t)w;
-    }
-}
-
 int cp_cli_load(const cp_cli_case *o, const char *default_scenario, cp_caseset *cs,
                 size_t **sel, size_t *n_sel)
 {
     cp_error err;
     *sel = NULL;
     *n_sel = 0;
-    if (cp_caseset_load(cs, o->case_path, o->sets, o->n_sets, &err) != CP_OK)
+    const char *want = o->scenario ? o->scenario : default_scenario;
+    /* only the scenarios asked for are built (caseio.h) */
+    if (cp_caseset_load_select(cs, o->case_path, o->sets, o->n_sets,
+                               want ? want : CP_CASESET_BASE_ONLY, &err) != CP_OK)
         return cp_cli_fail(&err);
     size_t *idx = calloc(cs->n, sizeof *idx);
     if (!idx) {
@@ -136,29 +126,13 @@ int cp_cli_load(const cp_cli_case *o, const char *default_scenario, cp_caseset *
         cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
         return cp_cli_fail(&err);
     }
-    const char *want = o->scenario ? o->scenario : default_scenario;
     if (want && strcmp(want, "all") == 0) {
         for (size_t k = 0; k < cs->n; k++)
             idx[k] = k;
         *n_sel = cs->n;
-    } else if (want) {
-        size_t k;
-        for (k = 0; k < cs->n; k++)
-            if (strcmp(cs->cases[k].name, want) == 0)
-                break;
-        if (k == cs->n) {
-            char names[1024];
-            list_names(cs, names, sizeof names);
-            fprintf(stderr, "crashpulse: %s: no scenario named '%s' (scenarios: %s, or all)\n",
-                    cs->source, want, names);
-            free(idx);
-            cp_caseset_free(cs);
-            return CP_EXIT_USAGE;
-        }
-        idx[0] = k;
-        *n_sel = 1;
     } else {
-        idx[0] = 0;
+        /* the base case, or the one scenario built beside it */
+        idx[0] = want && cs->n > 1 ? 1 : 0;
         *n_sel = 1;
     }
     *sel = idx;

@@ -274,7 +274,7 @@ static cp_status cio_list_add(cio_list *l, const cio_key *k, const char *value, 
                               const char *cli, cp_error *err)
 {
     if (l->n == l->cap) {
-        size_t cap = l->cap ? 2 * l->cap : 16;
+        size_t cap = l->cap ? 2 * l->cap : 4;
         cio_assign *nv = realloc(l->v, cap * sizeof *nv);
         if (!nv)
             return cp_error_set(err, CP_ERR_NOMEM, "out of memory reading the case");
@@ -300,6 +300,73 @@ typedef struct cio_scenario {
     int inherit_line;
     cio_list sets;
 } cio_scenario;
+
+/* ---- scenarios by name ---------------------------------------------------- */
+
+/* An open-addressing hash of scenario names to their index, so that a file
+ * of n scenarios is read in O(n): a case file may hold millions of them.
+ * Written here because POSIX hsearch keeps one table per process (the
+ * library keeps no global state) and glib's would be a dependency for 40
+ * lines. FNV-1a hash, linear probing, at most half full. */
+typedef struct cio_names {
+    size_t *slot; /* index + 1, 0 = empty */
+    size_t cap;   /* a power of two, or 0 */
+    size_t n;
+} cio_names;
+
+static size_t cio_hash(const char *s)
+{
+    uint64_t h = 1469598103934665603u;
+    for (; *s; s++)
+        h = (h ^ (unsigned char)*s) * 1099511628211u;
+    return (size_t)h;
+}
+
+/* Index of name among scen[], or SIZE_MAX. */
+static size_t cio_names_find(const cio_names *t, const cio_scenario *scen, const char *name)
+{
+    if (!t->cap)
+        return SIZE_MAX;
+    for (size_t i = cio_hash(name) & (t->cap - 1);; i = (i + 1) & (t->cap - 1)) {
+        if (!t->slot[i])
+            return SIZE_MAX;
+        if (strcmp(scen[t->slot[i] - 1].name, name) == 0)
+            return t->slot[i] - 1;
+    }
+}
+
+/* Add scen[idx] (its name not yet in t). Returns 0, or -1 out of memory. */
+static int cio_names_add(cio_names *t, const cio_scenario *scen, size_t idx)
+{
+    if (2 * (t->n + 1) > t->cap) {
+        size_t nc = t->cap ? 2 * t->cap : 64;
+        size_t *ns = calloc(nc, sizeof *ns);
+        if (!ns)
+            return -1;
+        for (size_t k = 0; k < t->cap; k++)
+            if (t->slot[k]) {
+                size_t i = cio_hash(scen[t->slot[k] - 1].name) & (nc - 1);
+                while (ns[i])
+                    i = (i + 1) & (nc - 1);
+                ns[i] = t->slot[k];
+            }
+        free(t->slot);
+        t->slot = ns;
+        t->cap = nc;
+    }
+    size_t i = cio_hash(scen[idx].name) & (t->cap - 1);
+    while (t->slot[i])
+        i = (i + 1) & (t->cap - 1);
+    t->slot[i] = idx + 1;
+    t->n++;
+    return 0;
+}
+
+static void cio_names_free(cio_names *t)
+{
+    free(t->slot);
+    memset(t, 0, sizeof *t);
+}
 
 /* ---- one value into a case ------------------------------------------------ */
 
@@ -528,6 +595,7 @@ typedef struct cio_reader {
     cio_list base;
     cio_scenario *scen;
     size_t n_scen, cap_scen;
+    cio_names names; /* the scenarios by name */
     int base_name_line;
 
     cp_status st;
@@ -605,11 +673,11 @@ static int cio_section_line(cio_reader *r, const char *line)
         if (strlen(sn) >= CP_NAME_MAX)
             return cio_fail(r, CP_ERR_INPUT, "scenario name \"%s\" is longer than %d bytes",
                             sn, CP_NAME_MAX - 1);
-        for (size_t i = 0; i < r->n_scen; i++)
-            if (strcmp(r->scen[i].name, sn) == 0)
-                return cio_fail(r, CP_ERR_INPUT,
-                                "duplicate scenario '%s' (first defined at line %d)", sn,
-                                r->scen[i].line);
+        size_t dup = cio_names_find(&r->names, r->scen, sn);
+        if (dup != SIZE_MAX)
+            return cio_fail(r, CP_ERR_INPUT,
+                            "duplicate scenario '%s' (first defined at line %d)", sn,
+                            r->scen[dup].line);
         if (r->n_scen == r->cap_scen) {
             size_t cap = r->cap_scen ? 2 * r->cap_scen : 8;
             cio_scenario *ns = realloc(r->scen, cap * sizeof *ns);
@@ -622,6 +690,8 @@ static int cio_section_line(cio_reader *r, const char *line)
         memset(s, 0, sizeof *s);
         snprintf(s->name, sizeof s->name, "%s", sn);
         s->line = r->lineno;
+        if (cio_names_add(&r->names, r->scen, r->n_scen) != 0)
+            return cio_fail(r, CP_ERR_NOMEM, "out of memory");
         r->cur_scen = r->n_scen++;
         r->in_scenario = 1;
         snprintf(r->section, sizeof r->section, "scenario %s", sn);
@@ -1045,11 +1115,16 @@ static cp_status cio_note_override(cp_caseset *cs, size_t ci, cp_case *c, const 
 {
     if (!cs)
         return CP_OK;
-    cp_override *no = realloc(cs->overrides, (cs->n_overrides + 1) * sizeof *no);
-    if (!no)
-        return cp_error_set(err, CP_ERR_NOMEM, "out of memory recording the overrides");
-    cs->overrides = no;
-    cp_override *o = &no[cs->n_overrides++];
+    /* The array holds the next power of two of n_overrides entries: it
+     * doubles when n reaches one, so that n overrides cost O(n). */
+    size_t n = cs->n_overrides;
+    if (n == 0 || (n & (n - 1)) == 0) {
+        cp_override *no = realloc(cs->overrides, (n ? 2 * n : 1) * sizeof *no);
+        if (!no)
+            return cp_error_set(err, CP_ERR_NOMEM, "out of memory recording the overrides");
+        cs->overrides = no;
+    }
+    cp_override *o = &cs->overrides[cs->n_overrides++];
     memset(o, 0, sizeof *o);
     o->case_index = ci;
     cio_key_full(k, o->key, sizeof o->key);
@@ -1201,6 +1276,7 @@ static void cio_reader_free(cio_reader *r)
     free(r->scen);
     r->scen = NULL;
     r->n_scen = 0;
+    cio_names_free(&r->names);
 }
 
 static cp_status cio_read(cio_reader *r, const char *path, cp_error *err)
@@ -1245,8 +1321,26 @@ static const char *cio_base_name(const cio_list *base)
     return name;
 }
 
+/* "base, s1, s2, ..." for a message: the first names up to about 400
+ * bytes, then how many more there are. */
+static void cio_names_text(const char *base_name, const cio_reader *r, char *buf, size_t n)
+{
+    int off = snprintf(buf, n, "%s", base_name);
+    size_t k = 0;
+    for (; k < r->n_scen && off > 0 && (size_t)off + CP_NAME_MAX + 32 < n && off < 400; k++)
+        off += snprintf(buf + off, n - (size_t)off, ", %s", r->scen[k].name);
+    if (k < r->n_scen && off > 0 && (size_t)off < n)
+        snprintf(buf + off, n - (size_t)off, " and %zu more", r->n_scen - k);
+}
+
 cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *sets,
                           size_t n_sets, cp_error *err)
+{
+    return cp_caseset_load_select(out, path, sets, n_sets, NULL, err);
+}
+
+cp_status cp_caseset_load_select(cp_caseset *out, const char *path, const char *const *sets,
+                                 size_t n_sets, const char *select, cp_error *err)
 {
     memset(out, 0, sizeof *out);
     cio_list cli;
@@ -1268,15 +1362,9 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
     for (size_t i = 0; st == CP_OK && i < cli.n; i++) {
         if (!cli.v[i].scope[0] || strcmp(cli.v[i].scope, base_name) == 0)
             continue;
-        size_t j;
-        for (j = 0; j < r.n_scen; j++)
-            if (strcmp(r.scen[j].name, cli.v[i].scope) == 0)
-                break;
-        if (j == r.n_scen) {
+        if (cio_names_find(&r.names, r.scen, cli.v[i].scope) == SIZE_MAX) {
             char names[512];
-            int off = snprintf(names, sizeof names, "%s", base_name);
-            for (size_t k = 0; k < r.n_scen && off > 0 && (size_t)off < sizeof names; k++)
-                off += snprintf(names + off, sizeof names - (size_t)off, ", %s", r.scen[k].name);
+            cio_names_text(base_name, &r, names, sizeof names);
             char q[128];
             st = cp_error_set(err, CP_ERR_INPUT, "--set '%s': no case named '%s' in %s (cases: %s)",
                               cio_set_quote(cli.v[i].cli, q, sizeof q), cli.v[i].scope, src_name,
@@ -1284,8 +1372,20 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
         }
     }
 
+    /* Which scenarios to build: all, or one (SIZE_MAX: the base alone). */
+    int all = !select || strcmp(select, "all") == 0;
+    size_t only = SIZE_MAX;
+    if (st == CP_OK && !all && select[0] && strcmp(select, base_name) != 0) {
+        only = cio_names_find(&r.names, r.scen, select);
+        if (only == SIZE_MAX) {
+            char names[512];
+            cio_names_text(base_name, &r, names, sizeof names);
+            st = cp_error_set(err, CP_ERR_INPUT, "%s: no scenario named '%s' (scenarios: %s, "
+                              "or all)", src_name, select, names);
+        }
+    }
     if (st == CP_OK) {
-        out->n = 1 + r.n_scen;
+        out->n = all ? 1 + r.n_scen : only == SIZE_MAX ? 1 : 2;
         out->cases = calloc(out->n, sizeof *out->cases);
         if (!out->cases)
             st = cp_error_set(err, CP_ERR_NOMEM, "out of memory");
@@ -1300,13 +1400,13 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
                 cp_error_prefix(err, "%s: case '%s': ", src_name, c->name);
         }
     }
-    for (size_t i = 0; st == CP_OK && i < r.n_scen; i++) {
-        const cio_scenario *s = &r.scen[i];
+    for (size_t j = 1; st == CP_OK && j < out->n; j++) {
+        const cio_scenario *s = &r.scen[all ? j - 1 : only];
         cio_source src[3] = {{&r.base, 1, s->inherit, NULL},
                              {&s->sets, 0, 0, NULL},
                              {&cli, 0, 0, s->name}};
-        cp_case *c = &out->cases[1 + i];
-        st = cio_build(c, 1, path, src, 3, out, 1 + i, err);
+        cp_case *c = &out->cases[j];
+        st = cio_build(c, 1, path, src, 3, out, j, err);
         if (st == CP_OK) {
             snprintf(c->name, sizeof c->name, "%s", s->name);
             if ((st = cp_case_validate(c, err)) != CP_OK)

@@ -36,18 +36,18 @@ static void dir_of(const char *path, char *dir, size_t n)
  * path: a slot is LIVE only after its path is complete, and is taken back
  * to FREE before its path may change. */
 enum { TMP_FREE = 0, TMP_WRITING = 1, TMP_LIVE = 2 };
-static struct {
-    atomic_int state;
-    char path[CP_PATH_MAX];
-} tmp_table[CP_ATOMIC_MAX_OPEN];
+/* States apart from the paths, so that looking for a slot touches only the
+ * states' few pages. */
+static atomic_int tmp_state[CP_ATOMIC_MAX_OPEN];
+static char tmp_path_of[CP_ATOMIC_MAX_OPEN][CP_PATH_MAX];
 
 static int tmp_register(const char *path)
 {
     for (int i = 0; i < CP_ATOMIC_MAX_OPEN; i++) {
         int expect = TMP_FREE;
-        if (atomic_compare_exchange_strong(&tmp_table[i].state, &expect, TMP_WRITING)) {
-            snprintf(tmp_table[i].path, sizeof tmp_table[i].path, "%s", path);
-            atomic_store(&tmp_table[i].state, TMP_LIVE);
+        if (atomic_compare_exchange_strong(&tmp_state[i], &expect, TMP_WRITING)) {
+            snprintf(tmp_path_of[i], sizeof tmp_path_of[i], "%s", path);
+            atomic_store(&tmp_state[i], TMP_LIVE);
             return i;
         }
     }
@@ -57,14 +57,14 @@ static int tmp_register(const char *path)
 static void tmp_release(int slot)
 {
     if (slot >= 0 && slot < CP_ATOMIC_MAX_OPEN)
-        atomic_store(&tmp_table[slot].state, TMP_FREE);
+        atomic_store(&tmp_state[slot], TMP_FREE);
 }
 
 size_t cp_atomic_open_count(void)
 {
     size_t n = 0;
     for (int i = 0; i < CP_ATOMIC_MAX_OPEN; i++)
-        n += atomic_load(&tmp_table[i].state) != TMP_FREE;
+        n += atomic_load(&tmp_state[i]) != TMP_FREE;
     return n;
 }
 
@@ -72,8 +72,8 @@ static void tmp_on_signal(int sig)
 {
     int saved = errno;
     for (int i = 0; i < CP_ATOMIC_MAX_OPEN; i++)
-        if (atomic_load(&tmp_table[i].state) == TMP_LIVE)
-            unlink(tmp_table[i].path);
+        if (atomic_load(&tmp_state[i]) == TMP_LIVE)
+            unlink(tmp_path_of[i]);
     errno = saved;
     /* SA_RESETHAND restored the default action: the signal, unblocked when
      * the handler returns, ends the process with its usual status. */
@@ -99,7 +99,7 @@ void cp_atomic_install_signal_cleanup(void)
 
 cp_status cp_atomic_begin(cp_atomic *a, const char *path, cp_error *err)
 {
-    memset(a, 0, sizeof *a);
+    memset(a, 0, sizeof *a); /* finished = 0 */
     a->slot = -1;
     if (!path || !*path)
         return cp_error_set(err, CP_ERR_INPUT, "output path is empty");
@@ -198,6 +198,8 @@ cp_status cp_atomic_begin(cp_atomic *a, const char *path, cp_error *err)
  * On failure the temporary file is removed. */
 static cp_status atomic_finish(cp_atomic *a, cp_error *err)
 {
+    if (a->finished && a->tmp_path[0])
+        return CP_OK;
     if (!a->tmp_path[0])
         return cp_error_set(err, CP_ERR_INTERNAL, "%s: no temporary file to commit", a->path);
     if (a->fp) {
@@ -230,7 +232,15 @@ static cp_status atomic_finish(cp_atomic *a, cp_error *err)
         }
         fclose(f);
     }
+    a->finished = 1;
     return CP_OK;
+}
+
+cp_status cp_atomic_finish(cp_atomic *a, cp_error *err)
+{
+    if (a->through)
+        return CP_OK; /* a device is written through, and closed at commit */
+    return atomic_finish(a, err);
 }
 
 /* Rename the finished temporary file over the final path. */

@@ -766,5 +766,8 @@ cp_status cp_cairo_write_staged(const cp_figure *fig, const char *path, double w
     if (st != CP_OK)
         return st;
     /* on failure the file stays in the set, aborted with it by the caller */
-    return render_into(fig, fmt, a, path, w_pt, h_pt, dpi, err);
+    st = render_into(fig, fmt, a, path, w_pt, h_pt, dpi, err);
+    /* complete and closed now: a set of hundreds of figures holds no
+     * descriptor per file until it is committed */
+    return st == CP_OK ? cp_atomic_finish(a, err) : st;
 }
