@@ -9,6 +9,9 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <time.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -280,6 +283,186 @@ static void make_dirs_like_mkdir_p(void **state)
     assert_true(exists(f));
 }
 
+/* Replacing a file keeps its permission bits; a new file gets 0666 less
+ * the umask. */
+static void mode_kept_on_replace(void **state)
+{
+    (void)state;
+    char path[512], fresh[512];
+    snprintf(path, sizeof path, "%s/private.pdf", dir);
+    snprintf(fresh, sizeof fresh, "%s/fresh.pdf", dir);
+    put(path, "old");
+    assert_int_equal(chmod(path, 0640), 0);
+    cp_atomic a;
+    cp_error err;
+    assert_int_equal(cp_atomic_begin(&a, path, &err), CP_OK);
+    fputs("new", a.fp);
+    assert_int_equal(cp_atomic_commit(&a, &err), CP_OK);
+    struct stat st;
+    assert_int_equal(stat(path, &st), 0);
+    assert_int_equal(st.st_mode & 07777, 0640);
+    expect_text(path, "new");
+
+    mode_t mask = umask(022);
+    assert_int_equal(cp_atomic_begin(&a, fresh, &err), CP_OK);
+    assert_int_equal(cp_atomic_commit(&a, &err), CP_OK);
+    umask(mask);
+    assert_int_equal(stat(fresh, &st), 0);
+    assert_int_equal(st.st_mode & 07777, 0644);
+}
+
+/* A link to nothing is refused, and stays a link. */
+static void dangling_link_refused(void **state)
+{
+    (void)state;
+    char link[512];
+    snprintf(link, sizeof link, "%s/dangling.pdf", dir);
+    assert_int_equal(symlink("no/such/file.pdf", link), 0);
+    cp_atomic a;
+    cp_error err;
+    assert_int_equal(cp_atomic_begin(&a, link, &err), CP_ERR_IO);
+    assert_non_null(strstr(err.msg, "symbolic link"));
+    struct stat st;
+    assert_int_equal(lstat(link, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    assert_int_equal(cp_atomic_open_count(), 0);
+}
+
+/* A write error in any file of a set (a full device) is found before any
+ * file is renamed: an earlier file is kept, not replaced. */
+static void set_write_error_renames_nothing(void **state)
+{
+    (void)state;
+    char sub[512], p[600];
+    snprintf(sub, sizeof sub, "%s/setfull", dir);
+    assert_int_equal(mkdir(sub, 0777), 0);
+    snprintf(p, sizeof p, "%s/report.pdf", sub);
+    put(p, "old");
+    cp_atomic_set set;
+    cp_atomic *a;
+    cp_error err;
+    cp_atomic_set_init(&set);
+    assert_int_equal(cp_atomic_set_begin(&set, p, &a, &err), CP_OK);
+    fputs("new", a->fp);
+    assert_int_equal(cp_atomic_set_begin(&set, "/dev/full", &a, &err), CP_OK);
+    fputs("more", a->fp);
+    assert_int_equal(cp_atomic_set_commit(&set, &err), CP_ERR_IO);
+    assert_non_null(strstr(err.msg, "/dev/full"));
+    expect_text(p, "old");
+    assert_int_equal(dot_files(sub), 0);
+    assert_int_equal(cp_atomic_open_count(), 0);
+}
+
+/* SIGTERM, SIGINT and SIGHUP remove every temporary file of the process
+ * and end it by that signal; a file committed before stays. */
+static void signals_remove_temporaries(void **state)
+{
+    (void)state;
+    static const int sigs[] = {SIGTERM, SIGINT, SIGHUP};
+    for (size_t k = 0; k < 3; k++) {
+        char sub[512], done[600], p[3][600];
+        snprintf(sub, sizeof sub, "%s/sig%zu", dir, k);
+        assert_int_equal(mkdir(sub, 0777), 0);
+        snprintf(done, sizeof done, "%s/done.png", sub);
+        for (int i = 0; i < 3; i++)
+            snprintf(p[i], sizeof p[i], "%s/p%d.png", sub, i);
+        pid_t pid = fork();
+        assert_true(pid >= 0);
+        if (pid == 0) {
+            cp_atomic_install_signal_cleanup();
+            cp_error err;
+            cp_atomic d, one;
+            cp_atomic_set set;
+            cp_atomic *a;
+            if (cp_atomic_begin(&d, done, &err) != CP_OK || cp_atomic_commit(&d, &err) != CP_OK)
+                _exit(3);
+            if (cp_atomic_begin(&one, p[0], &err) != CP_OK)
+                _exit(3);
+            fputs("partial", one.fp);
+            cp_atomic_set_init(&set);
+            for (int i = 1; i < 3; i++)
+                if (cp_atomic_set_begin(&set, p[i], &a, &err) != CP_OK)
+                    _exit(3);
+            if (cp_atomic_open_count() != 3 || dot_files(sub) != 3)
+                _exit(4);
+            kill(getpid(), sigs[k]);
+            _exit(5); /* not reached: the signal ends the process */
+        }
+        int status;
+        assert_int_equal(waitpid(pid, &status, 0), pid);
+        if (!WIFSIGNALED(status))
+            print_error("child exited %d instead of being ended by signal %d\n",
+                        WEXITSTATUS(status), sigs[k]);
+        assert_true(WIFSIGNALED(status));
+        assert_int_equal(WTERMSIG(status), sigs[k]);
+        assert_int_equal(dot_files(sub), 0);
+        for (int i = 0; i < 3; i++)
+            assert_false(exists(p[i]));
+        assert_true(exists(done));
+    }
+}
+
+static double secs_since(const struct timespec *t0)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)(t.tv_sec - t0->tv_sec) + 1e-9 * (double)(t.tv_nsec - t0->tv_nsec);
+}
+
+/* Input files: regular files within the size limit only, refused at once. */
+static void read_refuses_what_is_not_a_file(void **state)
+{
+    (void)state;
+    char fifo[512], f100[512], f101[512];
+    snprintf(fifo, sizeof fifo, "%s/in.fifo", dir);
+    snprintf(f100, sizeof f100, "%s/f100", dir);
+    snprintf(f101, sizeof f101, "%s/f101", dir);
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    char text[102];
+    memset(text, 'a', 101);
+    text[101] = '\0';
+    put(f101, text);
+    text[100] = '\0';
+    put(f100, text);
+    static const struct {
+        const char *path;
+        cp_status st;
+        const char *msg;
+    } cases[] = {
+        {"/dev/zero", CP_ERR_IO, "character device"},
+        {"/dev/null", CP_ERR_IO, "character device"},
+        {NULL, CP_ERR_IO, "pipe"},          /* the FIFO, no writer */
+        {"/", CP_ERR_IO, "is a directory"},
+        {"", CP_ERR_IO, "cannot open"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const char *path = cases[i].path ? cases[i].path : fifo;
+        char *data = (char *)1;
+        size_t len = 7;
+        cp_error err;
+        struct timespec t0;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        assert_int_equal(cp_read_file_max(path, 100, &data, &len, &err), cases[i].st);
+        assert_true(secs_since(&t0) < 1.0);
+        assert_null(data);
+        assert_int_equal(len, 0);
+        if (!strstr(err.msg, cases[i].msg))
+            print_error("%s: %s (want \"%s\")\n", path, err.msg, cases[i].msg);
+        assert_non_null(strstr(err.msg, cases[i].msg));
+    }
+    char *data;
+    size_t len;
+    cp_error err;
+    assert_int_equal(cp_read_file_max(f100, 100, &data, &len, &err), CP_OK);
+    assert_int_equal(len, 100);
+    assert_int_equal(data[100], '\0');
+    free(data);
+    assert_int_equal(cp_read_file_max(f101, 100, &data, &len, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "larger than 100 bytes"));
+    assert_int_equal(cp_read_file_max(f101, (size_t)16 << 20, &data, NULL, &err), CP_OK);
+    free(data);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -291,6 +474,11 @@ int main(void)
         cmocka_unit_test(set_all_or_nothing),
         cmocka_unit_test(set_commit_failure_rolls_back),
         cmocka_unit_test(make_dirs_like_mkdir_p),
+        cmocka_unit_test(mode_kept_on_replace),
+        cmocka_unit_test(dangling_link_refused),
+        cmocka_unit_test(set_write_error_renames_nothing),
+        cmocka_unit_test(signals_remove_temporaries),
+        cmocka_unit_test(read_refuses_what_is_not_a_file),
     };
     return cmocka_run_group_tests_name("io_fileio", tests, setup, teardown);
 }

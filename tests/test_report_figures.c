@@ -7,6 +7,7 @@
 #include "support/testutil.h"
 
 #include <dirent.h>
+#include <math.h>
 #include <png.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -443,11 +444,87 @@ static void cli_figures_failure_removes_new_dirs(void **state)
     remove_tree(data);
 }
 
+/* Thinning keeps short series whole, and in a long one every extreme (a
+ * one-sample spike included) and both ends, in order, at most six points
+ * in each 1/2048 of it. */
+static void long_series_thinned(void **state)
+{
+    (void)state;
+    size_t n = 200000, spike = 77777, dip = 150001;
+    double *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y);
+    size_t *keep = malloc(n * sizeof *keep);
+    assert_non_null(x);
+    assert_non_null(y);
+    assert_non_null(keep);
+    for (size_t i = 0; i < n; i++) {
+        x[i] = 1e-5 * (double)i;
+        y[i] = sin(40.0 * x[i]); /* |y| <= 1 */
+    }
+    y[spike] = 5.0;
+    y[dip] = -7.0;
+    size_t m = cp_figure_thin(x, y, n, keep);
+    assert_true(m <= 6 * 2048);
+    assert_true(m >= 2 * 2048);
+    assert_int_equal(keep[0], 0);
+    assert_int_equal(keep[m - 1], n - 1);
+    int saw_spike = 0, saw_dip = 0;
+    for (size_t i = 0; i < m; i++) {
+        if (i)
+            assert_true(keep[i] > keep[i - 1]);
+        saw_spike |= keep[i] == spike;
+        saw_dip |= keep[i] == dip;
+    }
+    assert_true(saw_spike);
+    assert_true(saw_dip);
+    /* up to 6 x 2048 points nothing is dropped */
+    m = cp_figure_thin(x, y, 12288, keep);
+    assert_int_equal(m, 12288);
+    for (size_t i = 0; i < m; i++)
+        assert_int_equal(keep[i], i);
+    free(x);
+    free(y);
+    free(keep);
+}
+
+/* A run sampled every 10 us to 4 s (400000 samples) draws with a bounded
+ * number of points, its peak force the run's own. */
+static void long_run_figure_bounded(void **state)
+{
+    (void)state;
+    cp_case c;
+    cp_case_default(&c);
+    c.sim.t_end = 4.0;
+    c.sim.sample = 1e-5;
+    cp_solver *s;
+    cp_error err;
+    assert_int_equal(cp_solver_new(&s, &err), CP_OK);
+    cp_analysis an;
+    cp_analysis_init(&an);
+    assert_int_equal(cp_analyze(s, &c, CP_SIM_HISTORY, &an, &err), CP_OK);
+    cp_solver_free(s);
+    assert_true(an.nonlinear.hist.n > 400000);
+    const cp_analysis *one[1] = {&an};
+    cp_figure *fig;
+    assert_int_equal(cp_figure_build(CP_FIGURE_FORCE, one, 1, NULL, &fig, &err), CP_OK);
+    const cp_series *sr = &fig->panels[0]->series[0];
+    assert_true(sr->n <= 6 * 2048);
+    double fmax = 0.0, hmax = 0.0;
+    for (size_t i = 0; i < sr->n; i++)
+        fmax = fmax > sr->y[i] ? fmax : sr->y[i];
+    for (size_t i = 0; i < an.nonlinear.hist.n; i++)
+        hmax = hmax > an.nonlinear.hist.force[i] ? hmax : an.nonlinear.hist.force[i];
+    assert_rel(fmax, hmax * 1e-3, 1e-12); /* kN in the figure */
+    cp_figure_free(fig);
+    cp_analysis_free(&an);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(kinds_parse),
         cmocka_unit_test(every_kind_builds),
+        cmocka_unit_test(long_series_thinned),
+        cmocka_unit_test(long_run_figure_bounded),
         cmocka_unit_test(second_scales),
         cmocka_unit_test(bad_arguments),
         cmocka_unit_test(cli_bad_input_exit_2),

@@ -97,9 +97,10 @@ cp_status cp_rkg_advance(cp_rkg *r, double tout, long max_steps, double *t, doub
                 *t = r->t;
                 memcpy(y, r->y, sizeof r->y);
                 return cp_error_set(err, CP_ERR_SOLVER,
-                                    "step limit (sim.max_steps) reached at t = %.9g s with "
-                                    "the Runge-Kutta-Gill step %.3g s",
-                                    r->t, r->h);
+                                    "step limit of %ld steps (the larger of sim.max_steps "
+                                    "and 2 sim.end / sim.rkg_step + 2000) reached at t = "
+                                    "%.9g s with the Runge-Kutta-Gill step %.3g s",
+                                    max_steps, r->t, r->h);
             }
             r->tn = r->t + r->h;
             if (gill_step(im, r->t, r->y, r->h, r->yn) != 0)

@@ -348,9 +348,17 @@ cp_status cp_atomic_set_commit(cp_atomic_set *s, cp_error *err)
      * fsync or close), and only then is any renamed: a write failure leaves
      * every earlier file as it was. */
     cp_status rc = CP_OK;
-    for (size_t i = 0; i < s->n && rc == CP_OK; i++)
-        if (!s->files[i]->through)
-            rc = atomic_finish(s->files[i], err);
+    for (size_t i = 0; i < s->n && rc == CP_OK; i++) {
+        cp_atomic *a = s->files[i];
+        if (!a->through) {
+            rc = atomic_finish(a, err);
+        } else if (!a->fp || fflush(a->fp) != 0 || ferror(a->fp)) {
+            /* a device's own error (ENOSPC of /dev/full) shows here too */
+            int e = errno;
+            rc = cp_error_set(err, CP_ERR_IO, "%s: write failed: %s", a->path,
+                              strerror(e ? e : EIO));
+        }
+    }
     if (rc != CP_OK) {
         cp_atomic_set_abort(s);
         return rc;
