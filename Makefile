@@ -8,6 +8,9 @@
 #   make report     write reports/brach2003.pdf and its figures
 #   make figures    regenerate the paper's figures under reports/figures/
 #   make deps       install the Debian packages crashpulse needs
+#   make fuzz       run each libFuzzer harness of tests/fuzz/ for FUZZ_S seconds
+#                   (default 60; built with clang under ASan+UBSan in build-fuzz/)
+#   make test-valgrind  the test programs under valgrind (0 errors, 0 bytes lost)
 #
 # Dependencies come from Debian packages only; `make` checks them first and
 # runs `make deps` when one is missing (the package list is in .ci/deps).
@@ -46,6 +49,10 @@ BIN     := $(BUILD)/crashpulse
 
 TEST_SRC := $(sort $(wildcard tests/test_*.c))
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
+# The fuzz harnesses (tests/fuzz/fuzz_NAME.c), one per parser; make test
+# replays each on its kept inputs (see "fuzzing" below).
+FUZZ_HARNESSES := case units template physics
+TEST_BIN += $(patsubst %,$(BUILD)/tests/fuzz_replay_%,$(FUZZ_HARNESSES))
 BENCH_SRC := $(sort $(wildcard bench/bench_*.c))
 BENCH_BIN := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
 
@@ -61,6 +68,7 @@ endif
 .SECONDEXPANSION:
 .SECONDARY:
 .PHONY: all deps test test-asan update-baselines bench report figures clean check-deps
+.PHONY: fuzz fuzz-build test-valgrind
 .DEFAULT_GOAL := all
 
 all: $(BIN) $(LIB)
@@ -163,7 +171,56 @@ report: $(BIN)
 figures: $(BIN)
 	$(BIN) figures -o reports/figures
 
+# --- fuzzing ----------------------------------------------------------------
+# One libFuzzer harness per parser: tests/fuzz/fuzz_NAME.c, NAME listed here
+# (see tests/fuzz/fuzz_input.h). `make fuzz` builds them with clang and runs
+# each for FUZZ_S seconds; `make test` replays each on its kept inputs
+# (tests/fuzz/regressions/NAME/, tests/fuzz/seeds/NAME/) through an ordinary
+# build of the same harness.
+FUZZ_S ?= 60
+FUZZ_BUILD := build-fuzz
+FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all
+# clang warns where gcc does not on code gcc checks: float-to-double of
+# library macros (NAN, HPDF_REAL) and a vsnprintf passing its caller's format
+FUZZ_WARN := -Wno-unknown-warning-option -Wno-double-promotion -Wno-format-nonliteral
+
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_input.h $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -fsanitize=fuzzer $< $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
+
+fuzz-build: $(patsubst %,$(BUILD)/fuzz/fuzz_%,$(FUZZ_HARNESSES))
+
+fuzz:
+	$(MAKE) BUILD=$(FUZZ_BUILD) CC=clang OPT="-O1 -g -fno-omit-frame-pointer" \
+	  EXTRA_CFLAGS="-fsanitize=fuzzer-no-link $(FUZZ_SAN) $(FUZZ_WARN)" \
+	  EXTRA_LDFLAGS="$(FUZZ_SAN)" fuzz-build
+	@sh tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_S) $(FUZZ_HARNESSES)
+
+$(BUILD)/obj/tests/fuzz/replay_%.o: tests/fuzz/replay.c tests/fuzz/fuzz_input.h | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(Q)$(CC) $(CPPFLAGS) -Itests -DFUZZ_NAME=\"$*\" $(CFLAGS) -c $< -o $@
+$(BUILD)/obj/tests/fuzz/fuzz_%.o: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_input.h | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(Q)$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -MMD -MP -c $< -o $@
+$(BUILD)/tests/fuzz_replay_%: $(BUILD)/obj/tests/fuzz/replay_%.o $(BUILD)/obj/tests/fuzz/fuzz_%.o \
+                              $(LIB) $(TEST_SUPPORT)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) $(filter %.o,$^) $(LIB) $(LDLIBS) -lcmocka -o $@
+
+# --- valgrind ---------------------------------------------------------------
+# Every test program under memcheck, from a build without sanitizers; a
+# program that the tool faults (any error, any byte definitely, indirectly or
+# possibly lost) fails. The commands the tests start are not traced.
+VALGRIND := valgrind --quiet --error-exitcode=99 --leak-check=full \
+            --errors-for-leak-kinds=definite,indirect,possible \
+            --show-leak-kinds=definite,indirect,possible --track-origins=yes
+
+test-valgrind:
+	$(MAKE) BUILD=build-valgrind OPT="-O1 -g" $(patsubst $(BUILD)/%,build-valgrind/%,$(TEST_BIN)) build-valgrind/crashpulse
+	@CP_BIN=$(abspath build-valgrind/crashpulse) CP_BUILD=$(abspath build-valgrind) \
+	  CP_TEST_WRAP="$(VALGRIND)" sh tests/run.sh $(patsubst $(BUILD)/%,build-valgrind/%,$(TEST_BIN))
+
 clean:
-	rm -rf build build-asan
+	rm -rf build build-asan build-fuzz build-valgrind
 
 -include $(shell find $(BUILD) build-asan -name '*.d' 2>/dev/null)

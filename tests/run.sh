@@ -5,7 +5,8 @@ set -u
 passed=0; failed=0; failed_progs=""
 CP_TEST_DIR=${CP_TEST_DIR:-$(pwd)/tests}; export CP_TEST_DIR
 for t in "$@"; do
-  out=$("$t" 2>&1); rc=$?
+  # CP_TEST_WRAP: a tool to run each program under (make test-valgrind)
+  out=$(${CP_TEST_WRAP:-} "$t" 2>&1); rc=$?
   printf '%s\n' "$out"
   p=$(printf '%s\n' "$out" | sed -n 's/^\[  PASSED  \] \([0-9]*\) test.*/\1/p' | tail -1)
   f=$(printf '%s\n' "$out" | sed -n 's/^\[  FAILED  \] \([0-9]*\) test.*/\1/p' | tail -1)

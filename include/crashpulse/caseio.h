@@ -56,6 +56,12 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path,
 cp_status cp_caseset_load_select(cp_caseset *out, const char *path,
                                  const char *const *sets, size_t n_sets, const char *select,
                                  cp_error *err);
+/* As cp_caseset_load_select, from case text held in memory: text[len] must
+ * be '\0'; name stands for the file in messages and in cs->source. For
+ * tests and fuzzing; the same limits apply (CP_INPUT_MAX_BYTES). */
+cp_status cp_caseset_load_text(cp_caseset *out, const char *name, const char *text, size_t len,
+                               const char *const *sets, size_t n_sets, const char *select,
+                               cp_error *err);
 void cp_caseset_free(cp_caseset *cs);
 
 /* Every effective input of case c as canonical text (one "key = value"

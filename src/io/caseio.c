@@ -1279,24 +1279,20 @@ static void cio_reader_free(cio_reader *r)
     cio_names_free(&r->names);
 }
 
-static cp_status cio_read(cio_reader *r, const char *path, cp_error *err)
+/* Parse case text data[0..len) (NUL-terminated at len) named path in
+ * messages; data stays the caller's. */
+static cp_status cio_parse_text(cio_reader *r, const char *path, const char *data, size_t len,
+                                cp_error *err)
 {
-    char *data = NULL;
-    size_t len = 0;
-    cp_status st = cp_read_file_max(path, CP_INPUT_MAX_BYTES, &data, &len, err);
-    if (st != CP_OK)
-        return st;
-    if (memchr(data, '\0', len)) {
-        free(data);
+    if (memchr(data, '\0', len))
         return cp_error_set(err, CP_ERR_INPUT, "%s: not a text file (contains NUL bytes)", path);
-    }
     r->path = path;
     r->buf = data;
     r->len = len;
     r->err = err;
     r->st = CP_OK;
     int rc = ini_parse_stream(cio_read_line, r, cio_handler, r);
-    st = r->st;
+    cp_status st = r->st;
     if (rc > 0 && (st == CP_OK || rc < r->err_line)) {
         /* A line inih could not read: no '=' or ':', or a broken header. */
         char text[160];
@@ -1307,8 +1303,19 @@ static cp_status cio_read(cio_reader *r, const char *path, cp_error *err)
     } else if (rc < 0 && st == CP_OK) {
         st = cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory reading the case", path);
     }
-    free(data);
     r->buf = NULL;
+    return st;
+}
+
+static cp_status cio_read(cio_reader *r, const char *path, cp_error *err)
+{
+    char *data = NULL;
+    size_t len = 0;
+    cp_status st = cp_read_file_max(path, CP_INPUT_MAX_BYTES, &data, &len, err);
+    if (st != CP_OK)
+        return st;
+    st = cio_parse_text(r, path, data, len, err);
+    free(data);
     return st;
 }
 
@@ -1339,8 +1346,33 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
     return cp_caseset_load_select(out, path, sets, n_sets, NULL, err);
 }
 
+static cp_status cio_load(cp_caseset *out, const char *path, const char *text, size_t text_len,
+                          const char *const *sets, size_t n_sets, const char *select,
+                          cp_error *err);
+
 cp_status cp_caseset_load_select(cp_caseset *out, const char *path, const char *const *sets,
                                  size_t n_sets, const char *select, cp_error *err)
+{
+    return cio_load(out, path, NULL, 0, sets, n_sets, select, err);
+}
+
+cp_status cp_caseset_load_text(cp_caseset *out, const char *name, const char *text, size_t len,
+                               const char *const *sets, size_t n_sets, const char *select,
+                               cp_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (!name || !text || text[len] != '\0')
+        return cp_error_set(err, CP_ERR_INPUT, "case text: expected a name and text ending "
+                                               "in a NUL byte");
+    if (len > CP_INPUT_MAX_BYTES)
+        return cp_error_set(err, CP_ERR_INPUT, "%s: case text of %zu bytes is larger than "
+                                               "%zu MiB", name, len, CP_INPUT_MAX_BYTES >> 20);
+    return cio_load(out, name, text, len, sets, n_sets, select, err);
+}
+
+static cp_status cio_load(cp_caseset *out, const char *path, const char *text, size_t text_len,
+                          const char *const *sets, size_t n_sets, const char *select,
+                          cp_error *err)
 {
     memset(out, 0, sizeof *out);
     cio_list cli;
@@ -1349,7 +1381,7 @@ cp_status cp_caseset_load_select(cp_caseset *out, const char *path, const char *
     memset(&r, 0, sizeof r);
     cp_status st = cio_parse_sets(&cli, sets, n_sets, err);
     if (st == CP_OK && path)
-        st = cio_read(&r, path, err);
+        st = text ? cio_parse_text(&r, path, text, text_len, err) : cio_read(&r, path, err);
     const char *src_name = path ? path : "(built-in default)";
     const char *base_name = path ? cio_base_name(&r.base) : "base";
 
