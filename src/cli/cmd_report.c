@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "cli/cli.h"
 #include "crashpulse/analysis.h"
@@ -38,8 +39,9 @@ static void help(void)
            "PDF is byte-for-byte reproducible.\n");
 }
 
-/* reports/<basename of case without extension>.pdf */
-static int default_output(const char *case_path, char *out, size_t n)
+/* reports/<basename of case without extension>.pdf; *made is set when
+ * reports/ was created here (removed again should the report fail). */
+static int default_output(const char *case_path, char *out, size_t n, int *made)
 {
     const char *base = strrchr(case_path, '/');
     base = base ? base + 1 : case_path;
@@ -48,8 +50,12 @@ static int default_output(const char *case_path, char *out, size_t n)
     if (dot && dot != base)
         len = (size_t)(dot - base);
     struct stat st;
-    if (stat("reports", &st) != 0 && mkdir("reports", 0777) != 0)
-        return -1;
+    *made = 0;
+    if (stat("reports", &st) != 0) {
+        if (mkdir("reports", 0777) != 0)
+            return -1;
+        *made = 1;
+    }
     snprintf(out, n, "reports/%.*s.pdf", (int)len, base);
     return 0;
 }
@@ -142,8 +148,9 @@ int cp_cmd_report(int argc, char **argv)
         st = cp_report_template_check(tmpl, n_sel, &err);
 
     char def_out[CP_PATH_MAX];
+    int made_reports = 0;
     if (st == CP_OK && !out) {
-        if (default_output(opt.case_path, def_out, sizeof def_out) != 0)
+        if (default_output(opt.case_path, def_out, sizeof def_out, &made_reports) != 0)
             st = cp_error_set(&err, CP_ERR_IO, "cannot create the directory reports/ for the "
                                                "default output (give -o FILE.pdf)");
         out = def_out;
@@ -191,6 +198,8 @@ int cp_cmd_report(int argc, char **argv)
     free(ovr);
     free(cmdline);
     rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
+    if (st != CP_OK && made_reports)
+        (void)rmdir("reports"); /* only if still empty */
     cp_cli_runs_free(&runs);
     cp_report_template_free(tmpl);
     free(sel);
