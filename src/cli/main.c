@@ -90,7 +90,24 @@ static int find_data_dir(const char *given)
     return 0; /* the built-in checkout; a missing file is reported where used */
 }
 
-int main(int argc, char **argv)
+/* A command that succeeded has still failed when what it printed could not
+ * be written (--help into /dev/full): standard output is flushed here and
+ * its error reported like any other write error (exit 2). */
+static int finish(int rc)
+{
+    errno = 0;
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        int e = errno;
+        if (rc == CP_EXIT_OK) {
+            fprintf(stderr, "crashpulse: cannot write to standard output: %s\n",
+                    strerror(e ? e : EIO));
+            rc = CP_EXIT_USAGE;
+        }
+    }
+    return rc;
+}
+
+static int dispatch(int argc, char **argv)
 {
     /* --data-dir DIR (or --data-dir=DIR) anywhere: taken out before the
      * command sees its arguments */
@@ -134,4 +151,12 @@ int main(int argc, char **argv)
     fprintf(stderr, "crashpulse: unknown command '%s'\n", argv[1]);
     usage(stderr);
     return CP_EXIT_USAGE;
+}
+
+int main(int argc, char **argv)
+{
+    /* SIGTERM, SIGINT, SIGHUP remove the temporary files of the outputs
+     * being written (fileio.h) before the process ends. */
+    cp_atomic_install_signal_cleanup();
+    return finish(dispatch(argc, argv));
 }

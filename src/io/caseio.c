@@ -37,6 +37,9 @@
 
 /* ---- the keys ------------------------------------------------------------ */
 
+/* Longest value a --set may give: the largest text field (case.notes). */
+#define CIO_SET_VALUE_MAX (CP_NOTES_MAX - 1)
+
 typedef enum cio_kind {
     CIO_G,       /* gravity: an acceleration, "1 g" is standard gravity */
     CIO_NAME,    /* case name (base only) */
@@ -245,7 +248,7 @@ static cp_status cio_list_add(cio_list *l, const cio_key *k, const char *value, 
                               const char *cli, cp_error *err)
 {
     if (l->n == l->cap) {
-        size_t cap = l->cap ? 2 * l->cap : 16;
+        size_t cap = l->cap ? 2 * l->cap : 4;
         cio_assign *nv = realloc(l->v, cap * sizeof *nv);
         if (!nv)
             return cp_error_set(err, CP_ERR_NOMEM, "out of memory reading the case");
@@ -271,6 +274,73 @@ typedef struct cio_scenario {
     int inherit_line;
     cio_list sets;
 } cio_scenario;
+
+/* ---- scenarios by name ---------------------------------------------------- */
+
+/* An open-addressing hash of scenario names to their index, so that a file
+ * of n scenarios is read in O(n): a case file may hold millions of them.
+ * Written here because POSIX hsearch keeps one table per process (the
+ * library keeps no global state) and glib's would be a dependency for 40
+ * lines. FNV-1a hash, linear probing, at most half full. */
+typedef struct cio_names {
+    size_t *slot; /* index + 1, 0 = empty */
+    size_t cap;   /* a power of two, or 0 */
+    size_t n;
+} cio_names;
+
+static size_t cio_hash(const char *s)
+{
+    uint64_t h = 1469598103934665603u;
+    for (; *s; s++)
+        h = (h ^ (unsigned char)*s) * 1099511628211u;
+    return (size_t)h;
+}
+
+/* Index of name among scen[], or SIZE_MAX. */
+static size_t cio_names_find(const cio_names *t, const cio_scenario *scen, const char *name)
+{
+    if (!t->cap)
+        return SIZE_MAX;
+    for (size_t i = cio_hash(name) & (t->cap - 1);; i = (i + 1) & (t->cap - 1)) {
+        if (!t->slot[i])
+            return SIZE_MAX;
+        if (strcmp(scen[t->slot[i] - 1].name, name) == 0)
+            return t->slot[i] - 1;
+    }
+}
+
+/* Add scen[idx] (its name not yet in t). Returns 0, or -1 out of memory. */
+static int cio_names_add(cio_names *t, const cio_scenario *scen, size_t idx)
+{
+    if (2 * (t->n + 1) > t->cap) {
+        size_t nc = t->cap ? 2 * t->cap : 64;
+        size_t *ns = calloc(nc, sizeof *ns);
+        if (!ns)
+            return -1;
+        for (size_t k = 0; k < t->cap; k++)
+            if (t->slot[k]) {
+                size_t i = cio_hash(scen[t->slot[k] - 1].name) & (nc - 1);
+                while (ns[i])
+                    i = (i + 1) & (nc - 1);
+                ns[i] = t->slot[k];
+            }
+        free(t->slot);
+        t->slot = ns;
+        t->cap = nc;
+    }
+    size_t i = cio_hash(scen[idx].name) & (t->cap - 1);
+    while (t->slot[i])
+        i = (i + 1) & (t->cap - 1);
+    t->slot[i] = idx + 1;
+    t->n++;
+    return 0;
+}
+
+static void cio_names_free(cio_names *t)
+{
+    free(t->slot);
+    memset(t, 0, sizeof *t);
+}
 
 /* ---- one value into a case ------------------------------------------------ */
 
@@ -305,8 +375,9 @@ static cp_status cio_set_string(char *dst, size_t size, const char *value, cp_er
 {
     size_t n = strlen(value);
     if (n >= size)
-        return cp_error_set(err, CP_ERR_INPUT, "text too long (%zu bytes, at most %zu)", n,
-                            size - 1);
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "text too long (%zu characters, at most %zu): nothing was cut, "
+                            "shorten it", n, size - 1);
     memcpy(dst, value, n + 1);
     return CP_OK;
 }
@@ -498,6 +569,7 @@ typedef struct cio_reader {
     cio_list base;
     cio_scenario *scen;
     size_t n_scen, cap_scen;
+    cio_names names; /* the scenarios by name */
     int base_name_line;
 
     cp_status st;
@@ -575,11 +647,11 @@ static int cio_section_line(cio_reader *r, const char *line)
         if (strlen(sn) >= CP_NAME_MAX)
             return cio_fail(r, CP_ERR_INPUT, "scenario name \"%s\" is longer than %d bytes",
                             sn, CP_NAME_MAX - 1);
-        for (size_t i = 0; i < r->n_scen; i++)
-            if (strcmp(r->scen[i].name, sn) == 0)
-                return cio_fail(r, CP_ERR_INPUT,
-                                "duplicate scenario '%s' (first defined at line %d)", sn,
-                                r->scen[i].line);
+        size_t dup = cio_names_find(&r->names, r->scen, sn);
+        if (dup != SIZE_MAX)
+            return cio_fail(r, CP_ERR_INPUT,
+                            "duplicate scenario '%s' (first defined at line %d)", sn,
+                            r->scen[dup].line);
         if (r->n_scen == r->cap_scen) {
             size_t cap = r->cap_scen ? 2 * r->cap_scen : 8;
             cio_scenario *ns = realloc(r->scen, cap * sizeof *ns);
@@ -592,6 +664,8 @@ static int cio_section_line(cio_reader *r, const char *line)
         memset(s, 0, sizeof *s);
         snprintf(s->name, sizeof s->name, "%s", sn);
         s->line = r->lineno;
+        if (cio_names_add(&r->names, r->scen, r->n_scen) != 0)
+            return cio_fail(r, CP_ERR_NOMEM, "out of memory");
         r->cur_scen = r->n_scen++;
         r->in_scenario = 1;
         snprintf(r->section, sizeof r->section, "scenario %s", sn);
@@ -895,13 +969,29 @@ static int cio_takes(const cio_source *src, const cio_assign *a)
     return 1;
 }
 
+/* A --set argument as messages quote it: whole up to 80 bytes, else its
+ * start and its length, so that a long value cannot push the message's
+ * point out of the message. */
+static const char *cio_set_quote(const char *s, char *buf, size_t n)
+{
+    size_t len = strlen(s);
+    if (len <= 80)
+        snprintf(buf, n, "%s", s);
+    else
+        snprintf(buf, n, "%.60s... (%zu characters)", s, len);
+    return buf;
+}
+
 static cp_status cio_where(cp_error *err, const char *path, const cio_assign *a)
 {
     char full[64];
     cio_key_full(a->key, full, sizeof full);
     if (a->line > 0)
         return cp_error_prefix(err, "%s:%d: %s: ", path, a->line, full);
-    return cp_error_prefix(err, "--set '%s': ", a->cli);
+    char q[128];
+    if (strlen(a->cli) <= 80) /* the quote shows the key */
+        return cp_error_prefix(err, "--set '%s': ", a->cli);
+    return cp_error_prefix(err, "--set '%s': %s: ", cio_set_quote(a->cli, q, sizeof q), full);
 }
 
 /* "file:line: " for a file line, "--set: " for the command line (-1). */
@@ -977,23 +1067,44 @@ static void cio_prior_text(const cp_case *c, const cio_key *k, const cio_source 
     }
 }
 
+/* Text for a report's list of overrides: whole when it fits, else cut at a
+ * character boundary with "..." so that a reader sees it was shortened. */
+static void cio_copy_shown(char *dst, size_t n, const char *src)
+{
+    size_t len = strlen(src);
+    if (len < n) {
+        memcpy(dst, src, len + 1);
+        return;
+    }
+    size_t k = n - 4;
+    while (k > 0 && ((unsigned char)src[k] & 0xC0) == 0x80)
+        k--; /* not inside a UTF-8 sequence */
+    memcpy(dst, src, k);
+    memcpy(dst + k, "...", 4);
+}
+
 /* Record an override of case ci in cs (and in the case's overridden list). */
 static cp_status cio_note_override(cp_caseset *cs, size_t ci, cp_case *c, const cio_key *k,
                                    const cio_assign *a, const char *replaced, cp_error *err)
 {
     if (!cs)
         return CP_OK;
-    cp_override *no = realloc(cs->overrides, (cs->n_overrides + 1) * sizeof *no);
-    if (!no)
-        return cp_error_set(err, CP_ERR_NOMEM, "out of memory recording the overrides");
-    cs->overrides = no;
-    cp_override *o = &no[cs->n_overrides++];
+    /* The array holds the next power of two of n_overrides entries: it
+     * doubles when n reaches one, so that n overrides cost O(n). */
+    size_t n = cs->n_overrides;
+    if (n == 0 || (n & (n - 1)) == 0) {
+        cp_override *no = realloc(cs->overrides, (n ? 2 * n : 1) * sizeof *no);
+        if (!no)
+            return cp_error_set(err, CP_ERR_NOMEM, "out of memory recording the overrides");
+        cs->overrides = no;
+    }
+    cp_override *o = &cs->overrides[cs->n_overrides++];
     memset(o, 0, sizeof *o);
     o->case_index = ci;
     cio_key_full(k, o->key, sizeof o->key);
     snprintf(o->scope, sizeof o->scope, "%s", a->scope);
-    snprintf(o->value, sizeof o->value, "%s", a->value);
-    snprintf(o->replaced, sizeof o->replaced, "%s", replaced);
+    cio_copy_shown(o->value, sizeof o->value, a->value);
+    cio_copy_shown(o->replaced, sizeof o->replaced, replaced);
     if (!strstr(c->overridden, o->key)) {
         size_t l = strlen(c->overridden);
         snprintf(c->overridden + l, sizeof c->overridden - l, "%s%s", l ? ", " : "", o->key);
@@ -1066,17 +1177,19 @@ static cp_status cio_build(cp_case *c, int from_file, const char *path, const ci
 static cp_status cio_parse_sets(cio_list *l, const char *const *sets, size_t n, cp_error *err)
 {
     for (size_t i = 0; i < n; i++) {
-        const char *s = sets[i];
-        const char *eq = s ? strchr(s, '=') : NULL;
+        const char *s0 = sets[i];
+        const char *eq = s0 ? strchr(s0, '=') : NULL;
+        char s[128];
+        cio_set_quote(s0 ? s0 : "", s, sizeof s);
         if (!eq)
             return cp_error_set(err, CP_ERR_INPUT,
                                 "--set '%s': expected section.key=value (e.g. struck.brake=0.35)",
-                                s ? s : "");
+                                s);
         char key[160];
-        size_t kn = (size_t)(eq - s);
+        size_t kn = (size_t)(eq - s0);
         if (kn >= sizeof key)
             return cp_error_set(err, CP_ERR_INPUT, "--set '%s': key too long", s);
-        memcpy(key, s, kn);
+        memcpy(key, s0, kn);
         key[kn] = '\0';
         cio_trim(key);
         char scope[CP_NAME_MAX] = "";
@@ -1109,10 +1222,19 @@ static cp_status cio_parse_sets(cio_list *l, const char *const *sets, size_t n, 
             return cp_error_set(err, CP_ERR_INPUT, "--set '%s': unknown key '%s'%s", s, kp,
                                 cio_suggest_text(&sg, hint, sizeof hint));
         }
-        char value[1024];
-        snprintf(value, sizeof value, "%s", eq + 1);
+        /* The value whole, never cut: a field too small for it says so when
+         * it is set, naming the key and its limit (cio_set_string). */
+        size_t vn = strlen(eq + 1);
+        if (vn > CIO_SET_VALUE_MAX)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "--set '%s': the value of %s is %zu characters long; a value "
+                                "may have at most %d", s, kp, vn, CIO_SET_VALUE_MAX);
+        char *value = strdup(eq + 1);
+        if (!value)
+            return cp_error_set(err, CP_ERR_NOMEM, "out of memory");
         cio_trim(value);
-        cp_status st = cio_list_add(l, k, value, 0, s, err);
+        cp_status st = cio_list_add(l, k, value, 0, s0, err);
+        free(value);
         if (st != CP_OK)
             return st;
         snprintf(l->v[l->n - 1].scope, sizeof l->v[l->n - 1].scope, "%s", scope);
@@ -1128,26 +1250,23 @@ static void cio_reader_free(cio_reader *r)
     free(r->scen);
     r->scen = NULL;
     r->n_scen = 0;
+    cio_names_free(&r->names);
 }
 
-static cp_status cio_read(cio_reader *r, const char *path, cp_error *err)
+/* Parse case text data[0..len) (NUL-terminated at len) named path in
+ * messages; data stays the caller's. */
+static cp_status cio_parse_text(cio_reader *r, const char *path, const char *data, size_t len,
+                                cp_error *err)
 {
-    char *data = NULL;
-    size_t len = 0;
-    cp_status st = cp_read_file(path, &data, &len, err);
-    if (st != CP_OK)
-        return st;
-    if (memchr(data, '\0', len)) {
-        free(data);
+    if (memchr(data, '\0', len))
         return cp_error_set(err, CP_ERR_INPUT, "%s: not a text file (contains NUL bytes)", path);
-    }
     r->path = path;
     r->buf = data;
     r->len = len;
     r->err = err;
     r->st = CP_OK;
     int rc = ini_parse_stream(cio_read_line, r, cio_handler, r);
-    st = r->st;
+    cp_status st = r->st;
     if (rc > 0 && (st == CP_OK || rc < r->err_line)) {
         /* A line inih could not read: no '=' or ':', or a broken header. */
         char text[160];
@@ -1158,8 +1277,19 @@ static cp_status cio_read(cio_reader *r, const char *path, cp_error *err)
     } else if (rc < 0 && st == CP_OK) {
         st = cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory reading the case", path);
     }
-    free(data);
     r->buf = NULL;
+    return st;
+}
+
+static cp_status cio_read(cio_reader *r, const char *path, cp_error *err)
+{
+    char *data = NULL;
+    size_t len = 0;
+    cp_status st = cp_read_file_max(path, CP_INPUT_MAX_BYTES, &data, &len, err);
+    if (st != CP_OK)
+        return st;
+    st = cio_parse_text(r, path, data, len, err);
+    free(data);
     return st;
 }
 
@@ -1172,8 +1302,51 @@ static const char *cio_base_name(const cio_list *base)
     return name;
 }
 
+/* "base, s1, s2, ..." for a message: the first names up to about 400
+ * bytes, then how many more there are. */
+static void cio_names_text(const char *base_name, const cio_reader *r, char *buf, size_t n)
+{
+    int off = snprintf(buf, n, "%s", base_name);
+    size_t k = 0;
+    for (; k < r->n_scen && off > 0 && (size_t)off + CP_NAME_MAX + 32 < n && off < 400; k++)
+        off += snprintf(buf + off, n - (size_t)off, ", %s", r->scen[k].name);
+    if (k < r->n_scen && off > 0 && (size_t)off < n)
+        snprintf(buf + off, n - (size_t)off, " and %zu more", r->n_scen - k);
+}
+
 cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *sets,
                           size_t n_sets, cp_error *err)
+{
+    return cp_caseset_load_select(out, path, sets, n_sets, NULL, err);
+}
+
+static cp_status cio_load(cp_caseset *out, const char *path, const char *text, size_t text_len,
+                          const char *const *sets, size_t n_sets, const char *select,
+                          cp_error *err);
+
+cp_status cp_caseset_load_select(cp_caseset *out, const char *path, const char *const *sets,
+                                 size_t n_sets, const char *select, cp_error *err)
+{
+    return cio_load(out, path, NULL, 0, sets, n_sets, select, err);
+}
+
+cp_status cp_caseset_load_text(cp_caseset *out, const char *name, const char *text, size_t len,
+                               const char *const *sets, size_t n_sets, const char *select,
+                               cp_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (!name || !text || text[len] != '\0')
+        return cp_error_set(err, CP_ERR_INPUT, "case text: expected a name and text ending "
+                                               "in a NUL byte");
+    if (len > CP_INPUT_MAX_BYTES)
+        return cp_error_set(err, CP_ERR_INPUT, "%s: case text of %zu bytes is larger than "
+                                               "%zu MiB", name, len, CP_INPUT_MAX_BYTES >> 20);
+    return cio_load(out, name, text, len, sets, n_sets, select, err);
+}
+
+static cp_status cio_load(cp_caseset *out, const char *path, const char *text, size_t text_len,
+                          const char *const *sets, size_t n_sets, const char *select,
+                          cp_error *err)
 {
     memset(out, 0, sizeof *out);
     cio_list cli;
@@ -1182,7 +1355,7 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
     memset(&r, 0, sizeof r);
     cp_status st = cio_parse_sets(&cli, sets, n_sets, err);
     if (st == CP_OK && path)
-        st = cio_read(&r, path, err);
+        st = text ? cio_parse_text(&r, path, text, text_len, err) : cio_read(&r, path, err);
     const char *src_name = path ? path : "(built-in default)";
     const char *base_name = path ? cio_base_name(&r.base) : "base";
 
@@ -1195,22 +1368,30 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
     for (size_t i = 0; st == CP_OK && i < cli.n; i++) {
         if (!cli.v[i].scope[0] || strcmp(cli.v[i].scope, base_name) == 0)
             continue;
-        size_t j;
-        for (j = 0; j < r.n_scen; j++)
-            if (strcmp(r.scen[j].name, cli.v[i].scope) == 0)
-                break;
-        if (j == r.n_scen) {
+        if (cio_names_find(&r.names, r.scen, cli.v[i].scope) == SIZE_MAX) {
             char names[512];
-            int off = snprintf(names, sizeof names, "%s", base_name);
-            for (size_t k = 0; k < r.n_scen && off > 0 && (size_t)off < sizeof names; k++)
-                off += snprintf(names + off, sizeof names - (size_t)off, ", %s", r.scen[k].name);
+            cio_names_text(base_name, &r, names, sizeof names);
+            char q[128];
             st = cp_error_set(err, CP_ERR_INPUT, "--set '%s': no case named '%s' in %s (cases: %s)",
-                              cli.v[i].cli, cli.v[i].scope, src_name, names);
+                              cio_set_quote(cli.v[i].cli, q, sizeof q), cli.v[i].scope, src_name,
+                              names);
         }
     }
 
+    /* Which scenarios to build: all, or one (SIZE_MAX: the base alone). */
+    int all = !select || strcmp(select, "all") == 0;
+    size_t only = SIZE_MAX;
+    if (st == CP_OK && !all && select[0] && strcmp(select, base_name) != 0) {
+        only = cio_names_find(&r.names, r.scen, select);
+        if (only == SIZE_MAX) {
+            char names[512];
+            cio_names_text(base_name, &r, names, sizeof names);
+            st = cp_error_set(err, CP_ERR_INPUT, "%s: no scenario named '%s' (scenarios: %s, "
+                              "or all)", src_name, select, names);
+        }
+    }
     if (st == CP_OK) {
-        out->n = 1 + r.n_scen;
+        out->n = all ? 1 + r.n_scen : only == SIZE_MAX ? 1 : 2;
         out->cases = calloc(out->n, sizeof *out->cases);
         if (!out->cases)
             st = cp_error_set(err, CP_ERR_NOMEM, "out of memory");
@@ -1225,13 +1406,13 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
                 cp_error_prefix(err, "%s: case '%s': ", src_name, c->name);
         }
     }
-    for (size_t i = 0; st == CP_OK && i < r.n_scen; i++) {
-        const cio_scenario *s = &r.scen[i];
+    for (size_t j = 1; st == CP_OK && j < out->n; j++) {
+        const cio_scenario *s = &r.scen[all ? j - 1 : only];
         cio_source src[3] = {{&r.base, 1, s->inherit, NULL},
                              {&s->sets, 0, 0, NULL},
                              {&cli, 0, 0, s->name}};
-        cp_case *c = &out->cases[1 + i];
-        st = cio_build(c, 1, path, src, 3, out, 1 + i, err);
+        cp_case *c = &out->cases[j];
+        st = cio_build(c, 1, path, src, 3, out, j, err);
         if (st == CP_OK) {
             snprintf(c->name, sizeof c->name, "%s", s->name);
             if ((st = cp_case_validate(c, err)) != CP_OK)
