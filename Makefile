@@ -28,10 +28,10 @@ CPPFLAGS += -Iinclude -Isrc -D_XOPEN_SOURCE=700 \
             -DCP_DATA_DIR=\"$(CURDIR)\"
 PKG_CFLAGS = $(shell pkg-config --cflags cairo freetype2 libpng 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs cairo freetype2 libpng 2>/dev/null)
-CFLAGS  += $(CSTD) $(WARN) $(OPT) $(PKG_CFLAGS) $(EXTRA_CFLAGS)
+CFLAGS  += $(CSTD) $(WARN) $(OPT) -pthread $(PKG_CFLAGS) $(EXTRA_CFLAGS)
 LDLIBS  += -lsundials_arkode -lsundials_nvecserial -linih -ljansson -lhpdf \
-           $(PKG_LIBS) -lcrypto -lm
-LDFLAGS += $(EXTRA_LDFLAGS)
+           $(PKG_LIBS) -lgsl -lgslcblas -lcrypto -lm
+LDFLAGS += -pthread $(EXTRA_LDFLAGS)
 
 # One archive per layer, so a layer's tests link only what they use.
 LAYERS  := engine io plot report

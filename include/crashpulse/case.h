@@ -24,6 +24,8 @@
 #include <stddef.h>
 #define CP_INPUT_WARN_N 4
 #define CP_INPUT_WARN_MAX 240
+/* Size of a case's [uncertainty] assignments (cp_case.uncertainty). */
+#define CP_UNCERTAINTY_MAX 4096
 
 /* g used when a case does not set one. */
 #define CP_G_STANDARD 9.80665
@@ -124,6 +126,12 @@ typedef struct cp_case {
      * say), passed on to the analysis's warnings. */
     int n_input_warnings;
     char input_warnings[CP_INPUT_WARN_N][CP_INPUT_WARN_MAX];
+    /* The [uncertainty] assignments that apply to this case, as lines
+     * "LINE<TAB>KEY<TAB>VALUE\n" (LINE 0 for the command line), in the order
+     * given; "" for none. Read them with cp_unc_parse_case (uncparse.h). A
+     * scenario inherits the base's, and a scenario or --set that gives a
+     * key a plain value takes that key's distribution away. */
+    char uncertainty[CP_UNCERTAINTY_MAX];
 } cp_case;
 
 /* The paper's test without braking: struck 1287 kg at rest, striking 1637 kg

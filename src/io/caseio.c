@@ -33,6 +33,7 @@
 #include <string.h>
 
 #include "crashpulse/fileio.h"
+#include "crashpulse/uncparse.h"
 #include "crashpulse/units.h"
 
 /* ---- the keys ------------------------------------------------------------ */
@@ -48,7 +49,9 @@ typedef enum cio_kind {
     CIO_WEIGHT,  /* vehicle mass given as a weight only */
     CIO_LONG,    /* long integer */
     CIO_INTEGRATOR,
-    CIO_PUBNOTE  /* [paper] KEY.note: explanation of a difference (name = KEY.note) */
+    CIO_PUBNOTE, /* [paper] KEY.note: explanation of a difference (name = KEY.note) */
+    CIO_UNC      /* [uncertainty] KEY = distribution: one entry for every KEY, the
+                  * assignment's value is "KEY<TAB>TEXT" (uncparse.h reads them) */
 } cio_kind;
 
 typedef struct cio_key {
@@ -131,12 +134,13 @@ static const cio_key cio_keys[] = {
     {"sim", "integrator", CIO_INTEGRATOR, CP_DIM_NONE, OFF(sim.integrator), 0},
     {"sim", "rkg_step", CIO_NUM, CP_DIM_TIME, OFF(sim.rkg_step), 0},
     {"sim", "rest_speed", CIO_NUM, CP_DIM_SPEED, OFF(sim.rest_speed), 0},
+    {"uncertainty", "*", CIO_UNC, CP_DIM_NONE, OFF(uncertainty), SZ(uncertainty)},
 };
 #define CIO_NKEYS (sizeof cio_keys / sizeof cio_keys[0])
 
 static const char *const cio_sections[] = {
     "case", "struck", "striking", "contact", "linear", "momentum", "experiment", "paper", "sim",
-    "report",
+    "report", "uncertainty",
 };
 #define CIO_NSECTIONS (sizeof cio_sections / sizeof cio_sections[0])
 
@@ -157,8 +161,81 @@ static void cio_key_full(const cio_key *k, char *buf, size_t n)
         snprintf(buf, n, "%s", k->name);
 }
 
+/* ---- [uncertainty] assignments ------------------------------------------- */
+
+/* The value of an [uncertainty] assignment, "KEY<TAB>TEXT", into out.
+ * 0 when it does not fit or holds a tab. */
+static int cio_unc_value(const char *key, const char *text, char *out, size_t n)
+{
+    if (strchr(key, '\t') || strchr(text, '\t'))
+        return 0;
+    int w = snprintf(out, n, "%s\t%s", key, text);
+    return w > 0 && (size_t)w < n;
+}
+
+/* Length of the KEY part of such a value. */
+static size_t cio_unc_keylen(const char *v)
+{
+    const char *t = strchr(v, '\t');
+    return t ? (size_t)(t - v) : strlen(v);
+}
+
+/* The full name of an assignment's key: "struck.brake", or
+ * "uncertainty.striking.speed" for an [uncertainty] one. */
+static void cio_assign_key(const cio_key *k, const char *value, char *buf, size_t n)
+{
+    if (k->kind == CIO_UNC)
+        snprintf(buf, n, "uncertainty.%.*s", (int)cio_unc_keylen(value), value);
+    else if (k->section[0])
+        snprintf(buf, n, "%s.%s", k->section, k->name);
+    else
+        snprintf(buf, n, "%s", k->name);
+}
+
+/* Put entry (a whole "LINE<TAB>KEY<TAB>TEXT\n" line) into a case's text:
+ * in place of the line of the same KEY (length kl), else at the end; or,
+ * with entry NULL, remove that line. Returns 0 when the text is full. */
+static int cio_unc_put(char *text, size_t size, const char *key, size_t kl, const char *entry)
+{
+    char out[CP_UNCERTAINTY_MAX];
+    size_t o = 0, el = entry ? strlen(entry) : 0;
+    int placed = 0;
+    for (const char *l = text; *l;) {
+        const char *nl = strchr(l, '\n');
+        size_t len = nl ? (size_t)(nl - l) + 1 : strlen(l);
+        const char *t1 = memchr(l, '\t', len);
+        const char *t2 = t1 ? memchr(t1 + 1, '\t', len - (size_t)(t1 + 1 - l)) : NULL;
+        int same = t1 && t2 && (size_t)(t2 - t1 - 1) == kl && strncmp(t1 + 1, key, kl) == 0;
+        const char *src = l;
+        size_t sl = len;
+        if (same) {
+            src = entry;
+            sl = placed ? 0 : el;
+            placed = 1;
+        }
+        if (o + sl >= sizeof out || o + sl >= size)
+            return 0;
+        if (sl)
+            memcpy(out + o, src, sl);
+        o += sl;
+        l += len;
+    }
+    if (entry && !placed) {
+        if (o + el >= sizeof out || o + el >= size)
+            return 0;
+        memcpy(out + o, entry, el);
+        o += el;
+    }
+    out[o] = '\0';
+    memcpy(text, out, o + 1);
+    return 1;
+}
+
 static const cio_key *cio_find_key(const char *section, const char *name)
 {
+    for (size_t i = 0; i < CIO_NKEYS; i++)
+        if (cio_keys[i].kind == CIO_UNC && strcmp(section, cio_keys[i].section) == 0)
+            return name[0] ? &cio_keys[i] : NULL;
     for (size_t i = 0; i < CIO_NKEYS; i++)
         if (strcmp(cio_keys[i].section, section) == 0 && strcmp(cio_keys[i].name, name) == 0)
             return &cio_keys[i];
@@ -447,6 +524,20 @@ static cp_status cio_set(cp_case *c, const cio_key *k, const char *value, cio_tr
                                 CP_NOTES_MAX - 1);
         break;
     }
+    case CIO_UNC: {
+        size_t kl = cio_unc_keylen(value);
+        const char *text = value[kl] ? value + kl + 1 : "";
+        char entry[1400];
+        int w = snprintf(entry, sizeof entry, "%d\t%.*s\t%s\n", line > 0 ? line : 0, (int)kl,
+                         value, text);
+        if (w < 0 || (size_t)w >= sizeof entry)
+            return cp_error_set(err, CP_ERR_INPUT, "distribution text too long");
+        if (!cio_unc_put(c->uncertainty, sizeof c->uncertainty, value, kl, entry))
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "the [uncertainty] entries of a case exceed %d characters",
+                                CP_UNCERTAINTY_MAX - 1);
+        break;
+    }
     case CIO_INTEGRATOR: {
         cp_integrator in;
         if (strcmp(value, "arkode") == 0)
@@ -638,7 +729,8 @@ static int cio_section_line(cio_reader *r, const char *line)
     cio_suggest_text(&s, hint, sizeof hint);
     return cio_fail(r, CP_ERR_INPUT,
                     "unknown section [%s]%s (sections: case, struck, striking, contact, "
-                    "linear, momentum, experiment, paper, sim, scenario NAME)",
+                    "linear, momentum, experiment, paper, sim, report, uncertainty, "
+                    "scenario NAME)",
                     name, hint);
 }
 
@@ -762,10 +854,14 @@ static void cio_strip_hash_comment(char *v)
 static int cio_add(cio_reader *r, cio_list *l, const cio_key *k, const char *value)
 {
     /* One value per key (and one of mass or weight) per section. */
-    char full[64];
-    cio_key_full(k, full, sizeof full);
+    char full[160];
+    cio_assign_key(k, value, full, sizeof full);
     for (size_t i = 0; i < l->n; i++) {
         const cio_key *o = l->v[i].key;
+        if (o == k && k->kind == CIO_UNC &&
+            (cio_unc_keylen(value) != cio_unc_keylen(l->v[i].value) ||
+             strncmp(value, l->v[i].value, cio_unc_keylen(value)) != 0))
+            continue; /* another key of [uncertainty] */
         if (o == k || (cio_is_mass_key(k) && cio_is_mass_key(o) && o->off == k->off)) {
             char ofull[64];
             cio_key_full(o, ofull, sizeof ofull);
@@ -865,6 +961,13 @@ static int cio_handler(void *user, const char *section, const char *name, const 
                 r->cont_ok = 1; /* text: may go on on indented lines */
             else
                 cio_strip_hash_comment(v);
+            if (k->kind == CIO_UNC) {
+                char uv[1100];
+                if (!cio_unc_value(name + strlen("uncertainty."), v, uv, sizeof uv))
+                    return cio_fail(r, CP_ERR_INPUT, "%s: expected a distribution without tabs "
+                                    "of at most 1000 characters", name);
+                return cio_add(r, &s->sets, k, uv);
+            }
         }
         return cio_add(r, &s->sets, k, v);
     }
@@ -877,6 +980,13 @@ static int cio_handler(void *user, const char *section, const char *name, const 
         cio_strip_hash_comment(v);
     if (k->kind == CIO_NAME)
         r->base_name_line = r->lineno;
+    if (k->kind == CIO_UNC) {
+        char uv[1100];
+        if (!cio_unc_value(name, v, uv, sizeof uv))
+            return cio_fail(r, CP_ERR_INPUT, "uncertainty.%s: expected a distribution without "
+                            "tabs of at most 1000 characters", name);
+        return cio_add(r, &r->base, k, uv);
+    }
     return cio_add(r, &r->base, k, v);
 }
 
@@ -923,8 +1033,8 @@ static int cio_takes(const cio_source *src, const cio_assign *a)
 
 static cp_status cio_where(cp_error *err, const char *path, const cio_assign *a)
 {
-    char full[64];
-    cio_key_full(a->key, full, sizeof full);
+    char full[160];
+    cio_assign_key(a->key, a->value, full, sizeof full);
     if (a->line > 0)
         return cp_error_prefix(err, "%s:%d: %s: ", path, a->line, full);
     return cp_error_prefix(err, "--set '%s': ", a->cli);
@@ -960,15 +1070,21 @@ static void cio_prior_text(const cp_case *c, const cio_key *k, const cio_source 
                            size_t s_end, size_t i_end, char *buf, size_t n)
 {
     const char *last = NULL;
+    const char *want = src[s_end].list->v[i_end].value;
     for (size_t s = 0; s <= s_end; s++)
         for (size_t i = 0; i < src[s].list->n && (s < s_end || i < i_end); i++) {
             const cio_assign *a = &src[s].list->v[i];
             int same = a->key == k || (cio_is_mass_key(a->key) && cio_is_mass_key(k) &&
                                        a->key->off == k->off);
+            if (same && k->kind == CIO_UNC)
+                same = cio_unc_keylen(a->value) == cio_unc_keylen(want) &&
+                       strncmp(a->value, want, cio_unc_keylen(want)) == 0;
             if (same && cio_takes(&src[s], a))
                 last = a->value;
         }
     if (last) {
+        if (k->kind == CIO_UNC)
+            last += cio_unc_keylen(last) + (last[cio_unc_keylen(last)] ? 1 : 0);
         snprintf(buf, n, "%s", last);
         return;
     }
@@ -994,7 +1110,8 @@ static void cio_prior_text(const cp_case *c, const cio_key *k, const cio_source 
         break;
     }
     case CIO_INTEGRATOR: snprintf(buf, n, "default"); break;
-    case CIO_PUBNOTE: snprintf(buf, n, "not set"); break;
+    case CIO_PUBNOTE:
+    case CIO_UNC: snprintf(buf, n, "not set"); break;
     case CIO_G: snprintf(buf, n, "default %.6g m/s^2", c->g); break;
     default:
         memcpy(&v, field, sizeof v);
@@ -1016,9 +1133,13 @@ static cp_status cio_note_override(cp_caseset *cs, size_t ci, cp_case *c, const 
     cp_override *o = &no[cs->n_overrides++];
     memset(o, 0, sizeof *o);
     o->case_index = ci;
-    cio_key_full(k, o->key, sizeof o->key);
+    cio_assign_key(k, a->value, o->key, sizeof o->key);
     snprintf(o->scope, sizeof o->scope, "%s", a->scope);
-    snprintf(o->value, sizeof o->value, "%s", a->value);
+    if (k->kind == CIO_UNC)
+        snprintf(o->value, sizeof o->value, "%s", a->value + cio_unc_keylen(a->value) +
+                 (a->value[cio_unc_keylen(a->value)] ? 1 : 0));
+    else
+        snprintf(o->value, sizeof o->value, "%s", a->value);
     snprintf(o->replaced, sizeof o->replaced, "%s", replaced);
     if (!strstr(c->overridden, o->key)) {
         size_t l = strlen(c->overridden);
@@ -1039,7 +1160,26 @@ static cp_status cio_build(cp_case *c, int from_file, const char *path, const ci
     cp_status st;
     /* Pass 1: g, wherever it is set; pass 2: everything else with that g. */
     for (int pass = 0; pass < 2; pass++)
-        for (size_t s = 0; s < n_src; s++)
+        for (size_t s = 0; s < n_src; s++) {
+            /* A scenario or --set that gives a key a value makes it certain
+             * there: the distribution it had from an earlier place goes. */
+            for (size_t i = 0; pass == 1 && s > 0 && i < src[s].list->n; i++) {
+                const cio_assign *a = &src[s].list->v[i];
+                if (a->key->kind == CIO_UNC || a->key->kind == CIO_G || !cio_takes(&src[s], a))
+                    continue;
+                const char *names[2] = {NULL, NULL};
+                char full[64], other[64];
+                cio_key_full(a->key, full, sizeof full);
+                names[0] = full;
+                if (cio_is_mass_key(a->key)) {
+                    snprintf(other, sizeof other, "%s.%s", a->key->section,
+                             a->key->kind == CIO_MASS ? "weight" : "mass");
+                    names[1] = other;
+                }
+                for (int m = 0; m < 2 && names[m]; m++)
+                    cio_unc_put(c->uncertainty, sizeof c->uncertainty, names[m],
+                                strlen(names[m]), NULL);
+            }
             for (size_t i = 0; i < src[s].list->n; i++) {
                 const cio_assign *a = &src[s].list->v[i];
                 if ((a->key->kind == CIO_G) != (pass == 0) || !cio_takes(&src[s], a))
@@ -1053,6 +1193,7 @@ static cp_status cio_build(cp_case *c, int from_file, const char *path, const ci
                     (st = cio_note_override(cs, ci, c, a->key, a, replaced, err)) != CP_OK)
                     return st;
             }
+        }
     if (from_file) {
         static const struct { unsigned bit; const char *key, *what; } need[] = {
             {CIO_GIVEN_M1, "struck.mass", "the struck car's mass (kg, lb) or weight (N, kN, lbf)"},
@@ -1138,6 +1279,13 @@ static cp_status cio_parse_sets(cio_list *l, const char *const *sets, size_t n, 
         char value[1024];
         snprintf(value, sizeof value, "%s", eq + 1);
         cio_trim(value);
+        if (k->kind == CIO_UNC) {
+            char uv[1100];
+            if (!cio_unc_value(kp + strlen("uncertainty."), value, uv, sizeof uv))
+                return cp_error_set(err, CP_ERR_INPUT, "--set '%s': expected a distribution "
+                                    "without tabs of at most 1000 characters", s);
+            snprintf(value, sizeof value, "%s", uv);
+        }
         cp_status st = cio_list_add(l, k, value, 0, s, err);
         if (st != CP_OK)
             return st;
@@ -1247,8 +1395,11 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
         if (st == CP_OK) {
             cp_case *c = &out->cases[0];
             snprintf(c->name, sizeof c->name, "%s", base_name);
+            cp_unc_spec u;
             if ((st = cp_case_validate(c, err)) != CP_OK)
                 cp_error_prefix(err, "%s: case '%s': ", src_name, c->name);
+            else
+                st = cp_unc_parse_case(c, src_name, &u, err);
         }
     }
     for (size_t i = 0; st == CP_OK && i < r.n_scen; i++) {
@@ -1260,8 +1411,11 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
         st = cio_build(c, 1, path, src, 3, out, 1 + i, err);
         if (st == CP_OK) {
             snprintf(c->name, sizeof c->name, "%s", s->name);
+            cp_unc_spec u;
             if ((st = cp_case_validate(c, err)) != CP_OK)
                 cp_error_prefix(err, "%s: scenario '%s' (line %d): ", src_name, s->name, s->line);
+            else if ((st = cp_unc_parse_case(c, src_name, &u, err)) != CP_OK)
+                cp_error_prefix(err, "scenario '%s': ", s->name);
         }
     }
     if (st == CP_OK)
@@ -1363,6 +1517,20 @@ cp_status cp_case_canonical(const cp_case *c, char **out, size_t *len_out, cp_er
         case CIO_INTEGRATOR:
             bad |= cio_canon_append(&buf, &len, &cap, "%s = %s\n", full,
                                     c->sim.integrator == CP_INTEGRATOR_RKG ? "rkg" : "arkode");
+            break;
+        case CIO_UNC:
+            /* KEY = TEXT of each entry, without the line it came from */
+            for (const char *ul = c->uncertainty; *ul && !bad;) {
+                const char *nl = strchr(ul, '\n');
+                size_t n = nl ? (size_t)(nl - ul) : strlen(ul);
+                const char *t1 = memchr(ul, '\t', n);
+                const char *t2 = t1 ? memchr(t1 + 1, '\t', n - (size_t)(t1 + 1 - ul)) : NULL;
+                if (t2)
+                    bad |= cio_canon_append(&buf, &len, &cap, "uncertainty.%.*s = %.*s\n",
+                                            (int)(t2 - t1 - 1), t1 + 1,
+                                            (int)(n - (size_t)(t2 + 1 - ul)), t2 + 1);
+                ul += n + (nl ? 1 : 0);
+            }
             break;
         default:
             memcpy(&v, field, sizeof v);

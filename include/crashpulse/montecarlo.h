@@ -1,0 +1,175 @@
+/*
+ * crashpulse/montecarlo.h — Monte Carlo over a case's uncertain inputs
+ * (uncertainty.h): every sample is one contact-only nonlinear run (in
+ * target mode first a fit of k, cd to the sample's drawn dt and e), run on
+ * POSIX threads, and the summary of the samples: mean, sd and percentiles
+ * of each output, failures by reason, Spearman rank correlations of inputs
+ * with outputs, optionally first-order Sobol indices (Saltelli), and the
+ * one-at-a-time tornado runs.
+ *
+ *     cp_mc_samples s;
+ *     cp_mc_samples_alloc(&s, u.n, 0, u.samples, 0, &err);   // all samples
+ *     cp_mc_opts o; cp_mc_opts_default(&o); o.threads = 2;
+ *     cp_mc_run(&c, &u, &o, &s, &err);
+ *     cp_mc_summary *sum; cp_mc_summarize(&s, &sum, &err);  ... cp_mc_summary_free(sum);
+ *     cp_mc_samples_free(&s);
+ *
+ * Sample i's inputs depend only on (u.seed, i) and its run on nothing else,
+ * and every sample is written to its own slot: the samples, and so the
+ * summary, are the same bit for bit for any thread count and for any split
+ * of [0, samples) into ranges run apart and joined (cp_mc_samples_join).
+ *
+ * Percentiles are exact: the successful samples of an output are sorted
+ * and the p-th percentile is interpolated linearly between the order
+ * statistics around rank (n - 1) p / 100 (Hyndman and Fan's type 7, the
+ * default of R and NumPy; gsl_stats_quantile_from_sorted_data). Memory:
+ * (inputs + 13 outputs) doubles and 1 byte per sample, plus one sorted
+ * column and the input ranks while summarising: about 150 MB for 10^6
+ * samples of 4 inputs (the Sobol option adds (inputs + 1) x 13 doubles per
+ * sample).
+ */
+#ifndef CRASHPULSE_MONTECARLO_H
+#define CRASHPULSE_MONTECARLO_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "crashpulse/case.h"
+#include "crashpulse/model.h"
+#include "crashpulse/status.h"
+#include "crashpulse/uncertainty.h"
+
+/* The outputs of one sample, SI (names as simulate's JSON). */
+typedef enum cp_mc_out {
+    CP_MC_DV1 = 0,
+    CP_MC_DV1_PEAK,
+    CP_MC_DV2,
+    CP_MC_PEAK_ACCEL1,
+    CP_MC_PEAK_ACCEL2,
+    CP_MC_AVG_ACCEL1,
+    CP_MC_AVG_ACCEL2,
+    CP_MC_DT,
+    CP_MC_E,
+    CP_MC_PEAK_FORCE,
+    CP_MC_MAX_CRUSH,
+    CP_MC_K,  /* the run's contact law: drawn or fitted (target mode) */
+    CP_MC_CD,
+    CP_MC_NOUT
+} cp_mc_out;
+
+/* "dv1", "dv1_peak", ..., "k", "cd" (static); NULL out of range. */
+const char *cp_mc_out_name(int o);
+/* The output named name, or -1. */
+int cp_mc_out_find(const char *name);
+
+/* Why a sample has no result. */
+typedef enum cp_mc_fail {
+    CP_MC_OK = 0,
+    CP_MC_FAIL_INPUT,       /* the drawn inputs are outside the model (v2 <= v1, m <= 0, ...) */
+    CP_MC_FAIL_UNREACHABLE, /* target mode: no k, cd > 0 give the drawn dt and e */
+    CP_MC_FAIL_SOLVER,      /* the integrator failed (step limit, ...) */
+    CP_MC_FAIL_OTHER,       /* out of memory or another failure inside */
+    CP_MC_FAIL_COUNT
+} cp_mc_fail;
+
+/* "invalid_input", "fit_unreachable", "solver", "other" (static). */
+const char *cp_mc_fail_name(int f);
+/* A phrase for a reader: "drawn inputs outside the model's range ..." (static). */
+const char *cp_mc_fail_text(int f);
+
+/* Samples first .. first + count - 1 of a run. The arrays are owned. */
+typedef struct cp_mc_samples {
+    size_t n_in;          /* inputs per sample (cp_unc_spec.n) */
+    uint64_t first;
+    size_t count;
+    int sobol;            /* the Saltelli runs are held too */
+    double *in;           /* count x n_in, drawn inputs (SI) */
+    double *out;          /* count x CP_MC_NOUT; NAN where the sample failed */
+    unsigned char *fail;  /* count, cp_mc_fail */
+    /* Sobol only: count x (n_in + 1) x CP_MC_NOUT, the outputs of the
+     * sample's B row, then of A with column i from B for each i; sob_fail
+     * is nonzero when any of those runs failed. */
+    double *sob;
+    unsigned char *sob_fail;
+} cp_mc_samples;
+
+cp_status cp_mc_samples_alloc(cp_mc_samples *s, size_t n_in, uint64_t first, size_t count,
+                              int sobol, cp_error *err);
+void cp_mc_samples_free(cp_mc_samples *s); /* safe on a zeroed struct */
+/* Append b (which must start where a ends, with the same n_in and sobol)
+ * to a; b is left as it was. */
+cp_status cp_mc_samples_join(cp_mc_samples *a, const cp_mc_samples *b, cp_error *err);
+
+typedef struct cp_mc_opts {
+    int threads; /* >= 1 */
+    /* Called from the calling thread about every 0.2 s while samples run
+     * (done of total), and once at the end; NULL for none. */
+    void (*progress)(void *ud, size_t done, size_t total);
+    void *progress_ud;
+} cp_mc_opts;
+
+void cp_mc_opts_default(cp_mc_opts *o); /* 1 thread, no progress */
+
+/* The outputs of case c with inputs x (u's order) put in: one contact-only
+ * run, after a fit of k, cd in target mode. Returns the failure reason
+ * (CP_MC_OK with out[] filled; NAN outputs otherwise). */
+cp_mc_fail cp_mc_eval(cp_solver *s, const cp_case *c, const cp_unc_spec *u, const double *x,
+                      double out[CP_MC_NOUT]);
+
+/* Run the samples s->first .. s->first + s->count - 1 of case c with
+ * o->threads threads (s allocated with cp_mc_samples_alloc for u->n
+ * inputs). Samples that fail are recorded by reason; the call itself fails
+ * only when a thread or solver cannot be created. */
+cp_status cp_mc_run(const cp_case *c, const cp_unc_spec *u, const cp_mc_opts *o,
+                    cp_mc_samples *s, cp_error *err);
+
+/* One-at-a-time sensitivity: every input at its median (base), then each
+ * alone at its 5th and its 95th percentile, the others at their medians. */
+typedef struct cp_mc_tornado {
+    size_t n_in;
+    double in_base[CP_UNC_MAX_INPUTS], in_lo[CP_UNC_MAX_INPUTS], in_hi[CP_UNC_MAX_INPUTS];
+    double base[CP_MC_NOUT];
+    unsigned char base_fail;
+    double lo[CP_UNC_MAX_INPUTS][CP_MC_NOUT], hi[CP_UNC_MAX_INPUTS][CP_MC_NOUT];
+    unsigned char lo_fail[CP_UNC_MAX_INPUTS], hi_fail[CP_UNC_MAX_INPUTS];
+} cp_mc_tornado;
+
+cp_status cp_mc_tornado_run(const cp_case *c, const cp_unc_spec *u, cp_mc_tornado *t,
+                            cp_error *err);
+
+#define CP_MC_NPCT 7
+/* 1, 5, 25, 50, 75, 95, 99 */
+extern const double cp_mc_percentiles[CP_MC_NPCT];
+
+typedef struct cp_mc_stat {
+    size_t n;      /* successful samples */
+    double mean, sd, min, max; /* NAN when n == 0 (sd: when n < 2) */
+    double p[CP_MC_NPCT];
+} cp_mc_stat;
+
+typedef struct cp_mc_summary {
+    size_t total, n_ok;
+    size_t failed[CP_MC_FAIL_COUNT]; /* [CP_MC_OK] unused (0) */
+    size_t n_in;
+    cp_mc_stat out[CP_MC_NOUT];
+    cp_mc_stat in[CP_UNC_MAX_INPUTS]; /* of the successful samples' inputs */
+    /* Spearman's rank correlation of input i with output o over the
+     * successful samples (ties take their mean rank); NAN where either
+     * does not vary. */
+    double spearman[CP_UNC_MAX_INPUTS][CP_MC_NOUT];
+    int have_sobol;
+    size_t sobol_n; /* samples whose d + 2 runs all succeeded */
+    double sobol[CP_UNC_MAX_INPUTS][CP_MC_NOUT]; /* first-order indices */
+} cp_mc_summary;
+
+/* Summarise s (which should hold every sample of the run). *out malloc'd,
+ * free with cp_mc_summary_free. */
+cp_status cp_mc_summarize(const cp_mc_samples *s, cp_mc_summary **out, cp_error *err);
+void cp_mc_summary_free(cp_mc_summary *sum);
+
+/* The successful values of output o of s, sorted ascending, into a
+ * malloc'd array (*n values; caller frees). For plots. */
+cp_status cp_mc_sorted_output(const cp_mc_samples *s, int o, double **vals, size_t *n,
+                              cp_error *err);
+
+#endif

@@ -1,0 +1,594 @@
+/* montecarlo.c — samples of a case's uncertain inputs on POSIX threads, the
+ * one-at-a-time tornado runs, and the summary statistics (montecarlo.h).
+ *
+ * Threads take chunks of sample indices from an atomic counter; each sample
+ * is drawn from its own (seed, index) stream and written to its own slot,
+ * so which thread runs it changes nothing. The summary reads the samples in
+ * index order only, so it is the same for any thread count or split.
+ */
+#include "crashpulse/montecarlo.h"
+
+#include <gsl/gsl_statistics_double.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "crashpulse/fit.h"
+#include "crashpulse/run.h"
+
+#define MC_CHUNK 64
+
+const double cp_mc_percentiles[CP_MC_NPCT] = {1, 5, 25, 50, 75, 95, 99};
+
+static const char *const mc_out_names[CP_MC_NOUT] = {
+    "dv1", "dv1_peak", "dv2", "peak_accel1", "peak_accel2", "avg_accel1", "avg_accel2",
+    "dt",  "e",        "peak_force", "max_crush", "k", "cd",
+};
+
+const char *cp_mc_out_name(int o)
+{
+    return o >= 0 && o < CP_MC_NOUT ? mc_out_names[o] : NULL;
+}
+
+int cp_mc_out_find(const char *name)
+{
+    for (int o = 0; o < CP_MC_NOUT; o++)
+        if (strcmp(mc_out_names[o], name) == 0)
+            return o;
+    return -1;
+}
+
+const char *cp_mc_fail_name(int f)
+{
+    switch (f) {
+    case CP_MC_OK: return "ok";
+    case CP_MC_FAIL_INPUT: return "invalid_input";
+    case CP_MC_FAIL_UNREACHABLE: return "fit_unreachable";
+    case CP_MC_FAIL_SOLVER: return "solver";
+    default: return "other";
+    }
+}
+
+const char *cp_mc_fail_text(int f)
+{
+    switch (f) {
+    case CP_MC_OK: return "no failure";
+    case CP_MC_FAIL_INPUT:
+        return "drawn inputs outside the model's range (the striking car not faster than the "
+               "struck car, a mass, k or cd not positive, a negative drag)";
+    case CP_MC_FAIL_UNREACHABLE:
+        return "a drawn contact duration and restitution that no k, c'd > 0 reach";
+    case CP_MC_FAIL_SOLVER: return "the integrator failed (step limit)";
+    default: return "another failure inside (memory, a result that is not a number)";
+    }
+}
+
+/* ---- samples ------------------------------------------------------------------ */
+
+cp_status cp_mc_samples_alloc(cp_mc_samples *s, size_t n_in, uint64_t first, size_t count,
+                              int sobol, cp_error *err)
+{
+    memset(s, 0, sizeof *s);
+    if (n_in > CP_UNC_MAX_INPUTS)
+        return cp_error_set(err, CP_ERR_INPUT, "at most %d uncertain inputs", CP_UNC_MAX_INPUTS);
+    s->n_in = n_in;
+    s->first = first;
+    s->count = count;
+    s->sobol = sobol;
+    size_t c = count ? count : 1;
+    s->in = malloc(c * (n_in ? n_in : 1) * sizeof *s->in);
+    s->out = malloc(c * CP_MC_NOUT * sizeof *s->out);
+    s->fail = calloc(c, 1);
+    if (sobol) {
+        s->sob = malloc(c * (n_in + 1) * CP_MC_NOUT * sizeof *s->sob);
+        s->sob_fail = calloc(c, 1);
+    }
+    if (!s->in || !s->out || !s->fail || (sobol && (!s->sob || !s->sob_fail))) {
+        cp_mc_samples_free(s);
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory for %zu samples", count);
+    }
+    return CP_OK;
+}
+
+void cp_mc_samples_free(cp_mc_samples *s)
+{
+    if (!s)
+        return;
+    free(s->in);
+    free(s->out);
+    free(s->fail);
+    free(s->sob);
+    free(s->sob_fail);
+    memset(s, 0, sizeof *s);
+}
+
+static void *mc_grow(void *p, size_t n, size_t size, int *bad)
+{
+    void *q = realloc(p, (n ? n : 1) * size);
+    if (!q)
+        *bad = 1;
+    return q ? q : p;
+}
+
+cp_status cp_mc_samples_join(cp_mc_samples *a, const cp_mc_samples *b, cp_error *err)
+{
+    if (a->n_in != b->n_in || a->sobol != b->sobol || b->first != a->first + a->count)
+        return cp_error_set(err, CP_ERR_INPUT, "sample ranges do not join");
+    size_t n = a->count + b->count, ni = a->n_in, ns = (a->n_in + 1) * CP_MC_NOUT;
+    int bad = 0;
+    a->in = mc_grow(a->in, n * (ni ? ni : 1), sizeof *a->in, &bad);
+    a->out = mc_grow(a->out, n * CP_MC_NOUT, sizeof *a->out, &bad);
+    a->fail = mc_grow(a->fail, n, 1, &bad);
+    if (a->sobol) {
+        a->sob = mc_grow(a->sob, n * ns, sizeof *a->sob, &bad);
+        a->sob_fail = mc_grow(a->sob_fail, n, 1, &bad);
+    }
+    if (bad)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory joining samples");
+    memcpy(a->in + a->count * ni, b->in, b->count * ni * sizeof *a->in);
+    memcpy(a->out + a->count * CP_MC_NOUT, b->out, b->count * CP_MC_NOUT * sizeof *a->out);
+    memcpy(a->fail + a->count, b->fail, b->count);
+    if (a->sobol) {
+        memcpy(a->sob + a->count * ns, b->sob, b->count * ns * sizeof *a->sob);
+        memcpy(a->sob_fail + a->count, b->sob_fail, b->count);
+    }
+    a->count = n;
+    return CP_OK;
+}
+
+/* ---- one sample ------------------------------------------------------------------ */
+
+static cp_mc_fail mc_fail_of(cp_status st)
+{
+    switch (st) {
+    case CP_OK: return CP_MC_OK;
+    case CP_ERR_INPUT: return CP_MC_FAIL_INPUT;
+    case CP_ERR_UNREACHABLE: return CP_MC_FAIL_UNREACHABLE;
+    case CP_ERR_SOLVER: return CP_MC_FAIL_SOLVER;
+    default: return CP_MC_FAIL_OTHER;
+    }
+}
+
+static void mc_nan(double out[CP_MC_NOUT])
+{
+    for (int o = 0; o < CP_MC_NOUT; o++)
+        out[o] = (double)NAN;
+}
+
+/* Sample with inputs x on the work case w (changed: its uncertain fields,
+ * and k, cd in target mode), run r reused. */
+static cp_mc_fail mc_eval_work(cp_solver *s, cp_case *w, cp_run *r, const cp_unc_spec *u,
+                               const double *x, double out[CP_MC_NOUT])
+{
+    double dt_t = (double)NAN, e_t = (double)NAN;
+    cp_unc_apply(u, x, w, &dt_t, &e_t);
+    cp_status st;
+    if (u->target_mode) {
+        cp_fit fit;
+        if ((st = cp_fit_solve(s, w, dt_t, e_t, &fit, NULL)) != CP_OK) {
+            mc_nan(out);
+            return mc_fail_of(st);
+        }
+        w->contact.k = fit.k;
+        w->contact.cd = fit.cd;
+    }
+    if ((st = cp_simulate(s, w, CP_SIM_CONTACT_ONLY, r, NULL)) != CP_OK) {
+        mc_nan(out);
+        return mc_fail_of(st);
+    }
+    out[CP_MC_DV1] = r->dv1;
+    out[CP_MC_DV1_PEAK] = r->dv1_peak;
+    out[CP_MC_DV2] = r->dv2;
+    out[CP_MC_PEAK_ACCEL1] = r->peak_accel1;
+    out[CP_MC_PEAK_ACCEL2] = r->peak_accel2;
+    out[CP_MC_AVG_ACCEL1] = r->avg_accel1;
+    out[CP_MC_AVG_ACCEL2] = r->avg_accel2;
+    out[CP_MC_DT] = r->dt;
+    out[CP_MC_E] = r->e;
+    out[CP_MC_PEAK_FORCE] = r->peak_force;
+    out[CP_MC_MAX_CRUSH] = r->max_crush;
+    out[CP_MC_K] = w->contact.k;
+    out[CP_MC_CD] = w->contact.cd;
+    for (int o = 0; o < CP_MC_NOUT; o++)
+        if (!isfinite(out[o])) {
+            mc_nan(out);
+            return CP_MC_FAIL_OTHER;
+        }
+    return CP_MC_OK;
+}
+
+cp_mc_fail cp_mc_eval(cp_solver *s, const cp_case *c, const cp_unc_spec *u, const double *x,
+                      double out[CP_MC_NOUT])
+{
+    cp_case *w = malloc(sizeof *w);
+    if (!w) {
+        mc_nan(out);
+        return CP_MC_FAIL_OTHER;
+    }
+    *w = *c;
+    cp_run r;
+    cp_run_init(&r);
+    cp_mc_fail f = mc_eval_work(s, w, &r, u, x, out);
+    cp_run_free(&r);
+    free(w);
+    return f;
+}
+
+/* ---- threads ------------------------------------------------------------------ */
+
+typedef struct mc_job {
+    const cp_case *c;
+    const cp_unc_spec *u;
+    cp_mc_samples *s;
+    atomic_size_t next, done;
+    atomic_int stop;
+    pthread_mutex_t lock;
+    cp_status st; /* first failure of a thread's set-up */
+    cp_error err;
+} mc_job;
+
+static void mc_job_fail(mc_job *j, const cp_error *e, cp_status st)
+{
+    pthread_mutex_lock(&j->lock);
+    if (j->st == CP_OK) {
+        j->st = st;
+        if (e)
+            j->err = *e;
+        else
+            cp_error_set(&j->err, st, "out of memory for a Monte Carlo thread");
+    }
+    pthread_mutex_unlock(&j->lock);
+    atomic_store(&j->stop, 1);
+}
+
+static void mc_one(mc_job *j, cp_solver *solver, cp_case *w, cp_run *r, size_t i)
+{
+    const cp_unc_spec *u = j->u;
+    cp_mc_samples *s = j->s;
+    size_t ni = s->n_in;
+    uint64_t idx = s->first + i;
+    double x[CP_UNC_MAX_INPUTS], xb[CP_UNC_MAX_INPUTS], xab[CP_UNC_MAX_INPUTS];
+    cp_unc_draw(u, idx, 0, x);
+    memcpy(s->in + i * ni, x, ni * sizeof *x);
+    s->fail[i] = (unsigned char)mc_eval_work(solver, w, r, u, x, s->out + i * CP_MC_NOUT);
+    if (!s->sobol)
+        return;
+    double *sob = s->sob + i * (ni + 1) * CP_MC_NOUT;
+    cp_unc_draw(u, idx, (uint32_t)ni, xb);
+    int bad = s->fail[i] != CP_MC_OK;
+    bad |= mc_eval_work(solver, w, r, u, xb, sob) != CP_MC_OK;
+    for (size_t k = 0; k < ni; k++) {
+        memcpy(xab, x, ni * sizeof *x);
+        xab[k] = xb[k];
+        bad |= mc_eval_work(solver, w, r, u, xab, sob + (k + 1) * CP_MC_NOUT) != CP_MC_OK;
+    }
+    s->sob_fail[i] = (unsigned char)bad;
+}
+
+static void *mc_worker(void *arg)
+{
+    mc_job *j = arg;
+    cp_solver *solver = NULL;
+    cp_error e;
+    cp_status st = cp_solver_new(&solver, &e);
+    if (st != CP_OK) {
+        mc_job_fail(j, &e, st);
+        return NULL;
+    }
+    cp_case *w = malloc(sizeof *w);
+    if (!w) {
+        cp_solver_free(solver);
+        mc_job_fail(j, NULL, CP_ERR_NOMEM);
+        return NULL;
+    }
+    *w = *j->c;
+    cp_run r;
+    cp_run_init(&r);
+    for (;;) {
+        if (atomic_load(&j->stop))
+            break;
+        size_t i0 = atomic_fetch_add(&j->next, MC_CHUNK);
+        if (i0 >= j->s->count)
+            break;
+        size_t i1 = i0 + MC_CHUNK < j->s->count ? i0 + MC_CHUNK : j->s->count;
+        for (size_t i = i0; i < i1; i++)
+            mc_one(j, solver, w, &r, i);
+        atomic_fetch_add(&j->done, i1 - i0);
+    }
+    cp_run_free(&r);
+    free(w);
+    cp_solver_free(solver);
+    return NULL;
+}
+
+void cp_mc_opts_default(cp_mc_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->threads = 1;
+}
+
+cp_status cp_mc_run(const cp_case *c, const cp_unc_spec *u, const cp_mc_opts *o,
+                    cp_mc_samples *s, cp_error *err)
+{
+    if (s->n_in != u->n)
+        return cp_error_set(err, CP_ERR_INTERNAL, "samples allocated for %zu inputs, not %zu",
+                            s->n_in, u->n);
+    int nt = o && o->threads > 0 ? o->threads : 1;
+    if (nt > 1024)
+        nt = 1024;
+    mc_job *j = calloc(1, sizeof *j);
+    pthread_t *th = calloc((size_t)nt, sizeof *th);
+    if (!j || !th) {
+        free(j);
+        free(th);
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory starting the threads");
+    }
+    j->c = c;
+    j->u = u;
+    j->s = s;
+    atomic_init(&j->next, 0);
+    atomic_init(&j->done, 0);
+    atomic_init(&j->stop, 0);
+    pthread_mutex_init(&j->lock, NULL);
+    j->st = CP_OK;
+    int started = 0;
+    for (; started < nt; started++)
+        if (pthread_create(&th[started], NULL, mc_worker, j) != 0)
+            break;
+    if (started == 0) {
+        pthread_mutex_destroy(&j->lock);
+        free(j);
+        free(th);
+        return cp_error_set(err, CP_ERR_INTERNAL, "cannot start a Monte Carlo thread");
+    }
+    if (o && o->progress) {
+        /* the calling thread reports while the workers run */
+        struct timespec ts = {0, 200000000L};
+        for (;;) {
+            size_t d = atomic_load(&j->done);
+            o->progress(o->progress_ud, d, s->count);
+            if (d >= s->count || atomic_load(&j->stop))
+                break;
+            nanosleep(&ts, NULL);
+        }
+    }
+    for (int k = 0; k < started; k++)
+        pthread_join(th[k], NULL);
+    if (o && o->progress)
+        o->progress(o->progress_ud, atomic_load(&j->done), s->count);
+    cp_status st = j->st;
+    if (st != CP_OK && err)
+        *err = j->err;
+    pthread_mutex_destroy(&j->lock);
+    free(j);
+    free(th);
+    return st;
+}
+
+/* ---- tornado ------------------------------------------------------------------ */
+
+cp_status cp_mc_tornado_run(const cp_case *c, const cp_unc_spec *u, cp_mc_tornado *t,
+                            cp_error *err)
+{
+    memset(t, 0, sizeof *t);
+    t->n_in = u->n;
+    for (size_t i = 0; i < u->n; i++) {
+        const cp_dist *d = &u->in[i].dist;
+        t->in_base[i] = cp_dist_quantile(d, 0.5);
+        t->in_lo[i] = cp_dist_quantile(d, 0.05);
+        t->in_hi[i] = cp_dist_quantile(d, 0.95);
+    }
+    cp_solver *s = NULL;
+    cp_status st = cp_solver_new(&s, err);
+    if (st != CP_OK)
+        return st;
+    double x[CP_UNC_MAX_INPUTS];
+    t->base_fail = (unsigned char)cp_mc_eval(s, c, u, t->in_base, t->base);
+    for (size_t i = 0; i < u->n; i++) {
+        memcpy(x, t->in_base, u->n * sizeof *x);
+        x[i] = t->in_lo[i];
+        t->lo_fail[i] = (unsigned char)cp_mc_eval(s, c, u, x, t->lo[i]);
+        x[i] = t->in_hi[i];
+        t->hi_fail[i] = (unsigned char)cp_mc_eval(s, c, u, x, t->hi[i]);
+    }
+    cp_solver_free(s);
+    return CP_OK;
+}
+
+/* ---- summary ------------------------------------------------------------------ */
+
+static int mc_cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+typedef struct mc_pair {
+    double v;
+    size_t i;
+} mc_pair;
+
+static int mc_cmp_pair(const void *a, const void *b)
+{
+    const mc_pair *x = a, *y = b;
+    if (x->v != y->v)
+        return (x->v > y->v) - (x->v < y->v);
+    return (x->i > y->i) - (x->i < y->i);
+}
+
+/* Mean ranks (1-based, ties averaged) of v[0..n-1] into rank (as float:
+ * exact for the half-integers of up to 2^23 samples). */
+static void mc_rank(const double *v, size_t n, mc_pair *tmp, float *rank)
+{
+    for (size_t i = 0; i < n; i++) {
+        tmp[i].v = v[i];
+        tmp[i].i = i;
+    }
+    qsort(tmp, n, sizeof *tmp, mc_cmp_pair);
+    for (size_t a = 0; a < n;) {
+        size_t b = a + 1;
+        while (b < n && tmp[b].v == tmp[a].v)
+            b++;
+        float r = (float)(0.5 * (double)(a + 1 + b)); /* mean of ranks a+1 .. b */
+        for (size_t k = a; k < b; k++)
+            rank[tmp[k].i] = r;
+        a = b;
+    }
+}
+
+/* Pearson correlation of two rank vectors (mean (n + 1) / 2 each). */
+static double mc_rank_corr(const float *a, const float *b, size_t n)
+{
+    double m = 0.5 * ((double)n + 1.0), sab = 0.0, saa = 0.0, sbb = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        double x = (double)a[i] - m, y = (double)b[i] - m;
+        sab += x * y;
+        saa += x * x;
+        sbb += y * y;
+    }
+    if (!(saa > 0.0) || !(sbb > 0.0))
+        return (double)NAN;
+    return sab / sqrt(saa * sbb);
+}
+
+/* Statistics of v[0..n-1] (index order); v is sorted on return. */
+static void mc_stat(double *v, size_t n, cp_mc_stat *st)
+{
+    st->n = n;
+    st->mean = st->sd = st->min = st->max = (double)NAN;
+    for (int k = 0; k < CP_MC_NPCT; k++)
+        st->p[k] = (double)NAN;
+    if (n == 0)
+        return;
+    st->mean = gsl_stats_mean(v, 1, n);
+    if (n >= 2)
+        st->sd = gsl_stats_sd_m(v, 1, n, st->mean);
+    qsort(v, n, sizeof *v, mc_cmp_double);
+    st->min = v[0];
+    st->max = v[n - 1];
+    for (int k = 0; k < CP_MC_NPCT; k++)
+        st->p[k] = gsl_stats_quantile_from_sorted_data(v, 1, n, cp_mc_percentiles[k] / 100.0);
+}
+
+void cp_mc_summary_free(cp_mc_summary *sum)
+{
+    free(sum);
+}
+
+cp_status cp_mc_summarize(const cp_mc_samples *s, cp_mc_summary **out, cp_error *err)
+{
+    *out = NULL;
+    cp_mc_summary *sum = calloc(1, sizeof *sum);
+    if (!sum)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+    size_t n = s->count, ni = s->n_in;
+    sum->total = n;
+    sum->n_in = ni;
+    for (size_t i = 0; i < n; i++) {
+        int f = s->fail[i] < CP_MC_FAIL_COUNT ? s->fail[i] : CP_MC_FAIL_OTHER;
+        if (f == CP_MC_OK)
+            sum->n_ok++;
+        else
+            sum->failed[f]++;
+    }
+    size_t m = sum->n_ok;
+    double *v = malloc((m ? m : 1) * sizeof *v);
+    mc_pair *tmp = malloc((m ? m : 1) * sizeof *tmp);
+    float *rin = malloc((m ? m : 1) * (ni ? ni : 1) * sizeof *rin);
+    float *rout = malloc((m ? m : 1) * sizeof *rout);
+    if (!v || !tmp || !rin || !rout) {
+        free(v);
+        free(tmp);
+        free(rin);
+        free(rout);
+        free(sum);
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory summarising %zu samples", n);
+    }
+    /* inputs: statistics and ranks */
+    for (size_t k = 0; k < ni; k++) {
+        size_t j = 0;
+        for (size_t i = 0; i < n; i++)
+            if (s->fail[i] == CP_MC_OK)
+                v[j++] = s->in[i * ni + k];
+        mc_rank(v, m, tmp, rin + k * m);
+        mc_stat(v, m, &sum->in[k]);
+    }
+    for (int o = 0; o < CP_MC_NOUT; o++) {
+        size_t j = 0;
+        for (size_t i = 0; i < n; i++)
+            if (s->fail[i] == CP_MC_OK)
+                v[j++] = s->out[i * CP_MC_NOUT + (size_t)o];
+        mc_rank(v, m, tmp, rout);
+        for (size_t k = 0; k < ni; k++)
+            sum->spearman[k][o] = m >= 3 ? mc_rank_corr(rin + k * m, rout, m) : (double)NAN;
+        mc_stat(v, m, &sum->out[o]);
+    }
+    free(v);
+    free(tmp);
+    free(rin);
+    free(rout);
+
+    if (s->sobol) {
+        /* Saltelli et al. (2010), Comput. Phys. Commun. 181, 259, Table 2 (b):
+         * S_i = mean_j[f(B)_j (f(A_B^i)_j - f(A)_j)] / V, V the variance of
+         * f over the rows of A and B together. */
+        sum->have_sobol = 1;
+        size_t ns = (ni + 1) * CP_MC_NOUT;
+        for (size_t i = 0; i < n; i++)
+            if (s->fail[i] == CP_MC_OK && !s->sob_fail[i])
+                sum->sobol_n++;
+        size_t N = sum->sobol_n;
+        for (int o = 0; o < CP_MC_NOUT; o++) {
+            double mean = 0.0, var = 0.0;
+            for (size_t i = 0; i < n; i++)
+                if (s->fail[i] == CP_MC_OK && !s->sob_fail[i])
+                    mean += s->out[i * CP_MC_NOUT + (size_t)o] + s->sob[i * ns + (size_t)o];
+            mean = N ? mean / (2.0 * (double)N) : (double)NAN;
+            for (size_t i = 0; i < n; i++)
+                if (s->fail[i] == CP_MC_OK && !s->sob_fail[i]) {
+                    double a = s->out[i * CP_MC_NOUT + (size_t)o] - mean;
+                    double b = s->sob[i * ns + (size_t)o] - mean;
+                    var += a * a + b * b;
+                }
+            var = N > 1 ? var / (2.0 * (double)N - 1.0) : (double)NAN;
+            for (size_t k = 0; k < ni; k++) {
+                double acc = 0.0;
+                for (size_t i = 0; i < n; i++)
+                    if (s->fail[i] == CP_MC_OK && !s->sob_fail[i]) {
+                        const double *row = s->sob + i * ns;
+                        double fa = s->out[i * CP_MC_NOUT + (size_t)o];
+                        acc += row[o] * (row[(k + 1) * CP_MC_NOUT + (size_t)o] - fa);
+                    }
+                sum->sobol[k][o] = N > 1 && var > 0.0 ? acc / (double)N / var : (double)NAN;
+            }
+        }
+    }
+    *out = sum;
+    return CP_OK;
+}
+
+cp_status cp_mc_sorted_output(const cp_mc_samples *s, int o, double **vals, size_t *n,
+                              cp_error *err)
+{
+    *vals = NULL;
+    *n = 0;
+    if (o < 0 || o >= CP_MC_NOUT)
+        return cp_error_set(err, CP_ERR_INPUT, "no output %d", o);
+    size_t m = 0;
+    for (size_t i = 0; i < s->count; i++)
+        m += s->fail[i] == CP_MC_OK;
+    double *v = malloc((m ? m : 1) * sizeof *v);
+    if (!v)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+    size_t j = 0;
+    for (size_t i = 0; i < s->count; i++)
+        if (s->fail[i] == CP_MC_OK)
+            v[j++] = s->out[i * CP_MC_NOUT + (size_t)o];
+    qsort(v, m, sizeof *v, mc_cmp_double);
+    *vals = v;
+    *n = m;
+    return CP_OK;
+}
