@@ -167,6 +167,33 @@ typedef struct cp_mc_summary {
 cp_status cp_mc_summarize(const cp_mc_samples *s, cp_mc_summary **out, cp_error *err);
 void cp_mc_summary_free(cp_mc_summary *sum);
 
+/* Everything a Monte Carlo run of one scenario gives, for the outputs,
+ * the figures, the report and the shard files. Owns its arrays. */
+typedef struct cp_mc_result {
+    char name[CP_NAME_MAX];
+    char title[CP_TITLE_MAX];
+    double g;                /* the case's, for accelerations in g */
+    cp_unc_spec spec;        /* samples, seed, the inputs as given */
+    int sobol;               /* the Saltelli runs were made */
+    cp_mc_samples samples;   /* the samples held (all of them once complete) */
+    cp_mc_tornado tornado;
+    cp_mc_summary *summary;  /* NULL until cp_mc_result_summarize */
+} cp_mc_result;
+
+/* Samples first .. first + count - 1 of case c (u->samples in all) and the
+ * tornado runs into *out (zeroed first; free with cp_mc_result_free, also
+ * after a failure). Does not summarise. */
+cp_status cp_mc_result_run(const cp_case *c, const cp_unc_spec *u, int sobol, uint64_t first,
+                           size_t count, const cp_mc_opts *o, cp_mc_result *out,
+                           cp_error *err);
+/* Summarise r->samples, which must hold every sample of the run. */
+cp_status cp_mc_result_summarize(cp_mc_result *r, cp_error *err);
+void cp_mc_result_free(cp_mc_result *r);
+
+/* Whether output o says something for this run: every output but k and cd,
+ * which only vary in target mode or when they are uncertain. */
+int cp_mc_out_shown(const cp_mc_result *r, int o);
+
 /* The successful values of output o of s, sorted ascending, into a
  * malloc'd array (*n values; caller frees). For plots. */
 cp_status cp_mc_sorted_output(const cp_mc_samples *s, int o, double **vals, size_t *n,

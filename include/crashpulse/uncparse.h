@@ -40,6 +40,9 @@ cp_status cp_unc_parse_lines(const char *lines, const char *path, const cp_case 
 cp_status cp_unc_parse_case(const cp_case *c, const char *path, cp_unc_spec *out,
                             cp_error *err);
 
+/* The dimension of key k's values (a weight: CP_DIM_FORCE). */
+cp_dim cp_unc_key_dim(cp_unc_key k);
+
 /* Nonzero when case c gives at least one distribution. */
 int cp_unc_case_has(const cp_case *c);
 

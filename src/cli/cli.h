@@ -6,6 +6,7 @@
 
 #include "crashpulse/analysis.h"
 #include "crashpulse/caseio.h"
+#include "crashpulse/montecarlo.h"
 #include "crashpulse/status.h"
 
 /* Exit codes (README): 0 success, 1 failure inside (solver, library), 2 bad
@@ -65,6 +66,35 @@ int cp_cmd_fit(int argc, char **argv);
 int cp_cmd_plot(int argc, char **argv);
 int cp_cmd_figures(int argc, char **argv);
 int cp_cmd_report(int argc, char **argv);
+int cp_cmd_montecarlo(int argc, char **argv);
+int cp_cmd_merge(int argc, char **argv);
+
+/* Monte Carlo runs (cmd_montecarlo.c), shared by montecarlo, plot and report. */
+typedef struct cp_cli_mc_opts {
+    long samples;       /* with samples_set: --samples, over the case's */
+    int samples_set;
+    unsigned long long seed;
+    int seed_set;
+    int threads;        /* default: the machine's cores */
+    int sobol;
+    int quiet;          /* no progress bar (there is none unless stderr is a terminal) */
+    int sharded;        /* run only shard shard_index of shard_count */
+    unsigned shard_index, shard_count;
+} cp_cli_mc_opts;
+void cp_cli_mc_opts_default(cp_cli_mc_opts *o);
+/* The specs of cs->cases[sel[k]] (with --samples / --seed) into specs[k]. */
+cp_status cp_cli_mc_specs(const cp_caseset *cs, const size_t *sel, size_t n_sel,
+                          const cp_cli_mc_opts *o, cp_unc_spec *specs, cp_error *err);
+/* Run them: *out (n_sel results, free with cp_cli_mc_free) summarised
+ * unless sharded; a case without distributions gets an empty result
+ * (spec.n == 0). Progress on stderr when it is a terminal. */
+cp_status cp_cli_mc_run(const cp_caseset *cs, const size_t *sel, size_t n_sel,
+                        const cp_unc_spec *specs, const cp_cli_mc_opts *o, cp_mc_result **out,
+                        cp_error *err);
+void cp_cli_mc_free(cp_mc_result *r, size_t n);
+/* plot --figure histogram|cdf|tornado: whether argv asks for one, and the command. */
+int cp_cli_is_mc_figure(int argc, char **argv);
+int cp_cmd_plot_mc(int argc, char **argv);
 
 /* "crashpulse CMD ARG ..." with each argument quoted for a POSIX shell
  * where it needs it (argv[0] is the command's name); the value of each

@@ -26,7 +26,10 @@ static void help(void)
         "                       [--caption TEXT]\n\n"
         "Draw one figure of the case (default: the paper's test without braking).\n\n"
         "  --figure KIND   force, accel, velocity, crush, hysteresis, summary, overlay\n"
-        "                  (overlay: the struck car's acceleration of each scenario)\n"
+        "                  (overlay: the struck car's acceleration of each scenario);\n"
+        "                  histogram, cdf, tornado of a case with [uncertainty], with\n"
+        "                  [--quantity NAME] (default dv1_peak) [--samples N] [--seed S]\n"
+        "                  [--threads N] (see 'crashpulse montecarlo --help')\n"
         "  -o FILE         output; the format follows the extension (.png .pdf .svg)\n"
         "  --dpi N         PNG resolution, 10 to 1200 (default 200)\n"
         "  --size WxH      page size in inches, each 1 to 100 (default 6.4x4.8,\n"
@@ -111,6 +114,8 @@ static int check_out_dir(const char *path)
 
 int cp_cmd_plot(int argc, char **argv)
 {
+    if (cp_cli_is_mc_figure(argc, argv))
+        return cp_cmd_plot_mc(argc, argv); /* histogram, cdf, tornado */
     cp_cli_case opt = {0};
     const char *kind_name = NULL, *out = NULL, *size = NULL, *units = "si", *caption = NULL;
     const char *dpi_text = NULL;

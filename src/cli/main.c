@@ -14,6 +14,8 @@ static const struct {
     {"plot", cp_cmd_plot, "draw one figure of a case to PNG, PDF or SVG"},
     {"figures", cp_cmd_figures, "regenerate the paper's figures"},
     {"report", cp_cmd_report, "write a PDF expert report for a case"},
+    {"montecarlo", cp_cmd_montecarlo, "percentiles and sensitivity over uncertain inputs"},
+    {"merge", cp_cmd_merge, "join Monte Carlo shard files into one result"},
 };
 
 static void usage(FILE *f)

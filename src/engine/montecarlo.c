@@ -12,6 +12,7 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -591,4 +592,61 @@ cp_status cp_mc_sorted_output(const cp_mc_samples *s, int o, double **vals, size
     *vals = v;
     *n = m;
     return CP_OK;
+}
+
+/* ---- the result of one scenario ------------------------------------------------ */
+
+cp_status cp_mc_result_run(const cp_case *c, const cp_unc_spec *u, int sobol, uint64_t first,
+                           size_t count, const cp_mc_opts *o, cp_mc_result *out,
+                           cp_error *err)
+{
+    memset(out, 0, sizeof *out);
+    snprintf(out->name, sizeof out->name, "%s", c->name);
+    snprintf(out->title, sizeof out->title, "%s", c->title);
+    out->g = c->g;
+    out->spec = *u;
+    out->sobol = sobol;
+    cp_status st = cp_mc_samples_alloc(&out->samples, u->n, first, count, sobol, err);
+    if (st == CP_OK)
+        st = cp_mc_run(c, u, o, &out->samples, err);
+    if (st == CP_OK)
+        st = cp_mc_tornado_run(c, u, &out->tornado, err);
+    return st;
+}
+
+cp_status cp_mc_result_summarize(cp_mc_result *r, cp_error *err)
+{
+    cp_mc_summary_free(r->summary);
+    r->summary = NULL;
+    if (r->samples.first != 0 || r->samples.count != (size_t)r->spec.samples)
+        return cp_error_set(err, CP_ERR_INTERNAL,
+                            "scenario %s: samples %llu to %llu of %ld held, not all of them",
+                            r->name, (unsigned long long)r->samples.first,
+                            (unsigned long long)(r->samples.first + r->samples.count),
+                            r->spec.samples);
+    return cp_mc_summarize(&r->samples, &r->summary, err);
+}
+
+void cp_mc_result_free(cp_mc_result *r)
+{
+    if (!r)
+        return;
+    cp_mc_samples_free(&r->samples);
+    cp_mc_summary_free(r->summary);
+    r->summary = NULL;
+}
+
+int cp_mc_out_shown(const cp_mc_result *r, int o)
+{
+    if (o < 0 || o >= CP_MC_NOUT)
+        return 0;
+    if (o != CP_MC_K && o != CP_MC_CD)
+        return 1;
+    if (r->spec.target_mode)
+        return 1;
+    cp_unc_key want = o == CP_MC_K ? CP_UNC_CONTACT_K : CP_UNC_CONTACT_CD;
+    for (size_t i = 0; i < r->spec.n; i++)
+        if (r->spec.in[i].key == want && r->spec.in[i].dist.kind != CP_DIST_FIXED)
+            return 1;
+    return 0;
 }

@@ -157,7 +157,7 @@ cp_status cp_unc_parse_dist(const char *text, cp_dim dim, double g, cp_dist *out
 
 /* ---- the section ------------------------------------------------------------- */
 
-static cp_dim up_key_dim(cp_unc_key k)
+cp_dim cp_unc_key_dim(cp_unc_key k)
 {
     switch (k) {
     case CP_UNC_STRUCK_MASS:
@@ -331,7 +331,7 @@ cp_status cp_unc_parse_lines(const char *lines, const char *path, const cp_case 
                          CP_UNC_TEXT_MAX - 1);
             return up_where(err, path, line, key);
         }
-        if (cp_unc_parse_dist(value, up_key_dim(in->key), c->g, &in->dist, err) != CP_OK)
+        if (cp_unc_parse_dist(value, cp_unc_key_dim(in->key), c->g, &in->dist, err) != CP_OK)
             return up_where(err, path, line, key);
         /* units of k and cd name a = 1 and b = c = 1 (as in [contact]) */
         if (k == CP_UNC_CONTACT_K && up_has_unit(value) && c->contact.a != 1.0) {

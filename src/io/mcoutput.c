@@ -1,0 +1,535 @@
+/* mcoutput.c — Monte Carlo results as a table, JSON and CSV (mcoutput.h).
+ *
+ * The table is for people: four significant digits, speeds in m/s,
+ * accelerations in g (the case's g), force in kN, crush in mm. JSON and
+ * CSV are SI at full precision (17 significant digits; a number that is
+ * not finite is null in JSON and empty in CSV).
+ */
+#include "crashpulse/mcoutput.h"
+
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "crashpulse/uncparse.h"
+#include "crashpulse/units.h"
+
+#ifndef CP_VERSION
+#define CP_VERSION "unknown"
+#endif
+
+#define MO_DASH "\xe2\x80\x94" /* U+2014 */
+
+typedef struct mo_out {
+    const char *label;
+    const char *unit;
+    double scale; /* shown = SI * scale; 0: divide by g */
+    const char *csv;
+} mo_out;
+
+static const mo_out mo_outs[CP_MC_NOUT] = {
+    {"Δv1, struck car", "m/s", 1.0, "dv1_m_s"},
+    {"Δv1 peak", "m/s", 1.0, "dv1_peak_m_s"},
+    {"Δv2, striking car", "m/s", 1.0, "dv2_m_s"},
+    {"peak accel., struck", "g", 0.0, "peak_accel1_m_s2"},
+    {"peak accel., striking", "g", 0.0, "peak_accel2_m_s2"},
+    {"avg. accel., struck", "g", 0.0, "avg_accel1_m_s2"},
+    {"avg. accel., striking", "g", 0.0, "avg_accel2_m_s2"},
+    {"Δt", "s", 1.0, "dt_s"},
+    {"e", "", 1.0, "e"},
+    {"peak force", "kN", 1e-3, "peak_force_N"},
+    {"max. crush", "mm", 1e3, "max_crush_m"},
+    {"k", "kN/m", 1e-3, "k_si"},
+    {"c'd", "kN·s/m²", 1e-3, "cd_si"},
+};
+
+static cp_status mo_check(FILE *f, cp_error *err)
+{
+    if (ferror(f))
+        return cp_error_set(err, CP_ERR_IO, "cannot write the Monte Carlo results");
+    return CP_OK;
+}
+
+/* ---- table ----------------------------------------------------------------------- */
+
+/* Four significant digits in fixed notation, no "-0". */
+static void mo_num(char *buf, size_t n, double v)
+{
+    if (!isfinite(v)) {
+        snprintf(buf, n, "%s", MO_DASH);
+        return;
+    }
+    double a = fabs(v);
+    int dec = a == 0.0 ? 3 : 3 - (int)floor(log10(a));
+    if (dec < 0)
+        dec = 0;
+    if (dec > 6)
+        dec = 6;
+    snprintf(buf, n, "%.*f", dec, v);
+    int zero = 1;
+    for (const char *p = buf; *p; p++)
+        if (*p >= '1' && *p <= '9')
+            zero = 0;
+    if (zero && buf[0] == '-')
+        memmove(buf, buf + 1, strlen(buf));
+}
+
+/* Width in characters of UTF-8 text. */
+static size_t mo_width(const char *s)
+{
+    size_t w = 0;
+    for (; *s; s++)
+        w += ((unsigned char)*s & 0xC0) != 0x80;
+    return w;
+}
+
+static void mo_pad(FILE *f, const char *s, size_t width, int right)
+{
+    size_t w = mo_width(s);
+    if (right)
+        for (size_t i = w; i < width; i++)
+            fputc(' ', f);
+    fputs(s, f);
+    if (!right)
+        for (size_t i = w; i < width; i++)
+            fputc(' ', f);
+}
+
+static double mo_shown(const cp_mc_result *r, int o, double si)
+{
+    return mo_outs[o].scale == 0.0 ? si / r->g : si * mo_outs[o].scale;
+}
+
+static const char *mo_in_unit(cp_unc_key k)
+{
+    return cp_units_si_name(cp_unc_key_dim(k));
+}
+
+static void mo_failures(FILE *f, const cp_mc_result *r)
+{
+    const cp_mc_summary *s = r->summary;
+    size_t failed = s->total - s->n_ok;
+    fprintf(f, "  succeeded %zu of %zu samples", s->n_ok, s->total);
+    if (!failed) {
+        fputs("; none failed\n", f);
+        return;
+    }
+    fprintf(f, "; %zu failed, counted by reason and left out of every statistic:\n", failed);
+    for (int k = 1; k < CP_MC_FAIL_COUNT; k++)
+        if (s->failed[k])
+            fprintf(f, "    %s: %zu (%s)\n", cp_mc_fail_name(k), s->failed[k], cp_mc_fail_text(k));
+}
+
+/* Tornado of output o, inputs sorted by the width of their swing. */
+static void mo_tornado(FILE *f, const cp_mc_result *r, int o)
+{
+    const cp_mc_tornado *t = &r->tornado;
+    char b0[32], b1[32], b2[32], b3[32];
+    mo_num(b0, sizeof b0, mo_shown(r, o, t->base[o]));
+    fprintf(f, "\n  Tornado of %s (%s): each input alone at its 5th and 95th percentile, the "
+               "others at their medians (all at medians: %s%s%s)\n",
+            mo_outs[o].label, mo_outs[o].unit[0] ? mo_outs[o].unit : "no unit",
+            t->base_fail ? "failed" : b0, t->base_fail || !mo_outs[o].unit[0] ? "" : " ",
+            t->base_fail ? "" : mo_outs[o].unit);
+    size_t order[CP_UNC_MAX_INPUTS];
+    double swing[CP_UNC_MAX_INPUTS];
+    for (size_t i = 0; i < t->n_in; i++) {
+        order[i] = i;
+        swing[i] = t->lo_fail[i] || t->hi_fail[i] ? -1.0 : fabs(t->hi[i][o] - t->lo[i][o]);
+    }
+    for (size_t i = 1; i < t->n_in; i++) /* insertion sort: widest first, stable */
+        for (size_t j = i; j > 0 && swing[order[j]] > swing[order[j - 1]]; j--) {
+            size_t x = order[j];
+            order[j] = order[j - 1];
+            order[j - 1] = x;
+        }
+    fputs("    ", f);
+    mo_pad(f, "input", 18, 0);
+    mo_pad(f, "at p5", 12, 1);
+    mo_pad(f, "at p95", 12, 1);
+    mo_pad(f, "output low", 12, 1);
+    mo_pad(f, "output high", 12, 1);
+    fputc('\n', f);
+    for (size_t k = 0; k < t->n_in; k++) {
+        size_t i = order[k];
+        fputs("    ", f);
+        mo_pad(f, cp_unc_key_name(r->spec.in[i].key), 18, 0);
+        mo_num(b0, sizeof b0, t->in_lo[i]);
+        mo_num(b1, sizeof b1, t->in_hi[i]);
+        if (t->lo_fail[i])
+            snprintf(b2, sizeof b2, "failed");
+        else
+            mo_num(b2, sizeof b2, mo_shown(r, o, t->lo[i][o]));
+        if (t->hi_fail[i])
+            snprintf(b3, sizeof b3, "failed");
+        else
+            mo_num(b3, sizeof b3, mo_shown(r, o, t->hi[i][o]));
+        mo_pad(f, b0, 12, 1);
+        mo_pad(f, b1, 12, 1);
+        mo_pad(f, b2, 12, 1);
+        mo_pad(f, b3, 12, 1);
+        fputc('\n', f);
+    }
+}
+
+static const int mo_key_outs[] = {CP_MC_DV1_PEAK, CP_MC_PEAK_ACCEL1, CP_MC_DV2, CP_MC_DT, CP_MC_E};
+#define MO_NKEY (sizeof mo_key_outs / sizeof mo_key_outs[0])
+
+static void mo_table_one(FILE *f, const cp_mc_result *r)
+{
+    const cp_mc_summary *s = r->summary;
+    char b[32];
+    fprintf(f, "Monte Carlo: %s%s%s\n", r->name, r->title[0] ? " \xe2\x80\x94 " : "", r->title);
+    fprintf(f, "  %ld samples, seed %llu; %s\n", r->spec.samples,
+            (unsigned long long)r->spec.seed,
+            r->spec.target_mode
+                ? "target mode: each sample's k and c'd are fitted to its drawn Δt and e"
+                : "parameter mode: each sample runs the drawn inputs");
+    mo_failures(f, r);
+
+    fputs("\n  ", f);
+    mo_pad(f, "input", 18, 0);
+    mo_pad(f, "distribution (as given)", 50, 0);
+    mo_pad(f, "p5", 11, 1);
+    mo_pad(f, "median", 11, 1);
+    mo_pad(f, "p95", 11, 1);
+    fputs("  unit\n", f);
+    for (size_t i = 0; i < r->spec.n; i++) {
+        fputs("  ", f);
+        mo_pad(f, cp_unc_key_name(r->spec.in[i].key), 18, 0);
+        mo_pad(f, r->spec.in[i].text, 50, 0);
+        double v[3] = {r->tornado.in_lo[i], r->tornado.in_base[i], r->tornado.in_hi[i]};
+        for (int k = 0; k < 3; k++) {
+            mo_num(b, sizeof b, v[k]);
+            mo_pad(f, b, 11, 1);
+        }
+        fprintf(f, "  %s\n", mo_in_unit(r->spec.in[i].key));
+    }
+
+    fputs("\n  ", f);
+    mo_pad(f, "output", 22, 0);
+    mo_pad(f, "unit", 8, 0);
+    mo_pad(f, "mean", 10, 1);
+    mo_pad(f, "sd", 10, 1);
+    static const char *const ph[CP_MC_NPCT] = {"p1", "p5", "p25", "p50", "p75", "p95", "p99"};
+    for (int k = 0; k < CP_MC_NPCT; k++)
+        mo_pad(f, ph[k], 10, 1);
+    fputc('\n', f);
+    for (int o = 0; o < CP_MC_NOUT; o++) {
+        if (!cp_mc_out_shown(r, o))
+            continue;
+        const cp_mc_stat *st = &s->out[o];
+        fputs("  ", f);
+        mo_pad(f, mo_outs[o].label, 22, 0);
+        mo_pad(f, mo_outs[o].unit[0] ? mo_outs[o].unit : "-", 8, 0);
+        mo_num(b, sizeof b, mo_shown(r, o, st->mean));
+        mo_pad(f, b, 10, 1);
+        mo_num(b, sizeof b, mo_outs[o].scale == 0.0 ? st->sd / r->g : st->sd * mo_outs[o].scale);
+        mo_pad(f, b, 10, 1);
+        for (int k = 0; k < CP_MC_NPCT; k++) {
+            mo_num(b, sizeof b, mo_shown(r, o, st->p[k]));
+            mo_pad(f, b, 10, 1);
+        }
+        fputc('\n', f);
+    }
+    fputs("  Percentiles are exact order statistics of the successful samples, interpolated "
+          "linearly (type 7).\n", f);
+
+    fputs("\n  Spearman rank correlation of each input with the outputs\n  ", f);
+    mo_pad(f, "input", 18, 0);
+    static const char *const kh[MO_NKEY] = {"Δv1 peak", "peak acc.1", "Δv2", "Δt", "e"};
+    for (size_t k = 0; k < MO_NKEY; k++)
+        mo_pad(f, kh[k], 12, 1);
+    fputc('\n', f);
+    for (size_t i = 0; i < r->spec.n; i++) {
+        fputs("  ", f);
+        mo_pad(f, cp_unc_key_name(r->spec.in[i].key), 18, 0);
+        for (size_t k = 0; k < MO_NKEY; k++) {
+            double v = s->spearman[i][mo_key_outs[k]];
+            if (isfinite(v))
+                snprintf(b, sizeof b, "%.3f", v);
+            else
+                snprintf(b, sizeof b, "%s", MO_DASH);
+            if (strcmp(b, "-0.000") == 0)
+                snprintf(b, sizeof b, "0.000");
+            mo_pad(f, b, 12, 1);
+        }
+        fputc('\n', f);
+    }
+    if (s->have_sobol) {
+        fprintf(f, "\n  First-order Sobol indices (Saltelli estimator, %zu samples of %zu runs "
+                   "each)\n  ", s->sobol_n, r->spec.n + 2);
+        mo_pad(f, "input", 18, 0);
+        for (size_t k = 0; k < MO_NKEY; k++)
+            mo_pad(f, kh[k], 12, 1);
+        fputc('\n', f);
+        for (size_t i = 0; i < r->spec.n; i++) {
+            fputs("  ", f);
+            mo_pad(f, cp_unc_key_name(r->spec.in[i].key), 18, 0);
+            for (size_t k = 0; k < MO_NKEY; k++) {
+                double v = s->sobol[i][mo_key_outs[k]];
+                if (isfinite(v))
+                    snprintf(b, sizeof b, "%.3f", v);
+                else
+                    snprintf(b, sizeof b, "%s", MO_DASH);
+                mo_pad(f, b, 12, 1);
+            }
+            fputc('\n', f);
+        }
+    }
+    mo_tornado(f, r, CP_MC_DV1_PEAK);
+    mo_tornado(f, r, CP_MC_PEAK_ACCEL1);
+}
+
+cp_status cp_mc_output_table(FILE *f, const cp_mc_result *const *r, size_t n, cp_error *err)
+{
+    for (size_t i = 0; i < n; i++) {
+        if (!r[i]->summary)
+            return cp_error_set(err, CP_ERR_INTERNAL, "scenario %s is not summarised",
+                                r[i]->name);
+        if (i)
+            fputc('\n', f);
+        mo_table_one(f, r[i]);
+    }
+    return mo_check(f, err);
+}
+
+/* ---- JSON ------------------------------------------------------------------------ */
+
+typedef struct mo_json {
+    int ok;
+} mo_json;
+
+static void mj_set(mo_json *j, json_t *o, const char *key, json_t *v)
+{
+    if (!o || !v || json_object_set_new(o, key, v) != 0)
+        j->ok = 0;
+}
+
+static json_t *mj_num(double v)
+{
+    return isfinite(v) ? json_real(v) : json_null();
+}
+
+static json_t *mj_outputs(mo_json *j, const cp_mc_result *r, const double *v, int failed)
+{
+    json_t *o = json_object();
+    for (int k = 0; k < CP_MC_NOUT; k++)
+        if (cp_mc_out_shown(r, k))
+            mj_set(j, o, cp_mc_out_name(k), failed ? json_null() : mj_num(v[k]));
+    return o;
+}
+
+static json_t *mj_scenario(mo_json *j, const cp_mc_result *r)
+{
+    const cp_mc_summary *s = r->summary;
+    json_t *o = json_object();
+    mj_set(j, o, "name", json_string(r->name));
+    mj_set(j, o, "title", json_string(r->title));
+    mj_set(j, o, "samples", json_integer((json_int_t)r->spec.samples));
+    mj_set(j, o, "seed", json_integer((json_int_t)r->spec.seed));
+    mj_set(j, o, "mode", json_string(r->spec.target_mode ? "targets" : "parameters"));
+    mj_set(j, o, "succeeded", json_integer((json_int_t)s->n_ok));
+    json_t *fl = json_object();
+    for (int k = 1; k < CP_MC_FAIL_COUNT; k++)
+        mj_set(j, fl, cp_mc_fail_name(k), json_integer((json_int_t)s->failed[k]));
+    mj_set(j, o, "failed", fl);
+
+    json_t *ins = json_array();
+    for (size_t i = 0; i < r->spec.n; i++) {
+        json_t *in = json_object();
+        mj_set(j, in, "key", json_string(cp_unc_key_name(r->spec.in[i].key)));
+        mj_set(j, in, "distribution", json_string(r->spec.in[i].text));
+        mj_set(j, in, "p5", mj_num(r->tornado.in_lo[i]));
+        mj_set(j, in, "p50", mj_num(r->tornado.in_base[i]));
+        mj_set(j, in, "p95", mj_num(r->tornado.in_hi[i]));
+        if (!ins || json_array_append_new(ins, in) != 0)
+            j->ok = 0;
+    }
+    mj_set(j, o, "inputs", ins);
+
+    static const char *const pk[CP_MC_NPCT] = {"p1", "p5", "p25", "p50", "p75", "p95", "p99"};
+    json_t *outs = json_object();
+    for (int k = 0; k < CP_MC_NOUT; k++) {
+        if (!cp_mc_out_shown(r, k))
+            continue;
+        const cp_mc_stat *st = &s->out[k];
+        json_t *q = json_object();
+        mj_set(j, q, "mean", mj_num(st->mean));
+        mj_set(j, q, "sd", mj_num(st->sd));
+        for (int p = 0; p < CP_MC_NPCT; p++)
+            mj_set(j, q, pk[p], mj_num(st->p[p]));
+        mj_set(j, outs, cp_mc_out_name(k), q);
+    }
+    mj_set(j, o, "outputs", outs);
+
+    json_t *sp = json_object();
+    for (size_t i = 0; i < r->spec.n; i++) {
+        json_t *row = json_object();
+        for (int k = 0; k < CP_MC_NOUT; k++)
+            if (cp_mc_out_shown(r, k))
+                mj_set(j, row, cp_mc_out_name(k), mj_num(s->spearman[i][k]));
+        mj_set(j, sp, cp_unc_key_name(r->spec.in[i].key), row);
+    }
+    mj_set(j, o, "spearman", sp);
+
+    const cp_mc_tornado *t = &r->tornado;
+    json_t *tor = json_object();
+    mj_set(j, tor, "base", mj_outputs(j, r, t->base, t->base_fail));
+    mj_set(j, tor, "base_failed",
+           t->base_fail ? json_string(cp_mc_fail_name(t->base_fail)) : json_null());
+    json_t *tin = json_array();
+    for (size_t i = 0; i < t->n_in; i++) {
+        json_t *e = json_object();
+        mj_set(j, e, "key", json_string(cp_unc_key_name(r->spec.in[i].key)));
+        mj_set(j, e, "low", mj_num(t->in_lo[i]));
+        mj_set(j, e, "high", mj_num(t->in_hi[i]));
+        mj_set(j, e, "outputs_low", mj_outputs(j, r, t->lo[i], t->lo_fail[i]));
+        mj_set(j, e, "outputs_high", mj_outputs(j, r, t->hi[i], t->hi_fail[i]));
+        mj_set(j, e, "low_failed",
+               t->lo_fail[i] ? json_string(cp_mc_fail_name(t->lo_fail[i])) : json_null());
+        mj_set(j, e, "high_failed",
+               t->hi_fail[i] ? json_string(cp_mc_fail_name(t->hi_fail[i])) : json_null());
+        if (!tin || json_array_append_new(tin, e) != 0)
+            j->ok = 0;
+    }
+    mj_set(j, tor, "inputs", tin);
+    mj_set(j, o, "tornado", tor);
+
+    if (s->have_sobol) {
+        json_t *sb = json_object();
+        mj_set(j, sb, "samples", json_integer((json_int_t)s->sobol_n));
+        json_t *fo = json_object();
+        for (size_t i = 0; i < r->spec.n; i++) {
+            json_t *row = json_object();
+            for (int k = 0; k < CP_MC_NOUT; k++)
+                if (cp_mc_out_shown(r, k))
+                    mj_set(j, row, cp_mc_out_name(k), mj_num(s->sobol[i][k]));
+            mj_set(j, fo, cp_unc_key_name(r->spec.in[i].key), row);
+        }
+        mj_set(j, sb, "first_order", fo);
+        mj_set(j, o, "sobol", sb);
+    } else {
+        mj_set(j, o, "sobol", json_null());
+    }
+    return o;
+}
+
+cp_status cp_mc_output_json(FILE *f, const cp_mc_result *const *r, size_t n, cp_error *err)
+{
+    mo_json j = {1};
+    json_t *root = json_object();
+    mj_set(&j, root, "crashpulse", json_string(CP_VERSION));
+    json_t *arr = json_array();
+    for (size_t i = 0; i < n; i++) {
+        if (!r[i]->summary) {
+            json_decref(root);
+            json_decref(arr);
+            return cp_error_set(err, CP_ERR_INTERNAL, "scenario %s is not summarised",
+                                r[i]->name);
+        }
+        if (!arr || json_array_append_new(arr, mj_scenario(&j, r[i])) != 0)
+            j.ok = 0;
+    }
+    mj_set(&j, root, "scenarios", arr);
+    if (!j.ok) {
+        json_decref(root);
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory building the JSON output");
+    }
+    int rc = json_dumpf(root, f, JSON_INDENT(2) | JSON_REAL_PRECISION(17));
+    json_decref(root);
+    fputc('\n', f);
+    if (rc != 0)
+        return cp_error_set(err, CP_ERR_IO, "cannot write the JSON output");
+    return mo_check(f, err);
+}
+
+/* ---- CSV ------------------------------------------------------------------------- */
+
+static void mo_csv_num(FILE *f, double v)
+{
+    if (isfinite(v))
+        fprintf(f, "%.17g", v);
+}
+
+static void mo_csv_text(FILE *f, const char *s)
+{
+    if (!strpbrk(s, ",\"\n")) {
+        fputs(s, f);
+        return;
+    }
+    fputc('"', f);
+    for (; *s; s++) {
+        if (*s == '"')
+            fputc('"', f);
+        fputc(*s, f);
+    }
+    fputc('"', f);
+}
+
+/* "striking.speed" -> "striking.speed_m_s": the SI unit in the column name. */
+static void mo_csv_in_name(FILE *f, cp_unc_key k)
+{
+    static const char *const suffix[] = {
+        [CP_DIM_NONE] = "",        [CP_DIM_MASS] = "_kg",      [CP_DIM_FORCE] = "_N",
+        [CP_DIM_SPEED] = "_m_s",   [CP_DIM_LENGTH] = "_m",     [CP_DIM_TIME] = "_s",
+        [CP_DIM_ACCEL] = "_m_s2",  [CP_DIM_STIFFNESS] = "_si", [CP_DIM_DAMPING] = "_si",
+        [CP_DIM_IMPULSE] = "_N_s", [CP_DIM_ENERGY] = "_J",
+    };
+    cp_dim d = cp_unc_key_dim(k);
+    fprintf(f, "%s%s", cp_unc_key_name(k),
+            (size_t)d < sizeof suffix / sizeof suffix[0] && suffix[d] ? suffix[d] : "");
+}
+
+cp_status cp_mc_output_csv(FILE *f, const cp_mc_result *const *r, size_t n, cp_error *err)
+{
+    /* the columns: every input key of any scenario, in order of appearance */
+    int cols[CP_UNC_KEY_COUNT];
+    size_t nc = 0;
+    for (size_t s = 0; s < n; s++)
+        for (size_t i = 0; i < r[s]->spec.n; i++) {
+            int k = (int)r[s]->spec.in[i].key, seen = 0;
+            for (size_t c = 0; c < nc; c++)
+                seen |= cols[c] == k;
+            if (!seen && nc < CP_UNC_KEY_COUNT)
+                cols[nc++] = k;
+        }
+    fputs("scenario,sample,status", f);
+    for (size_t c = 0; c < nc; c++) {
+        fputc(',', f);
+        mo_csv_in_name(f, (cp_unc_key)cols[c]);
+    }
+    for (int o = 0; o < CP_MC_NOUT; o++)
+        fprintf(f, ",%s", mo_outs[o].csv);
+    fputc('\n', f);
+    for (size_t s = 0; s < n; s++) {
+        const cp_mc_samples *sm = &r[s]->samples;
+        int where[CP_UNC_KEY_COUNT];
+        for (size_t c = 0; c < nc; c++) {
+            where[c] = -1;
+            for (size_t i = 0; i < r[s]->spec.n; i++)
+                if ((int)r[s]->spec.in[i].key == cols[c])
+                    where[c] = (int)i;
+        }
+        for (size_t i = 0; i < sm->count; i++) {
+            mo_csv_text(f, r[s]->name);
+            fprintf(f, ",%llu,%s", (unsigned long long)(sm->first + i),
+                    cp_mc_fail_name(sm->fail[i]));
+            for (size_t c = 0; c < nc; c++) {
+                fputc(',', f);
+                if (where[c] >= 0)
+                    mo_csv_num(f, sm->in[i * sm->n_in + (size_t)where[c]]);
+            }
+            for (int o = 0; o < CP_MC_NOUT; o++) {
+                fputc(',', f);
+                if (sm->fail[i] == CP_MC_OK)
+                    mo_csv_num(f, sm->out[i * CP_MC_NOUT + (size_t)o]);
+            }
+            fputc('\n', f);
+        }
+        if (ferror(f))
+            break;
+    }
+    return mo_check(f, err);
+}
