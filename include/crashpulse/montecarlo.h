@@ -111,7 +111,9 @@ typedef struct cp_mc_opts {
 void cp_mc_opts_default(cp_mc_opts *o); /* 1 thread, no progress */
 
 /* The outputs of case c with inputs x (u's order) put in: one contact-only
- * run, after a fit of k, cd in target mode. Returns the failure reason
+ * run, after a fit of k, cd in target mode (made without braking: the
+ * targets describe the bumpers in an unbraked impact, as the tests of the
+ * paper's Figs 2 and 3 do; the run then has the case's braking). Returns the failure reason
  * (CP_MC_OK with out[] filled; NAN outputs otherwise). */
 cp_mc_fail cp_mc_eval(cp_solver *s, const cp_case *c, const cp_unc_spec *u, const double *x,
                       double out[CP_MC_NOUT]);

@@ -24,6 +24,7 @@
 
 #include "crashpulse/analysis.h"
 #include "crashpulse/caseio.h"
+#include "crashpulse/montecarlo.h"
 #include "crashpulse/output.h"
 #include "crashpulse/status.h"
 
@@ -38,6 +39,9 @@ cp_status cp_report_template_load(const char *path, cp_report_template **out,
 cp_status cp_report_template_parse(const char *text, const char *name,
                                    cp_report_template **out, cp_error *err);
 void cp_report_template_free(cp_report_template *t); /* NULL is allowed */
+/* Nonzero when the template has an @uncertainty item (the caller then runs
+ * the Monte Carlo of the scenarios that have distributions). */
+int cp_report_template_has_uncertainty(const cp_report_template *t);
 
 typedef struct cp_report_opts {
     const char *case_path;   /* case file, for the provenance block (NULL: built in) */
@@ -57,6 +61,9 @@ typedef struct cp_report_opts {
      * inputs table shows US beside SI whatever this is), CP_UNITS_US (US
      * customary instead of SI), CP_UNITS_BOTH (a US row under each SI row). */
     cp_output_units units;
+    /* NULL, or one Monte Carlo result per analysis (mc[k] for a[k], summarised;
+     * spec.n == 0 where a scenario has none), for @uncertainty. Borrowed. */
+    const cp_mc_result *mc;
 } cp_report_opts;
 
 /* case_path, out_path, figures_dir NULL; date from SOURCE_DATE_EPOCH when

@@ -150,6 +150,18 @@ int cp_cmd_report(int argc, char **argv)
     cp_cli_runs runs = {0};
     if (st == CP_OK)
         st = cp_cli_analyze(&cs, sel, n_sel, CP_SIM_HISTORY, &runs, &err);
+    /* @uncertainty: the Monte Carlo runs of the scenarios with distributions */
+    cp_mc_result *mc = NULL;
+    cp_unc_spec *specs = NULL;
+    if (st == CP_OK && cp_report_template_has_uncertainty(tmpl)) {
+        cp_cli_mc_opts mo;
+        cp_cli_mc_opts_default(&mo);
+        specs = calloc(n_sel, sizeof *specs);
+        st = specs ? cp_cli_mc_specs(&cs, sel, n_sel, &mo, specs, &err)
+                   : cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
+        if (st == CP_OK)
+            st = cp_cli_mc_run(&cs, sel, n_sel, specs, &mo, &mc, &err);
+    }
     if (st == CP_OK && opt.verbose)
         cp_cli_verbose(&runs);
     /* the overrides of the reported cases, for the title page */
@@ -184,8 +196,11 @@ int cp_cmd_report(int argc, char **argv)
         ro.firm = firm;
         ro.case_number = case_number;
         ro.units = ounits;
+        ro.mc = mc;
         st = cp_report_write(tmpl, &ro, runs.ptrs, n_sel, &err);
     }
+    cp_cli_mc_free(mc, mc ? n_sel : 0);
+    free(specs);
     free(ovr);
     free(cmdline);
     rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);

@@ -168,8 +168,16 @@ static cp_mc_fail mc_eval_work(cp_solver *s, cp_case *w, cp_run *r, const cp_unc
     cp_unc_apply(u, x, w, &dt_t, &e_t);
     cp_status st;
     if (u->target_mode) {
+        /* The targets describe the bumpers in an unbraked impact (as the
+         * tests of the paper's Figs 2 and 3 do): fit without braking, then
+         * run the sample with its braking. */
+        double f1 = w->struck.brake, f2 = w->striking.brake;
         cp_fit fit;
-        if ((st = cp_fit_solve(s, w, dt_t, e_t, &fit, NULL)) != CP_OK) {
+        w->struck.brake = w->striking.brake = 0.0;
+        st = cp_fit_solve(s, w, dt_t, e_t, &fit, NULL);
+        w->struck.brake = f1;
+        w->striking.brake = f2;
+        if (st != CP_OK) {
             mc_nan(out);
             return mc_fail_of(st);
         }

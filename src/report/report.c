@@ -19,6 +19,7 @@
 #include "crashpulse/figures.h"
 #include "crashpulse/fileio.h"
 #include "crashpulse/hpdf_canvas.h"
+#include "crashpulse/mcfigures.h"
 #include "crashpulse/plot.h"
 #include "crashpulse/units.h"
 #include "report/fields.h"
@@ -834,8 +835,17 @@ static void item_assumptions(builder *b)
         note(b, "Where a braked vehicle is pushed at its friction limit, the run ends the "
                 "contact once it creeps slower than sim.rest_speed; the duration depends on "
                 "that setting.");
-    note(b, "Results are those of the numerical model at the stated tolerances; the "
-            "uncertainty of the inputs is not propagated in this report.");
+    int mc = 0;
+    for (size_t i = 0; b->o->mc && i < b->n; i++)
+        mc |= b->o->mc[i].spec.n > 0;
+    if (mc)
+        note(b, "Results are those of the numerical model at the stated tolerances. Where a "
+                "scenario gives distributions for uncertain inputs, its uncertainty section "
+                "propagates them by Monte Carlo sampling, each sample a complete nonlinear run; "
+                "every other result is for the inputs as given, without their uncertainty.");
+    else
+        note(b, "Results are those of the numerical model at the stated tolerances; the "
+                "uncertainty of the inputs is not propagated in this report.");
 }
 
 static void item_references(builder *b)
@@ -860,6 +870,214 @@ static void item_references(builder *b)
             l += len + (end ? 1 : 0);
         }
     }
+}
+
+/* ---- uncertainty (Monte Carlo) ---------------------------------------------------- */
+
+/* Three significant digits. */
+static char *sig3(char *buf, size_t n, double v)
+{
+    if (!isfinite(v)) {
+        snprintf(buf, n, DASH);
+        return buf;
+    }
+    double a = fabs(v);
+    int dec = a == 0.0 ? 2 : 2 - (int)floor(log10(a));
+    return plain(buf, n, v, dec < 0 ? 0 : dec > 8 ? 8 : dec);
+}
+
+static void mc_figure(builder *b, const cp_mc_result *r, cp_mc_figure_kind kind, int o)
+{
+    char prefix[64];
+    snprintf(prefix, sizeof prefix, "Figure %d. ", b->n_figure + 1);
+    cp_figure *fig = NULL;
+    cp_error ferr;
+    cp_status st = cp_mc_figure_build(kind, r, o, prefix, &fig, &ferr);
+    if (st == CP_ERR_INPUT) { /* nothing to draw: say why in words */
+        char line[1200];
+        snprintf(line, sizeof line, "No %s figure: %s.", cp_mc_figure_kind_name(kind), ferr.msg);
+        note(b, line);
+        return;
+    }
+    if (st != CP_OK) {
+        b->st = cp_error_set(b->err, st, "uncertainty figure: %s", ferr.msg);
+        return;
+    }
+    b->n_figure++;
+    double W = cp_layout_width(&b->lay), H = W * 0.62;
+    double y = cp_layout_block(&b->lay, H);
+    if (cp_figure_render(fig, b->lay.cv, b->lay.left, y, W, H, &ferr) != CP_OK) {
+        b->st = cp_error_set(b->err, ferr.status, "uncertainty figure: %s", ferr.msg);
+        cp_figure_free(fig);
+        return;
+    }
+    cp_layout_gap(&b->lay, 8);
+    if (!b->keep_figures) {
+        cp_figure_free(fig);
+        return;
+    }
+    char name[160];
+    snprintf(name, sizeof name, "%s-mc-%s-%s", r->name, cp_mc_figure_kind_name(kind),
+             cp_mc_out_name(o));
+    keep_figure(b, fig, name, W, H);
+}
+
+static void item_uncertainty(builder *b)
+{
+    if (!b->o->mc || b->o->mc[b->scenario].spec.n == 0)
+        return; /* this scenario has no uncertain inputs */
+    const cp_mc_result *r = &b->o->mc[b->scenario];
+    const cp_mc_summary *s = r->summary;
+    if (!s) {
+        b->st = cp_error_set(b->err, CP_ERR_INTERNAL, "uncertainty: result not summarised");
+        return;
+    }
+    /* the heading is the item's own: a scenario without distributions has neither */
+    cp_layout_heading(&b->lay, "Uncertainty of the inputs (Monte Carlo)", 2, b->heading_id);
+    char text[2400], fails[900] = "";
+    size_t nf = s->total - s->n_ok;
+    if (nf == 0) {
+        snprintf(fails, sizeof fails, "Every sample ran to the end of contact.");
+    } else {
+        int o = snprintf(fails, sizeof fails,
+                         "%zu of the %zu samples failed and are left out of every statistic:",
+                         nf, s->total);
+        for (int k = 1, first = 1; k < CP_MC_FAIL_COUNT && o > 0 && (size_t)o < sizeof fails; k++)
+            if (s->failed[k]) {
+                o += snprintf(fails + o, sizeof fails - (size_t)o, "%s %zu with %s", first ? "" : ";",
+                              s->failed[k], cp_mc_fail_text(k));
+                first = 0;
+            }
+        if (o > 0 && (size_t)o < sizeof fails - 2)
+            snprintf(fails + o, sizeof fails - (size_t)o, ".");
+    }
+    snprintf(text, sizeof text,
+             "The inputs of Table %d are uncertain. %ld samples were drawn from their "
+             "distributions (random streams seeded with %llu, so that the run can be repeated "
+             "exactly), and each was run as a complete nonlinear collision%s. %s The "
+             "percentiles of Table %d are exact order statistics of the successful samples, "
+             "interpolated linearly between neighbouring ranks; Table %d ranks the inputs by "
+             "their Spearman rank correlation with the results.",
+             b->n_table + 1, r->spec.samples, (unsigned long long)r->spec.seed,
+             r->spec.target_mode
+                 ? " after fitting k and c'_d to the sample's drawn contact duration and "
+                   "restitution (without braking, as the tests behind those values were)"
+                 : "",
+             fails, b->n_table + 2, b->n_table + 3);
+    cp_layout_paragraph(&b->lay, text, CP_FONT_REGULAR, BODY_SIZE);
+    cp_layout_gap(&b->lay, 4);
+
+    char cap[300], a[48], m[48], z[48];
+    snprintf(cap, sizeof cap, "Uncertain inputs of scenario \"%s\" (SI).", r->name);
+    table_caption(b, cap);
+    cp_table t;
+    cp_table_init(&t, 5, TABLE_SIZE);
+    t.width[0] = 0.2;
+    t.width[1] = 0.44;
+    t.width[2] = t.width[3] = t.width[4] = 0.12;
+    t.align[1] = CP_ALIGN_LEFT;
+    {
+        const char *h[5] = {"Input", "Distribution (as given)", "5th pct.", "median", "95th pct."};
+        if (!failed(b) && cp_table_add(&t, CP_ROW_HEADER, h) != CP_OK)
+            b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+    }
+    for (size_t i = 0; i < r->spec.n && !failed(b); i++) {
+        const char *row[5] = {cp_unc_key_name(r->spec.in[i].key), r->spec.in[i].text,
+                              sig3(a, sizeof a, r->tornado.in_lo[i]),
+                              sig3(m, sizeof m, r->tornado.in_base[i]),
+                              sig3(z, sizeof z, r->tornado.in_hi[i])};
+        if (cp_table_add(&t, CP_ROW_BODY, row) != CP_OK)
+            b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+    }
+    put_table(b, &t);
+    cp_layout_gap(&b->lay, 6);
+
+    static const struct {
+        int o;
+        const char *label;
+        double scale; /* 0: in g */
+    } rows[] = {
+        {CP_MC_DV1_PEAK, "Δv₁ peak, struck car (m/s)", 1.0},
+        {CP_MC_DV1, "Δv₁ at the end of contact (m/s)", 1.0},
+        {CP_MC_DV2, "Δv₂, striking car (m/s)", 1.0},
+        {CP_MC_PEAK_ACCEL1, "peak acceleration, struck (g)", 0.0},
+        {CP_MC_PEAK_ACCEL2, "peak acceleration, striking (g)", 0.0},
+        {CP_MC_AVG_ACCEL1, "average acceleration, struck (g)", 0.0},
+        {CP_MC_DT, "contact duration Δt (s)", 1.0},
+        {CP_MC_E, "restitution e", 1.0},
+        {CP_MC_PEAK_FORCE, "peak force (kN)", 1e-3},
+        {CP_MC_MAX_CRUSH, "maximum crush (mm)", 1e3},
+        {CP_MC_K, "k (kN/m)", 1e-3},
+        {CP_MC_CD, "c'_d (kN·s/m²)", 1e-3},
+    };
+    snprintf(cap, sizeof cap, "Percentiles of the results of scenario \"%s\" over %zu "
+             "successful samples.", r->name, s->n_ok);
+    table_caption(b, cap);
+    cp_table_init(&t, 8, TABLE_SIZE);
+    t.width[0] = 0.3;
+    for (int k = 1; k < 8; k++)
+        t.width[k] = 0.1;
+    {
+        const char *h[8] = {"Result", "1st", "5th", "25th", "median", "75th", "95th", "99th"};
+        if (!failed(b) && cp_table_add(&t, CP_ROW_HEADER, h) != CP_OK)
+            b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+    }
+    for (size_t i = 0; i < sizeof rows / sizeof rows[0] && !failed(b); i++) {
+        int o = rows[i].o;
+        if (!cp_mc_out_shown(r, o) || (o == CP_MC_DV1 && s->out[o].n &&
+                                       s->out[CP_MC_DV1].p[3] == s->out[CP_MC_DV1_PEAK].p[3] &&
+                                       s->out[CP_MC_DV1].p[0] == s->out[CP_MC_DV1_PEAK].p[0] &&
+                                       s->out[CP_MC_DV1].p[6] == s->out[CP_MC_DV1_PEAK].p[6]))
+            continue; /* k, cd that do not vary; Δv1 when it is Δv1 peak */
+        char v[7][48];
+        const char *row[8] = {rows[i].label};
+        for (int k = 0; k < 7; k++) {
+            double x = s->out[o].p[k];
+            x = rows[i].scale == 0.0 ? x / r->g : x * rows[i].scale;
+            row[k + 1] = sig3(v[k], sizeof v[k], x);
+        }
+        if (cp_table_add(&t, CP_ROW_BODY, row) != CP_OK)
+            b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+    }
+    put_table(b, &t);
+    cp_layout_gap(&b->lay, 6);
+
+    snprintf(cap, sizeof cap, "Spearman rank correlation of each uncertain input with the "
+             "results, scenario \"%s\" (1: the result rises with the input; 0: no monotone "
+             "relation).", r->name);
+    table_caption(b, cap);
+    cp_table_init(&t, 5, TABLE_SIZE);
+    t.width[0] = 0.28;
+    for (int k = 1; k < 5; k++)
+        t.width[k] = 0.18;
+    {
+        const char *h[5] = {"Input", "Δv₁ peak", "peak accel., struck", "Δt", "e"};
+        if (!failed(b) && cp_table_add(&t, CP_ROW_HEADER, h) != CP_OK)
+            b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+    }
+    static const int cols[4] = {CP_MC_DV1_PEAK, CP_MC_PEAK_ACCEL1, CP_MC_DT, CP_MC_E};
+    for (size_t i = 0; i < r->spec.n && !failed(b); i++) {
+        char v[4][48];
+        const char *row[5] = {cp_unc_key_name(r->spec.in[i].key)};
+        for (int k = 0; k < 4; k++) {
+            double x = s->spearman[i][cols[k]];
+            if (isfinite(x))
+                row[k + 1] = plain(v[k], sizeof v[k], fabs(x) < 0.0005 ? 0.0 : x, 3);
+            else
+                row[k + 1] = DASH;
+        }
+        if (cp_table_add(&t, CP_ROW_BODY, row) != CP_OK)
+            b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+    }
+    put_table(b, &t);
+    cp_layout_gap(&b->lay, 8);
+
+    mc_figure(b, r, CP_MC_FIG_HISTOGRAM, CP_MC_DV1_PEAK);
+    mc_figure(b, r, CP_MC_FIG_CDF, CP_MC_DV1_PEAK);
+    mc_figure(b, r, CP_MC_FIG_HISTOGRAM, CP_MC_PEAK_ACCEL1);
+    mc_figure(b, r, CP_MC_FIG_CDF, CP_MC_PEAK_ACCEL1);
+    mc_figure(b, r, CP_MC_FIG_TORNADO, CP_MC_DV1_PEAK);
+    (void)a;
 }
 
 /* ---- the walk ----------------------------------------------------------------- */
@@ -895,6 +1113,7 @@ static void run_item(builder *b, const cp_tmpl_item *it, int per_scenario)
     case CP_ITEM_SIGNATURE: item_signature(b); break;
     case CP_ITEM_ASSUMPTIONS: item_assumptions(b); break;
     case CP_ITEM_REFERENCES: item_references(b); break;
+    case CP_ITEM_UNCERTAINTY: item_uncertainty(b); break;
     }
     free(text);
 }

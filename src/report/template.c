@@ -370,6 +370,7 @@ static const struct body_directive {
     {"signature", CP_ITEM_SIGNATURE, ARG_NONE},
     {"assumptions", CP_ITEM_ASSUMPTIONS, ARG_NONE},
     {"references", CP_ITEM_REFERENCES, ARG_NONE},
+    {"uncertainty", CP_ITEM_UNCERTAINTY, ARG_NONE},
 };
 
 static cp_status directive(parser *p, const char *line)
@@ -464,11 +465,15 @@ static cp_status directive(parser *p, const char *line)
                     "unknown directive @%s; expected a setting (@analyst @firm @paper "
                     "@document @subject @header @footer @units), @section, or one of @title "
                     "@heading @subheading @provenance @inputs @results @linear @figure @notes "
-                    "@summary @newpage @space @signature @assumptions @references", name);
+                    "@summary @newpage @space @signature @assumptions @references "
+                    "@uncertainty", name);
     if (!p->sec)
         return perr(p, "@%s before the first @section", name);
     if (bd->arg == ARG_NONE && *arg)
         return perr(p, "@%s takes no argument, found \"%s\"", name, arg);
+    if (bd->kind == CP_ITEM_UNCERTAINTY && p->sec->kind != CP_SEC_SCENARIOS)
+        return perr(p, "@uncertainty shows one scenario's Monte Carlo run: it belongs in "
+                       "@section scenarios");
     if (bd->arg == ARG_TEXT && !*arg)
         return perr(p, "@%s needs an argument", name);
 
@@ -613,4 +618,13 @@ cp_status cp_report_template_load(const char *path, cp_report_template **out, cp
     st = cp_tmpl_parse(text, path, out, err);
     free(text);
     return st;
+}
+
+int cp_report_template_has_uncertainty(const cp_report_template *t)
+{
+    for (size_t i = 0; t && i < t->n_sections; i++)
+        for (size_t j = 0; j < t->sections[i].n_items; j++)
+            if (t->sections[i].items[j].kind == CP_ITEM_UNCERTAINTY)
+                return 1;
+    return 0;
 }

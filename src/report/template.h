@@ -43,7 +43,8 @@ typedef enum cp_tmpl_item_kind {
     CP_ITEM_SPACE,       /* vertical gap, points */
     CP_ITEM_SIGNATURE,   /* signature and date lines for the analyst */
     CP_ITEM_ASSUMPTIONS, /* assumptions and limitations, from the model and the cases */
-    CP_ITEM_REFERENCES   /* the paper and every source the cases cite */
+    CP_ITEM_REFERENCES,  /* the paper and every source the cases cite */
+    CP_ITEM_UNCERTAINTY  /* the scenario's Monte Carlo: tables, figures (nothing without one) */
 } cp_tmpl_item_kind;
 
 typedef enum cp_tmpl_figure {
