@@ -415,36 +415,31 @@ static int mc_cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-typedef struct mc_pair {
-    double v;
-    size_t i;
-} mc_pair;
-
-static int mc_cmp_pair(const void *a, const void *b)
-{
-    const mc_pair *x = a, *y = b;
-    if (x->v != y->v)
-        return (x->v > y->v) - (x->v < y->v);
-    return (x->i > y->i) - (x->i < y->i);
-}
-
-/* Mean ranks (1-based, ties averaged) of v[0..n-1] into rank (as float:
- * exact for the half-integers of up to 2^23 samples). */
-static void mc_rank(const double *v, size_t n, mc_pair *tmp, float *rank)
+/* Mean ranks (1-based, ties averaged) of v[0..n-1], given w, the same
+ * values sorted: each value's run of equals in w, found by binary search,
+ * spans ranks lo+1 .. hi. Stored as float: exact for the half-integers of
+ * up to 2^23 samples, and half the memory of a double. */
+static void mc_rank(const double *v, const double *w, size_t n, float *rank)
 {
     for (size_t i = 0; i < n; i++) {
-        tmp[i].v = v[i];
-        tmp[i].i = i;
-    }
-    qsort(tmp, n, sizeof *tmp, mc_cmp_pair);
-    for (size_t a = 0; a < n;) {
-        size_t b = a + 1;
-        while (b < n && tmp[b].v == tmp[a].v)
-            b++;
-        float r = (float)(0.5 * (double)(a + 1 + b)); /* mean of ranks a+1 .. b */
-        for (size_t k = a; k < b; k++)
-            rank[tmp[k].i] = r;
-        a = b;
+        size_t lo = 0, hi = n;
+        while (lo < hi) { /* first index with w >= v[i] */
+            size_t mid = lo + (hi - lo) / 2;
+            if (w[mid] < v[i])
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        size_t a = lo;
+        hi = n;
+        while (lo < hi) { /* first index with w > v[i] */
+            size_t mid = lo + (hi - lo) / 2;
+            if (w[mid] <= v[i])
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        rank[i] = (float)(0.5 * (double)(a + 1 + lo));
     }
 }
 
@@ -463,8 +458,9 @@ static double mc_rank_corr(const float *a, const float *b, size_t n)
     return sab / sqrt(saa * sbb);
 }
 
-/* Statistics of v[0..n-1] (index order); v is sorted on return. */
-static void mc_stat(double *v, size_t n, cp_mc_stat *st)
+/* Statistics of v[0..n-1] (index order) into st, with w receiving the
+ * values sorted. */
+static void mc_stat(const double *v, double *w, size_t n, cp_mc_stat *st)
 {
     st->n = n;
     st->mean = st->sd = st->min = st->max = (double)NAN;
@@ -475,11 +471,12 @@ static void mc_stat(double *v, size_t n, cp_mc_stat *st)
     st->mean = gsl_stats_mean(v, 1, n);
     if (n >= 2)
         st->sd = gsl_stats_sd_m(v, 1, n, st->mean);
-    qsort(v, n, sizeof *v, mc_cmp_double);
-    st->min = v[0];
-    st->max = v[n - 1];
+    memcpy(w, v, n * sizeof *w);
+    qsort(w, n, sizeof *w, mc_cmp_double);
+    st->min = w[0];
+    st->max = w[n - 1];
     for (int k = 0; k < CP_MC_NPCT; k++)
-        st->p[k] = gsl_stats_quantile_from_sorted_data(v, 1, n, cp_mc_percentiles[k] / 100.0);
+        st->p[k] = gsl_stats_quantile_from_sorted_data(w, 1, n, cp_mc_percentiles[k] / 100.0);
 }
 
 void cp_mc_summary_free(cp_mc_summary *sum)
@@ -505,12 +502,12 @@ cp_status cp_mc_summarize(const cp_mc_samples *s, cp_mc_summary **out, cp_error 
     }
     size_t m = sum->n_ok;
     double *v = malloc((m ? m : 1) * sizeof *v);
-    mc_pair *tmp = malloc((m ? m : 1) * sizeof *tmp);
+    double *w = malloc((m ? m : 1) * sizeof *w);
     float *rin = malloc((m ? m : 1) * (ni ? ni : 1) * sizeof *rin);
     float *rout = malloc((m ? m : 1) * sizeof *rout);
-    if (!v || !tmp || !rin || !rout) {
+    if (!v || !w || !rin || !rout) {
         free(v);
-        free(tmp);
+        free(w);
         free(rin);
         free(rout);
         free(sum);
@@ -522,21 +519,21 @@ cp_status cp_mc_summarize(const cp_mc_samples *s, cp_mc_summary **out, cp_error 
         for (size_t i = 0; i < n; i++)
             if (s->fail[i] == CP_MC_OK)
                 v[j++] = s->in[i * ni + k];
-        mc_rank(v, m, tmp, rin + k * m);
-        mc_stat(v, m, &sum->in[k]);
+        mc_stat(v, w, m, &sum->in[k]);
+        mc_rank(v, w, m, rin + k * m);
     }
     for (int o = 0; o < CP_MC_NOUT; o++) {
         size_t j = 0;
         for (size_t i = 0; i < n; i++)
             if (s->fail[i] == CP_MC_OK)
                 v[j++] = s->out[i * CP_MC_NOUT + (size_t)o];
-        mc_rank(v, m, tmp, rout);
+        mc_stat(v, w, m, &sum->out[o]);
+        mc_rank(v, w, m, rout);
         for (size_t k = 0; k < ni; k++)
             sum->spearman[k][o] = m >= 3 ? mc_rank_corr(rin + k * m, rout, m) : (double)NAN;
-        mc_stat(v, m, &sum->out[o]);
     }
     free(v);
-    free(tmp);
+    free(w);
     free(rin);
     free(rout);
 
