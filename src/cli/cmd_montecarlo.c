@@ -126,7 +126,7 @@ static int default_threads(void)
 typedef struct progress {
     const char *name;
     struct timespec t0;
-    int shown;
+    int finished; /* the full bar and its newline are out */
 } progress;
 
 static double since(const struct timespec *t0)
@@ -139,6 +139,8 @@ static double since(const struct timespec *t0)
 static void progress_cb(void *ud, size_t done, size_t total)
 {
     progress *p = ud;
+    if (p->finished)
+        return;
     double el = since(&p->t0);
     double rate = el > 0 ? (double)done / el : 0.0;
     double frac = total ? (double)done / (double)total : 1.0;
@@ -152,9 +154,10 @@ static void progress_cb(void *ud, size_t done, size_t total)
         snprintf(eta, sizeof eta, ", ETA %.0f s", (double)(total - done) / rate);
     fprintf(stderr, "\r%s [%s] %3.0f%% %zu/%zu, %.0f samples/s%s   ", p->name, bar, 100.0 * frac,
             done, total, rate, eta);
-    p->shown = 1;
-    if (done >= total)
+    if (done >= total) {
         fputs("\n", stderr);
+        p->finished = 1;
+    }
     fflush(stderr);
 }
 
