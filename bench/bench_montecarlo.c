@@ -5,6 +5,8 @@
  *   montecarlo.params_1t / _2t     parameter mode, no braking (speed, masses, k, cd uncertain)
  *   montecarlo.braked25_2t         the same with a quarter of the samples braked (f1 0.3-0.4)
  *   montecarlo.targets_2t          target mode (a fit of k, cd per sample), 2 threads
+ *   montecarlo.params_cpu          CPU time per parameter-mode sample, microseconds (the
+ *                                  figure that holds on a shared, loaded machine)
  *   montecarlo.params_1e6_2t       10^6 parameter-mode samples on 2 threads and their
  *                                  summary, seconds (the issue asks <= 30 s)
  *   montecarlo.peak_rss_1e6        peak resident memory of that run, MB (asked <= 200 MB)
@@ -129,6 +131,22 @@ int main(void)
     printf("bench montecarlo.peak_rss_1e6 median %.0f MB (n=1)\n", mb);
 
     cp_unc_spec u = params_spec(20000);
+    {
+        double v[REPS];
+        for (int k = 0; k < REPS; k++) {
+            struct rusage a, b;
+            getrusage(RUSAGE_SELF, &a);
+            (void)run(&c, &u, 1, 0);
+            getrusage(RUSAGE_SELF, &b);
+            double us = (double)(b.ru_utime.tv_sec - a.ru_utime.tv_sec) * 1e6 +
+                        (double)(b.ru_utime.tv_usec - a.ru_utime.tv_usec) +
+                        (double)(b.ru_stime.tv_sec - a.ru_stime.tv_sec) * 1e6 +
+                        (double)(b.ru_stime.tv_usec - a.ru_stime.tv_usec);
+            v[k] = us / (double)u.samples;
+        }
+        printf("bench montecarlo.params_cpu median %.1f us (n=%d)\n", cp_bench_median(v, REPS),
+               REPS);
+    }
     printf("bench montecarlo.params_1t median %.0f samples/s (n=%d)\n", rate(&c, &u, 1), REPS);
     printf("bench montecarlo.params_2t median %.0f samples/s (n=%d)\n", rate(&c, &u, 2), REPS);
 
