@@ -48,10 +48,10 @@ CPPFLAGS += -Iinclude -Isrc -D_XOPEN_SOURCE=700 \
 PKG_CFLAGS = $(shell pkg-config --cflags cairo freetype2 libpng 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs cairo freetype2 libpng 2>/dev/null)
 # -fPIC: the same objects make the static and the shared library.
-CFLAGS  += $(CSTD) $(WARN) $(OPT) -fPIC $(PKG_CFLAGS) $(EXTRA_CFLAGS)
+CFLAGS  += $(CSTD) $(WARN) $(OPT) -fPIC -pthread $(PKG_CFLAGS) $(EXTRA_CFLAGS)
 LDLIBS  += -lsundials_arkode -lsundials_nvecserial -linih -ljansson -lhpdf \
-           $(PKG_LIBS) -lcrypto -lm
-LDFLAGS += $(EXTRA_LDFLAGS)
+           $(PKG_LIBS) -lgsl -lgslcblas -lcrypto -lm
+LDFLAGS += -pthread $(EXTRA_LDFLAGS)
 
 # One archive per layer, so a layer's tests link only what they use.
 LAYERS  := engine io plot report
