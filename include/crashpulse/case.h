@@ -71,9 +71,22 @@ typedef struct cp_sim_opts {
     double rest_speed;
 } cp_sim_opts;
 
-/* Measured values of a test (Table 1 "experiment" column). */
+#define CP_TRACE_PATH_MAX 4096
+#define CP_CHANNEL_MAX 64
+
+/* Measured values of a test (Table 1 "experiment" column), and the
+ * recorded test they may come from (README "Measured pulses"): values the
+ * case does not give are taken from the trace. */
 typedef struct cp_experiment {
     cp_opt v10, v20, dv1, dv2, dt, e, pf;
+    /* An .EV5 file, ISO-MME folder or .mme/.chn file, or a CSV; "" for
+     * none. A relative path in a case file is resolved against the case
+     * file's directory when it is read. */
+    char trace[CP_TRACE_PATH_MAX];
+    char struck_channel[CP_CHANNEL_MAX], striking_channel[CP_CHANNEL_MAX];
+    int struck_invert, striking_invert; /* the sensor's x axis points backward */
+    cp_opt cfc; /* filter class; unset: 60; 0 = unfiltered */
+    cp_opt t0;  /* record time of first contact, s; unset: detected */
 } cp_experiment;
 
 /* Values the paper publishes for this scenario, for the report's notes. */

@@ -65,6 +65,7 @@ int cp_cmd_fit(int argc, char **argv);
 int cp_cmd_plot(int argc, char **argv);
 int cp_cmd_figures(int argc, char **argv);
 int cp_cmd_report(int argc, char **argv);
+int cp_cmd_trace(int argc, char **argv);
 
 /* "crashpulse CMD ARG ..." with each argument quoted for a POSIX shell
  * where it needs it (argv[0] is the command's name); the value of each

@@ -14,6 +14,7 @@ static const struct {
     {"plot", cp_cmd_plot, "draw one figure of a case to PNG, PDF or SVG"},
     {"figures", cp_cmd_figures, "regenerate the paper's figures"},
     {"report", cp_cmd_report, "write a PDF expert report for a case"},
+    {"trace", cp_cmd_trace, "inspect a measured crash test: channels, filter, pulse metrics"},
 };
 
 static void usage(FILE *f)

@@ -1,6 +1,8 @@
 /* case.c — defaults and validation of a collision case (see case.h). */
 #include "crashpulse/case.h"
 
+#include "crashpulse/j211.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -43,6 +45,34 @@ void cp_case_default(cp_case *c)
     c->contact.c = 1.0;
     c->contact.d = 3.0;
     cp_sim_opts_default(&c->sim);
+}
+
+/* [experiment] trace keys: channels only with a trace, a known class. */
+static cp_status check_experiment_trace(const cp_experiment *x, cp_error *err)
+{
+    if (!x->trace[0]) {
+        const char *key = x->struck_channel[0]    ? "experiment.struck.channel"
+                          : x->striking_channel[0] ? "experiment.striking.channel"
+                          : x->cfc.set             ? "experiment.cfc"
+                          : x->t0.set              ? "experiment.t0"
+                                                   : NULL;
+        if (key)
+            return cp_error_set(err, CP_ERR_INPUT, "%s: given without experiment.trace", key);
+        return CP_OK;
+    }
+    if (!x->struck_channel[0] && !x->striking_channel[0])
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "experiment.trace: expected experiment.struck.channel or "
+                            "experiment.striking.channel (or both) to name what to read");
+    if (x->cfc.set && x->cfc.value != 0.0 && !cp_j211_class_ok(x->cfc.value))
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "experiment.cfc: expected 60, 180, 600 or 1000 (0 for unfiltered), "
+                            "found %g",
+                            x->cfc.value);
+    if (x->t0.set && !isfinite(x->t0.value))
+        return cp_error_set(err, CP_ERR_INPUT, "experiment.t0: expected a time, found %g",
+                            x->t0.value);
+    return CP_OK;
 }
 
 double cp_case_mbar(const cp_case *c)
@@ -123,6 +153,8 @@ cp_status cp_case_validate(const cp_case *c, cp_error *err)
     for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
         if ((st = check_opt(err, opts[i].key, opts[i].o)) != CP_OK)
             return st;
+    if ((st = check_experiment_trace(&c->experiment, err)) != CP_OK)
+        return st;
     if (c->linear_dt.set)
         CHECK("linear.dt", c->linear_dt.value, 0.0, 1, 10.0, "a duration in (0, 10] s");
     if (c->linear_e.set)

@@ -48,7 +48,9 @@ typedef enum cio_kind {
     CIO_WEIGHT,  /* vehicle mass given as a weight only */
     CIO_LONG,    /* long integer */
     CIO_INTEGRATOR,
-    CIO_PUBNOTE  /* [paper] KEY.note: explanation of a difference (name = KEY.note) */
+    CIO_PUBNOTE, /* [paper] KEY.note: explanation of a difference (name = KEY.note) */
+    CIO_PATH,    /* a file path (char array of `size`): relative to the case file */
+    CIO_BOOL     /* int: yes/no, true/false, 1/0 */
 } cio_kind;
 
 typedef struct cio_key {
@@ -101,6 +103,15 @@ static const cio_key cio_keys[] = {
     {"experiment", "dt", CIO_OPT, CP_DIM_TIME, OFF(experiment.dt), 0},
     {"experiment", "e", CIO_OPT, CP_DIM_NONE, OFF(experiment.e), 0},
     {"experiment", "pf", CIO_OPT, CP_DIM_IMPULSE, OFF(experiment.pf), 0},
+    {"experiment", "trace", CIO_PATH, CP_DIM_NONE, OFF(experiment.trace), SZ(experiment.trace)},
+    {"experiment", "struck.channel", CIO_STR, CP_DIM_NONE, OFF(experiment.struck_channel),
+     SZ(experiment.struck_channel)},
+    {"experiment", "striking.channel", CIO_STR, CP_DIM_NONE, OFF(experiment.striking_channel),
+     SZ(experiment.striking_channel)},
+    {"experiment", "struck.invert", CIO_BOOL, CP_DIM_NONE, OFF(experiment.struck_invert), 0},
+    {"experiment", "striking.invert", CIO_BOOL, CP_DIM_NONE, OFF(experiment.striking_invert), 0},
+    {"experiment", "cfc", CIO_OPT, CP_DIM_NONE, OFF(experiment.cfc), 0},
+    {"experiment", "t0", CIO_OPT, CP_DIM_TIME, OFF(experiment.t0), 0},
     {"paper", "dt", CIO_OPT, CP_DIM_TIME, OFF(published.dt), 0},
     {"paper", "e", CIO_OPT, CP_DIM_NONE, OFF(published.e), 0},
     {"paper", "dv1", CIO_OPT, CP_DIM_SPEED, OFF(published.dv1), 0},
@@ -305,6 +316,7 @@ typedef struct cio_track {
     unsigned given;     /* CIO_GIVEN_* bits */
     int k_unit_line, cd_unit_line;     /* > 0 or -1 (command line) when given with a unit */
     char k_unit[32], cd_unit[32];
+    const char *path;   /* the case file, for paths relative to it (NULL: none) */
 } cio_track;
 
 enum {
@@ -370,6 +382,35 @@ static cp_status cio_set(cp_case *c, const cio_key *k, const char *value, cio_tr
         return cio_set_string(field, k->size, value, err);
     case CIO_STR:
         return cio_set_string(field, k->size, value, err);
+    case CIO_PATH: {
+        /* a path written in a case file is relative to that file */
+        const char *slash = t && t->path && line > 0 && value[0] != '/' ? strrchr(t->path, '/')
+                                                                          : NULL;
+        if (!value[0])
+            return cio_set_string(field, k->size, value, err);
+        if (!slash)
+            return cio_set_string(field, k->size, value, err);
+        int w = snprintf(field, k->size, "%.*s/%s", (int)(slash - t->path), t->path, value);
+        if (w < 0 || (size_t)w >= k->size)
+            return cp_error_set(err, CP_ERR_INPUT, "path too long (at most %zu bytes)",
+                                k->size - 1);
+        return CP_OK;
+    }
+    case CIO_BOOL: {
+        static const char *const yes[] = {"yes", "true", "1", "on"};
+        static const char *const no[] = {"no", "false", "0", "off"};
+        int b = -1;
+        for (size_t i = 0; i < 4; i++) {
+            if (strcmp(value, yes[i]) == 0)
+                b = 1;
+            if (strcmp(value, no[i]) == 0)
+                b = 0;
+        }
+        if (b < 0)
+            return cp_error_set(err, CP_ERR_INPUT, "expected yes or no, found \"%s\"", value);
+        memcpy(field, &b, sizeof b);
+        break;
+    }
     case CIO_NUM:
         if ((st = cp_units_parse(value, k->dim, c->g, &v, err)) != CP_OK)
             return st;
@@ -976,7 +1017,14 @@ static void cio_prior_text(const cp_case *c, const cio_key *k, const cio_source 
     double v;
     switch (k->kind) {
     case CIO_STR:
+    case CIO_PATH:
     case CIO_NAME: snprintf(buf, n, "default \"%s\"", field); break;
+    case CIO_BOOL: {
+        int b;
+        memcpy(&b, field, sizeof b);
+        snprintf(buf, n, "default %s", b ? "yes" : "no");
+        break;
+    }
     case CIO_OPT:
     case CIO_OPT_IN_G: {
         cp_opt o;
@@ -1032,6 +1080,7 @@ static cp_status cio_build(cp_case *c, int from_file, const char *path, const ci
 {
     cio_track t;
     memset(&t, 0, sizeof t);
+    t.path = from_file ? path : NULL;
     if (from_file)
         cio_file_defaults(c);
     else
@@ -1341,6 +1390,13 @@ cp_status cp_case_canonical(const cp_case *c, char **out, size_t *len_out, cp_er
         cp_opt o;
         long l;
         switch (k->kind) {
+        case CIO_BOOL: {
+            int b;
+            memcpy(&b, field, sizeof b);
+            bad |= cio_canon_append(&buf, &len, &cap, "%s = %s\n", full, b ? "yes" : "no");
+            break;
+        }
+        case CIO_PATH:
         case CIO_STR:
             /* text with its line breaks written as \n, so one key is one line */
             bad |= cio_canon_append(&buf, &len, &cap, "%s = \"", full);
