@@ -29,7 +29,7 @@ CPPFLAGS += -Iinclude -Isrc -D_XOPEN_SOURCE=700 \
 PKG_CFLAGS = $(shell pkg-config --cflags cairo freetype2 libpng 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs cairo freetype2 libpng 2>/dev/null)
 CFLAGS  += $(CSTD) $(WARN) $(OPT) $(PKG_CFLAGS) $(EXTRA_CFLAGS)
-LDLIBS  += -lsundials_arkode -lsundials_nvecserial -linih -ljansson -lhpdf \
+LDLIBS  += -lsundials_arkode -lsundials_nvecserial -linih -ljansson -lhpdf -lgsl -lgslcblas \
            $(PKG_LIBS) -lcrypto -lm
 LDFLAGS += $(EXTRA_LDFLAGS)
 

@@ -12,6 +12,7 @@
 #include "crashpulse/linear.h"
 #include "crashpulse/model.h"
 #include "crashpulse/momentum.h"
+#include "crashpulse/pulse.h"
 
 #define CP_MAX_WARNINGS 16
 #define CP_WARNING_MAX 480
@@ -57,6 +58,14 @@ typedef struct cp_analysis {
      * in a fixed order; the case's input warnings come first. */
     size_t n_warnings;
     char warnings[CP_MAX_WARNINGS][CP_WARNING_MAX];
+
+    /* The measured test the case names ([experiment] trace), or NULL:
+     * owned by the analysis (cp_analysis_free frees it); attached with
+     * cp_analysis_attach_measured. measured_filled: which experiment values
+     * came from it (cp_measured_fill_experiment bits: 1 dv1, 2 dv2, 4 dt,
+     * 8 e). */
+    cp_measured *measured;
+    unsigned measured_filled;
 } cp_analysis;
 
 void cp_analysis_init(cp_analysis *a);
@@ -73,6 +82,14 @@ void cp_analysis_free(cp_analysis *a); /* frees the runs; init before reuse */
  * also after a failure: release with cp_analysis_free. */
 cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
                      cp_analysis *out, cp_error *err);
+
+/* Give a the measured test m (malloc'd; a owns it from here, also on
+ * failure) and add the warnings its data call for: a pulse that reaches
+ * the end of its record, a contact that does not end within it, and a
+ * momentum balance off by more than CP_MEASURED_BALANCE_WARN of the
+ * impulse. */
+#define CP_MEASURED_BALANCE_WARN 0.10
+void cp_analysis_attach_measured(cp_analysis *a, cp_measured *m, unsigned filled);
 
 /* A sentence for a fit target outside the tested range, into buf; returns
  * 0 (buf empty) when the target is inside it. */

@@ -21,6 +21,12 @@
  * against no braking solid); colours tell the vehicles apart, or the
  * analyses where a figure shows one curve each. The figure copies what it
  * needs: the analyses may be freed once cp_figure_build returns.
+ *
+ * An analysis with a measured test (analysis.h, measured) has it drawn in
+ * the force, acceleration, velocity and summary figures as light lines
+ * under the model's, labelled "test (CFC 60)" (the force as m·a, or
+ * (m1 a1 - m2 a2)/2 with both cars measured), and the caption says which
+ * channels and filter they are.
  */
 #ifndef CRASHPULSE_FIGURES_H
 #define CRASHPULSE_FIGURES_H
@@ -39,10 +45,11 @@ typedef enum cp_figure_kind {
     CP_FIGURE_CRUSH,      /* crush δ vs time */
     CP_FIGURE_HYSTERESIS, /* force vs crush during contact */
     CP_FIGURE_SUMMARY,    /* force, accelerations, velocities stacked */
-    CP_FIGURE_STRUCK_ACCEL_OVERLAY /* struck car's acceleration of each analysis */
+    CP_FIGURE_STRUCK_ACCEL_OVERLAY, /* struck car's acceleration of each analysis */
+    CP_FIGURE_SPECTRUM    /* amplitude spectra of the measured and simulated pulses (Fig 5) */
 } cp_figure_kind;
 
-#define CP_FIGURE_KIND_COUNT 7
+#define CP_FIGURE_KIND_COUNT 8
 /* At most this many analyses on one figure. */
 #define CP_FIGURE_MAX_ANALYSES 8
 
@@ -62,7 +69,8 @@ void cp_figure_opts_default(cp_figure_opts *o);
 cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size_t n,
                           const cp_figure_opts *o, cp_figure **out, cp_error *err);
 
-/* "force", "accel", "velocity", "crush", "hysteresis", "summary", "overlay". */
+/* "force", "accel", "velocity", "crush", "hysteresis", "summary", "overlay",
+ * "spectrum". */
 cp_status cp_figure_kind_parse(const char *name, cp_figure_kind *kind, cp_error *err);
 /* The name cp_figure_kind_parse accepts for kind (static string). */
 const char *cp_figure_kind_name(cp_figure_kind kind);

@@ -25,8 +25,11 @@ static void help(void)
         "                       [--dpi N] [--size WxH] [--units si|us] [--linear]\n"
         "                       [--caption TEXT]\n\n"
         "Draw one figure of the case (default: the paper's test without braking).\n\n"
-        "  --figure KIND   force, accel, velocity, crush, hysteresis, summary, overlay\n"
-        "                  (overlay: the struck car's acceleration of each scenario)\n"
+        "  --figure KIND   force, accel, velocity, crush, hysteresis, summary, overlay,\n"
+        "                  spectrum (overlay: the struck car's acceleration of each\n"
+        "                  scenario; spectrum: amplitude spectra of the measured and\n"
+        "                  simulated pulses). A case with [experiment] trace has the\n"
+        "                  measured test drawn under the model\n"
         "  -o FILE         output; the format follows the extension (.png .pdf .svg)\n"
         "  --dpi N         PNG resolution, 10 to 1200 (default 200)\n"
         "  --size WxH      page size in inches, each 1 to 100 (default 6.4x4.8,\n"
@@ -155,7 +158,7 @@ int cp_cmd_plot(int argc, char **argv)
     cp_figure_kind kind;
     if (!kind_name)
         return cp_cli_usage("plot", "--figure is required (force, accel, velocity, crush, "
-                                    "hysteresis, summary or overlay)");
+                                    "hysteresis, summary, overlay or spectrum)");
     if (cp_figure_kind_parse(kind_name, &kind, &err) != CP_OK)
         return cp_cli_usage("plot", "%s", err.msg);
     if (!out)

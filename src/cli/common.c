@@ -1,5 +1,6 @@
 /* common.c — option handling shared by the case-driven commands (cli.h). */
 #include "cli/cli.h"
+#include "crashpulse/traceio.h"
 
 #include <errno.h>
 #include <math.h>
@@ -180,8 +181,38 @@ cp_status cp_cli_analyze(const cp_caseset *cs, const size_t *sel, size_t n_sel,
         cp_analysis_init(&out->an[k]);
         out->n = k + 1;
         out->ptrs[k] = &out->an[k];
-        if ((st = cp_analyze(solver, c, flags, &out->an[k], err)) != CP_OK)
+        /* a measured test: its values fill the experiment column the case
+         * leaves empty, before the models (linear curves may target them) */
+        cp_measured *m = NULL;
+        cp_case *work = NULL;
+        unsigned filled = 0;
+        if (c->experiment.trace[0]) {
+            m = malloc(sizeof *m);
+            work = malloc(sizeof *work);
+            if (!m || !work) {
+                free(m);
+                free(work);
+                st = cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+                break;
+            }
+            cp_measured_init(m);
+            if ((st = cp_measured_load(c, m, err)) != CP_OK) {
+                cp_measured_free(m);
+                free(m);
+                free(work);
+                cp_error_prefix(err, "scenario %s: ", c->name);
+                break;
+            }
+            *work = *c;
+            filled = cp_measured_fill_experiment(m, work);
+            c = work;
+        }
+        st = cp_analyze(solver, c, flags, &out->an[k], err);
+        if (m)
+            cp_analysis_attach_measured(&out->an[k], m, filled);
+        if (st != CP_OK)
             cp_error_prefix(err, "scenario %s: ", c->name);
+        free(work);
     }
     cp_solver_free(solver);
     return st;

@@ -7,6 +7,7 @@
 #include "crashpulse/analysis.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -21,6 +22,11 @@ void cp_analysis_init(cp_analysis *a)
 
 void cp_analysis_free(cp_analysis *a)
 {
+    if (a->measured) {
+        cp_measured_free(a->measured);
+        free(a->measured);
+        a->measured = NULL;
+    }
     cp_run_free(&a->nonlinear);
     cp_linear_free(&a->lin_a);
     cp_linear_free(&a->lin_b);
@@ -255,4 +261,51 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
     out->extended = nl->dt > out->input.sim.t_end;
     collect_warnings(out);
     return CP_OK;
+}
+
+static void measured_warn(cp_analysis *a, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+static void measured_warn(cp_analysis *a, const char *fmt, ...)
+{
+    if (a->n_warnings >= CP_MAX_WARNINGS)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(a->warnings[a->n_warnings++], CP_WARNING_MAX, fmt, ap);
+    va_end(ap);
+}
+
+void cp_analysis_attach_measured(cp_analysis *a, cp_measured *m, unsigned filled)
+{
+    if (a->measured) {
+        cp_measured_free(a->measured);
+        free(a->measured);
+    }
+    a->measured = m;
+    a->measured_filled = filled;
+    if (!m)
+        return;
+    const cp_pulse *p[2] = {m->have1 ? &m->p1 : NULL, m->have2 ? &m->p2 : NULL};
+    static const char *const who[2] = {"struck", "striking"};
+    for (int v = 0; v < 2; v++)
+        if (p[v] && p[v]->truncated)
+            measured_warn(a,
+                          "The measured pulse of the %s car (channel %s) lasts to the end of its "
+                          "record: its end and speed change are those of the record, not of "
+                          "the collision.",
+                          who[v], p[v]->channel);
+    if (m->have_pair && !m->pair.ended)
+        measured_warn(a,
+                      "In the measured test the contact does not end within the record, so "
+                      "its duration and restitution are not known from it.");
+    if (m->have_pair && fabs(m->pair.balance_rel) > CP_MEASURED_BALANCE_WARN)
+        measured_warn(a,
+                      "The measured speed changes do not balance momentum: m1 Δv1 + m2 Δv2 is "
+                      "%.0f %% of the impulse (expected near 0 without braking); the masses, "
+                      "the channels or their signs may be wrong.",
+                      100.0 * m->pair.balance_rel);
 }

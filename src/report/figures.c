@@ -20,6 +20,7 @@
 #include "crashpulse/cairo_out.h"
 #include "crashpulse/fileio.h"
 #include "crashpulse/model.h"
+#include "crashpulse/spectrum.h"
 
 #define LBF_N 4.4482216152605
 #define FT_M 0.3048
@@ -30,7 +31,7 @@ static const cp_line_style by_analysis[4] = {CP_LINE_SOLID, CP_LINE_DASHED, CP_L
                                              CP_LINE_DASHDOT};
 
 static const char *const kind_names[CP_FIGURE_KIND_COUNT] = {
-    "force", "accel", "velocity", "crush", "hysteresis", "summary", "overlay"};
+    "force", "accel", "velocity", "crush", "hysteresis", "summary", "overlay", "spectrum"};
 
 void cp_figure_opts_default(cp_figure_opts *o)
 {
@@ -54,7 +55,7 @@ cp_status cp_figure_kind_parse(const char *name, cp_figure_kind *kind, cp_error 
         }
     return cp_error_set(err, CP_ERR_INPUT,
                         "figure '%s': expected force, accel, velocity, crush, hysteresis, "
-                        "summary or overlay",
+                        "summary, overlay or spectrum",
                         name ? name : "(none)");
 }
 
@@ -176,6 +177,15 @@ static double pulse_xmax(const cp_analysis *const *a, size_t n)
                 active = fmax(active, h->t[k]);
     }
     double x = fmax(1.5 * dt, 1.15 * active);
+    for (size_t i = 0; i < n; i++) {
+        const cp_measured *m = a[i]->measured;
+        if (!m)
+            continue;
+        double te = fmax(m->have1 ? m->p1.t_end : 0.0, m->have2 ? m->p2.t_end : 0.0);
+        if (m->have_pair)
+            te = fmax(te, m->pair.dt);
+        x = fmax(x, 1.25 * te);
+    }
     return x > 0.0 && x < tend ? x : tend;
 }
 
@@ -199,6 +209,81 @@ static cp_status event_lines(cp_panel *p, const cp_analysis *const *a, size_t n,
     return CP_OK;
 }
 
+/* --- measured pulses ----------------------------------------------------------- */
+
+/* A light line in the colour of series `color`: the model draws over it. */
+static cp_series_style test_style(size_t color)
+{
+    cp_series_style s = cp_series_style_default(color);
+    const double w = 0.55; /* share of white */
+    s.color.r += w * (1.0 - s.color.r);
+    s.color.g += w * (1.0 - s.color.g);
+    s.color.b += w * (1.0 - s.color.b);
+    s.width = 1.0;
+    return s;
+}
+
+/* "test (CFC 60)", or "struck car, test (CFC 60)" with who. */
+static void test_label(char *buf, size_t n, const cp_pulse *p, const char *who)
+{
+    char f[32];
+    if (p->cfc > 0)
+        snprintf(f, sizeof f, "CFC %g", p->cfc);
+    else
+        snprintf(f, sizeof f, "unfiltered");
+    snprintf(buf, n, "%s%stest (%s)", who ? who : "", who ? ", " : "", f);
+}
+
+/* The samples of p with 0 <= t <= xmax as a series y[i] * scale + offset;
+ * y NULL: p's filtered acceleration. */
+static cp_status add_measured(cp_panel *pn, const cp_pulse *p, const double *y, double scale,
+                              double offset, double xmax, const char *label,
+                              const cp_series_style *st, cp_error *err)
+{
+    size_t i0 = 0;
+    while (i0 < p->n && cp_pulse_time(p, i0) < 0.0)
+        i0++;
+    size_t i1 = i0;
+    while (i1 < p->n && cp_pulse_time(p, i1) <= xmax)
+        i1++;
+    if (i1 <= i0 + 1)
+        return CP_OK;
+    size_t m = i1 - i0;
+    double *buf = malloc(2 * m * sizeof *buf);
+    if (!buf)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a figure series");
+    const double *v = y ? y : p->a;
+    for (size_t k = 0; k < m; k++) {
+        buf[k] = cp_pulse_time(p, i0 + k);
+        buf[m + k] = v[i0 + k] * scale + offset;
+    }
+    cp_status st2 = cp_panel_add_series(pn, buf, buf + m, m, label, st, err);
+    free(buf);
+    return st2;
+}
+
+/* The measured contact force on p's samples: (m1 a1 - m2 a2)/2 with both
+ * cars, m1 a1 or -m2 a2 with one. malloc'd, NULL when out of memory. */
+static double *measured_force(const cp_measured *m, const cp_case *c, const cp_pulse **on)
+{
+    const cp_pulse *p = m->have1 ? &m->p1 : &m->p2;
+    double *f = malloc((p->n ? p->n : 1) * sizeof *f);
+    if (!f)
+        return NULL;
+    for (size_t i = 0; i < p->n; i++) {
+        double t = cp_pulse_time(p, i);
+        if (m->have1 && m->have2)
+            f[i] = 0.5 * (c->struck.mass * m->p1.a[i] -
+                          c->striking.mass * cp_pulse_accel_at(&m->p2, t));
+        else if (m->have1)
+            f[i] = c->struck.mass * m->p1.a[i];
+        else
+            f[i] = -c->striking.mass * m->p2.a[i];
+    }
+    *on = p;
+    return f;
+}
+
 /* --- panels -------------------------------------------------------------------- */
 
 #define TRY(x)                                                                            \
@@ -214,6 +299,23 @@ static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
     TRY(cp_panel_set_labels(p, "Time t (s)", "Contact force F (kN)"));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, 1000.0 / LBF_N, "F (lbf)", err));
+    for (size_t i = 0; i < n; i++) {
+        const cp_measured *m = a[i]->measured;
+        if (!m)
+            continue;
+        const cp_pulse *on = NULL;
+        double *f = measured_force(m, &a[i]->input, &on);
+        if (!f)
+            return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a figure series");
+        char lab[96];
+        test_label(lab, sizeof lab, on, NULL);
+        snprintf(lab + strlen(lab), sizeof lab - strlen(lab), "%s",
+                 m->have1 && m->have2 ? ", (m₁a₁ − m₂a₂)/2" : m->have1 ? ", m₁a₁" : ", −m₂a₂");
+        cp_series_style st = test_style(i);
+        cp_status sf = add_measured(p, on, f, 1e-3, 0.0, pulse_xmax(a, n), lab, &st, err);
+        free(f);
+        TRY(sf);
+    }
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
         cp_series_style st = style(i, i);
@@ -251,6 +353,21 @@ static cp_status accel_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
         TRY(cp_panel_set_y2(p, g, "Acceleration (m/s²)", err));
     char lab[CP_NAME_MAX + 32], b[32];
     for (size_t i = 0; i < n; i++) {
+        const cp_measured *m = a[i]->measured;
+        if (!m)
+            continue;
+        double gi = a[i]->input.g, xmax = pulse_xmax(a, n);
+        for (int v = 0; v < 2; v++) {
+            if (!(v == 0 ? m->have1 : m->have2))
+                continue;
+            const cp_pulse *q = v == 0 ? &m->p1 : &m->p2;
+            test_label(lab, sizeof lab, q,
+                       m->have1 && m->have2 ? (v == 0 ? "struck car" : "striking car") : NULL);
+            cp_series_style st = test_style((size_t)v);
+            TRY(add_measured(p, q, NULL, 1.0 / gi, 0.0, xmax, lab, &st, err));
+        }
+    }
+    for (size_t i = 0; i < n; i++) {
         const cp_run *r = &a[i]->nonlinear;
         const cp_history *h = &r->hist;
         double gi = a[i]->input.g;
@@ -280,6 +397,22 @@ static cp_status velocity_panel(cp_panel *p, const cp_analysis *const *a, size_t
     if (o->us_units)
         TRY(cp_panel_set_y2(p, 1.0 / MPH_MS, "Velocity (mph)", err));
     char lab[CP_NAME_MAX + 32];
+    for (size_t i = 0; i < n; i++) {
+        const cp_measured *m = a[i]->measured;
+        if (!m)
+            continue;
+        double xmax = pulse_xmax(a, n);
+        for (int v = 0; v < 2; v++) {
+            if (!(v == 0 ? m->have1 : m->have2))
+                continue;
+            const cp_pulse *q = v == 0 ? &m->p1 : &m->p2;
+            double v0 = v == 0 ? a[i]->input.struck.speed : a[i]->input.striking.speed;
+            test_label(lab, sizeof lab, q,
+                       m->have1 && m->have2 ? (v == 0 ? "struck car" : "striking car") : NULL);
+            cp_series_style st = test_style((size_t)v);
+            TRY(add_measured(p, q, q->v, 1.0, v0, xmax, lab, &st, err));
+        }
+    }
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
         cp_series_style s1 = style(0, i), s2 = style(1, i);
@@ -348,6 +481,91 @@ static cp_status overlay_panel(cp_panel *p, const cp_analysis *const *a, size_t 
     return CP_OK;
 }
 
+#define SPECTRUM_FMAX 100.0 /* Hz: the pulse and its structural ringing (paper Fig 5) */
+
+/* The amplitude spectrum of x[0..n-1] at interval T, up to fmax, in g·s. */
+static cp_status spectrum_series(cp_panel *p, const double *x, size_t n, double T, double g,
+                                 const char *label, const cp_series_style *st, cp_error *err)
+{
+    size_t N = cp_spectrum_size(n, T, 2.0);
+    double *f = malloc((N / 2 + 1) * sizeof *f), *A = malloc((N / 2 + 1) * sizeof *A);
+    cp_status s2 = !f || !A ? cp_error_set(err, CP_ERR_NOMEM, "out of memory for a spectrum")
+                            : cp_spectrum_amplitude(x, n, T, N, f, A, err);
+    size_t m = 0;
+    while (s2 == CP_OK && m <= N / 2 && f[m] <= SPECTRUM_FMAX)
+        m++;
+    if (s2 == CP_OK)
+        s2 = add_scaled(p, f, 1.0, A, 1.0 / g, m, label, st, err);
+    free(f);
+    free(A);
+    return s2;
+}
+
+/* Model acceleration (vehicle 1 or 2) on an even grid of interval T. */
+static double *model_even(const cp_history *h, int v, double T, size_t *n)
+{
+    const double *y = v == 1 ? h->a1 : h->a2;
+    double t_end = h->t[h->n - 1];
+    size_t m = (size_t)floor(t_end / T) + 1;
+    double *x = malloc(m * sizeof *x);
+    if (!x)
+        return NULL;
+    size_t j = 0;
+    for (size_t i = 0; i < m; i++) {
+        double t = (double)i * T;
+        while (j + 2 < h->n && h->t[j + 1] < t)
+            j++;
+        double t0 = h->t[j], t1 = h->t[j + 1];
+        double u = t1 > t0 ? (t - t0) / (t1 - t0) : 0.0;
+        u = u < 0.0 ? 0.0 : u > 1.0 ? 1.0 : u;
+        x[i] = y[j] + u * (y[j + 1] - y[j]);
+    }
+    *n = m;
+    return x;
+}
+
+static cp_status spectrum_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
+                                cp_error *err)
+{
+    double g = a[0]->input.g;
+    TRY(cp_panel_set_labels(p, "Frequency f (Hz)", "Amplitude |A(f)| (g·s)"));
+    TRY(cp_panel_set_xlim(p, 0.0, SPECTRUM_FMAX, err));
+    char lab[CP_NAME_MAX + 48];
+    for (size_t i = 0; i < n; i++) {
+        const cp_measured *m = a[i]->measured;
+        for (int v = 0; m && v < 2; v++) {
+            if (!(v == 0 ? m->have1 : m->have2))
+                continue;
+            const cp_pulse *q = v == 0 ? &m->p1 : &m->p2;
+            size_t i0 = 0;
+            while (i0 < q->n && cp_pulse_time(q, i0) < 0.0)
+                i0++;
+            if (q->n - i0 < 2)
+                continue;
+            snprintf(lab, sizeof lab, "%s, test (unfiltered)", v == 0 ? "struck car" : "striking car");
+            cp_series_style st = test_style((size_t)v);
+            TRY(spectrum_series(p, q->raw + i0, q->n - i0, q->dt, g, lab, &st, err));
+        }
+    }
+    for (size_t i = 0; i < n; i++) {
+        const cp_history *h = &a[i]->nonlinear.hist;
+        double T = a[i]->input.sim.sample;
+        for (int v = 1; v <= 2; v++) {
+            size_t m = 0;
+            double *x = model_even(h, v, T, &m);
+            if (!x)
+                return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a spectrum");
+            snprintf(lab, sizeof lab, n == 1 ? "%s, model" : "%s, %s",
+                     v == 1 ? "struck car" : "striking car", name_of(a[i]));
+            cp_series_style st = style((size_t)(v - 1), i);
+            cp_status s2 = spectrum_series(p, x, m, T, g, lab, &st, err);
+            free(x);
+            TRY(s2);
+        }
+    }
+    return CP_OK;
+}
+
 /* --- figures ----------------------------------------------------------------------- */
 
 static cp_status build(cp_figure *fig, cp_figure_kind kind, const cp_analysis *const *a,
@@ -388,6 +606,7 @@ static cp_status build(cp_figure *fig, cp_figure_kind kind, const cp_analysis *c
         TRY(overlay_panel(p, a, n, o, err));
         TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
         break;
+    case CP_FIGURE_SPECTRUM: TRY(spectrum_panel(p, a, n, err)); break;
     }
     return CP_OK;
 }
@@ -418,6 +637,31 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
             if (ls)
                 *ls = '\0';
         }
+    }
+    if (kind == CP_FIGURE_SPECTRUM)
+        cat(cap, n, " Amplitude spectra A(f) = |∫ a(t) e^(−2πift) dt| from first contact (at "
+                    "0 Hz the speed change)%s.",
+            a[0]->measured ? "; the measured accelerations unfiltered, bias removed" : "");
+    for (size_t i = 0; i < na && kind != CP_FIGURE_CRUSH && kind != CP_FIGURE_HYSTERESIS &&
+                       kind != CP_FIGURE_STRUCK_ACCEL_OVERLAY;
+         i++) {
+        const cp_measured *m = a[i]->measured;
+        if (!m)
+            continue;
+        const cp_pulse *q = m->have1 ? &m->p1 : &m->p2;
+        char f[48];
+        if (q->cfc > 0)
+            snprintf(f, sizeof f, "%s CFC %g", cp_j211_variant_name(q->variant), q->cfc);
+        else
+            snprintf(f, sizeof f, "unfiltered");
+        cat(cap, n, " Light lines: the measured test%s%s (", na > 1 ? " of " : "",
+            na > 1 ? name_of(a[i]) : "");
+        if (m->have1)
+            cat(cap, n, "struck car channel %s", m->p1.channel);
+        if (m->have2)
+            cat(cap, n, "%sstriking car channel %s", m->have1 ? ", " : "", m->p2.channel);
+        cat(cap, n, "%s%s).", kind == CP_FIGURE_SPECTRUM ? "" : ", ",
+            kind == CP_FIGURE_SPECTRUM ? "" : f);
     }
     if (kind == CP_FIGURE_FORCE && o->overlay_linear) {
         char b1[32], b2[32], b3[32], b4[32];
@@ -486,7 +730,8 @@ cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size
     if (st == CP_OK && n == 1 && kind != CP_FIGURE_STRUCK_ACCEL_OVERLAY) {
         static const char *const what[CP_FIGURE_KIND_COUNT] = {
             "Contact force", "Accelerations", "Velocities", "Crush", "Force against crush",
-            "Force, accelerations and velocities", "Struck car acceleration"};
+            "Force, accelerations and velocities", "Struck car acceleration",
+            "Amplitude spectra"};
         char title[CP_NAME_MAX + 64];
         snprintf(title, sizeof title, "%s — %s", what[kind], name_of(a[0]));
         st = cp_figure_set_title(fig, title, err);

@@ -576,6 +576,38 @@ static void item_notes(builder *b, const cp_analysis *an)
                  an->input.overridden);
         note(b, line);
     }
+    if (an->measured) {
+        /* where the experiment column's values come from */
+        cp_layout_gap(&b->lay, 4);
+        cp_layout_paragraph(&b->lay, "Measured test:", CP_FONT_BOLD, BODY_SIZE);
+        note(b, an->measured->note);
+        unsigned f = an->measured_filled;
+        if (f) {
+            snprintf(line, sizeof line,
+                     "The experiment column's %s%s%s%s%s%s%s come from these pulses%s.",
+                     f & 1 ? "Δv₁" : "", (f & 1) && (f & 14) ? ", " : "", f & 2 ? "Δv₂" : "",
+                     (f & 2) && (f & 12) ? ", " : "", f & 4 ? "Δt" : "",
+                     (f & 4) && (f & 8) ? ", " : "", f & 8 ? "e" : "",
+                     an->measured->have_pair
+                         ? " (at the end of contact: the vehicles stopped closing and the "
+                           "measured force returned to zero)"
+                         : " (Δt from the start to the end of the pulse, where it crosses 5 % "
+                           "of its peak)");
+            note(b, line);
+        }
+        if (an->measured->have_pair) {
+            char t2[64], t3[64];
+            cp_field_number(an->measured->pair.balance, 0, t1, sizeof t1);
+            cp_field_number(100.0 * an->measured->pair.balance_rel, 1, t2, sizeof t2);
+            cp_field_number(an->measured->pair.impulse, 0, t3, sizeof t3);
+            snprintf(line, sizeof line,
+                     "Momentum balance of the measured speed changes: m₁Δv₁ + m₂Δv₂ = %s N·s, "
+                     "%s %% of the impulse m₁Δv₁ = %s N·s (0 for consistent data without "
+                     "braking).",
+                     t1, t2, t3);
+            note(b, line);
+        }
+    }
     if (an->input.notes[0]) {
         cp_layout_gap(&b->lay, 4);
         cp_layout_paragraph(&b->lay, "Notes of the case file:", CP_FONT_BOLD, BODY_SIZE);
