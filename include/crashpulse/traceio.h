@@ -79,6 +79,12 @@ const cp_trace_info *cp_trace_info_at(const cp_trace_source *s, size_t i);
 cp_status cp_trace_read(const cp_trace_source *s, const char *channel, cp_trace *out,
                         cp_error *err);
 
+/* The same for a channel of any quantity (a force, a moment): values in SI
+ * where crashpulse knows the unit, else as written; every other check as
+ * cp_trace_read. */
+cp_status cp_trace_read_any(const cp_trace_source *s, const char *channel, cp_trace *out,
+                            cp_error *err);
+
 /* The measured test of case c ([experiment] trace, struck.channel,
  * striking.channel, *.invert, cfc, t0): reads and makes the pulses, with
  * one first-contact time for both channels (given, 0 with a pre-trigger,

@@ -204,13 +204,13 @@ static const char *tio_quantity_of_unit(const char *unit)
 
 /* The SI factor of an acceleration unit, or an error naming the channel. */
 static cp_status tio_accel_unit(const char *where, const char *channel, const char *desc,
-                                const char *unit, double *to_si, cp_error *err)
+                                const char *unit, int any, double *to_si, cp_error *err)
 {
     cp_dim dim = CP_DIM_NONE;
     double f = 1.0;
     int known = cp_csv_unit(unit, &dim, &f);
-    if (known && dim == CP_DIM_ACCEL) {
-        *to_si = f;
+    if ((known && dim == CP_DIM_ACCEL) || any) {
+        *to_si = known ? f : 1.0;
         return CP_OK;
     }
     const char *q = known ? tio_quantity_of_unit(unit) : "";
@@ -368,13 +368,14 @@ static cp_status ev5_open(cp_trace_source *s, cp_error *err)
     return st;
 }
 
-static cp_status ev5_read(const cp_trace_source *s, size_t k, cp_trace *out, cp_error *err)
+static cp_status ev5_read(const cp_trace_source *s, size_t k, int any, cp_trace *out,
+                          cp_error *err)
 {
     const cp_trace_info *ci = &s->info[k];
     char where[CP_PATH_MAX + 16];
     snprintf(where, sizeof where, "%s:%d", s->path, s->line[k]);
     double to_si;
-    cp_status st = tio_accel_unit(where, ci->id, ci->desc, ci->unit, &to_si, err);
+    cp_status st = tio_accel_unit(where, ci->id, ci->desc, ci->unit, any, &to_si, err);
     if (st != CP_OK)
         return st;
     char file[CP_PATH_MAX + 8];
@@ -617,7 +618,8 @@ static cp_status mme_open(cp_trace_source *s, const char *given, cp_error *err)
     return st;
 }
 
-static cp_status mme_read(const cp_trace_source *s, size_t k, cp_trace *out, cp_error *err)
+static cp_status mme_read(const cp_trace_source *s, size_t k, int any, cp_trace *out,
+                          cp_error *err)
 {
     char file[CP_PATH_MAX + 8];
     snprintf(file, sizeof file, "%s.%03ld", s->stem, s->num[k]);
@@ -713,7 +715,7 @@ static cp_status mme_read(const cp_trace_source *s, size_t k, cp_trace *out, cp_
         char where[CP_PATH_MAX + 32];
         snprintf(where, sizeof where, "%s:%d", file, unit_line ? unit_line : 1);
         double to_si = 1.0;
-        st = tio_accel_unit(where, s->info[k].id, name, unit, &to_si, err);
+        st = tio_accel_unit(where, s->info[k].id, name, unit, any, &to_si, err);
         if (st == CP_OK && (st = cp_trace_alloc(out, n, err)) == CP_OK)
             for (size_t i = 0; i < n; i++)
                 out->a[i] = a[i] * to_si;
@@ -764,14 +766,14 @@ static cp_status csv_open(cp_trace_source *s, cp_error *err)
     return CP_OK;
 }
 
-static cp_status csv_trace_read(const cp_trace_source *s, size_t k, cp_trace *out,
+static cp_status csv_trace_read(const cp_trace_source *s, size_t k, int any, cp_trace *out,
                                 cp_error *err)
 {
     const cp_csv_column *c = &s->csv.col[s->num[k]];
     char where[CP_PATH_MAX + 16];
     snprintf(where, sizeof where, "%s:%d", s->path, s->csv.header_line);
     double to_si;
-    cp_status st = tio_accel_unit(where, c->name, "", c->unit, &to_si, err);
+    cp_status st = tio_accel_unit(where, c->name, "", c->unit, any, &to_si, err);
     if (st != CP_OK)
         return st;
     double t0 = 0.0, dt = 0.0;
@@ -780,7 +782,7 @@ static cp_status csv_trace_read(const cp_trace_source *s, size_t k, cp_trace *ou
         return st;
     if ((st = cp_trace_alloc(out, s->csv.nrow, err)) != CP_OK)
         return st;
-    memcpy(out->a, c->v, s->csv.nrow * sizeof *out->a); /* already SI */
+    memcpy(out->a, c->v, s->csv.nrow * sizeof *out->a); /* already SI (as written if unknown) */
     snprintf(out->source, sizeof out->source, "%s", s->path);
     out->t0 = t0;
     out->dt = dt;
@@ -896,8 +898,8 @@ static size_t tio_find(const cp_trace_source *s, const char *channel)
     return s->n;
 }
 
-cp_status cp_trace_read(const cp_trace_source *s, const char *channel, cp_trace *out,
-                        cp_error *err)
+static cp_status tio_read(const cp_trace_source *s, const char *channel, int any,
+                         cp_trace *out, cp_error *err)
 {
     size_t k = tio_find(s, channel);
     if (k == s->n) {
@@ -913,9 +915,9 @@ cp_status cp_trace_read(const cp_trace_source *s, const char *channel, cp_trace 
     }
     cp_trace_free(out);
     cp_trace_init(out);
-    cp_status st = s->fmt == CP_TRACE_EV5   ? ev5_read(s, k, out, err)
-                   : s->fmt == CP_TRACE_MME ? mme_read(s, k, out, err)
-                                            : csv_trace_read(s, k, out, err);
+    cp_status st = s->fmt == CP_TRACE_EV5   ? ev5_read(s, k, any, out, err)
+                   : s->fmt == CP_TRACE_MME ? mme_read(s, k, any, out, err)
+                                            : csv_trace_read(s, k, any, out, err);
     if (st != CP_OK) {
         cp_trace_free(out);
         return st;
@@ -926,6 +928,18 @@ cp_status cp_trace_read(const cp_trace_source *s, const char *channel, cp_trace 
     if (!out->unit[0])
         snprintf(out->unit, sizeof out->unit, "%s", s->info[k].unit);
     return CP_OK;
+}
+
+cp_status cp_trace_read(const cp_trace_source *s, const char *channel, cp_trace *out,
+                        cp_error *err)
+{
+    return tio_read(s, channel, 0, out, err);
+}
+
+cp_status cp_trace_read_any(const cp_trace_source *s, const char *channel, cp_trace *out,
+                            cp_error *err)
+{
+    return tio_read(s, channel, 1, out, err);
 }
 
 /* ---- the measured test of a case ---------------------------------------------------- */
