@@ -18,12 +18,14 @@
  * given changes the first and last samples of the result:
  *   CP_ENDS_REFLECT (default): the record is extended at each end by its
  *     point reflection about the end sample (x_{-k} = 2 x_0 - x_k), for
- *     cp_j211_pad_len samples, filtered, and the extension dropped; a
- *     slope at an end is kept and a step is not made up;
- *   CP_ENDS_HOLD: extended by copies of the end sample (the filter starts
- *     settled at the first value);
+ *     cp_j211_pad_len samples, each pass starts settled at its first value
+ *     (the state of a filter that has seen it for ever), and the extension
+ *     is dropped; a slope at an end is kept and no step is made up;
+ *   CP_ENDS_HOLD: no extension; each pass starts settled at its first
+ *     value, as if the end samples went on for ever before and after;
  *   CP_ENDS_ZERO: no extension, zero initial state: the raw recursion, as
  *     if the signal were 0 before and after the record.
+ * A constant record comes out unchanged with REFLECT and HOLD.
  *
  *     double y[n];
  *     if (cp_j211_filter(x, y, n, 1e-4, 60, CP_J211_SAE, CP_ENDS_REFLECT, &err) != CP_OK) ...
@@ -62,9 +64,9 @@ int cp_j211_class_ok(double cfc);
 cp_status cp_j211_coefficients(double cfc, double T, cp_j211_variant v, cp_j211_coef *out,
                                cp_error *err);
 
-/* Samples added at each end by CP_ENDS_REFLECT and CP_ENDS_HOLD for a
- * record of n samples: about ten time constants of the filter,
- * ceil(1 / (CFC T)), at most n - 1 (REFLECT) and at least 2. */
+/* Samples added at each end by CP_ENDS_REFLECT for a record of n samples:
+ * about ten time constants of the filter, ceil(1 / (CFC T)), at least 2
+ * and at most n - 1. */
 size_t cp_j211_pad_len(double cfc, double T, size_t n);
 
 /* Filter x[0..n-1] (n >= 1) forward and backward into y (y may be x). */

@@ -58,10 +58,13 @@ size_t cp_j211_pad_len(double cfc, double T, size_t n)
     return p;
 }
 
-/* One pass of the recursion over x[0..n-1] in place, zero initial state. */
-static void j211_pass(const cp_j211_coef *c, double *x, size_t n)
+/* One pass of the recursion over x[0..n-1] in place: from rest (zero
+ * state) or settled at the first value (the state of a filter that has
+ * seen x[0] for ever: unit DC gain). */
+static void j211_pass(const cp_j211_coef *c, double *x, size_t n, int settled)
 {
-    double x1 = 0.0, x2 = 0.0, y1 = 0.0, y2 = 0.0;
+    double s0 = settled ? x[0] : 0.0;
+    double x1 = s0, x2 = s0, y1 = s0, y2 = s0;
     for (size_t i = 0; i < n; i++) {
         double x0 = x[i];
         double y0 = c->a0 * x0 + c->a1 * x1 + c->a2 * x2 + c->b1 * y1 + c->b2 * y2;
@@ -91,26 +94,20 @@ cp_status cp_j211_filter(const double *x, double *y, size_t n, double T, double 
     cp_status st = cp_j211_coefficients(cfc, T, v, &c, err);
     if (st != CP_OK)
         return st;
-    size_t pad = ends == CP_ENDS_ZERO ? 0 : cp_j211_pad_len(cfc, T, n);
-    if (ends == CP_ENDS_HOLD)
-        pad = (size_t)fmax(2.0, ceil(1.0 / (cfc * T)));
+    size_t pad = ends == CP_ENDS_REFLECT ? cp_j211_pad_len(cfc, T, n) : 0;
+    int settled = ends != CP_ENDS_ZERO;
     size_t m = n + 2 * pad;
     double *w = malloc(m * sizeof *w);
     if (!w)
         return cp_error_set(err, CP_ERR_NOMEM, "out of memory filtering %zu samples", n);
     memcpy(w + pad, x, n * sizeof *w);
     for (size_t k = 1; k <= pad; k++) {
-        if (ends == CP_ENDS_REFLECT) {
-            w[pad - k] = 2.0 * x[0] - x[k];
-            w[pad + n - 1 + k] = 2.0 * x[n - 1] - x[n - 1 - k];
-        } else {
-            w[pad - k] = x[0];
-            w[pad + n - 1 + k] = x[n - 1];
-        }
+        w[pad - k] = 2.0 * x[0] - x[k];
+        w[pad + n - 1 + k] = 2.0 * x[n - 1] - x[n - 1 - k];
     }
-    j211_pass(&c, w, m);
+    j211_pass(&c, w, m, settled);
     j211_reverse(w, m);
-    j211_pass(&c, w, m);
+    j211_pass(&c, w, m, settled);
     j211_reverse(w, m);
     memcpy(y, w + pad, n * sizeof *y);
     free(w);
