@@ -1,0 +1,519 @@
+/* test_io_trace.c — measured traces (traceio.h, csvcols.h, tracefit.h).
+ *
+ *   - Traces made from the model itself (known k, c'_d, d): a pre-trigger
+ *     segment, a bias, noise, 400 Hz ringing, written here as an NHTSA EV5
+ *     test, an ISO-MME folder (CRLF, Latin-1) and a CSV (time in ms, one
+ *     column in g, one in m/s²): the three give the same numbers, and the
+ *     fit to them recovers k, c'_d, Δv and Δt.
+ *   - The real NHTSA test 10146 (tests/data/nhtsa-10146, a 2018 Camry into
+ *     a rigid barrier at 57.09 km/h): the header's counts and interval are
+ *     honoured; each crossmember channel's Δv exceeds the impact speed by a
+ *     plausible rebound, the four agree, peak and duration are physical.
+ *   - The real ISO-MME channel header (tests/data/iso-mme-example) parses.
+ *   - Bad files: each gives CP_ERR_INPUT naming file:line.
+ */
+#include "support/testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "crashpulse/caseio.h"
+#include "crashpulse/csvcols.h"
+#include "crashpulse/model.h"
+#include "crashpulse/traceio.h"
+#include "crashpulse/tracefit.h"
+
+#define GN 9.80665
+#define T_S 1e-4   /* 10 kHz */
+#define N_PRE 500  /* 0.05 s before contact */
+#define N_ALL 4500 /* to 0.4 s */
+
+static char dir[512];
+
+static const char *path(const char *name)
+{
+    static char buf[4][1024];
+    static int k;
+    k = (k + 1) % 4;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
+    return buf[k];
+}
+
+static void write_file(const char *p, const char *text)
+{
+    FILE *f = fopen(p, "wb");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+/* ---- the synthetic test ------------------------------------------------------ */
+
+static const double K_TRUE = 73e3, CD_TRUE = 96e3;
+static double a1s[N_ALL], a2s[N_ALL]; /* as written, in g */
+static double dv1_true, dv2_true, dt_true, e_true;
+
+/* The paper's unbraked test with the true law; accelerations on the grid. */
+static void make_signals(void)
+{
+    cp_case c;
+    cp_case_default(&c);
+    c.contact.k = K_TRUE;
+    c.contact.cd = CD_TRUE;
+    c.sim.sample = T_S;
+    c.sim.t_end = 0.36;
+    cp_solver *s;
+    assert_int_equal(cp_solver_new(&s, NULL), CP_OK);
+    cp_run r;
+    cp_run_init(&r);
+    assert_int_equal(cp_simulate(s, &c, CP_SIM_HISTORY, &r, NULL), CP_OK);
+    dv1_true = r.dv1;
+    dv2_true = r.dv2;
+    dt_true = r.dt;
+    e_true = r.e;
+    const cp_history *h = &r.hist;
+    size_t j = 0;
+    unsigned seed = 2024;
+    for (size_t i = 0; i < N_ALL; i++) {
+        double t = ((double)i - N_PRE) * T_S, m1 = 0, m2 = 0;
+        if (t >= 0) {
+            while (j + 2 < h->n && h->t[j + 1] < t)
+                j++;
+            double u = (t - h->t[j]) / (h->t[j + 1] - h->t[j]);
+            u = u < 0 ? 0 : u > 1 ? 1 : u;
+            m1 = h->a1[j] + u * (h->a1[j + 1] - h->a1[j]);
+            m2 = h->a2[j] + u * (h->a2[j + 1] - h->a2[j]);
+        }
+        /* noise: a sum of three uniforms, sigma about 0.005 g */
+        double nz[2];
+        for (int k = 0; k < 2; k++) {
+            double sum = 0;
+            for (int q = 0; q < 3; q++) {
+                seed = seed * 1103515245u + 12345u;
+                sum += (double)(seed >> 16 & 0x7fff) / 32768.0 - 0.5;
+            }
+            nz[k] = 0.01 * sum;
+        }
+        double ring = t >= 0 ? 0.05 * sin(2 * M_PI * 400.0 * t) * exp(-t / 0.1) : 0.0;
+        a1s[i] = m1 / GN + 0.02 + nz[0] + ring;  /* bias +0.02 g */
+        a2s[i] = m2 / GN - 0.03 + nz[1] - ring;  /* bias -0.03 g */
+    }
+    cp_run_free(&r);
+    cp_solver_free(s);
+}
+
+static void write_ev5(void)
+{
+    FILE *f = fopen(path("syn.EV5"), "wb");
+    assert_non_null(f);
+    fprintf(f, "----- EV5 -----\n----- TEST -----\nV5|SYNTHETIC REAR IMPACT|X\n"
+               "----- INSTRUMENTATION -----\n");
+    for (int ch = 1; ch <= 2; ch++)
+        fprintf(f, "%d|%d|AC|NA|CG|XG|SEC|G'S|2800|MFG|DATE|50|1|0|%d|%d|100|AM|P|%s CAR X\n",
+                ch, ch, -N_PRE, N_ALL - N_PRE - 1, ch == 1 ? "STRUCK" : "STRIKING");
+    fprintf(f, "----- END -----\n");
+    fclose(f);
+    for (int ch = 1; ch <= 2; ch++) {
+        char name[32];
+        snprintf(name, sizeof name, "syn.%03d", ch);
+        FILE *g = fopen(path(name), "wb");
+        assert_non_null(g);
+        for (size_t i = 0; i < N_ALL; i++)
+            fprintf(g, "%.6f\t%.17g\n", ((double)i - N_PRE) * T_S, ch == 1 ? a1s[i] : a2s[i]);
+        fclose(g);
+    }
+}
+
+static void write_mme(void)
+{
+    char d[1024];
+    snprintf(d, sizeof d, "%s/mme", dir);
+    mkdir(d, 0777);
+    snprintf(d, sizeof d, "%s/mme/Channel", dir);
+    mkdir(d, 0777);
+    write_file(path("mme/SYN.mme"), "Data format edition number  :1.6\r\nTitle :synthetic test\r\n");
+    write_file(path("mme/Channel/SYN.chn"),
+               "Instrumentation standard    :SAEJ211\r\nNumber of channels          :2\r\n"
+               "Name of channel 001         :10VEHCCG0000ACXP\r\n"
+               "Name of channel 002         :11VEHCCG0000ACXP\r\n");
+    for (int ch = 1; ch <= 2; ch++) {
+        char name[64];
+        snprintf(name, sizeof name, "mme/Channel/SYN.%03d", ch);
+        FILE *g = fopen(path(name), "wb");
+        assert_non_null(g);
+        /* Latin-1: 0xB0 is the degree sign */
+        fprintf(g, "Channel code                :%dVEHCCG0000ACXP\r\nName of the channel         :"
+                   "Beschleunigung X 0\xb0\r\nReference channel           :implicit\r\n"
+                   "Channel frequency class     :NOVALUE\r\nSampling interval           :%.17g\r\n"
+                   "Unit                        :g\r\nTime of first sample        :%.17g\r\n"
+                   "Number of samples           :%d\r\n",
+                ch == 1 ? 10 : 11, T_S, -N_PRE * T_S, N_ALL);
+        for (size_t i = 0; i < N_ALL; i++)
+            fprintf(g, "%.17g\r\n", ch == 1 ? a1s[i] : a2s[i]);
+        fclose(g);
+    }
+}
+
+static void write_csv(void)
+{
+    FILE *f = fopen(path("syn.csv"), "wb");
+    assert_non_null(f);
+    fprintf(f, "# synthetic rear impact\ntime [ms]; struck_ax [g]; striking_ax [m/s^2]\n");
+    for (size_t i = 0; i < N_ALL; i++) {
+        char line[256];
+        snprintf(line, sizeof line, "%.6f;%.17g;%.17g\n", ((double)i - N_PRE) * T_S * 1e3,
+                 a1s[i], a2s[i] * GN);
+        fputs(line, f);
+    }
+    fclose(f);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(dir, sizeof dir, "%s/out/trace-XXXXXX", cp_test_dir());
+    char out[600];
+    snprintf(out, sizeof out, "%s/out", cp_test_dir());
+    mkdir(out, 0777);
+    if (!mkdtemp(dir))
+        return -1;
+    make_signals();
+    write_ev5();
+    write_mme();
+    write_csv();
+    return 0;
+}
+
+/* A case with the true masses and speeds, a start 2x off, and a trace. */
+static void trace_case(cp_case *c, const char *trace, const char *ch1, const char *ch2)
+{
+    cp_case_default(c);
+    c->contact.k = 2 * K_TRUE;
+    c->contact.cd = 0.5 * CD_TRUE;
+    snprintf(c->experiment.trace, sizeof c->experiment.trace, "%s", trace);
+    snprintf(c->experiment.struck_channel, sizeof c->experiment.struck_channel, "%s", ch1);
+    snprintf(c->experiment.striking_channel, sizeof c->experiment.striking_channel, "%s", ch2);
+}
+
+static void three_formats_agree(void **state)
+{
+    (void)state;
+    const char *src[3][3] = {{path("syn.EV5"), "1", "2"},
+                             {path("mme"), "10VEHCCG0000ACXP", "002"},
+                             {path("syn.csv"), "struck_ax", "striking_ax"}};
+    cp_measured m[3];
+    for (int k = 0; k < 3; k++) {
+        cp_case c;
+        trace_case(&c, src[k][0], src[k][1], src[k][2]);
+        cp_measured_init(&m[k]);
+        cp_error err;
+        cp_status st = cp_measured_load(&c, &m[k], &err);
+        if (st != CP_OK)
+            print_error("%s: %s\n", src[k][0], err.msg);
+        assert_int_equal(st, CP_OK);
+        assert_true(m[k].have1 && m[k].have2 && m[k].have_pair);
+        assert_int_equal(m[k].p1.n, N_ALL);
+        assert_int_equal(m[k].p1.n_bias, N_PRE);
+        assert_rel(m[k].p1.dt, T_S, 1e-9);
+    }
+    for (int k = 1; k < 3; k++) {
+        const double a[] = {m[0].p1.bias, m[0].p2.bias, m[0].p1.peak_accel, m[0].p2.dv_end,
+                            m[0].pair.dt, m[0].pair.e, m[0].pair.dv1, m[0].p1.t_start};
+        const double b[] = {m[k].p1.bias, m[k].p2.bias, m[k].p1.peak_accel, m[k].p2.dv_end,
+                            m[k].pair.dt, m[k].pair.e, m[k].pair.dv1, m[k].p1.t_start};
+        for (size_t i = 0; i < sizeof a / sizeof a[0]; i++)
+            assert_rel(b[i], a[i], 1e-12); /* only rounding of the unit conversion differs */
+    }
+    /* bias recovered: the pre-trigger mean of noise with sigma 0.005 g over
+     * 500 samples is within 4 sigma / sqrt(500) = 0.001 g */
+    assert_near(m[0].p1.bias / GN, 0.02, 0.001);
+    assert_near(m[0].p2.bias / GN, -0.03, 0.001);
+    /* speed changes: the filter keeps areas; noise integrates to
+     * sigma T sqrt(n) < 1e-4 m/s; the bias residue (< 0.001 g) over the
+     * 0.19 s pulse to 2e-3 m/s */
+    assert_near(m[0].pair.dv1, dv1_true, 5e-3);
+    assert_near(m[0].pair.dv2, dv2_true, 5e-3);
+    assert_near(m[0].pair.dt, dt_true, 2e-3); /* the filter spreads the force's end over ~2 ms */
+    assert_near(m[0].pair.e, e_true, 0.01);
+    assert_near(m[0].pair.balance_rel, 0.0, 0.01);
+    /* the Latin-1 name became UTF-8 */
+    assert_non_null(strstr(m[1].p1.desc, "0\xc2\xb0"));
+    for (int k = 0; k < 3; k++)
+        cp_measured_free(&m[k]);
+}
+
+static void fit_recovers_the_law(void **state)
+{
+    (void)state;
+    const char *src[3] = {path("syn.EV5"), path("mme/SYN.mme"), path("syn.csv")};
+    const char *c1[3] = {"1", "001", "struck_ax"}, *c2[3] = {"2", "002", "striking_ax"};
+    cp_solver *s;
+    assert_int_equal(cp_solver_new(&s, NULL), CP_OK);
+    double k0 = 0;
+    for (int f = 0; f < 3; f++) {
+        cp_case c;
+        trace_case(&c, src[f], c1[f], c2[f]);
+        cp_measured m;
+        cp_measured_init(&m);
+        assert_int_equal(cp_measured_load(&c, &m, NULL), CP_OK);
+        cp_tracefit fit;
+        cp_error err;
+        cp_status st = cp_tracefit_solve(s, &c, &m, NULL, &fit, &err);
+        if (st != CP_OK)
+            print_error("%s\n", err.msg);
+        assert_int_equal(st, CP_OK);
+        /* the filtered measurement against the unfiltered model: CFC 60
+         * rounds the force's onset and end over about 2 ms of the 0.19 s
+         * pulse, a bias of about 1 % in the law; noise adds far less
+         * (the standard errors below) */
+        assert_rel(fit.value[CP_TF_K], K_TRUE, 0.02);
+        assert_rel(fit.value[CP_TF_CD], CD_TRUE, 0.02);
+        assert_true(fit.stderr_[CP_TF_K] > 0 && fit.stderr_[CP_TF_K] < 0.01 * K_TRUE);
+        assert_true(fit.stderr_[CP_TF_CD] > 0 && fit.stderr_[CP_TF_CD] < 0.01 * CD_TRUE);
+        assert_near(fit.dt, dt_true, 2e-3);
+        assert_near(fit.e, e_true, 0.01);
+        /* what is left is the noise and ringing: well under 0.02 g */
+        assert_true(fit.residual_rms_g < 0.02);
+        if (f == 0)
+            k0 = fit.value[CP_TF_K];
+        else
+            assert_rel(fit.value[CP_TF_K], k0, 1e-6); /* the same data, the same fit */
+        cp_measured_free(&m);
+    }
+    cp_solver_free(s);
+}
+
+/* ---- the real files --------------------------------------------------------- */
+
+static void real_nhtsa_test(void **state)
+{
+    (void)state;
+    char p[1024];
+    snprintf(p, sizeof p, "%s/data/nhtsa-10146/v10146.EV5", cp_test_dir());
+    cp_trace_source *src;
+    cp_error err;
+    assert_int_equal(cp_trace_open(p, &src, &err), CP_OK);
+    assert_int_equal(cp_trace_source_format(src), CP_TRACE_EV5);
+    assert_int_equal(cp_trace_count(src), 634); /* INSTRUMENTATION lines 1..634 */
+    const char *ch[4] = {"93", "94", "99", "100"};
+    const double v_impact = 57.09 / 3.6; /* TEST field 15, km/h */
+    double dv[4];
+    cp_pulse_opts o;
+    cp_pulse_opts_default(&o);
+    for (int k = 0; k < 4; k++) {
+        cp_trace t;
+        cp_trace_init(&t);
+        assert_int_equal(cp_trace_read(src, ch[k], &t, &err), CP_OK);
+        /* NFP -500, NLP 2999, DELT 100 µs */
+        assert_int_equal(t.n, 3500);
+        assert_rel(t.dt, 1e-4, 1e-12);
+        assert_rel(t.t0, -0.05, 1e-12);
+        cp_pulse pl;
+        cp_pulse_init(&pl);
+        assert_int_equal(cp_pulse_make(&t, &o, &pl, &err), CP_OK);
+        dv[k] = cp_pulse_dv_at(&pl, 0.2);
+        /* the car stops and rebounds: |Δv| is the impact speed plus a
+         * rebound of 2 % to 30 % of it (barrier tests rebound at a few m/s) */
+        assert_true(dv[k] < -1.02 * v_impact && dv[k] > -1.30 * v_impact);
+        /* a frontal NCAP pulse: tens of g within the first 0.1 s, lasting
+         * 50 to 150 ms */
+        assert_true(pl.peak_accel < -20 * GN && pl.peak_accel > -80 * GN);
+        assert_true(pl.t_peak_accel > 0.01 && pl.t_peak_accel < 0.1);
+        assert_true(pl.duration > 0.05 && pl.duration < 0.15);
+        cp_pulse_free(&pl);
+        cp_trace_free(&t);
+    }
+    /* one rigid crossmember: the four agree within 5 % (sensor tolerances
+     * of 1-2 % each; a wrong scale or sign would be off by far more) */
+    double lo = dv[0], hi = dv[0];
+    for (int k = 1; k < 4; k++)
+        lo = fmin(lo, dv[k]), hi = fmax(hi, dv[k]);
+    assert_true((hi - lo) < 0.05 * fabs(lo));
+    /* a force channel asked for as an acceleration: channel 7, NWT */
+    cp_trace t;
+    cp_trace_init(&t);
+    assert_int_equal(cp_trace_read(src, "7", &t, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "v10146.EV5:27: channel 7"));
+    assert_non_null(strstr(err.msg, "force"));
+    assert_int_equal(cp_trace_read(src, "95", &t, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "data file"));
+    assert_int_equal(cp_trace_read(src, "9999", &t, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "no channel '9999'"));
+    cp_trace_close(src);
+}
+
+static void real_iso_mme_header(void **state)
+{
+    (void)state;
+    char p[1024];
+    snprintf(p, sizeof p, "%s/data/iso-mme-example/test.chn", cp_test_dir());
+    cp_trace_source *src;
+    cp_error err;
+    assert_int_equal(cp_trace_open(p, &src, &err), CP_OK);
+    assert_int_equal(cp_trace_source_format(src), CP_TRACE_MME);
+    assert_int_equal(cp_trace_count(src), 79); /* "Number of channels :79" */
+    assert_string_equal(cp_trace_info_at(src, 6)->id, "M0MBARCG0000ACXP");
+    assert_string_equal(cp_trace_info_at(src, 6)->quantity, "acceleration");
+    /* test.001 holds a moment (Nm): refused as an acceleration, read as is */
+    cp_trace t;
+    cp_trace_init(&t);
+    assert_int_equal(cp_trace_read(src, "1", &t, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "moment in Nm"));
+    assert_int_equal(cp_trace_read_any(src, "001", &t, &err), CP_OK);
+    assert_int_equal(t.n, 6000);
+    assert_rel(t.dt, 1e-4, 1e-12);
+    assert_rel(t.t0, -0.1, 1e-12);
+    assert_rel(t.a[0], -6.774550e-4, 1e-12);
+    assert_string_equal(t.unit, "Nm");
+    cp_trace_free(&t);
+    /* a channel listed whose file the example does not ship */
+    assert_int_equal(cp_trace_read(src, "7", &t, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "missing"));
+    cp_trace_close(src);
+}
+
+/* ---- bad files ------------------------------------------------------------------ */
+
+static void expect_bad(const char *file, const char *channel, const char *want)
+{
+    cp_trace_source *src = NULL;
+    cp_error err;
+    cp_status st = cp_trace_open(file, &src, &err);
+    if (st == CP_OK) {
+        cp_trace t;
+        cp_trace_init(&t);
+        st = cp_trace_read(src, channel, &t, &err);
+        cp_trace_free(&t);
+        cp_trace_close(src);
+    }
+    if (st != CP_ERR_INPUT || !strstr(err.msg, want))
+        print_error("%s: status %d, message: %s\n  want: %s\n", file, st, err.msg, want);
+    assert_int_equal(st, CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, want));
+}
+
+static void bad_files(void **state)
+{
+    (void)state;
+    /* EV5: a truncated channel, and one with more samples than NFP..NLP */
+    write_file(path("bad.EV5"), "----- INSTRUMENTATION -----\n"
+                                "1|1|AC|NA|CG|XG|SEC|G'S|2800|M|D|50|1|0|0|4|100|AM|P|A\n"
+                                "1|2|AC|NA|CG|XG|SEC|G'S|2800|M|D|50|1|0|0|1|100|AM|P|B\n"
+                                "1|3|AC|NA|CG|XG|SEC|G'S|2800|M|D|50|1|0|0|2|100|AM|P|C\n"
+                                "1|4|AC|NA|CG|XG|SEC|G'S|2800|M|D|50|1|0|0|2|100|AM|P|D\n");
+    write_file(path("bad.001"), "0.000000\t1\n0.000100\t2\n0.000200\t3\n");
+    expect_bad(path("bad.EV5"), "1", "bad.001:4: truncated: expected 5 samples");
+    write_file(path("bad.002"), "0.000000\t1\n0.000100\t2\n0.000200\t3\n");
+    expect_bad(path("bad.EV5"), "2", "bad.002:3: more samples than the description gives");
+    write_file(path("bad.003"), "0.000000\t1\n0.000200\t2\n0.000300\t3\n");
+    expect_bad(path("bad.EV5"), "3", "bad.003:2: expected time 0.0001 s");
+    write_file(path("bad.004"), "0.000000\t1\n0.000100\tNaN\n0.000200\t3\n");
+    expect_bad(path("bad.EV5"), "4", "bad.004:2: expected two finite numbers");
+    expect_bad(path("bad.EV5"), "5", "no channel '5'");
+    /* CSV: non-monotonic and uneven time, NaN, a missing column, a ragged row */
+    write_file(path("nm.csv"), "time [s],a [g]\n0,0\n0.001,1\n0.0005,2\n0.003,0\n");
+    expect_bad(path("nm.csv"), "a", "nm.csv:4: time does not increase");
+    write_file(path("un.csv"), "time [s],a [g]\n0,0\n0.001,1\n0.002,2\n0.0035,0\n0.004,0\n");
+    expect_bad(path("un.csv"), "a", "un.csv:5: uneven time");
+    write_file(path("nan.csv"), "# comment\ntime [s],a [g]\n0,0\n0.001,nan\n");
+    expect_bad(path("nan.csv"), "a", "nan.csv:4: column 2 (a): expected a finite number");
+    expect_bad(path("un.csv"), "b", "no channel 'b'");
+    write_file(path("rag.csv"), "time [s],a [g]\n0,0\n0.001\n");
+    expect_bad(path("rag.csv"), "a", "rag.csv:3: expected 2 fields");
+    write_file(path("force.csv"), "time [s],F [kN]\n0,0\n0.001,1\n");
+    expect_bad(path("force.csv"), "F", "has a force in kN; expected an acceleration");
+    write_file(path("notime.csv"), "t [g],a [g]\n0,0\n0.001,1\n");
+    expect_bad(path("notime.csv"), "a", "notime.csv:1: the first column must be the time");
+    /* binary */
+    FILE *f = fopen(path("bin.csv"), "wb");
+    assert_non_null(f);
+    fwrite("time [s],a [g]\n0,\0\0\1", 1, 20, f);
+    fclose(f);
+    expect_bad(path("bin.csv"), "a", "not a text file");
+    /* ISO-MME: sample count against the header */
+    write_file(path("iso.chn"), "Number of channels :1\nName of channel 001 :10VEHCCG0000ACXP\n");
+    write_file(path("iso.001"), "Sampling interval :0.001\nUnit :g\nTime of first sample :0\n"
+                                "Number of samples :4\n1\n2\n3\n");
+    expect_bad(path("iso.chn"), "1", "truncated: Number of samples is 4");
+    write_file(path("iso2.chn"), "Number of channels :2\nName of channel 001 :X\n");
+    expect_bad(path("iso2.chn"), "1", "iso2.chn:1: Number of channels is 2");
+}
+
+/* The general CSV reader: units to SI, decimal commas with ';'. */
+static void csv_columns(void **state)
+{
+    (void)state;
+    const char *text = "\xEF\xBB\xBF# rig\r\ntime [ms]; a1 [g]; v [km/h]; n\r\n0; 0,5; 36; 1\r\n"
+                       "1; 1,5; 72; 2\r\n";
+    cp_csv_table t;
+    cp_error err;
+    assert_int_equal(cp_csv_parse(text, strlen(text), "rig.csv", &t, &err), CP_OK);
+    assert_int_equal(t.ncol, 4);
+    assert_int_equal(t.nrow, 2);
+    assert_int_equal(t.sep, ';');
+    assert_int_equal(t.header_line, 2);
+    assert_int_equal(t.line[1], 4);
+    assert_int_equal(t.col[0].dim, CP_DIM_TIME);
+    assert_near(t.col[0].v[1], 1e-3, 1e-15);
+    assert_near(t.col[1].v[0], 0.5 * GN, 1e-12); /* g is standard gravity */
+    assert_near(t.col[2].v[1], 20.0, 1e-12);      /* 72 km/h */
+    assert_int_equal(t.col[3].dim, CP_DIM_NONE);
+    assert_int_equal(cp_csv_find(&t, "A1"), 1);
+    assert_int_equal(cp_csv_find(&t, "zz"), -1);
+    cp_csv_free(&t);
+    const char *dup = "time [s],a [g],a [g]\n0,0,0\n";
+    assert_int_equal(cp_csv_parse(dup, strlen(dup), "d.csv", &t, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "appears twice"));
+}
+
+/* The case keys: a relative trace path is relative to the case file. */
+static void case_keys(void **state)
+{
+    (void)state;
+    write_file(path("case.ini"), "[struck]\nmass = 1287 kg\nspeed = 0\n[striking]\n"
+                                 "mass = 1637 kg\nspeed = 1.08 m/s\n[contact]\nk = 73 kN/m\n"
+                                 "cd = 96000\n[experiment]\ntrace = syn.csv\n"
+                                 "struck.channel = struck_ax\nstriking.channel = striking_ax\n"
+                                 "striking.invert = no\ncfc = 180\nt0 = 0 ms\n");
+    cp_caseset cs;
+    cp_error err;
+    cp_status st = cp_caseset_load(&cs, path("case.ini"), NULL, 0, &err);
+    if (st != CP_OK)
+        print_error("%s\n", err.msg);
+    assert_int_equal(st, CP_OK);
+    const cp_experiment *x = &cs.cases[0].experiment;
+    assert_string_equal(x->trace, path("syn.csv"));
+    assert_string_equal(x->struck_channel, "struck_ax");
+    assert_true(x->cfc.set && x->cfc.value == 180);
+    assert_true(x->t0.set && x->t0.value == 0);
+    assert_int_equal(x->striking_invert, 0);
+    cp_caseset_free(&cs);
+    const char *bad[] = {"experiment.cfc=65", "experiment.struck.invert=maybe",
+                         "experiment.trace="};
+    const char *want[] = {"experiment.cfc", "expected yes or no", "without experiment.trace"};
+    for (int k = 0; k < 3; k++) {
+        const char *sets[1] = {bad[k]};
+        assert_int_equal(cp_caseset_load(&cs, path("case.ini"), sets, 1, &err), CP_ERR_INPUT);
+        if (!strstr(err.msg, want[k]))
+            print_error("%s: %s\n", bad[k], err.msg);
+        assert_non_null(strstr(err.msg, want[k]));
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(three_formats_agree),
+        cmocka_unit_test(fit_recovers_the_law),
+        cmocka_unit_test(real_nhtsa_test),
+        cmocka_unit_test(real_iso_mme_header),
+        cmocka_unit_test(bad_files),
+        cmocka_unit_test(csv_columns),
+        cmocka_unit_test(case_keys),
+    };
+    return cmocka_run_group_tests(tests, setup, NULL);
+}
