@@ -1,0 +1,241 @@
+/* test_cli_trace.c — `crashpulse trace`, `fit --trace` and a case with a
+ * measured test in `plot` and `report`, as a user meets them: the real
+ * NHTSA test 10146 (tests/data), exit 2 with nothing on standard output for
+ * a bad file, JSON keys, CSV that reads back, overlays in the report. */
+#include "support/testutil.h"
+
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "crashpulse/csvcols.h"
+
+static char out_dir[600];
+
+static char *run(const char *args, int *status, char **err_text)
+{
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd, "cd '%s' && '%s' %s", cp_test_dir(), cp_test_bin(), args);
+    return cp_test_run_split(cmd, status, err_text);
+}
+
+static void nhtsa_metrics(void **state)
+{
+    (void)state;
+    int st;
+    char *err;
+    char *out = run("trace data/nhtsa-10146/v10146.EV5 --channel 93 --channel 94", &st, &err);
+    assert_int_equal(st, 0);
+    assert_non_null(strstr(out, "NCAP - 2018 TOYOTA CAMRY"));
+    assert_non_null(strstr(out, "peak acceleration (g)"));
+    assert_non_null(strstr(out, "Δv at end (m/s)"));
+    assert_non_null(strstr(out, "LEFT REAR SEAT CROSSMEMBER X"));
+    assert_non_null(strstr(out, "500 pre-trigger samples"));
+    free(out);
+    free(err);
+    out = run("trace data/nhtsa-10146/v10146.EV5 --channel 93 --channel 094 --format json", &st,
+              &err);
+    assert_int_equal(st, 0);
+    json_error_t je;
+    json_t *root = json_loads(out, 0, &je);
+    assert_non_null(root);
+    json_t *chs = json_object_get(root, "channels");
+    assert_int_equal(json_array_size(chs), 2);
+    const char *keys[] = {"channel", "unit", "sample_interval", "bias", "cfc", "peak_accel",
+                          "t_peak_accel", "dv_peak", "t_dv_peak", "dv_end", "t_start", "t_end"};
+    for (size_t k = 0; k < 2; k++) {
+        json_t *c = json_array_get(chs, k);
+        for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
+            assert_non_null(json_object_get(c, keys[i]));
+        assert_string_equal(json_string_value(json_object_get(c, "unit")), "G'S");
+        assert_near(json_real_value(json_object_get(c, "sample_interval")), 1e-4, 1e-15);
+        assert_near(json_real_value(json_object_get(c, "cfc")), 60, 0);
+        /* m/s, signed: the car decelerated from 57.09 km/h and rebounded */
+        assert_true(json_real_value(json_object_get(c, "dv_end")) < -57.09 / 3.6);
+        assert_true(json_real_value(json_object_get(c, "peak_accel")) < 0);
+    }
+    assert_string_equal(json_string_value(json_object_get(json_array_get(chs, 1), "channel")),
+                        "94");
+    json_decref(root);
+    free(out);
+    free(err);
+    out = run("trace data/nhtsa-10146/v10146.EV5 --list", &st, &err);
+    assert_int_equal(st, 0);
+    assert_non_null(strstr(out, "RIGHT REAR SEAT CROSSMEMBER XR"));
+    free(out);
+    free(err);
+}
+
+static void csv_reads_back(void **state)
+{
+    (void)state;
+    int st;
+    char *err;
+    char *out = run("trace data/nhtsa-10146/v10146.EV5 --channel 93 --format csv --cfc 180", &st,
+                    &err);
+    assert_int_equal(st, 0);
+    cp_csv_table t;
+    cp_error e;
+    assert_int_equal(cp_csv_parse(out, strlen(out), "stdout", &t, &e), CP_OK);
+    assert_int_equal(t.ncol, 3);
+    assert_int_equal(t.nrow, 3500);
+    assert_int_equal(t.col[0].dim, CP_DIM_TIME);
+    assert_int_equal(t.col[1].dim, CP_DIM_ACCEL);
+    assert_int_equal(t.col[2].dim, CP_DIM_SPEED);
+    assert_near(t.col[0].v[0], -0.05, 1e-9); /* time from first contact */
+    /* the velocity column is the trapezoidal integral of the acceleration
+     * column (checked here on the printed numbers, 9 digits) */
+    double v = t.col[2].v[500];
+    for (size_t i = 501; i < 2500; i++)
+        v += 0.5 * 1e-4 * (t.col[1].v[i - 1] + t.col[1].v[i]);
+    assert_near(t.col[2].v[2499], v, 1e-5);
+    cp_csv_free(&t);
+    free(out);
+    free(err);
+}
+
+static void expect_usage(const char *args, const char *want)
+{
+    int st;
+    char *err;
+    char *out = run(args, &st, &err);
+    if (st != 2 || out[0] || !strstr(err, want))
+        print_error("crashpulse %s\n  exit %d\n  stdout: %s\n  stderr: %s\n  want: %s\n", args, st,
+                    out, err, want);
+    assert_int_equal(st, 2);
+    assert_string_equal(out, ""); /* nothing written */
+    assert_non_null(strstr(err, want));
+    free(out);
+    free(err);
+}
+
+static void bad_input(void **state)
+{
+    (void)state;
+    expect_usage("trace data/nhtsa-10146/v10146.EV5 --channel 7", "v10146.EV5:27: channel 7");
+    expect_usage("trace data/nhtsa-10146/v10146.EV5 --channel 95", "is missing");
+    expect_usage("trace data/nhtsa-10146/nothing.EV5 --channel 93", "no such file");
+    expect_usage("trace data/nhtsa-10146/v10146.EV5 --channel 93 --cfc 65", "--cfc");
+    expect_usage("trace data/nhtsa-10146/v10146.EV5", "--channel");
+    expect_usage("trace data/nhtsa-10146/v10146.EV5 --channel 93 --ends mirror", "--ends");
+    expect_usage("trace data/iso-mme-example/test.chn --channel 1", "moment in Nm");
+    expect_usage("trace data/paper-values.json --channel a", "");
+}
+
+static void write_case(const char *name, const char *extra)
+{
+    char p[800];
+    snprintf(p, sizeof p, "%s/%s", out_dir, name);
+    FILE *f = fopen(p, "w");
+    assert_non_null(f);
+    fprintf(f, "title = Camry into a rigid barrier (NHTSA 10146)\n"
+               "[struck]\nname = load-cell barrier\nmass = 30000 kg\nspeed = 0\n"
+               "[striking]\nname = 2018 Toyota Camry\nmass = 1719 kg\nspeed = 57.09 km/h\n"
+               "[contact]\nk = 800 kN/m\ncd = 40000\nd = 0\n"
+               "[experiment]\ntrace = ../../data/nhtsa-10146/v10146.EV5\n"
+               "striking.channel = 93\n%s",
+            extra);
+    fclose(f);
+}
+
+static void case_with_trace(void **state)
+{
+    (void)state;
+    write_case("camry.ini", "");
+    int st;
+    char *err;
+    char args[2048];
+    /* the experiment column from the trace */
+    snprintf(args, sizeof args, "simulate %s/camry.ini --format json", out_dir);
+    char *out = run(args, &st, &err);
+    assert_int_equal(st, 0);
+    json_error_t je;
+    json_t *root = json_loads(out, 0, &je);
+    assert_non_null(root);
+    json_t *x = json_object_get(json_array_get(json_object_get(root, "scenarios"), 0),
+                                "experiment");
+    assert_non_null(x);
+    assert_true(json_real_value(json_object_get(x, "dv2")) < -57.09 / 3.6);
+    json_decref(root);
+    free(out);
+    free(err);
+    /* the figures overlay test and model; the report says where the
+     * numbers came from */
+    snprintf(args, sizeof args, "report %s/camry.ini -o %s/camry.pdf --figures %s/camry-fig",
+             out_dir, out_dir, out_dir);
+    out = run(args, &st, &err);
+    if (st != 0)
+        print_error("%s\n", err);
+    assert_int_equal(st, 0);
+    free(out);
+    free(err);
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "pdftotext -layout '%s/camry.pdf' -", out_dir);
+    char *text = cp_test_tool(cmd);
+    assert_non_null(strstr(text, "Measured test:"));
+    assert_non_null(strstr(text, "striking car channel 93"));
+    assert_non_null(strstr(text, "CFC 60"));
+    assert_non_null(strstr(text, "experiment"));
+    assert_non_null(strstr(text, "come from these pulses"));
+    assert_non_null(strstr(text, "Light lines: the measured test"));
+    free(text);
+    snprintf(args, sizeof args, "plot %s/camry.ini --figure spectrum -o %s/spec.png --dpi 60",
+             out_dir, out_dir);
+    out = run(args, &st, &err);
+    assert_int_equal(st, 0);
+    free(out);
+    free(err);
+    /* fit --trace, JSON */
+    snprintf(args, sizeof args, "fit %s/camry.ini --trace --format json", out_dir);
+    out = run(args, &st, &err);
+    if (st != 0)
+        print_error("%s\n", err);
+    assert_int_equal(st, 0);
+    root = json_loads(out, 0, &je);
+    assert_non_null(root);
+    const char *keys[] = {"k", "cd", "stderr_k", "stderr_cd", "residual_rms", "iterations",
+                          "dt", "e"};
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
+        assert_non_null(json_object_get(root, keys[i]));
+    assert_null(json_object_get(root, "stderr_a"));
+    json_decref(root);
+    free(out);
+    free(err);
+    /* a trace that is not there: exit 2 and no figure */
+    write_case("gone.ini", "");
+    snprintf(cmd, sizeof cmd, "%s/gone.ini", out_dir);
+    FILE *f = fopen(cmd, "a");
+    fclose(f);
+    write_case("bad.ini", "striking.invert = yes\n");
+    snprintf(args, sizeof args, "plot %s/bad.ini --set experiment.trace=nowhere.EV5 --figure accel "
+                                "-o %s/none.png", out_dir, out_dir);
+    expect_usage(args, "experiment.trace: nowhere.EV5: no such file");
+    snprintf(cmd, sizeof cmd, "%s/none.png", out_dir);
+    assert_int_equal(access(cmd, F_OK), -1);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(out_dir, sizeof out_dir, "%s/out/cli-trace", cp_test_dir());
+    char p[700];
+    snprintf(p, sizeof p, "%s/out", cp_test_dir());
+    mkdir(p, 0777);
+    mkdir(out_dir, 0777);
+    return 0;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(nhtsa_metrics),
+        cmocka_unit_test(csv_reads_back),
+        cmocka_unit_test(bad_input),
+        cmocka_unit_test(case_with_trace),
+    };
+    return cmocka_run_group_tests(tests, setup, NULL);
+}
