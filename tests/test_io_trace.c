@@ -470,6 +470,43 @@ static void csv_columns(void **state)
     assert_non_null(strstr(err.msg, "appears twice"));
 }
 
+/* Numbers read exactly as strtod, which rounds correctly, reads them. */
+static void numbers_as_strtod(void **state)
+{
+    (void)state;
+    unsigned seed = 7;
+    for (int k = 0; k < 120000; k++) {
+        seed = seed * 1103515245u + 12345u;
+        double mant = (double)(seed >> 8) / 16777216.0 - 0.5;
+        int ex = (int)(seed % 23u) - 11;
+        double x = mant * pow(10.0, ex);
+        char buf[64];
+        switch (k % 6) {
+        case 0: snprintf(buf, sizeof buf, "%.6f", x); break;
+        case 1: snprintf(buf, sizeof buf, "%.17g", x); break;
+        case 2: snprintf(buf, sizeof buf, "%.9e", x); break;
+        case 3: snprintf(buf, sizeof buf, "%.3f", x); break;
+        case 4: snprintf(buf, sizeof buf, "%.0f", x); break;
+        default: snprintf(buf, sizeof buf, "%g", x); break;
+        }
+        double got, want = strtod(buf, NULL);
+        assert_true(cp_csv_number(buf, 0, &got));
+        if (memcmp(&got, &want, sizeof got) != 0)
+            print_error("%s: %.17g, strtod %.17g\n", buf, got, want);
+        assert_memory_equal(&got, &want, sizeof got);
+    }
+    double v;
+    assert_false(cp_csv_number("nan", 0, &v));
+    assert_false(cp_csv_number("inf", 0, &v));
+    assert_false(cp_csv_number("0x10", 0, &v));
+    assert_false(cp_csv_number("1e", 0, &v));
+    assert_false(cp_csv_number("1.2.3", 0, &v));
+    assert_false(cp_csv_number("", 0, &v));
+    assert_false(cp_csv_number("1e999", 0, &v));
+    assert_true(cp_csv_number("-.5", 0, &v) && v == -0.5);
+    assert_true(cp_csv_number("1,25", 1, &v) && v == 1.25);
+}
+
 /* The case keys: a relative trace path is relative to the case file. */
 static void case_keys(void **state)
 {
@@ -513,6 +550,7 @@ int main(void)
         cmocka_unit_test(real_iso_mme_header),
         cmocka_unit_test(bad_files),
         cmocka_unit_test(csv_columns),
+        cmocka_unit_test(numbers_as_strtod),
         cmocka_unit_test(case_keys),
     };
     return cmocka_run_group_tests(tests, setup, NULL);

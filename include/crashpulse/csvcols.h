@@ -74,5 +74,7 @@ int cp_csv_unit(const char *unit, cp_dim *dim, double *to_si);
 /* Text that is one finite number and nothing else (digits, sign, point,
  * exponent; a decimal comma when decimal_comma). Returns 0 otherwise. */
 int cp_csv_number(const char *text, int decimal_comma, double *v);
+/* The same for the n characters at text (not NUL-terminated). */
+int cp_csv_number_span(const char *text, size_t n, int decimal_comma, double *v);
 
 #endif

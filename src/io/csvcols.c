@@ -8,6 +8,7 @@
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -103,13 +104,67 @@ static size_t csv_split(char *line, char sep, char **f, size_t max)
 }
 
 /* A finite number, all of text (decimal comma allowed when comma_ok). */
-int cp_csv_number(const char *text, int comma_ok, double *v)
+/* Exact fast path for a decimal: when the digits form an integer m < 2^53
+ * and the power of ten p has |p| <= 22, both m and 10^|p| are exact
+ * doubles and one IEEE multiplication or division rounds correctly
+ * (W. D. Clinger, "How to read floating point numbers accurately", PLDI
+ * 1990). glibc's strtod takes about 800 instructions for such a number,
+ * most of a 10 kHz channel's reading time; other numbers go to strtod. */
+static int csv_fast(const char *a, size_t n, double *v)
+{
+    static const double p10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                 1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    size_t i = 0;
+    int neg = 0;
+    if (i < n && (a[i] == '-' || a[i] == '+'))
+        neg = a[i++] == '-';
+    uint64_t m = 0;
+    int digits = 0, frac = 0, dot = 0;
+    for (; i < n; i++) {
+        if (a[i] >= '0' && a[i] <= '9') {
+            if (m > (UINT64_C(1) << 53) / 10)
+                return 0;
+            m = m * 10 + (uint64_t)(a[i] - '0');
+            digits++;
+            frac += dot;
+        } else if (a[i] == '.' && !dot) {
+            dot = 1;
+        } else {
+            break;
+        }
+    }
+    int e = 0;
+    if (i < n && (a[i] == 'e' || a[i] == 'E')) {
+        i++;
+        int eneg = 0;
+        if (i < n && (a[i] == '-' || a[i] == '+'))
+            eneg = a[i++] == '-';
+        int ed = 0;
+        for (; i < n && a[i] >= '0' && a[i] <= '9' && ed < 4; i++, ed++)
+            e = e * 10 + (a[i] - '0');
+        if (!ed)
+            return 0;
+        e = eneg ? -e : e;
+    }
+    if (i != n || !digits || m >= (UINT64_C(1) << 53))
+        return 0;
+    int p = e - frac;
+    if (p < -22 || p > 22)
+        return 0;
+    double x = (double)m;
+    x = p < 0 ? x / p10[-p] : x * p10[p];
+    *v = neg ? -x : x;
+    return 1;
+}
+
+int cp_csv_number_span(const char *text, size_t n, int comma_ok, double *v)
 {
     char buf[64];
-    size_t n = strlen(text);
     if (n == 0 || n >= sizeof buf)
         return 0;
-    memcpy(buf, text, n + 1);
+    memcpy(buf, text, n);
+    buf[n] = '\0';
     for (size_t i = 0; i < n; i++) {
         char c = buf[i];
         if (c == ',' && comma_ok)
@@ -118,6 +173,8 @@ int cp_csv_number(const char *text, int comma_ok, double *v)
                    c == 'E'))
             return 0; /* also refuses nan, inf and hexadecimal */
     }
+    if (csv_fast(buf, n, v))
+        return 1;
     char *end;
     errno = 0;
     double x = strtod(buf, &end);
@@ -125,6 +182,11 @@ int cp_csv_number(const char *text, int comma_ok, double *v)
         return 0;
     *v = x;
     return 1;
+}
+
+int cp_csv_number(const char *text, int comma_ok, double *v)
+{
+    return cp_csv_number_span(text, strlen(text), comma_ok, v);
 }
 
 static cp_status csv_grow(cp_csv_table *t, size_t *cap, cp_error *err)

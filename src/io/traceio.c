@@ -92,6 +92,16 @@ static int tio_utf8_ok(const unsigned char *s)
     return 1;
 }
 
+/* Copy in to out (size n), cut to fit. */
+static void tio_copy(char *out, size_t n, const char *in)
+{
+    size_t l = strlen(in);
+    if (l >= n)
+        l = n - 1;
+    memcpy(out, in, l);
+    out[l] = '\0';
+}
+
 /* Copy text to out as UTF-8: as it is when it is UTF-8, else read as
  * Latin-1 (ISO-MME files may be either). */
 static void tio_text(const char *in, char *out, size_t n)
@@ -99,7 +109,7 @@ static void tio_text(const char *in, char *out, size_t n)
     if (!n)
         return;
     if (tio_utf8_ok((const unsigned char *)in)) {
-        snprintf(out, n, "%s", in);
+        tio_copy(out, n, in);
         return;
     }
     size_t o = 0;
@@ -159,6 +169,35 @@ static char *tio_next_line(char **p)
     return line;
 }
 
+/* A whole number, all of text. */
+static int tio_int(const char *text, double *v)
+{
+    char *end;
+    if (!text[0])
+        return 0;
+    long x = strtol(text, &end, 10);
+    if (*end || x < -100000000L || x > 100000000L)
+        return 0;
+    *v = (double)x;
+    return 1;
+}
+
+/* One number at *p (after blanks), ending at a blank or the end; strict
+ * (digits, sign, point, exponent: no nan, inf or hexadecimal). Advances *p. */
+static int tio_scan(const char **p, double *v)
+{
+    const char *a = *p + strspn(*p, " \t");
+    const char *b = a + strcspn(a, " \t");
+    if (b == a || b - a > 40)
+        return 0;
+    double x;
+    if (!cp_csv_number_span(a, (size_t)(b - a), 0, &x))
+        return 0;
+    *v = x;
+    *p = b;
+    return 1;
+}
+
 static cp_status tio_grow(cp_trace_source *s, size_t *cap, cp_error *err)
 {
     size_t nc = *cap ? 2 * *cap : 64;
@@ -186,11 +225,38 @@ static cp_status tio_grow(cp_trace_source *s, size_t *cap, cp_error *err)
     return CP_OK;
 }
 
-static const char *tio_quantity_of_unit(const char *unit)
+/* Units met while reading one description: a test lists hundreds of
+ * channels in a handful of units, and looking one up tries every
+ * dimension (units.h), so each is looked up once. */
+typedef struct tio_units {
+    size_t n;
+    struct { char text[32]; int known; cp_dim dim; double f; } u[16];
+} tio_units;
+
+static int tio_unit(tio_units *c, const char *unit, cp_dim *dim, double *f)
+{
+    for (size_t i = 0; c && i < c->n; i++)
+        if (strcmp(c->u[i].text, unit) == 0) {
+            *dim = c->u[i].dim;
+            *f = c->u[i].f;
+            return c->u[i].known;
+        }
+    int known = cp_csv_unit(unit, dim, f);
+    if (c && c->n < 16 && strlen(unit) < sizeof c->u[0].text) {
+        snprintf(c->u[c->n].text, sizeof c->u[0].text, "%s", unit);
+        c->u[c->n].known = known;
+        c->u[c->n].dim = known ? *dim : CP_DIM_NONE;
+        c->u[c->n].f = known ? *f : 1.0;
+        c->n++;
+    }
+    return known;
+}
+
+static const char *tio_quantity_of(tio_units *c, const char *unit)
 {
     cp_dim dim;
     double f;
-    if (!cp_csv_unit(unit, &dim, &f))
+    if (!tio_unit(c, unit, &dim, &f))
         return "";
     switch (dim) {
     case CP_DIM_ACCEL: return "acceleration";
@@ -200,6 +266,11 @@ static const char *tio_quantity_of_unit(const char *unit)
     case CP_DIM_TIME: return "time";
     default: return "";
     }
+}
+
+static const char *tio_quantity_of_unit(const char *unit)
+{
+    return tio_quantity_of(NULL, unit);
 }
 
 /* The SI factor of an acceleration unit, or an error naming the channel. */
@@ -272,6 +343,8 @@ static cp_status ev5_open(cp_trace_source *s, cp_error *err)
         *dot = '\0';
     char section[64] = "";
     int lineno = 0, seen_instr = 0;
+    tio_units units;
+    units.n = 0;
     char *p = data, *line;
     while (st == CP_OK && (line = tio_next_line(&p))) {
         lineno++;
@@ -315,9 +388,8 @@ static cp_status ev5_open(cp_trace_source *s, cp_error *err)
             break;
         }
         double curno, nfp, nlp, delt;
-        if (!cp_csv_number(f[1], 0, &curno) || curno != floor(curno) || curno < 0 ||
-            curno > 99999 || !cp_csv_number(f[14], 0, &nfp) || nfp != floor(nfp) ||
-            !cp_csv_number(f[15], 0, &nlp) || nlp != floor(nlp) || !(nlp > nfp) ||
+        if (!tio_int(f[1], &curno) || curno < 0 || curno > 99999 || !tio_int(f[14], &nfp) ||
+            !tio_int(f[15], &nlp) || !(nlp > nfp) ||
             nlp - nfp > 1e8 || !cp_csv_number(f[16], 0, &delt) || !(delt > 0.0)) {
             st = cp_error_set(err, CP_ERR_INPUT,
                               "%s:%d: INSTRUMENTATION: expected a channel number (CURNO), first "
@@ -328,7 +400,7 @@ static cp_status ev5_open(cp_trace_source *s, cp_error *err)
         }
         cp_dim xd;
         double xf = 1.0;
-        if (!cp_csv_unit(f[6], &xd, &xf) || xd != CP_DIM_TIME) {
+        if (!tio_unit(&units, f[6], &xd, &xf) || xd != CP_DIM_TIME) {
             st = cp_error_set(err, CP_ERR_INPUT,
                               "%s:%d: channel %s: XUNITS '%s': expected a time unit (SEC)",
                               s->path, lineno, f[1], f[6]);
@@ -338,14 +410,22 @@ static cp_status ev5_open(cp_trace_source *s, cp_error *err)
             break;
         cp_trace_info *ci = &s->info[s->n];
         memset(ci, 0, sizeof *ci);
-        snprintf(ci->id, sizeof ci->id, "%ld", (long)curno);
+        tio_copy(ci->id, sizeof ci->id, f[1]);
         char desc[CP_TRACE_TEXT_MAX];
-        snprintf(desc, sizeof desc, "%s, vehicle %s", nf > 19 ? f[19] : f[3], f[0]);
+        const char *place = nf > 19 ? f[19] : f[3];
+        size_t pl = strlen(place), vl = strlen(f[0]);
+        if (pl + vl + 11 < sizeof desc) {
+            memcpy(desc, place, pl);
+            memcpy(desc + pl, ", vehicle ", 10);
+            memcpy(desc + pl + 10, f[0], vl + 1);
+        } else {
+            tio_copy(desc, sizeof desc, place);
+        }
         tio_text(desc, ci->desc, sizeof ci->desc);
-        snprintf(ci->unit, sizeof ci->unit, "%s", f[7]);
-        snprintf(ci->quantity, sizeof ci->quantity, "%s", tio_quantity_of_unit(f[7]));
+        tio_copy(ci->unit, sizeof ci->unit, f[7]);
+        tio_copy(ci->quantity, sizeof ci->quantity, tio_quantity_of(&units, f[7]));
         if (!ci->quantity[0] && strcmp(f[7], "NWM") == 0)
-            snprintf(ci->quantity, sizeof ci->quantity, "moment");
+            tio_copy(ci->quantity, sizeof ci->quantity, "moment");
         ci->n = (size_t)(nlp - nfp + 1);
         ci->dt = delt * 1e-6;
         ci->t0 = nfp * ci->dt;
@@ -412,16 +492,12 @@ static cp_status ev5_read(const cp_trace_source *s, size_t k, int any, cp_trace 
                               s->line[k]);
             break;
         }
-        char *sep = q + strcspn(q, " \t");
-        char *v = sep + strspn(sep, " \t");
-        if (*sep)
-            *sep = '\0';
+        const char *r = q;
         double tv, av;
-        if (!*v || strpbrk(v, " \t") || !cp_csv_number(q, 0, &tv) ||
-            !cp_csv_number(v, 0, &av)) {
+        if (!tio_scan(&r, &tv) || !tio_scan(&r, &av) || r[strspn(r, " \t")]) {
             st = cp_error_set(err, CP_ERR_INPUT,
-                              "%s:%d: expected two finite numbers, time<TAB>value, found \"%s%s%s\"",
-                              file, lineno, q, *v ? " " : "", v);
+                              "%s:%d: expected two finite numbers, time<TAB>value, found \"%s\"",
+                              file, lineno, q);
             break;
         }
         double want = (double)(s->nfp[k] + (long)i) * s->delt[k];
