@@ -145,7 +145,7 @@ static void write_case(const char *name, const char *extra)
 static void case_with_trace(void **state)
 {
     (void)state;
-    write_case("camry.ini", "");
+    write_case("camry.ini", "fit = k,cd\n");
     int st;
     char *err;
     char args[2048];
@@ -182,6 +182,9 @@ static void case_with_trace(void **state)
     assert_non_null(strstr(text, "experiment"));
     assert_non_null(strstr(text, "come from these pulses"));
     assert_non_null(strstr(text, "Light lines: the measured test"));
+    /* [experiment] fit: the law fitted to the trace, with its residual */
+    assert_non_null(strstr(text, "Contact law fitted to the measured"));
+    assert_non_null(strstr(text, "residual RMS"));
     free(text);
     snprintf(args, sizeof args, "plot %s/camry.ini --figure spectrum -o %s/spec.png --dpi 60",
              out_dir, out_dir);

@@ -530,9 +530,10 @@ static void case_keys(void **state)
     assert_int_equal(x->striking_invert, 0);
     cp_caseset_free(&cs);
     const char *bad[] = {"experiment.cfc=65", "experiment.struck.invert=maybe",
-                         "experiment.trace="};
-    const char *want[] = {"experiment.cfc", "expected yes or no", "without experiment.trace"};
-    for (int k = 0; k < 3; k++) {
+                         "experiment.trace=", "experiment.fit=k,q"};
+    const char *want[] = {"experiment.cfc", "expected yes or no", "without experiment.trace",
+                          "experiment.fit: unknown parameter 'q'"};
+    for (int k = 0; k < 4; k++) {
         const char *sets[1] = {bad[k]};
         assert_int_equal(cp_caseset_load(&cs, path("case.ini"), sets, 1, &err), CP_ERR_INPUT);
         if (!strstr(err.msg, want[k]))

@@ -66,6 +66,11 @@ typedef struct cp_analysis {
      * 8 e). */
     cp_measured *measured;
     unsigned measured_filled;
+    /* The contact law fitted to the measured pulse when the case asks
+     * ([experiment] fit), or NULL; owned, freed by cp_analysis_free. When
+     * the fit failed, trace_fit_msg says why (and trace_fit is NULL). */
+    struct cp_tracefit *trace_fit;
+    char trace_fit_msg[512];
 } cp_analysis;
 
 void cp_analysis_init(cp_analysis *a);

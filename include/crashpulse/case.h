@@ -87,6 +87,9 @@ typedef struct cp_experiment {
     int struck_invert, striking_invert; /* the sensor's x axis points backward */
     cp_opt cfc; /* filter class; unset: 60; 0 = unfiltered */
     cp_opt t0;  /* record time of first contact, s; unset: detected */
+    /* Parameters of the contact law the report fits to the trace
+     * ("k,cd", any of k, cd, a, b, c, d); "" for no fit. */
+    char fit[32];
 } cp_experiment;
 
 /* Values the paper publishes for this scenario, for the report's notes. */

@@ -42,7 +42,7 @@ static int fit_trace(const cp_case *c, const char *free_list, const char *vehicl
     cp_tracefit_opts o;
     cp_tracefit_opts_default(&o);
     if (free_list && cp_tracefit_parse_free(free_list, &o.free, &err) != CP_OK)
-        return cp_cli_usage("fit", "%s", err.msg);
+        return cp_cli_usage("fit", "--free: %s", err.msg);
     if (vehicle) {
         if (strcmp(vehicle, "struck") == 0)
             o.vehicle = 1;

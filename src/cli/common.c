@@ -1,5 +1,6 @@
 /* common.c — option handling shared by the case-driven commands (cli.h). */
 #include "cli/cli.h"
+#include "crashpulse/tracefit.h"
 #include "crashpulse/traceio.h"
 
 #include <errno.h>
@@ -210,6 +211,24 @@ cp_status cp_cli_analyze(const cp_caseset *cs, const size_t *sel, size_t n_sel,
         st = cp_analyze(solver, c, flags, &out->an[k], err);
         if (m)
             cp_analysis_attach_measured(&out->an[k], m, filled);
+        if (st == CP_OK && m && c->experiment.fit[0]) {
+            /* the report shows the law fitted to the trace: a fit that
+             * does not converge is reported there, not fatal */
+            cp_tracefit_opts fo;
+            cp_tracefit_opts_default(&fo);
+            cp_tracefit_parse_free(c->experiment.fit, &fo.free, NULL);
+            cp_tracefit *tf = malloc(sizeof *tf);
+            cp_error ferr;
+            if (!tf) {
+                st = cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+            } else if (cp_tracefit_solve(solver, c, m, &fo, tf, &ferr) == CP_OK) {
+                out->an[k].trace_fit = tf;
+            } else {
+                free(tf);
+                snprintf(out->an[k].trace_fit_msg, sizeof out->an[k].trace_fit_msg, "%s",
+                         ferr.msg);
+            }
+        }
         if (st != CP_OK)
             cp_error_prefix(err, "scenario %s: ", c->name);
         free(work);

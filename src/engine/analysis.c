@@ -22,6 +22,8 @@ void cp_analysis_init(cp_analysis *a)
 
 void cp_analysis_free(cp_analysis *a)
 {
+    free(a->trace_fit);
+    a->trace_fit = NULL;
     if (a->measured) {
         cp_measured_free(a->measured);
         free(a->measured);

@@ -2,6 +2,7 @@
 #include "crashpulse/case.h"
 
 #include "crashpulse/j211.h"
+#include "crashpulse/tracefit.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -55,6 +56,7 @@ static cp_status check_experiment_trace(const cp_experiment *x, cp_error *err)
                           : x->striking_channel[0] ? "experiment.striking.channel"
                           : x->cfc.set             ? "experiment.cfc"
                           : x->t0.set              ? "experiment.t0"
+                          : x->fit[0]              ? "experiment.fit"
                                                    : NULL;
         if (key)
             return cp_error_set(err, CP_ERR_INPUT, "%s: given without experiment.trace", key);
@@ -69,6 +71,9 @@ static cp_status check_experiment_trace(const cp_experiment *x, cp_error *err)
                             "experiment.cfc: expected 60, 180, 600 or 1000 (0 for unfiltered), "
                             "found %g",
                             x->cfc.value);
+    unsigned bits;
+    if (x->fit[0] && cp_tracefit_parse_free(x->fit, &bits, err) != CP_OK)
+        return cp_error_prefix(err, "experiment.fit: ");
     if (x->t0.set && !isfinite(x->t0.value))
         return cp_error_set(err, CP_ERR_INPUT, "experiment.t0: expected a time, found %g",
                             x->t0.value);

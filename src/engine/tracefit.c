@@ -44,8 +44,7 @@ cp_status cp_tracefit_parse_free(const char *list, unsigned *bits, cp_error *err
                 found = i;
         if (found < 0)
             return cp_error_set(err, CP_ERR_INPUT,
-                                "--free: unknown parameter '%.*s'; expected a list of k, cd, a, "
-                                "b, c, d",
+                                "unknown parameter '%.*s'; expected a list of k, cd, a, b, c, d",
                                 (int)n, p);
         *bits |= 1u << found;
         p += n;
@@ -53,7 +52,7 @@ cp_status cp_tracefit_parse_free(const char *list, unsigned *bits, cp_error *err
             p++;
     }
     if (!*bits)
-        return cp_error_set(err, CP_ERR_INPUT, "--free: expected at least one of k, cd, a, b, c, d");
+        return cp_error_set(err, CP_ERR_INPUT, "expected at least one of k, cd, a, b, c, d");
     return CP_OK;
 }
 

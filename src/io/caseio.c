@@ -112,6 +112,7 @@ static const cio_key cio_keys[] = {
     {"experiment", "striking.invert", CIO_BOOL, CP_DIM_NONE, OFF(experiment.striking_invert), 0},
     {"experiment", "cfc", CIO_OPT, CP_DIM_NONE, OFF(experiment.cfc), 0},
     {"experiment", "t0", CIO_OPT, CP_DIM_TIME, OFF(experiment.t0), 0},
+    {"experiment", "fit", CIO_STR, CP_DIM_NONE, OFF(experiment.fit), SZ(experiment.fit)},
     {"paper", "dt", CIO_OPT, CP_DIM_TIME, OFF(published.dt), 0},
     {"paper", "e", CIO_OPT, CP_DIM_NONE, OFF(published.e), 0},
     {"paper", "dv1", CIO_OPT, CP_DIM_SPEED, OFF(published.dv1), 0},

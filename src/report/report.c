@@ -6,6 +6,7 @@
  * document info, and serialises the PDF.
  */
 #include "crashpulse/report.h"
+#include "crashpulse/tracefit.h"
 
 #include <errno.h>
 #include <math.h>
@@ -593,6 +594,46 @@ static void item_notes(builder *b, const cp_analysis *an)
                            "measured force returned to zero)"
                          : " (Δt from the start to the end of the pulse, where it crosses 5 % "
                            "of its peak)");
+            note(b, line);
+        }
+        if (an->trace_fit) {
+            const cp_tracefit *tf = an->trace_fit;
+            char k1[64], k2[64], c1[64], c2[64], r1[64], d1[64], e1[64], w1[64], ex[256] = "";
+            cp_field_number(tf->value[CP_TF_K] / 1e3, 2, k1, sizeof k1);
+            cp_field_number(tf->stderr_[CP_TF_K] / 1e3, 2, k2, sizeof k2);
+            cp_field_number(tf->value[CP_TF_CD] / 1e3, 2, c1, sizeof c1);
+            cp_field_number(tf->stderr_[CP_TF_CD] / 1e3, 2, c2, sizeof c2);
+            cp_field_number(tf->residual_rms_g, 3, r1, sizeof r1);
+            cp_field_number(tf->dt, 4, d1, sizeof d1);
+            cp_field_number(tf->e, 3, e1, sizeof e1);
+            cp_field_number(tf->t_window, 3, w1, sizeof w1);
+            for (int i = CP_TF_A; i < CP_TF_NPARAM; i++)
+                if (tf->free & (1u << i)) {
+                    char v1[64], v2[64];
+                    cp_field_number(tf->value[i], 3, v1, sizeof v1);
+                    cp_field_number(tf->stderr_[i], 3, v2, sizeof v2);
+                    size_t l = strlen(ex);
+                    snprintf(ex + l, sizeof ex - l, ", %s = %s ± %s", cp_tracefit_param_name(i),
+                             v1, v2);
+                }
+            int si_units = !(tf->free & ((1u << CP_TF_A) | (1u << CP_TF_B) | (1u << CP_TF_C))) &&
+                           an->input.contact.a == 1.0 && an->input.contact.b == 1.0 &&
+                           an->input.contact.c == 1.0;
+            snprintf(line, sizeof line,
+                     "Contact law fitted to the measured %s acceleration (least squares over "
+                     "%zu samples, 0 to %s s): k = %s ± %s %s, c′d = %s ± %s %s%s (± one "
+                     "standard error of this fit); residual RMS %s g; the fitted model gives "
+                     "Δt = %s s and e = %s. The simulations in this report use the case's own "
+                     "k and c′d.",
+                     tf->vehicle == 1 ? "struck car's" : tf->vehicle == 2 ? "striking car's"
+                                                                          : "cars'",
+                     tf->n_residuals, w1, k1, k2, si_units ? "kN/m" : "(thousands, SI)", c1, c2,
+                     si_units ? "kN·s/m²" : "(thousands, SI)", ex, r1, d1, e1);
+            note(b, line);
+        } else if (an->trace_fit_msg[0]) {
+            snprintf(line, sizeof line,
+                     "The contact law could not be fitted to the measured pulse: %s",
+                     plain_reason(an->trace_fit_msg));
             note(b, line);
         }
         if (an->measured->have_pair) {
