@@ -185,6 +185,13 @@ static void case_with_trace(void **state)
     /* [experiment] fit: the law fitted to the trace, with its residual */
     assert_non_null(strstr(text, "Contact law fitted to the measured"));
     assert_non_null(strstr(text, "residual RMS"));
+    /* provenance: the measured data file and its SHA-256 (coreutils' own) */
+    snprintf(cmd, sizeof cmd, "sha256sum '%s/data/nhtsa-10146/v10146.093'", cp_test_dir());
+    char *sum = cp_test_tool(cmd);
+    sum[64] = '\0';
+    assert_non_null(strstr(text, sum));
+    assert_non_null(strstr(text, "v10146.093 (channel 93)"));
+    free(sum);
     free(text);
     snprintf(args, sizeof args, "plot %s/camry.ini --figure spectrum -o %s/spec.png --dpi 60",
              out_dir, out_dir);

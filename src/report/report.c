@@ -185,6 +185,33 @@ static void item_provenance(builder *b)
             table_add(b, &t, CP_ROW_BODY, shown ? "" : "Override (--set)", line, NULL, NULL);
         }
     }
+    /* the measured data the report used, each file once, with its hash */
+    for (size_t i = 0; i < b->n && !failed(b); i++) {
+        const cp_measured *m = b->a[i]->measured;
+        for (int v = 0; m && v < 2 && !failed(b); v++) {
+            if (!(v == 0 ? m->have1 : m->have2))
+                continue;
+            const cp_pulse *q = v == 0 ? &m->p1 : &m->p2;
+            int seen = 0;
+            for (size_t j = 0; j <= i && !seen; j++) {
+                const cp_measured *o = b->a[j]->measured;
+                for (int w = 0; o && w < 2 && !seen; w++) {
+                    if (j == i && w >= v)
+                        break;
+                    const cp_pulse *r = w == 0 ? &o->p1 : &o->p2;
+                    seen = (w == 0 ? o->have1 : o->have2) && strcmp(r->source, q->source) == 0;
+                }
+            }
+            if (seen)
+                continue;
+            char hex[65], what[1200];
+            if (cp_prov_sha256_file(q->source, hex, NULL) != CP_OK)
+                snprintf(hex, sizeof hex, "unavailable");
+            snprintf(what, sizeof what, "%s (channel %s)", q->source, q->channel);
+            table_add(b, &t, CP_ROW_BODY, "Measured data", what, NULL, NULL);
+            table_add(b, &t, CP_ROW_BODY, "Measured data SHA-256", hex, NULL, NULL);
+        }
+    }
     table_add(b, &t, CP_ROW_BODY, "Report template", b->meta.template_file, NULL, NULL);
     table_add(b, &t, CP_ROW_BODY, "Template SHA-256", b->meta.template_sha256, NULL, NULL);
     table_add(b, &t, CP_ROW_BODY, "Solver", integrator_name(c), NULL, NULL);
