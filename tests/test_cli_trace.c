@@ -190,7 +190,7 @@ static void case_with_trace(void **state)
     char *sum = cp_test_tool(cmd);
     sum[64] = '\0';
     assert_non_null(strstr(text, sum));
-    assert_non_null(strstr(text, "(channel 93)"));
+    assert_non_null(strstr(text, "v10146.093 (channel"));
     assert_non_null(strstr(text, "Measured data SHA-256"));
     free(sum);
     free(text);
