@@ -66,6 +66,9 @@ int cp_cmd_plot(int argc, char **argv);
 int cp_cmd_figures(int argc, char **argv);
 int cp_cmd_report(int argc, char **argv);
 int cp_cmd_trace(int argc, char **argv);
+/* `fit CASE --trace` for case c: --free list (NULL: k,cd), --vehicle
+ * (NULL: the cars measured), JSON or table. Returns the exit code. */
+int cp_cli_fit_trace(const cp_case *c, const char *free_list, const char *vehicle, int json);
 
 /* "crashpulse CMD ARG ..." with each argument quoted for a POSIX shell
  * where it needs it (argv[0] is the command's name); the value of each

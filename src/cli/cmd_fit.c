@@ -1,6 +1,5 @@
 /* cmd_fit.c — `crashpulse fit`: reconstruction of k and cd from a target
  * contact duration and restitution (MODEL.md "Reconstruction"). */
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,8 +9,6 @@
 #include "crashpulse/output.h"
 #include "crashpulse/analysis.h"
 #include "crashpulse/units.h"
-#include "crashpulse/tracefit.h"
-#include "crashpulse/traceio.h"
 
 static void help(void)
 {
@@ -32,105 +29,6 @@ static void help(void)
            "  --free LIST     parameters to fit (default k,cd); the others as the case gives\n"
            "  --vehicle V     whose acceleration: struck, striking or both (default: those\n"
            "                  measured)\n");
-}
-
-/* `fit CASE --trace`: the case's measured test, the fit and its report. */
-static int fit_trace(const cp_case *c, const char *free_list, const char *vehicle, int json)
-{
-    cp_error err;
-    cp_error_clear(&err);
-    cp_tracefit_opts o;
-    cp_tracefit_opts_default(&o);
-    if (free_list && cp_tracefit_parse_free(free_list, &o.free, &err) != CP_OK)
-        return cp_cli_usage("fit", "--free: %s", err.msg);
-    if (vehicle) {
-        if (strcmp(vehicle, "struck") == 0)
-            o.vehicle = 1;
-        else if (strcmp(vehicle, "striking") == 0)
-            o.vehicle = 2;
-        else if (strcmp(vehicle, "both") == 0)
-            o.vehicle = 3;
-        else
-            return cp_cli_usage("fit", "--vehicle: expected struck, striking or both, found '%s'",
-                                vehicle);
-    }
-    if (!c->experiment.trace[0])
-        return cp_cli_usage("fit", "--trace: the case names no measured test (give "
-                                   "experiment.trace and a channel)");
-    cp_measured m;
-    cp_measured_init(&m);
-    cp_status st = cp_measured_load(c, &m, &err);
-    cp_solver *solver = NULL;
-    if (st == CP_OK)
-        st = cp_solver_new(&solver, &err);
-    cp_tracefit fit;
-    memset(&fit, 0, sizeof fit);
-    if (st == CP_OK)
-        st = cp_tracefit_solve(solver, c, &m, &o, &fit, &err);
-    if (st == CP_OK && json) {
-        printf("{\n  \"crashpulse\": \"%s\",\n", CP_VERSION);
-        for (int i = 0; i < CP_TF_NPARAM; i++)
-            if (fit.free & (1u << i))
-                printf("  \"%s\": %.17g,\n  \"stderr_%s\": %.17g,\n", cp_tracefit_param_name(i),
-                       fit.value[i], cp_tracefit_param_name(i), fit.stderr_[i]);
-        for (int i = 0; i < CP_TF_NPARAM; i++)
-            if (!(fit.free & (1u << i)))
-                printf("  \"%s\": %.17g,\n", cp_tracefit_param_name(i), fit.value[i]);
-        printf("  \"free\": [");
-        for (int i = 0, k = 0; i < CP_TF_NPARAM; i++)
-            if (fit.free & (1u << i))
-                printf("%s\"%s\"", k++ ? ", " : "", cp_tracefit_param_name(i));
-        printf("],\n  \"vehicle\": \"%s\",\n", fit.vehicle == 1 ? "struck" : fit.vehicle == 2 ? "striking" : "both");
-        printf("  \"residual_rms\": %.17g,\n  \"residual_rms_si\": %.17g,\n", fit.residual_rms_g,
-               fit.residual_rms_g * 9.80665);
-        printf("  \"samples\": %zu,\n  \"window\": %.17g,\n", fit.n_residuals, fit.t_window);
-        printf("  \"iterations\": %d,\n  \"simulations\": %d,\n", fit.iterations, fit.simulations);
-        printf("  \"dt\": %.17g,\n  \"e\": %.17g,\n", fit.dt, fit.e);
-        if (isfinite(fit.dt_test))
-            printf("  \"dt_test\": %.17g,\n", fit.dt_test);
-        else
-            printf("  \"dt_test\": null,\n");
-        if (isfinite(fit.e_test))
-            printf("  \"e_test\": %.17g\n}\n", fit.e_test);
-        else
-            printf("  \"e_test\": null\n}\n");
-    } else if (st == CP_OK) {
-        printf("fit of the nonlinear model to the measured pulse (%s; %zu samples, 0 to %.4f s)\n",
-               fit.vehicle == 1 ? "struck car" : fit.vehicle == 2 ? "striking car" : "both cars",
-               fit.n_residuals, fit.t_window);
-        printf("  %s\n", m.note);
-        for (int i = 0; i < CP_TF_NPARAM; i++) {
-            int f = (fit.free & (1u << i)) != 0;
-            if (i == CP_TF_K)
-                printf("  k   = %.6g N/m^a", fit.value[i]);
-            else if (i == CP_TF_CD)
-                printf("  c'd = %.6g N·s^b/m^(b+c)", fit.value[i]);
-            else
-                printf("  %-3s = %.6g", cp_tracefit_param_name(i), fit.value[i]);
-            if (f)
-                printf("  (standard error %.3g)\n", fit.stderr_[i]);
-            else
-                printf("  (fixed)\n");
-        }
-        printf("  residual RMS = %.4f g\n", fit.residual_rms_g);
-        printf("  Δt: model %.4f s, test %s", fit.dt, "");
-        if (isfinite(fit.dt_test))
-            printf("%.4f s%s\n", fit.dt_test,
-                   isfinite(fit.e_test) ? "" : " (pulse start to end, 5 % of its peak)");
-        else
-            printf("—\n");
-        printf("  e: model %.3f, test ", fit.e);
-        if (isfinite(fit.e_test))
-            printf("%.3f\n", fit.e_test);
-        else
-            printf("— (needs both cars measured)\n");
-        printf("  %d iterations, %d simulations\n", fit.iterations, fit.simulations);
-    }
-    if (st == CP_OK && (fflush(stdout) != 0 || ferror(stdout)))
-        st = cp_error_set(&err, CP_ERR_IO, "cannot write to standard output");
-    cp_solver_free(solver);
-    cp_measured_free(&m);
-    return st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
 }
 
 int cp_cmd_fit(int argc, char **argv)
@@ -201,7 +99,7 @@ int cp_cmd_fit(int argc, char **argv)
         return rc;
     const cp_case *c = &cs.cases[sel[0]];
     if (trace) {
-        rc = fit_trace(c, free_list, vehicle, json);
+        rc = cp_cli_fit_trace(c, free_list, vehicle, json);
         free(sel);
         cp_caseset_free(&cs);
         return rc;
