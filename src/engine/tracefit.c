@@ -229,9 +229,10 @@ cp_status cp_tracefit_solve(cp_solver *s, const cp_case *c, const cp_measured *m
     cp_status st = CP_OK;
     if (rc != GSL_SUCCESS && rc != GSL_EMAXITER)
         st = cp_error_set(err, CP_ERR_UNREACHABLE,
-                          "fit --trace: the least-squares search failed (%s) after %zu "
-                          "iterations",
-                          gsl_strerror(rc), gsl_multifit_nlinear_niter(w));
+                          "fit --trace: the least-squares search stopped after %zu iterations "
+                          "without finding a law that fits better (try other starting values "
+                          "of k and c'd in the case, or fewer free parameters)",
+                          gsl_multifit_nlinear_niter(w));
     else if (rc == GSL_EMAXITER)
         st = cp_error_set(err, CP_ERR_UNREACHABLE,
                           "fit --trace: no convergence within %d iterations", o->max_iter);
