@@ -134,7 +134,6 @@ typedef struct cp_measured {
     cp_pulse p1, p2;
     cp_pulse_pair pair;
     char note[1024]; /* "Measured values from ...: struck car channel 93 (...), CFC 60 ..." */
-    char sha256[65]; /* of the trace's description file, "" if unknown */
 } cp_measured;
 
 void cp_measured_init(cp_measured *m);
