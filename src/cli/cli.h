@@ -105,6 +105,10 @@ void cp_cli_mc_free(cp_mc_result *r, size_t n);
 /* plot --figure histogram|cdf|tornado: whether argv asks for one, and the command. */
 int cp_cli_is_mc_figure(int argc, char **argv);
 int cp_cmd_plot_mc(int argc, char **argv);
+int cp_cmd_trace(int argc, char **argv);
+/* `fit CASE --trace` for case c: --free list (NULL: k,cd), --vehicle
+ * (NULL: the cars measured), JSON or table. Returns the exit code. */
+int cp_cli_fit_trace(const cp_case *c, const char *free_list, const char *vehicle, int json);
 
 /* "crashpulse CMD ARG ..." with each argument quoted for a POSIX shell
  * where it needs it (argv[0] is the command's name); the value of each

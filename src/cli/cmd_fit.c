@@ -21,18 +21,33 @@ static void help(void)
            "  --dt T          target contact duration, s (bare number or with unit: \"186 ms\")\n"
            "  --e E           target coefficient of restitution, 0 < E < 1\n"
            "  --format FMT    table (default) or json: {\"k\", \"cd\", \"dt\", \"e\", ...} in SI\n"
-           "  -o FILE         write to FILE (complete or not at all) instead of standard output\n");
+           "  -o FILE         write to FILE (complete or not at all) instead of standard output\n\n"
+           "       crashpulse fit CASE --trace [--free k,cd,a,b,c,d] [--vehicle struck|striking|both]\n"
+           "                      [--scenario NAME] [--set K=V]... [--format table|json]\n\n"
+           "Fit the contact law to the measured test the case names ([experiment] trace):\n"
+           "least squares on the model's against the filtered measured acceleration over the\n"
+           "pulse (GSL gsl_multifit_nlinear).\n\n"
+           "  --free LIST     parameters to fit (default k,cd); the others as the case gives\n"
+           "  --vehicle V     whose acceleration: struck, striking or both (default: those\n"
+           "                  measured)\n");
 }
 
 int cp_cmd_fit(int argc, char **argv)
 {
     cp_cli_case opt = {0};
     const char *format = "table", *dt_text = NULL, *e_text = NULL, *out = NULL;
+    const char *free_list = NULL, *vehicle = NULL;
+    int trace = 0;
     for (int i = 1; i < argc;) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             help();
             return CP_EXIT_OK;
+        }
+        if (strcmp(a, "--trace") == 0) {
+            trace = 1;
+            i++;
+            continue;
         }
         const char **slot = NULL;
         size_t len = 0;
@@ -44,6 +59,10 @@ int cp_cmd_fit(int argc, char **argv)
             slot = &format, len = 8;
         else if (strcmp(a, "-o") == 0)
             slot = &out, len = 2;
+        else if (strncmp(a, "--free", 6) == 0 && (a[6] == '\0' || a[6] == '='))
+            slot = &free_list, len = 6;
+        else if (strncmp(a, "--vehicle", 9) == 0 && (a[9] == '\0' || a[9] == '='))
+            slot = &vehicle, len = 9;
         if (slot) {
             if (a[len] == '=') {
                 *slot = a + len + 1;
@@ -62,8 +81,12 @@ int cp_cmd_fit(int argc, char **argv)
         if (r == 0)
             return cp_cli_usage("fit", "unknown option '%s'", a);
     }
-    if (!dt_text || !e_text)
-        return cp_cli_usage("fit", "both --dt and --e are required");
+    if (trace && (dt_text || e_text))
+        return cp_cli_usage("fit", "--trace fits the measured pulse: give it without --dt and --e");
+    if (!trace && (free_list || vehicle))
+        return cp_cli_usage("fit", "--free and --vehicle go with --trace");
+    if (!trace && (!dt_text || !e_text))
+        return cp_cli_usage("fit", "both --dt and --e are required (or --trace)");
     int json;
     if (strcmp(format, "table") == 0)
         json = 0;
@@ -78,6 +101,12 @@ int cp_cmd_fit(int argc, char **argv)
     if (rc != CP_EXIT_OK)
         return rc;
     const cp_case *c = &cs.cases[sel[0]];
+    if (trace) {
+        rc = cp_cli_fit_trace(c, free_list, vehicle, json);
+        free(sel);
+        cp_caseset_free(&cs);
+        return rc;
+    }
     cp_error err;
     cp_error_clear(&err);
     double dt, e;

@@ -25,9 +25,12 @@ static void help(void)
         "                       [--dpi N] [--size WxH] [--units si|us] [--linear]\n"
         "                       [--caption TEXT]\n\n"
         "Draw one figure of the case (default: the paper's test without braking).\n\n"
-        "  --figure KIND   force, accel, velocity, crush, hysteresis, summary, overlay\n"
-        "                  (overlay: the struck car's acceleration of each scenario);\n"
-        "                  histogram, cdf, tornado of a case with [uncertainty], with\n"
+        "  --figure KIND   force, accel, velocity, crush, hysteresis, summary, overlay,\n"
+        "                  spectrum (overlay: the struck car's acceleration of each\n"
+        "                  scenario; spectrum: amplitude spectra of the measured and\n"
+        "                  simulated pulses). A case with [experiment] trace has the\n"
+        "                  measured test drawn under the model; histogram, cdf,\n"
+        "                  tornado of a case with [uncertainty], with\n"
         "                  [--quantity NAME] (default dv1_peak) [--samples N] [--seed S]\n"
         "                  [--threads N] (see 'crashpulse montecarlo --help')\n"
         "  -o FILE         output; the format follows the extension (.png .pdf .svg)\n"
@@ -160,7 +163,7 @@ int cp_cmd_plot(int argc, char **argv)
     cp_figure_kind kind;
     if (!kind_name)
         return cp_cli_usage("plot", "--figure is required (force, accel, velocity, crush, "
-                                    "hysteresis, summary or overlay)");
+                                    "hysteresis, summary, overlay or spectrum)");
     if (cp_figure_kind_parse(kind_name, &kind, &err) != CP_OK)
         return cp_cli_usage("plot", "%s", err.msg);
     if (!out)

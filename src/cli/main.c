@@ -23,6 +23,7 @@ static const struct {
     {"report", cp_cmd_report, "write a PDF expert report for a case"},
     {"montecarlo", cp_cmd_montecarlo, "percentiles and sensitivity over uncertain inputs"},
     {"merge", cp_cmd_merge, "join Monte Carlo shard files into one result"},
+    {"trace", cp_cmd_trace, "inspect a measured crash test: channels, filter, pulse metrics"},
 };
 
 static void usage(FILE *f)

@@ -6,6 +6,7 @@
  * document info, and serialises the PDF.
  */
 #include "crashpulse/report.h"
+#include "crashpulse/tracefit.h"
 
 #include <errno.h>
 #include <math.h>
@@ -176,6 +177,33 @@ static void item_provenance(builder *b)
             snprintf(line, sizeof line, "%s%s%s = %s (replaced %s)", ov->scope,
                      ov->scope[0] ? ":" : "", ov->key, ov->value, ov->replaced);
             table_add(b, &t, CP_ROW_BODY, shown ? "" : "Override (--set)", line, NULL, NULL);
+        }
+    }
+    /* the measured data the report used, each file once, with its hash */
+    for (size_t i = 0; i < b->n && !failed(b); i++) {
+        const cp_measured *m = b->a[i]->measured;
+        for (int v = 0; m && v < 2 && !failed(b); v++) {
+            if (!(v == 0 ? m->have1 : m->have2))
+                continue;
+            const cp_pulse *q = v == 0 ? &m->p1 : &m->p2;
+            int seen = 0;
+            for (size_t j = 0; j <= i && !seen; j++) {
+                const cp_measured *o = b->a[j]->measured;
+                for (int w = 0; o && w < 2 && !seen; w++) {
+                    if (j == i && w >= v)
+                        break;
+                    const cp_pulse *r = w == 0 ? &o->p1 : &o->p2;
+                    seen = (w == 0 ? o->have1 : o->have2) && strcmp(r->source, q->source) == 0;
+                }
+            }
+            if (seen)
+                continue;
+            char hex[65], what[1200];
+            if (cp_prov_sha256_file(q->source, hex, NULL) != CP_OK)
+                snprintf(hex, sizeof hex, "unavailable");
+            snprintf(what, sizeof what, "%s (channel %s)", q->source, q->channel);
+            table_add(b, &t, CP_ROW_BODY, "Measured data", what, NULL, NULL);
+            table_add(b, &t, CP_ROW_BODY, "Measured data SHA-256", hex, NULL, NULL);
         }
     }
     table_add(b, &t, CP_ROW_BODY, "Report template", b->meta.template_file, NULL, NULL);
@@ -569,6 +597,78 @@ static void item_notes(builder *b, const cp_analysis *an)
                  "inputs.",
                  an->input.overridden);
         note(b, line);
+    }
+    if (an->measured) {
+        /* where the experiment column's values come from */
+        cp_layout_gap(&b->lay, 4);
+        cp_layout_paragraph(&b->lay, "Measured test:", CP_FONT_BOLD, BODY_SIZE);
+        note(b, an->measured->note);
+        unsigned f = an->measured_filled;
+        if (f) {
+            snprintf(line, sizeof line,
+                     "The experiment column's %s%s%s%s%s%s%s come from these pulses%s.",
+                     f & 1 ? "Δv₁" : "", (f & 1) && (f & 14) ? ", " : "", f & 2 ? "Δv₂" : "",
+                     (f & 2) && (f & 12) ? ", " : "", f & 4 ? "Δt" : "",
+                     (f & 4) && (f & 8) ? ", " : "", f & 8 ? "e" : "",
+                     an->measured->have_pair
+                         ? " (at the end of contact: the vehicles stopped closing and the "
+                           "measured force returned to zero)"
+                         : " (Δt from the start to the end of the pulse, where it crosses 5 % "
+                           "of its peak)");
+            note(b, line);
+        }
+        if (an->trace_fit) {
+            const cp_tracefit *tf = an->trace_fit;
+            char k1[64], k2[64], c1[64], c2[64], r1[64], d1[64], e1[64], w1[64], ex[256] = "";
+            cp_field_number(tf->value[CP_TF_K] / 1e3, 2, k1, sizeof k1);
+            cp_field_number(tf->stderr_[CP_TF_K] / 1e3, 2, k2, sizeof k2);
+            cp_field_number(tf->value[CP_TF_CD] / 1e3, 2, c1, sizeof c1);
+            cp_field_number(tf->stderr_[CP_TF_CD] / 1e3, 2, c2, sizeof c2);
+            cp_field_number(tf->residual_rms_g, 3, r1, sizeof r1);
+            cp_field_number(tf->dt, 4, d1, sizeof d1);
+            cp_field_number(tf->e, 3, e1, sizeof e1);
+            cp_field_number(tf->t_window, 3, w1, sizeof w1);
+            for (int i = CP_TF_A; i < CP_TF_NPARAM; i++)
+                if (tf->free & (1u << i)) {
+                    char v1[64], v2[64];
+                    cp_field_number(tf->value[i], 3, v1, sizeof v1);
+                    cp_field_number(tf->stderr_[i], 3, v2, sizeof v2);
+                    size_t l = strlen(ex);
+                    snprintf(ex + l, sizeof ex - l, ", %s = %s ± %s", cp_tracefit_param_name(i),
+                             v1, v2);
+                }
+            int si_units = !(tf->free & ((1u << CP_TF_A) | (1u << CP_TF_B) | (1u << CP_TF_C))) &&
+                           an->input.contact.a == 1.0 && an->input.contact.b == 1.0 &&
+                           an->input.contact.c == 1.0;
+            snprintf(line, sizeof line,
+                     "Contact law fitted to the measured %s acceleration (least squares over "
+                     "%zu samples, 0 to %s s): k = %s ± %s %s, c′d = %s ± %s %s%s (± one "
+                     "standard error of this fit); residual RMS %s g; the fitted model gives "
+                     "Δt = %s s and e = %s. The simulations in this report use the case's own "
+                     "k and c′d.",
+                     tf->vehicle == 1 ? "struck car's" : tf->vehicle == 2 ? "striking car's"
+                                                                          : "cars'",
+                     tf->n_residuals, w1, k1, k2, si_units ? "kN/m" : "(thousands, SI)", c1, c2,
+                     si_units ? "kN·s/m²" : "(thousands, SI)", ex, r1, d1, e1);
+            note(b, line);
+        } else if (an->trace_fit_msg[0]) {
+            snprintf(line, sizeof line,
+                     "The contact law could not be fitted to the measured pulse: %s",
+                     plain_reason(an->trace_fit_msg));
+            note(b, line);
+        }
+        if (an->measured->have_pair) {
+            char t2[64], t3[64];
+            cp_field_number(an->measured->pair.balance, 0, t1, sizeof t1);
+            cp_field_number(100.0 * an->measured->pair.balance_rel, 1, t2, sizeof t2);
+            cp_field_number(an->measured->pair.impulse, 0, t3, sizeof t3);
+            snprintf(line, sizeof line,
+                     "Momentum balance of the measured speed changes: m₁Δv₁ + m₂Δv₂ = %s N·s, "
+                     "%s %% of the impulse m₁Δv₁ = %s N·s (0 for consistent data without "
+                     "braking).",
+                     t1, t2, t3);
+            note(b, line);
+        }
     }
     if (an->input.notes[0]) {
         cp_layout_gap(&b->lay, 4);
