@@ -70,7 +70,7 @@ TEST_SRC := $(sort $(wildcard tests/test_*.c))
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 # The fuzz harnesses (tests/fuzz/fuzz_NAME.c), one per parser; make test
 # replays each on its kept inputs (see "fuzzing" below).
-FUZZ_HARNESSES := case units template physics
+FUZZ_HARNESSES := case units template physics csv uncertainty
 TEST_BIN += $(patsubst %,$(BUILD)/tests/fuzz_replay_%,$(FUZZ_HARNESSES))
 BENCH_SRC := $(sort $(wildcard bench/bench_*.c))
 BENCH_BIN := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
