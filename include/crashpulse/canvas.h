@@ -50,6 +50,10 @@ typedef struct cp_canvas_ops {
     /* Ascent and descent (both >= 0) of a face at size, points. */
     void (*font_extents)(void *impl, cp_font_face face, double size,
                          double *ascent, double *descent);
+    /* Optional (NULL: ignored): what is drawn between begin and end forms
+     * one named group in outputs that keep structure (an SVG <g id>). */
+    void (*group_begin)(void *impl, const char *id);
+    void (*group_end)(void *impl);
 } cp_canvas_ops;
 
 typedef struct cp_canvas {
@@ -77,6 +81,8 @@ double cp_canvas_text_width(cp_canvas *cv, const char *utf8, cp_font_face face,
                             double size);
 void cp_canvas_font_extents(cp_canvas *cv, cp_font_face face, double size,
                             double *ascent, double *descent);
+void cp_canvas_group_begin(cp_canvas *cv, const char *id);
+void cp_canvas_group_end(cp_canvas *cv);
 
 /* File name of a face inside the fonts directory ("DejaVuSans.ttf"). */
 const char *cp_font_file(cp_font_face face);

@@ -31,6 +31,8 @@
 #include "crashpulse/caseio.h"
 #include "crashpulse/plot.h"
 #include "crashpulse/status.h"
+#include "crashpulse/style.h"
+#include "crashpulse/units.h"
 
 typedef enum cp_figure_kind {
     CP_FIGURE_FORCE,      /* contact force vs time, events dt and t_p */
@@ -46,19 +48,44 @@ typedef enum cp_figure_kind {
 /* At most this many analyses on one figure. */
 #define CP_FIGURE_MAX_ANALYSES 8
 
+/* A user's own data drawn on a figure (a measured trace, say): n points
+ * (t in s, v in the SI unit of dim), drawn on the first panel that shows a
+ * quantity of that dimension (force in kN, acceleration in g, speed in m/s,
+ * length as crush in mm). Copied by cp_figure_build. */
+typedef struct cp_figure_data {
+    const char *label; /* legend entry */
+    cp_dim dim;        /* CP_DIM_FORCE, _ACCEL, _SPEED or _LENGTH */
+    const double *t, *v;
+    size_t n;
+} cp_figure_data;
+
+#define CP_FIGURE_MAX_DATA 8
+
 typedef struct cp_figure_opts {
     int us_units;       /* second scales in US units (lbf, ft/s², mph, in) */
     int overlay_linear; /* force: linear curves A and B of the first analysis */
     const char *caption; /* NULL: automatic caption with dt, e, f */
     const char *caption_prefix; /* NULL, or text put before the caption
                                  * ("Figure 3. ", a report's numbering) */
+    const cp_style *style; /* NULL: the built-in "default"; kept by the figure */
+    const char *title;     /* NULL: automatic; "": none */
+    const char *xlabel, *ylabel; /* NULL: automatic; set on every panel */
+    int have_xlim, have_ylim;    /* limits set on every panel */
+    double xlim[2], ylim[2];
+    const cp_figure_data *data;  /* n_data overlays, at most CP_FIGURE_MAX_DATA */
+    size_t n_data;
 } cp_figure_opts;
 
 void cp_figure_opts_default(cp_figure_opts *o);
 
 /* Build figure kind from analyses a[0..n-1] (1 <= n <= CP_FIGURE_MAX_ANALYSES),
  * each with time histories. o NULL: defaults. *out is owned by the caller
- * (cp_figure_free). CP_ERR_INPUT for a bad kind, count or missing history. */
+ * (cp_figure_free). CP_ERR_INPUT for a bad kind, count or missing history,
+ * bad limits, or data of a dimension the figure does not show. Series
+ * looks come from the style's cycles: one entry per run (up to two runs
+ * of a two-car figure: one per car, the dash per run); with more than two
+ * runs each car's curves of a run share its look, the striking car's
+ * thinner. */
 cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size_t n,
                           const cp_figure_opts *o, cp_figure **out, cp_error *err);
 

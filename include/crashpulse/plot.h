@@ -44,14 +44,20 @@ typedef enum cp_line_style {
     CP_LINE_SOLID = 0,
     CP_LINE_DASHED,
     CP_LINE_DOTTED,
-    CP_LINE_DASHDOT
+    CP_LINE_DASHDOT,
+    CP_LINE_LONGDASH,
+    CP_LINE_DASHDOTDOT
 } cp_line_style;
 
 typedef enum cp_marker {
     CP_MARKER_NONE = 0,
     CP_MARKER_CIRCLE,
     CP_MARKER_SQUARE,
-    CP_MARKER_TRIANGLE
+    CP_MARKER_TRIANGLE,
+    CP_MARKER_DIAMOND,
+    CP_MARKER_DOWN,  /* triangle pointing down */
+    CP_MARKER_PLUS,
+    CP_MARKER_CROSS
 } cp_marker;
 
 typedef enum cp_legend_loc {
@@ -60,7 +66,8 @@ typedef enum cp_legend_loc {
     CP_LEGEND_UPPER_RIGHT,
     CP_LEGEND_UPPER_LEFT,
     CP_LEGEND_LOWER_LEFT,
-    CP_LEGEND_LOWER_RIGHT
+    CP_LEGEND_LOWER_RIGHT,
+    CP_LEGEND_OUTSIDE /* below the axes, in as many columns as fit */
 } cp_legend_loc;
 
 typedef struct cp_series_style {
@@ -70,6 +77,7 @@ typedef struct cp_series_style {
     cp_marker marker;
     double marker_size;   /* points (diameter) */
     size_t marker_every;  /* a marker on every n-th point; 0: every point */
+    size_t marker_start;  /* index of the first marker (staggers series) */
 } cp_series_style;
 
 /* The i-th colour of the palette (tab10-like, wraps around). */
@@ -102,14 +110,27 @@ cp_status cp_figure_set_grid(cp_figure *fig, size_t rows, size_t cols, cp_error 
 void cp_figure_share_x(cp_figure *fig, int share);
 /* Scale every font size (default 1). Must be in [0.5, 3]. */
 cp_status cp_figure_set_font_scale(cp_figure *fig, double scale, cp_error *err);
+/* Look of the figure (style.h): font size, axes width, grid, legend
+ * position, caption on or off, background. Copied; NULL restores the
+ * built-in "default". Series keep the looks they were added with. */
+struct cp_style;
+cp_status cp_figure_set_style(cp_figure *fig, const struct cp_style *style, cp_error *err);
 
 /* Append a panel; *out is owned by the figure. */
 cp_status cp_figure_add_panel(cp_figure *fig, cp_panel **out, cp_error *err);
 size_t cp_figure_panel_count(const cp_figure *fig);
+/* The i-th panel (in the order added), owned by the figure; NULL when i is
+ * out of range. */
+cp_panel *cp_figure_panel(cp_figure *fig, size_t i);
 
 /* Draw the whole figure into the rectangle (x, y, w, h) of cv, in points.
- * Reads fig only. CP_ERR_INPUT when the rectangle is too small for the
- * labels or the grid cannot hold the panels. Errors of the canvas itself are
+ * Reads fig only. The layout is measured from the text (constrained
+ * layout): margins from the tick labels, axis labels and titles, the title
+ * and caption wrapped to the width, the legend inside the axes where it
+ * covers few data and below them otherwise; event and peak labels that
+ * would collide with others are left out. CP_ERR_INPUT, saying what does
+ * not fit, when the rectangle is too small for the text (nothing is ever
+ * clipped) or the grid cannot hold the panels. Errors of the canvas itself are
  * reported by the backend when it finishes (canvas.h). */
 cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double y,
                            double w, double h, cp_error *err);
@@ -141,6 +162,10 @@ void cp_panel_set_legend(cp_panel *p, cp_legend_loc loc);
 cp_status cp_panel_add_series(cp_panel *p, const double *x, const double *y, size_t n,
                               const char *label, const cp_series_style *style,
                               cp_error *err);
+/* Identifier of the panel's last series in outputs that keep groups (the
+ * id of its SVG group, made of letters, digits, '-' and '_'; other
+ * characters become '-'). Without one a series is named after its label. */
+cp_status cp_panel_set_series_id(cp_panel *p, const char *id, cp_error *err);
 /* Vertical dashed line at x (an event such as Δt or tₚ) with a short label at
  * its top (label may be NULL). */
 cp_status cp_panel_add_vline(cp_panel *p, double x, const char *label, cp_error *err);

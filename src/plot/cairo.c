@@ -373,7 +373,8 @@ static void op_font_extents(void *impl, cp_font_face face, double size, double *
 static const cp_canvas_ops cairo_ops = {
     op_set_color, op_set_line_width, op_set_dash, op_move_to,   op_line_to,
     op_close_path, op_rectangle,     op_circle,   op_stroke,    op_fill,
-    op_clip_push, op_clip_pop,       op_text,     op_text_width, op_font_extents};
+    op_clip_push, op_clip_pop,       op_text,     op_text_width, op_font_extents,
+    NULL,         NULL};
 
 /* --- output ---------------------------------------------------------------------- */
 

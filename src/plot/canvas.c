@@ -40,6 +40,17 @@ void cp_canvas_font_extents(cp_canvas *cv, cp_font_face f, double size, double *
     cv->ops->font_extents(cv->impl, f, size, asc, desc);
 }
 
+void cp_canvas_group_begin(cp_canvas *cv, const char *id)
+{
+    if (cv->ops->group_begin)
+        cv->ops->group_begin(cv->impl, id);
+}
+void cp_canvas_group_end(cp_canvas *cv)
+{
+    if (cv->ops->group_end)
+        cv->ops->group_end(cv->impl);
+}
+
 const char *cp_font_file(cp_font_face face)
 {
     switch (face) {

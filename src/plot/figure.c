@@ -68,6 +68,7 @@ cp_status cp_figure_new(cp_figure **out, cp_error *err)
     if (!f)
         return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a figure");
     f->font_scale = 1.0;
+    cp_style_builtin("default", &f->style, NULL);
     *out = f;
     return CP_OK;
 }
@@ -80,6 +81,7 @@ static void panel_free(cp_panel *p)
         free(p->series[i].x);
         free(p->series[i].y);
         free(p->series[i].label);
+        free(p->series[i].id);
     }
     free(p->series);
     for (size_t i = 0; i < p->n_annots; i++)
@@ -136,6 +138,22 @@ cp_status cp_figure_set_font_scale(cp_figure *fig, double scale, cp_error *err)
     return CP_OK;
 }
 
+cp_status cp_figure_set_style(cp_figure *fig, const cp_style *style, cp_error *err)
+{
+    if (!style)
+        return cp_style_builtin("default", &fig->style, err);
+    if (!(style->line_width > 0.0) || !(style->axes_width > 0.0) ||
+        !(style->font_size == 0.0 || (style->font_size >= 4.0 && style->font_size <= 40.0)) ||
+        style->n_colors == 0 || style->n_colors > CP_STYLE_MAX_CYCLE ||
+        style->n_dashes > CP_STYLE_MAX_CYCLE || style->n_markers > CP_STYLE_MAX_CYCLE)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "figure style: expected widths > 0, a font size of 4 to 40 pt (or "
+                            "0: automatic) and 1 to %d colours",
+                            CP_STYLE_MAX_CYCLE);
+    fig->style = *style;
+    return CP_OK;
+}
+
 cp_status cp_figure_add_panel(cp_figure *fig, cp_panel **out, cp_error *err)
 {
     *out = NULL;
@@ -162,6 +180,11 @@ cp_status cp_figure_add_panel(cp_figure *fig, cp_panel **out, cp_error *err)
 }
 
 size_t cp_figure_panel_count(const cp_figure *fig) { return fig->n_panels; }
+
+cp_panel *cp_figure_panel(cp_figure *fig, size_t i)
+{
+    return i < fig->n_panels ? fig->panels[i] : NULL;
+}
 
 cp_status cp_panel_set_labels(cp_panel *p, const char *xlabel, const char *ylabel)
 {
@@ -293,6 +316,13 @@ cp_status cp_panel_add_series(cp_panel *p, const double *x, const double *y, siz
     }
     p->series[p->n_series++] = s;
     return CP_OK;
+}
+
+cp_status cp_panel_set_series_id(cp_panel *p, const char *id, cp_error *err)
+{
+    if (p->n_series == 0)
+        return cp_error_set(err, CP_ERR_INPUT, "series id: the panel has no series yet");
+    return replace_text(&p->series[p->n_series - 1].id, id, err);
 }
 
 static cp_status add_annot(cp_panel *p, cp_annot_kind kind, double x, double y,

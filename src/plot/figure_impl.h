@@ -8,11 +8,13 @@
 #include <stddef.h>
 
 #include "crashpulse/plot.h"
+#include "crashpulse/style.h"
 
 typedef struct cp_series {
     double *x, *y; /* owned copies */
     size_t n;
     char *label;   /* owned, NULL: not in the legend */
+    char *id;      /* owned, NULL: named after the label */
     cp_series_style st;
 } cp_series;
 
@@ -51,6 +53,7 @@ struct cp_figure {
     size_t rows, cols; /* 0: stacked, one column */
     int share_x;
     double font_scale;
+    cp_style style;
     cp_panel **panels;
     size_t n_panels, cap_panels;
 };

@@ -1,12 +1,21 @@
 /*
  * render.c — laying out and drawing a figure on a cp_canvas (plot.h).
  *
- * Layout: the figure title on top, the caption lines at the bottom, the
- * panels in a grid between. Each panel's margins are measured from its
- * actual tick labels, axis labels and title (so nothing is clipped), then
- * made equal along a column (left, right) and a row (top, bottom) so the
- * plot areas line up. Ticks depend on the plot size and the margins on the
- * ticks, so the layout is done twice; the second pass's ticks are drawn.
+ * Layout (a constrained layout, as matplotlib's): the figure title on top
+ * and the caption at the bottom, each wrapped to the width, the panels in a
+ * grid between. Each panel's margins are measured from its actual tick
+ * labels, axis labels, title and a legend placed below the axes, then made
+ * equal along a column (left, right) and a row (top, bottom) so the plot
+ * areas line up. Ticks depend on the plot size and the margins on the
+ * ticks, so the layout is done twice; the second pass's ticks are drawn. A
+ * legend left to "best" goes inside the axes when it is small beside them
+ * and covers few data there, else below them (one more layout). Whatever
+ * cannot be placed without clipping is an error naming it; event and peak
+ * labels that would overlap others are left out instead.
+ *
+ * Sizes follow the style (style.h): text from its base size (ticks 0.9x,
+ * legend and caption 0.85x, figure title 1.15x), pads and tick lengths in
+ * proportion to it, so a 7 pt figure is a 10 pt one scaled down.
  *
  * Style follows matplotlib's defaults: four spines of 0.8 pt, outward ticks
  * of 3.5 pt on the bottom and left, tick labels 3.5 pt from the ticks, light
@@ -14,21 +23,37 @@
  * corner that covers the fewest data.
  */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "plot/figure_impl.h"
 #include "plot/ticks.h"
 
-#define TICK_LEN 3.5
-#define TICK_PAD 3.5
-#define LABEL_PAD 4.0
-#define OUTER_PAD 3.0
 #define HALF_PI 1.57079632679489661923
 
+/* Text sizes and the lengths that go with them (at a 10 pt base: ticks of
+ * 3.5 pt, 3.5 pt from their labels, labels 4 pt from the tick labels, 3 pt
+ * from the edge). */
 typedef struct fonts {
     double tick, label, title, legend, caption, ftitle;
+    double tick_len, tick_pad, label_pad, outer;
+    double axes_w;
+    const cp_style *style;
 } fonts;
+
+#define TICK_LEN (f->tick_len)
+#define TICK_PAD (f->tick_pad)
+#define LABEL_PAD (f->label_pad)
+#define OUTER_PAD (f->outer)
+
+/* Legend geometry: entries in cols columns of colw, rows rows. */
+typedef struct legend_geom {
+    int mode; /* 0 none, 1 inside, 2 below the axes */
+    size_t n;
+    int cols, rows;
+    double colw, w, h;
+} legend_geom;
 
 typedef struct rect {
     double x, y, w, h;
@@ -41,6 +66,9 @@ typedef struct panel_lay {
     int show_x;
     double xdmin, xdmax;
     double left, right, top, bottom;
+    double bottom_base; /* bottom margin without a legend below the axes */
+    cp_legend_loc loc;  /* effective legend position */
+    legend_geom lg;
 } panel_lay;
 
 static const cp_color black = {0, 0, 0, 1};
@@ -208,29 +236,86 @@ static void measure(cp_canvas *cv, panel_lay *pl, const fonts *f)
         if (p->x.label || pl->xt.exp10)
             pl->bottom += LABEL_PAD + label_h;
     } else {
-        pl->bottom = TICK_LEN + 4.0;
+        pl->bottom = TICK_LEN + 4.0 * f->tick_len / 3.5;
     }
+    pl->bottom_base = pl->bottom;
+    if (pl->lg.mode == 2)
+        pl->bottom += 0.6 * f->legend + pl->lg.h;
     pl->top = p->title ? title_h + 6.0 : 6.0;
     if (pl->yt.exp10 || (p->y2_factor != 0.0 && pl->y2t.exp10))
         pl->top = fmax(pl->top, tick_h + 6.0);
 }
 
+/* --- legend geometry ------------------------------------------------------ */
+
+static double legend_pad(const fonts *f) { return 0.45 * f->legend; }
+static double legend_sample(const fonts *f) { return 2.0 * f->legend; }
+static double legend_gap(const fonts *f) { return 0.6 * f->legend; }
+static double legend_row(const fonts *f) { return 1.3 * f->legend; }
+static double legend_colgap(const fonts *f) { return 1.2 * f->legend; }
+
+/* Geometry of the legend of p in `cols` columns at most (0: one column
+ * inside; otherwise as many as fit in width w, below the axes). */
+static void legend_measure(cp_canvas *cv, const cp_panel *p, const fonts *f, int below,
+                           double w, legend_geom *g)
+{
+    memset(g, 0, sizeof *g);
+    double tw = 0.0;
+    for (size_t i = 0; i < p->n_series; i++)
+        if (p->series[i].label) {
+            g->n++;
+            tw = fmax(tw, cp_canvas_text_width(cv, p->series[i].label, CP_FONT_REGULAR,
+                                               f->legend));
+        }
+    if (g->n == 0)
+        return;
+    double asc, desc;
+    cp_canvas_font_extents(cv, CP_FONT_REGULAR, f->legend, &asc, &desc);
+    double pad = legend_pad(f), row = legend_row(f);
+    g->colw = legend_sample(f) + legend_gap(f) + tw;
+    g->cols = 1;
+    if (below) {
+        double cg = legend_colgap(f);
+        int fit = (int)floor((w - 2.0 * pad + cg) / (g->colw + cg));
+        g->cols = fit < 1 ? 1 : fit > (int)g->n ? (int)g->n : fit;
+        /* as few rows as that many columns allow, then as few columns */
+        g->rows = (int)((g->n + (size_t)g->cols - 1) / (size_t)g->cols);
+        g->cols = (int)((g->n + (size_t)g->rows - 1) / (size_t)g->rows);
+        g->w = 2.0 * pad + g->cols * g->colw + (g->cols - 1) * cg;
+    } else {
+        g->rows = (int)g->n;
+        g->w = 2.0 * pad + g->colw;
+    }
+    g->h = 2.0 * pad + (double)g->rows * row - (row - asc - desc);
+    g->mode = below ? 2 : 1;
+}
+
 /* --- caption ------------------------------------------------------------------ */
 
-#define MAX_CAPTION_LINES 6
+#define MAX_CAPTION_LINES 16
 
-/* Greedy word wrap of text into at most MAX_CAPTION_LINES lines of width w.
- * starts[i], lens[i] index the text. Returns the line count. */
-static size_t wrap(cp_canvas *cv, const char *text, double size, double w,
-                   size_t *starts, size_t *lens)
+/* Greedy word wrap of text into at most max_lines lines of width w.
+ * starts[i], lens[i] index the text. Returns the line count; *fits = 0 when
+ * the text needs more lines or one word alone is wider than w. */
+static size_t wrap(cp_canvas *cv, const char *text, cp_font_face face, double size, double w,
+                   size_t max_lines, size_t *starts, size_t *lens, int *fits)
 {
     size_t nlines = 0, pos = 0, total = strlen(text);
+    *fits = 1;
     char *tmp = malloc(total + 1);
-    if (!tmp)
+    if (!tmp) {
+        *fits = 0;
         return 0;
-    while (pos < total && nlines < MAX_CAPTION_LINES) {
+    }
+    for (;;) {
         while (text[pos] == ' ')
             pos++;
+        if (pos >= total)
+            break;
+        if (nlines == max_lines) {
+            *fits = 0;
+            break;
+        }
         size_t best = 0, end = pos;
         while (end <= total) {
             size_t next = end;
@@ -238,15 +323,16 @@ static size_t wrap(cp_canvas *cv, const char *text, double size, double w,
                 next++;
             memcpy(tmp, text + pos, next - pos);
             tmp[next - pos] = '\0';
-            if (best > 0 && cp_canvas_text_width(cv, tmp, CP_FONT_REGULAR, size) > w)
+            double tw = cp_canvas_text_width(cv, tmp, face, size);
+            if (best > 0 && tw > w)
                 break;
+            if (best == 0 && tw > w)
+                *fits = 0; /* one word wider than the line */
             best = next - pos;
             if (next >= total)
                 break;
             end = next + 1;
         }
-        if (best == 0)
-            break;
         starts[nlines] = pos;
         lens[nlines] = best;
         nlines++;
@@ -280,6 +366,16 @@ static void set_dash_for(cp_canvas *cv, cp_line_style ls, double w)
         d[3] = 1.6 * w;
         cp_canvas_set_dash(cv, d, 4, 0.0);
         break;
+    case CP_LINE_LONGDASH:
+        d[0] = 8.0 * w;
+        d[1] = 3.0 * w;
+        cp_canvas_set_dash(cv, d, 2, 0.0);
+        break;
+    case CP_LINE_DASHDOTDOT: {
+        double e[6] = {6.4 * w, 1.6 * w, 1.0 * w, 1.6 * w, 1.0 * w, 1.6 * w};
+        cp_canvas_set_dash(cv, e, 6, 0.0);
+        break;
+    }
     default: cp_canvas_set_dash(cv, NULL, 0, 0.0); break;
     }
 }
@@ -340,17 +436,50 @@ static void draw_marker(cp_canvas *cv, cp_marker m, double x, double y, double s
         cp_canvas_line_to(cv, x - r * 0.866, y + 0.5 * r);
         cp_canvas_close_path(cv);
         break;
+    case CP_MARKER_DOWN:
+        cp_canvas_move_to(cv, x, y + r);
+        cp_canvas_line_to(cv, x + r * 0.866, y - 0.5 * r);
+        cp_canvas_line_to(cv, x - r * 0.866, y - 0.5 * r);
+        cp_canvas_close_path(cv);
+        break;
+    case CP_MARKER_DIAMOND:
+        cp_canvas_move_to(cv, x, y - 1.2 * r);
+        cp_canvas_line_to(cv, x + 0.85 * r, y);
+        cp_canvas_line_to(cv, x, y + 1.2 * r);
+        cp_canvas_line_to(cv, x - 0.85 * r, y);
+        cp_canvas_close_path(cv);
+        break;
+    case CP_MARKER_PLUS:
+    case CP_MARKER_CROSS: {
+        /* strokes, not areas: a plus or cross of 1/4 the marker's size */
+        double a = m == CP_MARKER_PLUS ? r * 1.15 : r * 0.85;
+        cp_canvas_set_line_width(cv, 0.25 * size);
+        cp_canvas_set_dash(cv, NULL, 0, 0.0);
+        if (m == CP_MARKER_PLUS) {
+            cp_canvas_move_to(cv, x - a, y);
+            cp_canvas_line_to(cv, x + a, y);
+            cp_canvas_move_to(cv, x, y - a);
+            cp_canvas_line_to(cv, x, y + a);
+        } else {
+            cp_canvas_move_to(cv, x - a, y - a);
+            cp_canvas_line_to(cv, x + a, y + a);
+            cp_canvas_move_to(cv, x - a, y + a);
+            cp_canvas_line_to(cv, x + a, y - a);
+        }
+        cp_canvas_stroke(cv);
+        return;
+    }
     default: return;
     }
     cp_canvas_fill(cv);
 }
 
-static void draw_series(cp_canvas *cv, const panel_lay *pl, const cp_series *s)
+static void draw_series(cp_canvas *cv, const panel_lay *pl, const fonts *f, const cp_series *s)
 {
     /* Clip in device space to a slightly larger box first, so that far-away
      * points never reach the backend as huge coordinates. */
     rect box = {pl->area.x - 10, pl->area.y - 10, pl->area.w + 20, pl->area.h + 20};
-    cp_canvas_set_color(cv, s->st.color);
+    cp_canvas_set_color(cv, cp_style_color(f->style, s->st.color));
     cp_canvas_set_line_width(cv, s->st.width);
     set_dash_for(cv, s->st.line, s->st.width);
     int have_prev = 0, pen = 0, drawn = 0;
@@ -385,7 +514,7 @@ static void draw_series(cp_canvas *cv, const panel_lay *pl, const cp_series *s)
     cp_canvas_set_dash(cv, NULL, 0, 0.0);
     if (s->st.marker != CP_MARKER_NONE) {
         size_t every = s->st.marker_every ? s->st.marker_every : 1;
-        for (size_t k = 0; k < s->n; k += every) {
+        for (size_t k = s->st.marker_start; k < s->n; k += every) {
             if (!isfinite(s->x[k]) || !isfinite(s->y[k]))
                 continue;
             double x = map_x(pl, s->x[k]), y = map_y(pl, s->y[k]);
@@ -446,8 +575,8 @@ static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f,
         if (a->kind == CP_ANNOT_VLINE) {
             if (x < A->x - 0.01 || x > A->x + A->w + 0.01)
                 continue;
-            cp_canvas_set_color(cv, a->color);
-            cp_canvas_set_line_width(cv, 0.8);
+            cp_canvas_set_color(cv, cp_style_color(f->style, a->color));
+            cp_canvas_set_line_width(cv, f->axes_w);
             cp_canvas_set_dash(cv, dash, 2, 0.0);
             cp_canvas_move_to(cv, x, A->y);
             cp_canvas_line_to(cv, x, A->y + A->h);
@@ -456,22 +585,28 @@ static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f,
             if (!a->text)
                 continue;
             double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
-            /* Right of the line, else left of it, else a row lower: never
-             * across another event line or label. */
-            rect r = {x + 3.0, A->y + 3.0, w, asc + desc};
-            for (int row = 0; row < 8; row++) {
+            /* Right of the line, else left of it, else a row lower (as long
+             * as the label stays in the top third): never across another
+             * event line or label. Where none of those is free the label
+             * is left out and the line stays. */
+            rect r = {0, 0, 0, 0};
+            int found = 0;
+            for (int row = 0; row < 8 && !found; row++) {
                 rect right = {x + 3.0, A->y + 3.0 + row * (asc + desc + 1.0), w, asc + desc};
                 rect left = right;
                 left.x = x - 3.0 - w;
+                if (right.y + right.h > A->y + A->h / 3.0 && row > 0)
+                    break;
                 int ok_r = right.x + w <= A->x + A->w - 2.0 && !label_blocked(pl, &right, placed, i);
                 int ok_l = left.x >= A->x + 2.0 && !label_blocked(pl, &left, placed, i);
                 if (ok_r || ok_l) {
                     r = ok_r ? right : left;
-                    break;
+                    found = 1;
                 }
-                r = right.x + w <= A->x + A->w - 2.0 ? right : left;
             }
-            cp_canvas_set_color(cv, a->color);
+            if (!found)
+                continue;
+            cp_canvas_set_color(cv, cp_style_color(f->style, a->color));
             cp_canvas_text(cv, r.x, r.y + asc, a->text, CP_FONT_REGULAR, f->legend, 0.0);
             boxes_add(placed, r);
         } else if (a->kind == CP_ANNOT_POINT) {
@@ -483,7 +618,7 @@ static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f,
             cp_canvas_set_color(cv, white);
             cp_canvas_circle(cv, x, y, 3.6);
             cp_canvas_fill(cv);
-            cp_canvas_set_color(cv, a->color);
+            cp_canvas_set_color(cv, cp_style_color(f->style, a->color));
             cp_canvas_circle(cv, x, y, 2.6);
             cp_canvas_fill(cv);
             boxes_add(placed, (rect){x - 3, y - 3, 6, 6});
@@ -508,6 +643,13 @@ static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f,
                     r = *q;
                 }
             }
+            /* over another label or outside the axes: left out */
+            int clash = r.x < A->x + 1.0 || r.x + r.w > A->x + A->w - 1.0 || r.y < A->y + 1.0 ||
+                        r.y + r.h > A->y + A->h - 1.0;
+            for (size_t j = 0; j < placed->n && !clash; j++)
+                clash = overlaps(&r, &placed->r[j]);
+            if (clash)
+                continue;
             cp_canvas_set_color(cv, black);
             cp_canvas_text(cv, r.x, r.y + asc, a->text, CP_FONT_REGULAR, f->legend, 0.0);
             boxes_add(placed, r);
@@ -558,83 +700,148 @@ static double badness(const panel_lay *pl, const rect *r, const boxes *placed)
     return bad;
 }
 
+/* Candidate corners of an inside legend of size (w, h), matplotlib's
+ * "best" order (upper right first); first..last for a fixed corner. */
+static int legend_candidates(const panel_lay *pl, const fonts *f, double w, double h,
+                             double cand[8][2], int *first, int *last)
+{
+    const rect *A = &pl->area;
+    double inset = 0.5 * f->legend;
+    double left = A->x + inset, right = A->x + A->w - inset - w;
+    double top = A->y + inset, bottom = A->y + A->h - inset - h;
+    double cx = A->x + 0.5 * (A->w - w), cy = A->y + 0.5 * (A->h - h);
+    double c[8][2] = {{right, top}, {left, top}, {left, bottom}, {right, bottom},
+                      {right, cy},  {left, cy},  {cx, bottom},   {cx, top}};
+    memcpy(cand, c, sizeof c);
+    *first = 0;
+    *last = 8;
+    switch (pl->loc) {
+    case CP_LEGEND_UPPER_RIGHT: *first = 0; *last = 1; break;
+    case CP_LEGEND_UPPER_LEFT: *first = 1; *last = 2; break;
+    case CP_LEGEND_LOWER_LEFT: *first = 2; *last = 3; break;
+    case CP_LEGEND_LOWER_RIGHT: *first = 3; *last = 4; break;
+    default: break;
+    }
+    return w <= A->w - 2.0 * inset && h <= A->h - 2.0 * inset;
+}
+
 static void draw_legend(cp_canvas *cv, const panel_lay *pl, const fonts *f, const boxes *placed)
 {
     const cp_panel *p = pl->p;
-    if (p->legend == CP_LEGEND_NONE)
-        return;
-    size_t n = 0;
-    double tw = 0.0;
-    for (size_t i = 0; i < p->n_series; i++)
-        if (p->series[i].label) {
-            n++;
-            tw = fmax(tw, cp_canvas_text_width(cv, p->series[i].label, CP_FONT_REGULAR,
-                                               f->legend));
-        }
-    if (n == 0)
+    const legend_geom *g = &pl->lg;
+    if (g->mode == 0 || g->n == 0)
         return;
     double asc, desc;
     text_h(cv, CP_FONT_REGULAR, f->legend, &asc, &desc);
-    double pad = 0.45 * f->legend, sample = 2.0 * f->legend, gap = 0.6 * f->legend;
-    double row = 1.3 * f->legend;
-    rect box = {0, 0, 2 * pad + sample + gap + tw, 2 * pad + (double)n * row - (row - asc - desc)};
+    double pad = legend_pad(f), sample = legend_sample(f), gap = legend_gap(f);
+    double row = legend_row(f), cg = legend_colgap(f);
+    rect box = {0, 0, g->w, g->h};
     const rect *A = &pl->area;
-    double inset = 0.5 * f->legend;
-    double left = A->x + inset, right = A->x + A->w - inset - box.w;
-    double top = A->y + inset, bottom = A->y + A->h - inset - box.h;
-    double cx = A->x + 0.5 * (A->w - box.w), cy = A->y + 0.5 * (A->h - box.h);
-    /* Candidate order as matplotlib's "best": upper right first. */
-    double cand[8][2] = {{right, top}, {left, top}, {left, bottom}, {right, bottom},
-                         {right, cy},  {left, cy}, {cx, bottom},  {cx, top}};
-    int first = 0, last = 8;
-    switch (p->legend) {
-    case CP_LEGEND_UPPER_RIGHT: first = 0; last = 1; break;
-    case CP_LEGEND_UPPER_LEFT: first = 1; last = 2; break;
-    case CP_LEGEND_LOWER_LEFT: first = 2; last = 3; break;
-    case CP_LEGEND_LOWER_RIGHT: first = 3; last = 4; break;
-    default: break;
-    }
-    double best = INFINITY;
-    for (int c = first; c < last; c++) {
-        rect r = {cand[c][0], cand[c][1], box.w, box.h};
-        double b = badness(pl, &r, placed);
-        if (b < best) {
-            best = b;
-            box.x = r.x;
-            box.y = r.y;
+    if (g->mode == 2) {
+        /* below the x axis and its label, centred on the axes, kept in the cell */
+        box.x = A->x + 0.5 * (A->w - box.w);
+        box.x = fmin(box.x, pl->cell.x + pl->cell.w - box.w);
+        box.x = fmax(box.x, pl->cell.x);
+        box.y = A->y + A->h + pl->bottom_base - OUTER_PAD + 0.6 * f->legend;
+    } else {
+        double cand[8][2];
+        int first, last;
+        legend_candidates(pl, f, box.w, box.h, cand, &first, &last);
+        double best = INFINITY;
+        for (int c = first; c < last; c++) {
+            rect r = {cand[c][0], cand[c][1], box.w, box.h};
+            double b = badness(pl, &r, placed);
+            if (b < best) {
+                best = b;
+                box.x = r.x;
+                box.y = r.y;
+            }
         }
     }
     cp_color fill = {1, 1, 1, 0.8}, edge = {0.8, 0.8, 0.8, 1};
-    cp_canvas_set_color(cv, fill);
-    cp_canvas_rectangle(cv, box.x, box.y, box.w, box.h);
-    cp_canvas_fill(cv);
-    cp_canvas_set_color(cv, edge);
-    cp_canvas_set_line_width(cv, 0.8);
-    cp_canvas_rectangle(cv, box.x, box.y, box.w, box.h);
-    cp_canvas_stroke(cv);
-    double y = box.y + pad;
+    if (g->mode == 1) {
+        cp_canvas_set_color(cv, fill);
+        cp_canvas_rectangle(cv, box.x, box.y, box.w, box.h);
+        cp_canvas_fill(cv);
+        cp_canvas_set_color(cv, edge);
+        cp_canvas_set_line_width(cv, f->axes_w);
+        cp_canvas_rectangle(cv, box.x, box.y, box.w, box.h);
+        cp_canvas_stroke(cv);
+    }
+    size_t k = 0;
     for (size_t i = 0; i < p->n_series; i++) {
         const cp_series *s = &p->series[i];
         if (!s->label)
             continue;
+        /* filled column by column, as matplotlib's ncol */
+        int col = (int)(k / (size_t)g->rows), rw = (int)(k % (size_t)g->rows);
+        k++;
+        double x0 = box.x + pad + col * (g->colw + cg);
+        double y = box.y + pad + rw * row;
         double mid = y + 0.5 * (asc + desc);
-        cp_canvas_set_color(cv, s->st.color);
+        cp_canvas_set_color(cv, cp_style_color(f->style, s->st.color));
         cp_canvas_set_line_width(cv, s->st.width);
         set_dash_for(cv, s->st.line, s->st.width);
-        cp_canvas_move_to(cv, box.x + pad, mid);
-        cp_canvas_line_to(cv, box.x + pad + sample, mid);
+        cp_canvas_move_to(cv, x0, mid);
+        cp_canvas_line_to(cv, x0 + sample, mid);
         cp_canvas_stroke(cv);
         cp_canvas_set_dash(cv, NULL, 0, 0.0);
         if (s->st.marker != CP_MARKER_NONE)
-            draw_marker(cv, s->st.marker, box.x + pad + 0.5 * sample, mid, s->st.marker_size);
+            draw_marker(cv, s->st.marker, x0 + 0.5 * sample, mid, s->st.marker_size);
         cp_canvas_set_color(cv, black);
-        cp_canvas_text(cv, box.x + pad + sample + gap, y + asc, s->label, CP_FONT_REGULAR,
-                       f->legend, 0.0);
-        y += row;
+        cp_canvas_text(cv, x0 + sample + gap, y + asc, s->label, CP_FONT_REGULAR, f->legend,
+                       0.0);
     }
 }
 
-static void draw_panel(cp_canvas *cv, const panel_lay *pl, const fonts *f)
+/* The span a y label may use: from the top of the cell to the bottom of
+ * the x tick labels (beside which there is nothing), without a legend below. */
+static void ylabel_span(const panel_lay *pl, double *top, double *bottom)
+{
+    *top = pl->cell.y;
+    *bottom = pl->area.y + pl->area.h + pl->bottom_base;
+}
+
+/* Baseline end (bottom) of a y label of length w: centred on the axes,
+ * moved into its span where it would leave it. */
+static double ylabel_bottom(const panel_lay *pl, double w)
+{
+    double top, bottom;
+    ylabel_span(pl, &top, &bottom);
+    double b = pl->area.y + 0.5 * (pl->area.h + w);
+    if (b - w < top)
+        b = top + w;
+    if (b > bottom)
+        b = bottom;
+    return b;
+}
+
+/* Id of series k of panel pi for a group: its own, else its label, else
+ * "series-P-K"; characters outside [A-Za-z0-9_-] become '-'. */
+static void series_id(const cp_series *s, size_t pi, size_t k, char *buf, size_t n)
+{
+    const char *src = s->id ? s->id : s->label;
+    if (!src) {
+        snprintf(buf, n, "series-%zu-%zu", pi + 1, k + 1);
+        return;
+    }
+    size_t o = 0;
+    if (!((src[0] >= 'A' && src[0] <= 'Z') || (src[0] >= 'a' && src[0] <= 'z')))
+        o = (size_t)snprintf(buf, n, "s-");
+    for (const unsigned char *c = (const unsigned char *)src; *c && o + 1 < n; c++) {
+        int ok = (*c >= 'A' && *c <= 'Z') || (*c >= 'a' && *c <= 'z') ||
+                 (*c >= '0' && *c <= '9') || *c == '_' || *c == '-';
+        if (ok)
+            buf[o++] = (char)*c;
+        else if ((*c & 0xc0) != 0x80 && o > 0 && buf[o - 1] != '-')
+            buf[o++] = '-';
+    }
+    while (o > 1 && buf[o - 1] == '-')
+        o--;
+    buf[o] = '\0';
+}
+
+static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const fonts *f)
 {
     const cp_panel *p = pl->p;
     const rect *A = &pl->area;
@@ -644,7 +851,7 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, const fonts *f)
     text_h(cv, CP_FONT_REGULAR, f->label, &lasc, &ldesc);
 
     /* Grid behind everything. */
-    if (p->grid) {
+    if (p->grid && f->style->grid) {
         cp_color g = {0.87, 0.87, 0.87, 1};
         cp_canvas_set_color(cv, g);
         cp_canvas_set_line_width(cv, 0.5);
@@ -674,14 +881,21 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, const fonts *f)
     boxes placed;
     placed.n = 0;
     cp_canvas_clip_push(cv, A->x, A->y, A->w, A->h);
-    for (size_t i = 0; i < p->n_series; i++)
-        draw_series(cv, pl, &p->series[i]);
+    for (size_t i = 0; i < p->n_series; i++) {
+        char id[96];
+        if (p->series[i].n == 0)
+            continue;
+        series_id(&p->series[i], pi, i, id, sizeof id);
+        cp_canvas_group_begin(cv, id);
+        draw_series(cv, pl, f, &p->series[i]);
+        cp_canvas_group_end(cv);
+    }
     cp_canvas_clip_pop(cv);
     draw_annotations(cv, pl, f, &placed);
 
     /* Frame and ticks. */
     cp_canvas_set_color(cv, black);
-    cp_canvas_set_line_width(cv, 0.8);
+    cp_canvas_set_line_width(cv, f->axes_w);
     cp_canvas_rectangle(cv, A->x, A->y, A->w, A->h);
     cp_canvas_stroke(cv);
     for (size_t i = 0; i < pl->xt.n; i++) {
@@ -702,7 +916,7 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, const fonts *f)
         }
     cp_canvas_stroke(cv);
     if (p->minor) {
-        cp_canvas_set_line_width(cv, 0.6);
+        cp_canvas_set_line_width(cv, 0.75 * f->axes_w);
         int any = 0;
         const cp_ticks *ax[2] = {&pl->xt, &pl->yt};
         for (int k = 0; k < 2; k++) {
@@ -780,13 +994,13 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, const fonts *f)
     if (p->y.label) {
         double w = cp_canvas_text_width(cv, p->y.label, CP_FONT_REGULAR, f->label);
         double lx = A->x - pl->left + OUTER_PAD + lasc;
-        cp_canvas_text(cv, lx, A->y + 0.5 * (A->h + w), p->y.label, CP_FONT_REGULAR, f->label,
+        cp_canvas_text(cv, lx, ylabel_bottom(pl, w), p->y.label, CP_FONT_REGULAR, f->label,
                        HALF_PI);
     }
     if (p->y2_factor != 0.0 && p->y2_label) {
         double w = cp_canvas_text_width(cv, p->y2_label, CP_FONT_REGULAR, f->label);
         double rx = A->x + A->w + pl->right - OUTER_PAD - ldesc;
-        cp_canvas_text(cv, rx, A->y + 0.5 * (A->h + w), p->y2_label, CP_FONT_REGULAR,
+        cp_canvas_text(cv, rx, ylabel_bottom(pl, w), p->y2_label, CP_FONT_REGULAR,
                        f->label, HALF_PI);
     }
     if (p->title) {
@@ -800,6 +1014,159 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, const fonts *f)
 }
 
 /* --- the figure ---------------------------------------------------------------- */
+
+/* Base text size of the figure: the style's, or (0: automatic) 10 pt at
+ * 6.4 x 4 in and above, in proportion below, never under 7 pt. */
+static double base_size(const cp_figure *fig, double w, double h)
+{
+    double b = fig->style.font_size;
+    if (!(b > 0.0)) {
+        double k = fmin(w / (6.4 * 72.0), h / (4.0 * 72.0));
+        b = 10.0 * fmin(1.0, fmax(0.7, k));
+    }
+    return b * fig->font_scale;
+}
+
+typedef struct grid_geom {
+    size_t rows, cols;
+    double cw, ch;
+    double *mleft, *mright, *mtop, *mbottom;
+} grid_geom;
+
+/* Ticks and margins of every panel (two passes), then the plot areas. */
+static void lay_out(cp_canvas *cv, panel_lay *lay, size_t np, const fonts *f, grid_geom *g)
+{
+    size_t rows = g->rows, cols = g->cols;
+    for (size_t c = 0; c < cols; c++) {
+        g->mleft[c] = 5.0 * f->label;
+        g->mright[c] = 1.2 * f->label;
+    }
+    for (size_t r = 0; r < rows; r++) {
+        g->mtop[r] = 0.8 * f->label;
+        g->mbottom[r] = 3.4 * f->label;
+    }
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t i = 0; i < np; i++) {
+            panel_lay *pl = &lay[i];
+            size_t r = i / cols, c = i % cols;
+            double pw = g->cw - g->mleft[c] - g->mright[c], ph = g->ch - g->mtop[r] - g->mbottom[r];
+            if (pl->lg.mode == 2)
+                legend_measure(cv, pl->p, f, 1, g->cw - 2.0 * OUTER_PAD, &pl->lg);
+            make_ticks(cv, pl, f, fmax(pw, 10.0), fmax(ph, 10.0));
+            measure(cv, pl, f);
+        }
+        for (size_t c = 0; c < cols; c++)
+            g->mleft[c] = g->mright[c] = 0.0;
+        for (size_t r = 0; r < rows; r++)
+            g->mtop[r] = g->mbottom[r] = 0.0;
+        for (size_t i = 0; i < np; i++) {
+            size_t r = i / cols, c = i % cols;
+            g->mleft[c] = fmax(g->mleft[c], lay[i].left);
+            g->mright[c] = fmax(g->mright[c], lay[i].right);
+            g->mtop[r] = fmax(g->mtop[r], lay[i].top);
+            g->mbottom[r] = fmax(g->mbottom[r], lay[i].bottom);
+        }
+    }
+    for (size_t i = 0; i < np; i++) {
+        panel_lay *pl = &lay[i];
+        size_t r = i / cols, c = i % cols;
+        pl->left = g->mleft[c];
+        pl->right = g->mright[c];
+        pl->area = (rect){pl->cell.x + g->mleft[c], pl->cell.y + g->mtop[r],
+                          g->cw - g->mleft[c] - g->mright[c], g->ch - g->mtop[r] - g->mbottom[r]};
+    }
+}
+
+/* Number of drawn segments of every series of a panel. */
+static double segment_count(const cp_panel *p)
+{
+    double n = 0.0;
+    for (size_t i = 0; i < p->n_series; i++)
+        n += p->series[i].n > 1 ? (double)(p->series[i].n - 1) : 0.0;
+    return n;
+}
+
+/* A legend left to "best" stays inside when it takes at most a third of
+ * the plot area and its best corner covers at most 8 % of the data
+ * segments; returns 1 when it goes below the axes instead. */
+static int legend_goes_below(cp_canvas *cv, panel_lay *pl, const fonts *f)
+{
+    legend_geom in;
+    legend_measure(cv, pl->p, f, 0, 0.0, &in);
+    if (in.n == 0)
+        return 0;
+    double cand[8][2];
+    int first, last;
+    if (!legend_candidates(pl, f, in.w, in.h, cand, &first, &last))
+        return 1;
+    if (in.w * in.h > pl->area.w * pl->area.h / 3.0)
+        return 1;
+    boxes none;
+    none.n = 0;
+    double best = INFINITY;
+    for (int c = first; c < last; c++) {
+        rect r = {cand[c][0], cand[c][1], in.w, in.h};
+        best = fmin(best, badness(pl, &r, &none));
+    }
+    return best > 0.08 * segment_count(pl->p) + 3.0;
+}
+
+/* The first text of the panel that does not fit its cell, or NULL. */
+static const char *panel_overflow(cp_canvas *cv, const panel_lay *pl, const fonts *f,
+                                  char *buf, size_t n)
+{
+    const cp_panel *p = pl->p;
+    const rect *A = &pl->area;
+    if (A->w < 4.0 * f->tick || A->h < 2.0 * f->tick) {
+        snprintf(buf, n, "the plot area keeps %.0f x %.0f pt after the labels%s", A->w, A->h,
+                 pl->lg.mode == 2 ? " and the legend below it" : "");
+        return buf;
+    }
+    double lw, ytop, ybot;
+    ylabel_span(pl, &ytop, &ybot);
+    if (p->y.label && (lw = cp_canvas_text_width(cv, p->y.label, CP_FONT_REGULAR, f->label)) >
+                          ybot - ytop) {
+        snprintf(buf, n, "the y label \"%.60s\" is %.0f pt long beside axes %.0f pt high",
+                 p->y.label, lw, A->h);
+        return buf;
+    }
+    if (p->y2_factor != 0.0 && p->y2_label &&
+        (lw = cp_canvas_text_width(cv, p->y2_label, CP_FONT_REGULAR, f->label)) > ybot - ytop) {
+        snprintf(buf, n, "the right y label \"%.60s\" is %.0f pt long beside axes %.0f pt high",
+                 p->y2_label, lw, A->h);
+        return buf;
+    }
+    if (pl->show_x && p->x.label &&
+        (lw = cp_canvas_text_width(cv, p->x.label, CP_FONT_REGULAR, f->label)) >
+            A->w + fmin(pl->left, pl->right) * 2.0 - 2.0 * OUTER_PAD) {
+        snprintf(buf, n, "the x label \"%.60s\" is %.0f pt wide, the axes %.0f pt", p->x.label,
+                 lw, A->w);
+        return buf;
+    }
+    if (p->title && (lw = cp_canvas_text_width(cv, p->title, CP_FONT_REGULAR, f->title)) >
+                        pl->cell.w) {
+        snprintf(buf, n, "the panel title \"%.60s\" is %.0f pt wide, the panel %.0f pt",
+                 p->title, lw, pl->cell.w);
+        return buf;
+    }
+    if (pl->lg.mode == 2 && pl->lg.w > pl->cell.w) {
+        snprintf(buf, n, "the legend is %.0f pt wide below axes of %.0f pt", pl->lg.w,
+                 pl->cell.w);
+        return buf;
+    }
+    if (pl->lg.mode == 1) {
+        double cand[8][2];
+        int first, last;
+        if (!legend_candidates(pl, f, pl->lg.w, pl->lg.h, cand, &first, &last)) {
+            snprintf(buf, n,
+                     "a legend of %.0f x %.0f pt does not fit inside axes of %.0f x %.0f pt "
+                     "(put it outside, below the axes)",
+                     pl->lg.w, pl->lg.h, A->w, A->h);
+            return buf;
+        }
+    }
+    return NULL;
+}
 
 cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double y,
                            double w, double h, cp_error *err)
@@ -819,33 +1186,59 @@ cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double
         return cp_error_set(err, CP_ERR_INPUT,
                             "figure render: a %zux%zu grid cannot hold %zu panels", rows, cols,
                             np);
-    fonts f;
-    double s = fig->font_scale;
-    f.tick = 9.0 * s;
-    f.label = 10.0 * s;
-    f.title = 10.0 * s;
-    f.legend = 8.5 * s;
-    f.caption = 8.5 * s;
-    f.ftitle = 11.5 * s;
+    fonts fs;
+    fonts *f = &fs;
+    double b = base_size(fig, w, h), k = b / 10.0;
+    f->tick = 0.9 * b;
+    f->label = b;
+    f->title = b;
+    f->legend = 0.85 * b;
+    f->caption = 0.85 * b;
+    f->ftitle = 1.15 * b;
+    f->tick_len = 3.5 * k;
+    f->tick_pad = 3.5 * k;
+    f->label_pad = 4.0 * k;
+    f->outer = 3.0 * k;
+    f->axes_w = fig->style.axes_width;
+    f->style = &fig->style;
 
-    cp_color white = {1, 1, 1, 1};
-    cp_canvas_set_color(cv, white);
-    cp_canvas_rectangle(cv, x, y, w, h);
-    cp_canvas_fill(cv);
+    if (!fig->style.transparent) {
+        cp_canvas_set_color(cv, fig->style.background);
+        cp_canvas_rectangle(cv, x, y, w, h);
+        cp_canvas_fill(cv);
+    }
 
-    /* Title and caption bands. */
-    double top_band = 2.0, cap_band = 0.0;
+    /* Title and caption bands, wrapped to the width. */
+    double top_band = 2.0 * k, cap_band = 0.0;
     double fasc = 0.0, fdesc = 0.0, casc = 0.0, cdesc = 0.0;
+    size_t tstarts[3], tlens[3], tlines = 0;
+    int fits = 1;
+    double title_row = 1.2 * f->ftitle;
     if (fig->title) {
-        text_h(cv, CP_FONT_BOLD, f.ftitle, &fasc, &fdesc);
-        top_band = fasc + fdesc + 6.0;
+        text_h(cv, CP_FONT_BOLD, f->ftitle, &fasc, &fdesc);
+        tlines = wrap(cv, fig->title, CP_FONT_BOLD, f->ftitle, w - 2 * OUTER_PAD, 3, tstarts,
+                      tlens, &fits);
+        if (!fits)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "figure of %.0f x %.0f pt is too small: the title \"%.60s\" "
+                                "needs more than 3 lines of %.0f pt at %.1f pt",
+                                w, h, fig->title, w - 2 * OUTER_PAD, f->ftitle);
+        top_band = fasc + fdesc + (double)(tlines - 1) * title_row + 6.0 * k;
     }
     size_t starts[MAX_CAPTION_LINES], lens[MAX_CAPTION_LINES], nlines = 0;
-    double cap_row = 1.25 * f.caption;
-    if (fig->caption) {
-        text_h(cv, CP_FONT_REGULAR, f.caption, &casc, &cdesc);
-        nlines = wrap(cv, fig->caption, f.caption, w - 2 * OUTER_PAD - 8.0, starts, lens);
-        cap_band = (double)nlines * cap_row + 4.0;
+    double cap_row = 1.25 * f->caption;
+    const char *caption = fig->style.caption ? fig->caption : NULL;
+    if (caption) {
+        text_h(cv, CP_FONT_REGULAR, f->caption, &casc, &cdesc);
+        nlines = wrap(cv, caption, CP_FONT_REGULAR, f->caption, w - 2 * OUTER_PAD - 8.0 * k,
+                      MAX_CAPTION_LINES, starts, lens, &fits);
+        if (!fits)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "figure of %.0f x %.0f pt is too small: the caption needs more "
+                                "than %d lines of %.0f pt at %.1f pt (shorten it, or use a "
+                                "style without a caption)",
+                                w, h, MAX_CAPTION_LINES, w - 2 * OUTER_PAD - 8.0 * k, f->caption);
+        cap_band = (double)nlines * cap_row + 4.0 * k;
     }
 
     panel_lay *lay = calloc(np, sizeof *lay);
@@ -853,20 +1246,30 @@ cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double
         return cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
     double gx = x + OUTER_PAD, gy = y + top_band, gw = w - 2 * OUTER_PAD,
            gh = h - top_band - cap_band - OUTER_PAD;
-    double hgap = 8.0, vgap = fig->share_x ? 4.0 : 8.0;
-    double cw = (gw - (double)(cols - 1) * hgap) / (double)cols;
-    double ch = (gh - (double)(rows - 1) * vgap) / (double)rows;
+    double hgap = 8.0 * k, vgap = (fig->share_x ? 4.0 : 8.0) * k;
+    grid_geom g;
+    g.rows = rows;
+    g.cols = cols;
+    g.cw = (gw - (double)(cols - 1) * hgap) / (double)cols;
+    g.ch = (gh - (double)(rows - 1) * vgap) / (double)rows;
     for (size_t i = 0; i < np; i++) {
         panel_lay *pl = &lay[i];
         size_t r = i / cols, c = i % cols;
         pl->p = fig->panels[i];
-        pl->cell = (rect){gx + (double)c * (cw + hgap), gy + (double)r * (ch + vgap), cw, ch};
+        pl->cell = (rect){gx + (double)c * (g.cw + hgap), gy + (double)r * (g.ch + vgap), g.cw,
+                          g.ch};
         pl->show_x = 1;
         if (fig->share_x) {
             /* Bottom panel of its column: no panel below it. */
             pl->show_x = i + cols >= np;
         }
         x_range(pl->p, &pl->xdmin, &pl->xdmax);
+        /* the panel's own position, else the style's */
+        pl->loc = pl->p->legend != CP_LEGEND_BEST ? pl->p->legend : fig->style.legend;
+        if (pl->loc == CP_LEGEND_OUTSIDE)
+            legend_measure(cv, pl->p, f, 1, g.cw - 2.0 * OUTER_PAD, &pl->lg);
+        else if (pl->loc != CP_LEGEND_NONE)
+            legend_measure(cv, pl->p, f, 0, 0.0, &pl->lg);
     }
     if (fig->share_x)
         for (size_t c = 0; c < cols; c++) {
@@ -884,68 +1287,57 @@ cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double
             }
         }
 
-    /* Two passes: ticks from the plot size, margins from the ticks. */
-    double *mleft = calloc(cols, sizeof *mleft), *mright = calloc(cols, sizeof *mright);
-    double *mtop = calloc(rows, sizeof *mtop), *mbottom = calloc(rows, sizeof *mbottom);
+    g.mleft = calloc(cols, sizeof *g.mleft);
+    g.mright = calloc(cols, sizeof *g.mright);
+    g.mtop = calloc(rows, sizeof *g.mtop);
+    g.mbottom = calloc(rows, sizeof *g.mbottom);
     cp_status st = CP_OK;
-    if (!mleft || !mright || !mtop || !mbottom) {
+    if (!g.mleft || !g.mright || !g.mtop || !g.mbottom) {
         st = cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
         goto done;
     }
-    for (size_t c = 0; c < cols; c++) {
-        mleft[c] = 50.0;
-        mright[c] = 12.0;
-    }
-    for (size_t r = 0; r < rows; r++) {
-        mtop[r] = 8.0;
-        mbottom[r] = 34.0;
-    }
-    for (int pass = 0; pass < 2; pass++) {
-        for (size_t i = 0; i < np; i++) {
-            panel_lay *pl = &lay[i];
-            size_t r = i / cols, c = i % cols;
-            double pw = cw - mleft[c] - mright[c], ph = ch - mtop[r] - mbottom[r];
-            make_ticks(cv, pl, &f, fmax(pw, 10.0), fmax(ph, 10.0));
-            measure(cv, pl, &f);
+    lay_out(cv, lay, np, f, &g);
+    /* "best" legends that would crowd the axes go below them: lay out again */
+    int moved = 0;
+    for (size_t i = 0; i < np; i++)
+        if (lay[i].loc == CP_LEGEND_BEST && lay[i].lg.mode == 1 &&
+            legend_goes_below(cv, &lay[i], f)) {
+            legend_measure(cv, lay[i].p, f, 1, g.cw - 2.0 * OUTER_PAD, &lay[i].lg);
+            moved = 1;
         }
-        for (size_t c = 0; c < cols; c++)
-            mleft[c] = mright[c] = 0.0;
-        for (size_t r = 0; r < rows; r++)
-            mtop[r] = mbottom[r] = 0.0;
-        for (size_t i = 0; i < np; i++) {
-            size_t r = i / cols, c = i % cols;
-            mleft[c] = fmax(mleft[c], lay[i].left);
-            mright[c] = fmax(mright[c], lay[i].right);
-            mtop[r] = fmax(mtop[r], lay[i].top);
-            mbottom[r] = fmax(mbottom[r], lay[i].bottom);
-        }
-    }
+    if (moved)
+        lay_out(cv, lay, np, f, &g);
     for (size_t i = 0; i < np; i++) {
-        panel_lay *pl = &lay[i];
-        size_t r = i / cols, c = i % cols;
-        pl->left = mleft[c];
-        pl->right = mright[c];
-        pl->area = (rect){pl->cell.x + mleft[c], pl->cell.y + mtop[r],
-                          cw - mleft[c] - mright[c], ch - mtop[r] - mbottom[r]};
-        if (pl->area.w < 24.0 || pl->area.h < 16.0) {
+        char why[256];
+        if (panel_overflow(cv, &lay[i], f, why, sizeof why)) {
             st = cp_error_set(err, CP_ERR_INPUT,
-                              "figure too small: panel %zu keeps a plot area of %.0f x %.0f pt "
-                              "after its labels; give a larger size",
-                              i + 1, pl->area.w, pl->area.h);
+                              "figure of %.0f x %.0f pt (%.2f x %.2f in) with %.1f pt text is "
+                              "too small: %s%s; give a larger size or a smaller font size",
+                              w, h, w / 72.0, h / 72.0, b, np > 1 ? "in a panel, " : "", why);
             goto done;
         }
     }
     for (size_t i = 0; i < np; i++)
-        draw_panel(cv, &lay[i], &f);
+        draw_panel(cv, &lay[i], i, f);
 
-    if (fig->title) {
-        double tw = cp_canvas_text_width(cv, fig->title, CP_FONT_BOLD, f.ftitle);
+    if (tlines > 0) {
+        char *line = malloc(strlen(fig->title) + 1);
+        if (!line) {
+            st = cp_error_set(err, CP_ERR_NOMEM, "out of memory for a title");
+            goto done;
+        }
         cp_canvas_set_color(cv, black);
-        cp_canvas_text(cv, x + 0.5 * (w - tw), y + 3.0 + fasc, fig->title, CP_FONT_BOLD,
-                       f.ftitle, 0.0);
+        for (size_t i = 0; i < tlines; i++) {
+            memcpy(line, fig->title + tstarts[i], tlens[i]);
+            line[tlens[i]] = '\0';
+            double tw = cp_canvas_text_width(cv, line, CP_FONT_BOLD, f->ftitle);
+            cp_canvas_text(cv, x + 0.5 * (w - tw), y + 3.0 * k + fasc + (double)i * title_row,
+                           line, CP_FONT_BOLD, f->ftitle, 0.0);
+        }
+        free(line);
     }
     if (nlines > 0) {
-        char *line = malloc(strlen(fig->caption) + 1);
+        char *line = malloc(strlen(caption) + 1);
         if (!line) {
             st = cp_error_set(err, CP_ERR_NOMEM, "out of memory for a caption");
             goto done;
@@ -953,21 +1345,21 @@ cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double
         cp_color cc = {0.15, 0.15, 0.15, 1};
         cp_canvas_set_color(cv, cc);
         double by = y + h - OUTER_PAD - (double)nlines * cap_row + casc;
-        for (size_t k = 0; k < nlines; k++) {
-            memcpy(line, fig->caption + starts[k], lens[k]);
-            line[lens[k]] = '\0';
-            double lw = cp_canvas_text_width(cv, line, CP_FONT_REGULAR, f.caption);
-            double lx = nlines == 1 ? x + 0.5 * (w - lw) : x + OUTER_PAD + 4.0;
-            cp_canvas_text(cv, lx, by + (double)k * cap_row, line, CP_FONT_REGULAR, f.caption,
+        for (size_t i = 0; i < nlines; i++) {
+            memcpy(line, caption + starts[i], lens[i]);
+            line[lens[i]] = '\0';
+            double lw = cp_canvas_text_width(cv, line, CP_FONT_REGULAR, f->caption);
+            double lx = nlines == 1 ? x + 0.5 * (w - lw) : x + OUTER_PAD + 4.0 * k;
+            cp_canvas_text(cv, lx, by + (double)i * cap_row, line, CP_FONT_REGULAR, f->caption,
                            0.0);
         }
         free(line);
     }
 done:
-    free(mleft);
-    free(mright);
-    free(mtop);
-    free(mbottom);
+    free(g.mleft);
+    free(g.mright);
+    free(g.mtop);
+    free(g.mbottom);
     free(lay);
     return st;
 }

@@ -11,6 +11,7 @@
 
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,18 +27,17 @@
 #define MPH_MS 0.44704
 #define MM_PER_IN 25.4
 
-static const cp_line_style by_analysis[4] = {CP_LINE_SOLID, CP_LINE_DASHED, CP_LINE_DOTTED,
-                                             CP_LINE_DASHDOT};
-
 static const char *const kind_names[CP_FIGURE_KIND_COUNT] = {
     "force", "accel", "velocity", "crush", "hysteresis", "summary", "overlay"};
 
 void cp_figure_opts_default(cp_figure_opts *o)
 {
+    memset(o, 0, sizeof *o);
     o->us_units = 0;
     o->overlay_linear = 0;
     o->caption = NULL;
     o->caption_prefix = NULL;
+    o->style = NULL;
 }
 
 const char *cp_figure_kind_name(cp_figure_kind kind)
@@ -66,11 +66,59 @@ void cp_figure_default_size(cp_figure_kind kind, double *w_pt, double *h_pt)
 
 /* --- helpers ------------------------------------------------------------------- */
 
-static cp_series_style style(size_t color, size_t analysis)
+/* The style of the figure: the caller's, or the built-in default. */
+static const cp_style *style_of(const cp_figure_opts *o, cp_style *def)
 {
-    cp_series_style s = cp_series_style_default(color);
-    s.line = by_analysis[analysis % 4];
+    if (o->style)
+        return o->style;
+    cp_style_builtin("default", def, NULL);
+    return def;
+}
+
+/* The look of cycle entry i for a series of npts points, its markers
+ * (if any) spread along it, staggered from one series to the next. */
+static cp_series_style look(const cp_figure_opts *o, size_t i, size_t npts)
+{
+    cp_style def;
+    const cp_style *st = style_of(o, &def);
+    cp_series_style s = cp_style_series(st, i);
+    size_t per = st->markers_per_line > 0 ? (size_t)st->markers_per_line : 10;
+    s.marker_every = npts > per ? npts / per : 1;
+    s.marker_start = s.marker_every * (i % 4) / 4;
     return s;
+}
+
+/* Looks of the two vehicles' curves of run i of n (npts points). Up to two
+ * runs: colour and marker by vehicle, dash by run, as the paper's Fig 14.
+ * More runs: colour, dash and marker by run, the striking car's curve
+ * thinner (legend: one entry per run and one per vehicle). */
+static void vehicle_looks(const cp_figure_opts *o, size_t i, size_t n, size_t npts,
+                          cp_series_style *s1, cp_series_style *s2)
+{
+    if (n <= 2) {
+        cp_series_style r = look(o, i, npts);
+        *s1 = look(o, 0, npts);
+        *s2 = look(o, 1, npts);
+        s1->line = s2->line = r.line;
+        return;
+    }
+    *s1 = look(o, i, npts);
+    *s2 = *s1;
+    s2->width *= 0.55;
+}
+
+/* Legend entries without data that say which line is which car. */
+static cp_status vehicle_key(cp_panel *p, const cp_figure_opts *o, cp_error *err)
+{
+    cp_series_style k = look(o, 0, 0);
+    k.color = (cp_color){0, 0, 0, 1};
+    k.line = CP_LINE_SOLID;
+    k.marker = CP_MARKER_NONE;
+    cp_status st = cp_panel_add_series(p, NULL, NULL, 0, "struck car (1)", &k, err);
+    k.width *= 0.55;
+    if (st == CP_OK)
+        st = cp_panel_add_series(p, NULL, NULL, 0, "striking car (2), thin", &k, err);
+    return st;
 }
 
 /* Add points (x[i] * xs, y[i] * ys) for i < n. */
@@ -191,8 +239,10 @@ static cp_status event_lines(cp_panel *p, const cp_analysis *const *a, size_t n,
                 return err ? err->status : CP_ERR_NOMEM;
         }
         if (r->dt > 0.0) {
+            /* more than two runs: the lines without their labels (which
+             * would not say whose Δt they are) */
             snprintf(lab, sizeof lab, "Δt = %s s", num(r->dt, 3, b, sizeof b));
-            if (cp_panel_add_vline(p, r->dt, lab, err) != CP_OK)
+            if (cp_panel_add_vline(p, r->dt, n > 2 ? NULL : lab, err) != CP_OK)
                 return err ? err->status : CP_ERR_NOMEM;
         }
     }
@@ -216,21 +266,27 @@ static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
         TRY(cp_panel_set_y2(p, 1000.0 / LBF_N, "F (lbf)", err));
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
-        cp_series_style st = style(i, i);
+        cp_series_style st = look(o, i, h->n);
         TRY(add_scaled(p, h->t, 1.0, h->force, 1e-3, h->n,
                        n == 1 ? "nonlinear (Eq 6, 7)" : name_of(a[i]), &st, err));
+        TRY(cp_panel_set_series_id(p, name_of(a[i]), err));
     }
     if (o->overlay_linear) {
         const cp_analysis *a0 = a[0];
         const cp_history *ha = &a0->lin_a.run.hist;
-        cp_series_style st = style(n, 1);
+        cp_style def;
+        const cp_style *sty = style_of(o, &def);
+        size_t nd = sty->n_dashes ? sty->n_dashes : 1;
+        cp_series_style st = look(o, n, ha->n);
+        st.line = sty->n_dashes ? sty->dashes[1 % nd] : CP_LINE_DASHED;
         /* an implausible law (analysis.h) would set the force scale alone
          * and hide the pulse: left out, and the caption says why */
         if (a0->have_lin_a && !a0->lin_a_implausible && ha->n > 1)
             TRY(add_scaled(p, ha->t, 1.0, ha->force, 1e-3, ha->n, "linear A (Eq 2, 3)", &st,
                            err));
         const cp_history *hb = &a0->lin_b.run.hist;
-        st = style(n + 1, 3);
+        st = look(o, n + 1, hb->n);
+        st.line = sty->n_dashes ? sty->dashes[3 % nd] : CP_LINE_DASHDOT;
         if (a0->have_lin_b && !a0->lin_b_implausible && hb->n > 1)
             TRY(add_scaled(p, hb->t, 1.0, hb->force, 1e-3, hb->n, "linear B (simulated Δt)",
                            &st, err));
@@ -238,6 +294,28 @@ static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
     if (events)
         TRY(event_lines(p, a, n, 1, err));
     return CP_OK;
+}
+
+/* The struck and striking car's curves y1, y2 (times ys) of run a of n,
+ * labelled for the legend (with more than two runs: the run's name on the
+ * struck car's curve only, the cars told apart by vehicle_key). */
+static cp_status vehicle_curves(cp_panel *p, const cp_analysis *a, size_t n, const double *y1,
+                                const double *y2, double ys, const cp_series_style *s1,
+                                const cp_series_style *s2, cp_error *err)
+{
+    const cp_history *h = &a->nonlinear.hist;
+    char lab[CP_NAME_MAX + 32], id[CP_NAME_MAX + 16];
+    if (n > 2)
+        snprintf(lab, sizeof lab, "%s", name_of(a));
+    else
+        snprintf(lab, sizeof lab, n == 1 ? "struck car (1)" : "struck car, %s", name_of(a));
+    TRY(add_scaled(p, h->t, 1.0, y1, ys, h->n, lab, s1, err));
+    snprintf(id, sizeof id, "%s-struck", name_of(a));
+    TRY(cp_panel_set_series_id(p, id, err));
+    snprintf(lab, sizeof lab, n == 1 ? "striking car (2)" : "striking car, %s", name_of(a));
+    TRY(add_scaled(p, h->t, 1.0, y2, ys, h->n, n > 2 ? NULL : lab, s2, err));
+    snprintf(id, sizeof id, "%s-striking", name_of(a));
+    return cp_panel_set_series_id(p, id, err);
 }
 
 static cp_status accel_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
@@ -249,18 +327,15 @@ static cp_status accel_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
         TRY(cp_panel_set_y2(p, g / FT_M, "Acceleration (ft/s²)", err));
     else
         TRY(cp_panel_set_y2(p, g, "Acceleration (m/s²)", err));
-    char lab[CP_NAME_MAX + 32], b[32];
     for (size_t i = 0; i < n; i++) {
         const cp_run *r = &a[i]->nonlinear;
         const cp_history *h = &r->hist;
         double gi = a[i]->input.g;
-        cp_series_style s1 = style(0, i), s2 = style(1, i);
-        snprintf(lab, sizeof lab, n == 1 ? "struck car (1)" : "struck car, %s", name_of(a[i]));
-        TRY(add_scaled(p, h->t, 1.0, h->a1, 1.0 / gi, h->n, lab, &s1, err));
-        snprintf(lab, sizeof lab, n == 1 ? "striking car (2)" : "striking car, %s",
-                 name_of(a[i]));
-        TRY(add_scaled(p, h->t, 1.0, h->a2, 1.0 / gi, h->n, lab, &s2, err));
+        cp_series_style s1, s2;
+        vehicle_looks(o, i, n, h->n, &s1, &s2);
+        TRY(vehicle_curves(p, a[i], n, h->a1, h->a2, 1.0 / gi, &s1, &s2, err));
         int label_peaks = n <= 2;
+        char lab[64], b[32];
         snprintf(lab, sizeof lab, "%s g", num(r->peak_accel1 / gi, 2, b, sizeof b));
         TRY(cp_panel_add_point(p, r->t_peak_accel1, r->peak_accel1 / gi, s1.color,
                                label_peaks ? lab : NULL, err));
@@ -268,6 +343,8 @@ static cp_status accel_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
         TRY(cp_panel_add_point(p, r->t_peak_accel2, r->peak_accel2 / gi, s2.color,
                                label_peaks ? lab : NULL, err));
     }
+    if (n > 2)
+        TRY(vehicle_key(p, o, err));
     if (events)
         TRY(event_lines(p, a, n, 0, err));
     return CP_OK;
@@ -279,16 +356,14 @@ static cp_status velocity_panel(cp_panel *p, const cp_analysis *const *a, size_t
     TRY(cp_panel_set_labels(p, "Time t (s)", "Velocity (m/s)"));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, 1.0 / MPH_MS, "Velocity (mph)", err));
-    char lab[CP_NAME_MAX + 32];
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
-        cp_series_style s1 = style(0, i), s2 = style(1, i);
-        snprintf(lab, sizeof lab, n == 1 ? "struck car (1)" : "struck car, %s", name_of(a[i]));
-        TRY(add_scaled(p, h->t, 1.0, h->v1, 1.0, h->n, lab, &s1, err));
-        snprintf(lab, sizeof lab, n == 1 ? "striking car (2)" : "striking car, %s",
-                 name_of(a[i]));
-        TRY(add_scaled(p, h->t, 1.0, h->v2, 1.0, h->n, lab, &s2, err));
+        cp_series_style s1, s2;
+        vehicle_looks(o, i, n, h->n, &s1, &s2);
+        TRY(vehicle_curves(p, a[i], n, h->v1, h->v2, 1.0, &s1, &s2, err));
     }
+    if (n > 2)
+        TRY(vehicle_key(p, o, err));
     if (events)
         TRY(event_lines(p, a, n, 0, err));
     return CP_OK;
@@ -302,9 +377,10 @@ static cp_status crush_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
         TRY(cp_panel_set_y2(p, 1.0 / MM_PER_IN, "δ (in)", err));
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
-        cp_series_style st = style(i, i);
+        cp_series_style st = look(o, i, h->n);
         TRY(add_scaled(p, h->t, 1.0, h->delta, 1e3, h->n, n == 1 ? NULL : name_of(a[i]), &st,
                        err));
+        TRY(cp_panel_set_series_id(p, name_of(a[i]), err));
     }
     return event_lines(p, a, n, 1, err);
 }
@@ -323,9 +399,10 @@ static cp_status hysteresis_panel(cp_panel *p, const cp_analysis *const *a, size
         /* The loop of the contact only: samples up to and including t = dt. */
         while (m < h->n && h->t[m] <= r->dt * (1.0 + 1e-12))
             m++;
-        cp_series_style st = style(i, i);
+        cp_series_style st = look(o, i, m);
         TRY(add_scaled(p, h->delta, 1e3, h->force, 1e-3, m, n == 1 ? NULL : name_of(a[i]),
                        &st, err));
+        TRY(cp_panel_set_series_id(p, name_of(a[i]), err));
     }
     return CP_OK;
 }
@@ -341,9 +418,10 @@ static cp_status overlay_panel(cp_panel *p, const cp_analysis *const *a, size_t 
         TRY(cp_panel_set_y2(p, g, "Acceleration (m/s²)", err));
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
-        cp_series_style st = style(i, 0);
-        TRY(add_scaled(p, h->t, 1.0, h->a1, 1.0 / a[i]->input.g, h->n, title_of(a[i]), &st,
+        cp_series_style st = look(o, i, h->n);
+        TRY(add_scaled(p, h->t, 1.0, h->a1, 1.0 / a[i]->input.g, h->n, name_of(a[i]), &st,
                        err));
+        TRY(cp_panel_set_series_id(p, name_of(a[i]), err));
     }
     return CP_OK;
 }
@@ -392,6 +470,70 @@ static cp_status build(cp_figure *fig, cp_figure_kind kind, const cp_analysis *c
     return CP_OK;
 }
 
+/* Panel of fig showing quantity dim, with the factor from SI to its unit. */
+static cp_panel *panel_for(cp_figure *fig, cp_figure_kind kind, cp_dim dim, double g,
+                           double *scale)
+{
+    /* panels in build order: summary = force, accel, velocity */
+    size_t idx = SIZE_MAX;
+    switch (kind) {
+    case CP_FIGURE_FORCE: idx = dim == CP_DIM_FORCE ? 0 : SIZE_MAX; break;
+    case CP_FIGURE_ACCEL:
+    case CP_FIGURE_STRUCK_ACCEL_OVERLAY: idx = dim == CP_DIM_ACCEL ? 0 : SIZE_MAX; break;
+    case CP_FIGURE_VELOCITY: idx = dim == CP_DIM_SPEED ? 0 : SIZE_MAX; break;
+    case CP_FIGURE_CRUSH: idx = dim == CP_DIM_LENGTH ? 0 : SIZE_MAX; break;
+    case CP_FIGURE_SUMMARY:
+        idx = dim == CP_DIM_FORCE ? 0 : dim == CP_DIM_ACCEL ? 1 : dim == CP_DIM_SPEED ? 2
+                                                                               : SIZE_MAX;
+        break;
+    default: break;
+    }
+    *scale = dim == CP_DIM_FORCE ? 1e-3 : dim == CP_DIM_ACCEL ? 1.0 / g
+             : dim == CP_DIM_LENGTH ? 1e3 : 1.0;
+    if (idx == SIZE_MAX || idx >= cp_figure_panel_count(fig))
+        return NULL;
+    return cp_figure_panel(fig, idx);
+}
+
+static cp_status add_data(cp_figure *fig, cp_figure_kind kind, const cp_analysis *const *a,
+                          size_t n, const cp_figure_opts *o, cp_error *err)
+{
+    for (size_t k = 0; k < o->n_data; k++) {
+        const cp_figure_data *d = &o->data[k];
+        double scale;
+        cp_panel *p = panel_for(fig, kind, d->dim, a[0]->input.g, &scale);
+        if (!p)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "data '%s' is %s; the %s figure shows none (force: force; "
+                                "accel, overlay: acceleration; velocity: speed; crush: "
+                                "length; summary: force, acceleration, speed)",
+                                d->label ? d->label : "", cp_units_dim_str(d->dim),
+                                kind_names[kind]);
+        /* after the runs in the style's cycle, drawn with markers even in
+         * a style without them, so measured data never pass for a run */
+        cp_series_style st = look(o, n + 2 + k, d->n);
+        if (st.marker == CP_MARKER_NONE)
+            st.marker = CP_MARKER_CIRCLE;
+        TRY(add_scaled(p, d->t, 1.0, d->v, scale, d->n, d->label, &st, err));
+        TRY(cp_panel_set_series_id(p, d->label, err));
+    }
+    return CP_OK;
+}
+
+static cp_status apply_overrides(cp_figure *fig, const cp_figure_opts *o, cp_error *err)
+{
+    for (size_t i = 0; i < cp_figure_panel_count(fig); i++) {
+        cp_panel *p = cp_figure_panel(fig, i);
+        if (o->xlabel || o->ylabel)
+            TRY(cp_panel_set_labels(p, o->xlabel, o->ylabel));
+        if (o->have_xlim)
+            TRY(cp_panel_set_xlim(p, o->xlim[0], o->xlim[1], err));
+        if (o->have_ylim)
+            TRY(cp_panel_set_ylim(p, o->ylim[0], o->ylim[1], err));
+    }
+    return CP_OK;
+}
+
 static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_analysis *const *a,
                          size_t na, const cp_figure_opts *o)
 {
@@ -401,23 +543,31 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
         caption_run(cap, n, a[0], 0);
         caption_contact(cap, n, a[0]);
         cat(cap, n, ".");
-    } else {
+    } else if (na == 2) {
         for (size_t i = 0; i < na; i++) {
             if (i)
                 cat(cap, n, "; ");
             caption_run(cap, n, a[i], 1);
         }
-        cat(cap, n, ". Line styles: ");
-        for (size_t i = 0; i < na; i++)
-            cat(cap, n, "%s%s %s", i ? ", " : "", name_of(a[i]),
-                i % 4 == 0 ? "solid" : i % 4 == 1 ? "dashed" : i % 4 == 2 ? "dotted" : "dash-dot");
-        cat(cap, n, ".");
-        if (kind == CP_FIGURE_STRUCK_ACCEL_OVERLAY) {
-            /* One colour per analysis, all solid. */
-            char *ls = strstr(cap, " Line styles: ");
-            if (ls)
-                *ls = '\0';
+        if (kind != CP_FIGURE_STRUCK_ACCEL_OVERLAY) {
+            cat(cap, n, ". Line styles: ");
+            for (size_t i = 0; i < na; i++)
+                cat(cap, n, "%s%s %s", i ? ", " : "", name_of(a[i]),
+                    cp_line_style_name(look(o, i, 0).line));
         }
+        cat(cap, n, ".");
+    } else {
+        /* the legend tells the runs apart; the caption gives their numbers */
+        char b1[32], b2[32], b3[32], b4[32];
+        cat(cap, n, "Δt, e, f₁, f₂ of each run: ");
+        for (size_t i = 0; i < na; i++) {
+            const cp_run *r = &a[i]->nonlinear;
+            cat(cap, n, "%s%s %s s, %s, %s, %s", i ? "; " : "", name_of(a[i]),
+                num(r->dt, 3, b1, sizeof b1), num(r->e, 3, b2, sizeof b2),
+                num(a[i]->input.struck.brake, 2, b3, sizeof b3),
+                num(a[i]->input.striking.brake, 2, b4, sizeof b4));
+        }
+        cat(cap, n, ".");
     }
     if (kind == CP_FIGURE_FORCE && o->overlay_linear) {
         char b1[32], b2[32], b3[32], b4[32];
@@ -480,10 +630,25 @@ cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size
                                 "CP_SIM_HISTORY)",
                                 kind_names[kind], name_of(a[i]));
     }
+    if ((o->have_xlim && !(o->xlim[0] < o->xlim[1])) ||
+        (o->have_ylim && !(o->ylim[0] < o->ylim[1])))
+        return cp_error_set(err, CP_ERR_INPUT, "figure %s: limits must be finite with lo < hi",
+                            kind_names[kind]);
+    if (o->n_data > CP_FIGURE_MAX_DATA || (o->n_data && !o->data))
+        return cp_error_set(err, CP_ERR_INPUT, "figure %s: at most %d data overlays",
+                            kind_names[kind], CP_FIGURE_MAX_DATA);
     cp_figure *fig;
     TRY(cp_figure_new(&fig, err));
     cp_status st = build(fig, kind, a, n, o, err);
-    if (st == CP_OK && n == 1 && kind != CP_FIGURE_STRUCK_ACCEL_OVERLAY) {
+    if (st == CP_OK && o->style)
+        st = cp_figure_set_style(fig, o->style, err);
+    if (st == CP_OK)
+        st = add_data(fig, kind, a, n, o, err);
+    if (st == CP_OK)
+        st = apply_overrides(fig, o, err);
+    if (st == CP_OK && o->title) {
+        st = cp_figure_set_title(fig, o->title, err);
+    } else if (st == CP_OK && n == 1 && kind != CP_FIGURE_STRUCK_ACCEL_OVERLAY) {
         static const char *const what[CP_FIGURE_KIND_COUNT] = {
             "Contact force", "Accelerations", "Velocities", "Crush", "Force against crush",
             "Force, accelerations and velocities", "Struck car acceleration"};

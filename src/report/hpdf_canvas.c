@@ -466,6 +466,7 @@ static const cp_canvas_ops hpdf_ops = {
     op_set_color, op_set_line_width, op_set_dash, op_move_to,   op_line_to,
     op_close_path, op_rectangle,     op_circle,   op_stroke,    op_fill,
     op_clip_push,  op_clip_pop,      op_text,     op_text_width, op_font_extents,
+    NULL,          NULL,
 };
 
 /* ---- document ------------------------------------------------------------ */
