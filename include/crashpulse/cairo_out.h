@@ -1,9 +1,12 @@
 /*
  * crashpulse/cairo_out.h — the Cairo backend of the drawing interface
- * (canvas.h): PNG at any resolution, PDF (vector, fonts embedded) and SVG.
+ * (canvas.h): PNG at any resolution, PDF (vector, fonts embedded), EPS and
+ * PostScript (Cairo's PostScript surface; EPS with the page as its
+ * bounding box), and SVG (crashpulse's own writer, svg_out.h, so that each
+ * series is a group and text may be real <text>).
  *
  * One call writes a figure to a file, the format taken from the extension
- * (.png, .pdf, .svg, any case):
+ * (.png, .pdf, .svg, .eps, .ps, any case):
  *
  *     if (cp_cairo_write(fig, "out/force.pdf", 6.4 * 72, 4.8 * 72, 200, &err) != CP_OK)
  *         fprintf(stderr, "crashpulse: %s\n", err.msg);
@@ -30,7 +33,26 @@
 #include "crashpulse/plot.h"
 #include "crashpulse/status.h"
 
-typedef enum cp_cairo_format { CP_CAIRO_PNG = 0, CP_CAIRO_PDF, CP_CAIRO_SVG } cp_cairo_format;
+typedef enum cp_cairo_format {
+    CP_CAIRO_PNG = 0,
+    CP_CAIRO_PDF,
+    CP_CAIRO_SVG,
+    CP_CAIRO_EPS,
+    CP_CAIRO_PS
+} cp_cairo_format;
+
+/* How a page is written. */
+typedef struct cp_cairo_opts {
+    double dpi;      /* PNG resolution (and its pHYs chunk); default 200 */
+    int transparent; /* no background: PNG with alpha, others unpainted (also
+                      * when the figure's style says so) */
+    int svg_text;    /* SVG: text as <text> in the font's family (default:
+                      * glyph outlines, the same look everywhere) */
+} cp_cairo_opts;
+
+void cp_cairo_opts_default(cp_cairo_opts *o);
+/* The extension of a format, without the dot ("png", "eps"). */
+const char *cp_cairo_format_ext(cp_cairo_format fmt);
 
 /* Limits of a page: points per side and pixels of a PNG. */
 #define CP_CAIRO_MAX_PT 14400.0      /* 200 in */
@@ -61,6 +83,13 @@ cp_status cp_cairo_write_staged(const cp_figure *fig, const char *path, double w
                                 double height_pt, double dpi, cp_atomic_set *set,
                                 cp_error *err);
 
+/* The same with options (o NULL: defaults). */
+cp_status cp_cairo_write_opts(const cp_figure *fig, const char *path, double width_pt,
+                              double height_pt, const cp_cairo_opts *o, cp_error *err);
+cp_status cp_cairo_write_staged_opts(const cp_figure *fig, const char *path, double width_pt,
+                                     double height_pt, const cp_cairo_opts *o,
+                                     cp_atomic_set *set, cp_error *err);
+
 /* Lower level, for callers drawing more than one figure or their own shapes:
  * a backend writing to an open stream fp (kept open; the caller closes it). */
 typedef struct cp_cairo cp_cairo;
@@ -70,6 +99,9 @@ typedef struct cp_cairo cp_cairo;
  * not). */
 cp_status cp_cairo_open(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double width_pt,
                         double height_pt, double dpi, cp_error *err);
+/* The same with options (o NULL: defaults). */
+cp_status cp_cairo_open_opts(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double width_pt,
+                             double height_pt, const cp_cairo_opts *o, cp_error *err);
 /* The drawing interface of the page, valid until the backend is released. */
 cp_canvas *cp_cairo_canvas(cp_cairo *c);
 /* Finish the page, write it to the stream, report the first error of any

@@ -115,6 +115,8 @@ cp_status cp_figure_set_font_scale(cp_figure *fig, double scale, cp_error *err);
  * built-in "default". Series keep the looks they were added with. */
 struct cp_style;
 cp_status cp_figure_set_style(cp_figure *fig, const struct cp_style *style, cp_error *err);
+/* The figure's style (valid while the figure lives). */
+const struct cp_style *cp_figure_style(const cp_figure *fig);
 
 /* Append a panel; *out is owned by the figure. */
 cp_status cp_figure_add_panel(cp_figure *fig, cp_panel **out, cp_error *err);

@@ -27,12 +27,14 @@
 
 #include <cairo-ft.h>
 #include <cairo-pdf.h>
+#include <cairo-ps.h>
 #include <cairo-svg.h>
 #include <cairo.h>
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
 #include "crashpulse/fileio.h"
+#include "crashpulse/style.h"
 #include "plot/png_write.h"
 
 /* The FreeType library shared by one backend and the faces it created. */
@@ -58,7 +60,9 @@ struct cp_cairo {
     cairo_font_face_t *faces[CP_FONT_COUNT];
     cairo_font_options_t *fopts;
     int clip_depth;
-    unsigned char *svg;     /* SVG output, held until its ids are renumbered */
+    cp_cairo_opts opts;
+    unsigned char *svg;     /* SVG or PostScript output, held until its ids
+                             * are renumbered or its date is fixed */
     size_t svg_len, svg_cap;
     cp_canvas canvas;
     cp_error err; /* first error, status CP_OK while none */
@@ -385,7 +389,7 @@ static cairo_status_t write_cb(void *closure, const unsigned char *data, unsigne
         return CAIRO_STATUS_SUCCESS;
     if (c->write_error)
         return CAIRO_STATUS_WRITE_ERROR;
-    if (c->fmt == CP_CAIRO_SVG) {
+    if (c->fmt == CP_CAIRO_SVG || c->fmt == CP_CAIRO_EPS || c->fmt == CP_CAIRO_PS) {
         if (c->svg_len + len > c->svg_cap) {
             size_t cap = c->svg_cap ? c->svg_cap : 65536;
             while (cap < c->svg_len + len)
@@ -453,6 +457,37 @@ static int write_svg_stable(cp_cairo *c)
     return ferror(c->fp) ? -1 : 0;
 }
 
+static void pdf_date(char *buf, size_t n);
+
+/* Cairo's PostScript header dates the file by the clock. Write the buffered
+ * output with that one line replaced by the date of SOURCE_DATE_EPOCH (or
+ * the fixed date of PDFs), so the bytes depend on the figure only. */
+static int write_ps_stable(cp_cairo *c)
+{
+    const char *key = "%%CreationDate:";
+    size_t klen = strlen(key);
+    const unsigned char *p = c->svg, *end = c->svg + c->svg_len;
+    const unsigned char *hit = NULL;
+    /* the header comments come first: look only at the start */
+    for (const unsigned char *q = p; q + klen < end && q < p + 4096; q++)
+        if ((q == p || q[-1] == '\n') && memcmp(q, key, klen) == 0) {
+            hit = q;
+            break;
+        }
+    if (!hit)
+        return fwrite(p, 1, (size_t)(end - p), c->fp) == (size_t)(end - p) ? 0 : -1;
+    const unsigned char *eol = hit;
+    while (eol < end && *eol != '\n')
+        eol++;
+    char date[32];
+    pdf_date(date, sizeof date);
+    if (fwrite(p, 1, (size_t)(hit - p), c->fp) != (size_t)(hit - p) ||
+        fprintf(c->fp, "%s %s", key, date) < 0 ||
+        fwrite(eol, 1, (size_t)(end - eol), c->fp) != (size_t)(end - eol))
+        return -1;
+    return ferror(c->fp) ? -1 : 0;
+}
+
 /* PNG through the encoder of png_write.h: cairo's own writer uses zlib's
  * default level and took 60 ms for a 200 dpi page. */
 static int write_png_fast(cp_cairo *c)
@@ -461,9 +496,10 @@ static int write_png_fast(cp_cairo *c)
     const unsigned char *data = cairo_image_surface_get_data(c->surf);
     if (!data)
         return -1;
-    int e = cp_png_write_rgb24(c->fp, data, cairo_image_surface_get_width(c->surf),
-                               cairo_image_surface_get_height(c->surf),
-                               cairo_image_surface_get_stride(c->surf));
+    cp_png_info info = {c->opts.dpi, c->opts.transparent};
+    int e = cp_png_write(c->fp, data, cairo_image_surface_get_width(c->surf),
+                         cairo_image_surface_get_height(c->surf),
+                         cairo_image_surface_get_stride(c->surf), &info);
     if (e == 0)
         return 0;
     c->write_error = 1;
@@ -473,7 +509,20 @@ static int write_png_fast(cp_cairo *c)
 
 static const char *fmt_name(cp_cairo_format f)
 {
-    return f == CP_CAIRO_PNG ? "PNG" : f == CP_CAIRO_PDF ? "PDF" : "SVG";
+    static const char *const names[] = {"PNG", "PDF", "SVG", "EPS", "PostScript"};
+    return (unsigned)f < 5 ? names[f] : "?";
+}
+
+const char *cp_cairo_format_ext(cp_cairo_format f)
+{
+    static const char *const ext[] = {"png", "pdf", "svg", "eps", "ps"};
+    return (unsigned)f < 5 ? ext[f] : "";
+}
+
+void cp_cairo_opts_default(cp_cairo_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->dpi = 200.0;
 }
 
 cp_status cp_cairo_format_from_path(const char *path, cp_cairo_format *fmt, cp_error *err)
@@ -498,13 +547,22 @@ cp_status cp_cairo_format_from_path(const char *path, cp_cairo_format *fmt, cp_e
                 *fmt = CP_CAIRO_SVG;
                 return CP_OK;
             }
+            if (strcmp(ext, "eps") == 0) {
+                *fmt = CP_CAIRO_EPS;
+                return CP_OK;
+            }
+            if (strcmp(ext, "ps") == 0) {
+                *fmt = CP_CAIRO_PS;
+                return CP_OK;
+            }
         }
         return cp_error_set(err, CP_ERR_INPUT,
-                            "%s: unknown output format '%s'; expected .png, .pdf or .svg",
+                            "%s: unknown output format '%s'; expected .png, .pdf, .svg, .eps "
+                            "or .ps",
                             path, dot);
     }
     return cp_error_set(err, CP_ERR_INPUT,
-                        "%s: no file extension; expected .png, .pdf or .svg",
+                        "%s: no file extension; expected .png, .pdf, .svg, .eps or .ps",
                         path ? path : "(null)");
 }
 
@@ -583,7 +641,21 @@ void cp_cairo_free(cp_cairo *c)
 cp_status cp_cairo_open(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double w_pt,
                         double h_pt, double dpi, cp_error *err)
 {
+    cp_cairo_opts o;
+    cp_cairo_opts_default(&o);
+    o.dpi = dpi;
+    return cp_cairo_open_opts(out, fmt, fp, w_pt, h_pt, &o, err);
+}
+
+cp_status cp_cairo_open_opts(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double w_pt,
+                             double h_pt, const cp_cairo_opts *opts, cp_error *err)
+{
     *out = NULL;
+    cp_cairo_opts defo;
+    cp_cairo_opts_default(&defo);
+    if (!opts)
+        opts = &defo;
+    double dpi = opts->dpi;
     if (!fp)
         return cp_error_set(err, CP_ERR_INPUT, "cairo backend: no output stream");
     cp_status st = cp_cairo_check_size(fmt, w_pt, h_pt, dpi, err);
@@ -594,6 +666,9 @@ cp_status cp_cairo_open(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double w_
         return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a %s page", fmt_name(fmt));
     c->fmt = fmt;
     c->fp = fp;
+    c->opts = *opts;
+    if (fmt != CP_CAIRO_PNG)
+        c->opts.dpi = 0.0;
     c->ft = calloc(1, sizeof *c->ft);
     if (!c->ft) {
         free(c);
@@ -612,10 +687,17 @@ cp_status cp_cairo_open(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double w_
     case CP_CAIRO_PNG: {
         double wpx, hpx;
         png_pixels(w_pt, h_pt, dpi, &wpx, &hpx);
-        c->surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, (int)wpx, (int)hpx);
+        c->surf = cairo_image_surface_create(
+            opts->transparent ? CAIRO_FORMAT_ARGB32 : CAIRO_FORMAT_RGB24, (int)wpx, (int)hpx);
         scale = dpi / 72.0;
         break;
     }
+    case CP_CAIRO_EPS:
+    case CP_CAIRO_PS:
+        c->surf = cairo_ps_surface_create_for_stream(write_cb, c, w_pt, h_pt);
+        if (fmt == CP_CAIRO_EPS)
+            cairo_ps_surface_set_eps(c->surf, 1);
+        break;
     case CP_CAIRO_PDF:
         c->surf = cairo_pdf_surface_create_for_stream(write_cb, c, w_pt, h_pt);
         break;
@@ -654,9 +736,12 @@ cp_status cp_cairo_open(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double w_
     cairo_scale(c->cr, scale, scale);
     cairo_set_line_join(c->cr, CAIRO_LINE_JOIN_ROUND);
     cairo_set_line_cap(c->cr, CAIRO_LINE_CAP_BUTT);
-    /* White page, as the figure's background. */
-    cairo_set_source_rgb(c->cr, 1, 1, 1);
-    cairo_paint(c->cr);
+    /* White page, as the figure's background (an EPS's bounding box is
+     * then the page; without a background it is what is drawn). */
+    if (!opts->transparent) {
+        cairo_set_source_rgb(c->cr, 1, 1, 1);
+        cairo_paint(c->cr);
+    }
     cairo_set_source_rgb(c->cr, 0, 0, 0);
     c->canvas.ops = &cairo_ops;
     c->canvas.impl = c;
@@ -689,6 +774,11 @@ cp_status cp_cairo_finish(cp_cairo *c, cp_error *err)
                 c->write_error = 1;
                 c->write_errno = errno;
             }
+            if (s == CAIRO_STATUS_SUCCESS && !c->write_error &&
+                (c->fmt == CP_CAIRO_EPS || c->fmt == CP_CAIRO_PS) && write_ps_stable(c) != 0) {
+                c->write_error = 1;
+                c->write_errno = errno;
+            }
             if (s != CAIRO_STATUS_SUCCESS || c->write_error)
                 fail(c, c->write_error ? CP_ERR_IO : CP_ERR_INTERNAL, "writing %s: %s",
                      fmt_name(c->fmt),
@@ -705,7 +795,7 @@ cp_status cp_cairo_finish(cp_cairo *c, cp_error *err)
 /* Check, then begin the output file of path: alone (set NULL) or as one
  * more file of set. */
 static cp_status begin_output(const cp_figure *fig, const char *path, double w_pt, double h_pt,
-                              double dpi, cp_atomic_set *set, cp_atomic *alone,
+                              const cp_cairo_opts *o, cp_atomic_set *set, cp_atomic *alone,
                               cp_atomic **a, cp_cairo_format *fmt, cp_error *err)
 {
     cp_status st = cp_cairo_format_from_path(path, fmt, err);
@@ -713,7 +803,7 @@ static cp_status begin_output(const cp_figure *fig, const char *path, double w_p
         return st;
     if (!fig)
         return cp_error_set(err, CP_ERR_INPUT, "%s: no figure to write", path);
-    st = cp_cairo_check_size(*fmt, w_pt, h_pt, dpi, err);
+    st = cp_cairo_check_size(*fmt, w_pt, h_pt, o->dpi, err);
     if (st != CP_OK)
         return cp_error_prefix(err, "%s: ", path);
     if (set)
@@ -724,11 +814,14 @@ static cp_status begin_output(const cp_figure *fig, const char *path, double w_p
 
 /* Render fig into the open output a (of format fmt, for path). */
 static cp_status render_into(const cp_figure *fig, cp_cairo_format fmt, cp_atomic *a,
-                             const char *path, double w_pt, double h_pt, double dpi,
-                             cp_error *err)
+                             const char *path, double w_pt, double h_pt,
+                             const cp_cairo_opts *opts, cp_error *err)
 {
     cp_cairo *c;
-    cp_status st = cp_cairo_open(&c, fmt, a->fp, w_pt, h_pt, dpi, err);
+    cp_cairo_opts o = *opts;
+    if (cp_figure_style(fig)->transparent)
+        o.transparent = 1;
+    cp_status st = cp_cairo_open_opts(&c, fmt, a->fp, w_pt, h_pt, &o, err);
     if (st != CP_OK)
         return cp_error_prefix(err, "%s: ", path);
     st = cp_figure_render(fig, cp_cairo_canvas(c), 0.0, 0.0, w_pt, h_pt, err);
@@ -742,15 +835,19 @@ static cp_status render_into(const cp_figure *fig, cp_cairo_format fmt, cp_atomi
     return CP_OK;
 }
 
-cp_status cp_cairo_write(const cp_figure *fig, const char *path, double w_pt, double h_pt,
-                         double dpi, cp_error *err)
+cp_status cp_cairo_write_opts(const cp_figure *fig, const char *path, double w_pt,
+                              double h_pt, const cp_cairo_opts *o, cp_error *err)
 {
+    cp_cairo_opts defo;
+    cp_cairo_opts_default(&defo);
+    if (!o)
+        o = &defo;
     cp_atomic alone, *a;
     cp_cairo_format fmt;
-    cp_status st = begin_output(fig, path, w_pt, h_pt, dpi, NULL, &alone, &a, &fmt, err);
+    cp_status st = begin_output(fig, path, w_pt, h_pt, o, NULL, &alone, &a, &fmt, err);
     if (st != CP_OK)
         return st;
-    st = render_into(fig, fmt, a, path, w_pt, h_pt, dpi, err);
+    st = render_into(fig, fmt, a, path, w_pt, h_pt, o, err);
     if (st != CP_OK) {
         cp_atomic_abort(a);
         return st;
@@ -758,14 +855,37 @@ cp_status cp_cairo_write(const cp_figure *fig, const char *path, double w_pt, do
     return cp_atomic_commit(a, err);
 }
 
-cp_status cp_cairo_write_staged(const cp_figure *fig, const char *path, double w_pt,
-                                double h_pt, double dpi, cp_atomic_set *set, cp_error *err)
+cp_status cp_cairo_write(const cp_figure *fig, const char *path, double w_pt, double h_pt,
+                         double dpi, cp_error *err)
 {
+    cp_cairo_opts o;
+    cp_cairo_opts_default(&o);
+    o.dpi = dpi;
+    return cp_cairo_write_opts(fig, path, w_pt, h_pt, &o, err);
+}
+
+cp_status cp_cairo_write_staged_opts(const cp_figure *fig, const char *path, double w_pt,
+                                     double h_pt, const cp_cairo_opts *o, cp_atomic_set *set,
+                                     cp_error *err)
+{
+    cp_cairo_opts defo;
+    cp_cairo_opts_default(&defo);
+    if (!o)
+        o = &defo;
     cp_atomic *a;
     cp_cairo_format fmt;
-    cp_status st = begin_output(fig, path, w_pt, h_pt, dpi, set, NULL, &a, &fmt, err);
+    cp_status st = begin_output(fig, path, w_pt, h_pt, o, set, NULL, &a, &fmt, err);
     if (st != CP_OK)
         return st;
     /* on failure the file stays in the set, aborted with it by the caller */
-    return render_into(fig, fmt, a, path, w_pt, h_pt, dpi, err);
+    return render_into(fig, fmt, a, path, w_pt, h_pt, o, err);
+}
+
+cp_status cp_cairo_write_staged(const cp_figure *fig, const char *path, double w_pt,
+                                double h_pt, double dpi, cp_atomic_set *set, cp_error *err)
+{
+    cp_cairo_opts o;
+    cp_cairo_opts_default(&o);
+    o.dpi = dpi;
+    return cp_cairo_write_staged_opts(fig, path, w_pt, h_pt, &o, set, err);
 }

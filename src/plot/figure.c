@@ -154,6 +154,8 @@ cp_status cp_figure_set_style(cp_figure *fig, const cp_style *style, cp_error *e
     return CP_OK;
 }
 
+const cp_style *cp_figure_style(const cp_figure *fig) { return &fig->style; }
+
 cp_status cp_figure_add_panel(cp_figure *fig, cp_panel **out, cp_error *err)
 {
     *out = NULL;

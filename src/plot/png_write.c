@@ -32,6 +32,7 @@
 #include "plot/png_write.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -444,15 +445,18 @@ static inline uint32_t load32(const unsigned char *p)
 /* Tokenise one scanline: filter byte 2, then each byte minus the one above
  * (prev NULL for the first row). Pixels equal to the ones above are zeros,
  * skipped eight or two at a time. */
-static void encode_row(png_enc *e, const unsigned char *cur, const unsigned char *prev, int w)
+static void encode_row(png_enc *e, const unsigned char *cur, const unsigned char *prev, int w,
+                       int alpha)
 {
+    size_t bpp = alpha ? 4 : 3;
     push_byte(e, 2);
     if (prev && memcmp(cur, prev, (size_t)w * 4) == 0) {
-        push_zeros(e, (size_t)w * 3);
+        push_zeros(e, (size_t)w * bpp);
         flush_run(e);
         return;
     }
-    const uint64_t mask2 = 0x00ffffff00ffffffull;
+    const uint64_t mask2 = alpha ? ~0ull : 0x00ffffff00ffffffull;
+    const uint32_t mask1 = alpha ? ~0u : 0x00ffffffu;
     int x = 0;
     while (x < w) {
         if (prev) {
@@ -470,9 +474,9 @@ static void encode_row(png_enc *e, const unsigned char *cur, const unsigned char
                                   mask2) == 0)
                 x += 2;
             if (x < w && ((load32(cur + 4 * (size_t)x) ^ load32(prev + 4 * (size_t)x)) &
-                          0x00ffffffu) == 0)
+                          mask1) == 0)
                 x++;
-            push_zeros(e, (size_t)(x - x0) * 3);
+            push_zeros(e, (size_t)(x - x0) * bpp);
             if (x >= w)
                 break;
         }
@@ -480,6 +484,8 @@ static void encode_row(png_enc *e, const unsigned char *cur, const unsigned char
         push_byte(e, ((c >> 16) - (p >> 16)) & 0xffu);
         push_byte(e, ((c >> 8) - (p >> 8)) & 0xffu);
         push_byte(e, (c - p) & 0xffu);
+        if (alpha)
+            push_byte(e, ((c >> 24) - (p >> 24)) & 0xffu);
         x++;
     }
     flush_run(e);
@@ -487,11 +493,54 @@ static void encode_row(png_enc *e, const unsigned char *cur, const unsigned char
 
 int cp_png_write_rgb24(FILE *fp, const unsigned char *data, int w, int h, int stride)
 {
+    return cp_png_write(fp, data, w, h, stride, NULL);
+}
+
+/* Straight (not premultiplied) alpha, as PNG stores it, of a Cairo ARGB32
+ * image: each colour divided by its alpha, rounded. malloc'd rows of 4w. */
+static unsigned char *unpremultiply(const unsigned char *data, int w, int h, int stride)
+{
+    unsigned char *out = malloc((size_t)w * (size_t)h * 4);
+    if (!out)
+        return NULL;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            uint32_t c = load32(data + (size_t)y * (size_t)stride + 4 * (size_t)x);
+            uint32_t a = c >> 24, v = 0;
+            if (a == 255) {
+                v = c;
+            } else if (a > 0) {
+                uint32_t r = (c >> 16) & 0xff, g = (c >> 8) & 0xff, b = c & 0xff;
+                r = (r * 255 + a / 2) / a;
+                g = (g * 255 + a / 2) / a;
+                b = (b * 255 + a / 2) / a;
+                v = a << 24 | (r > 255 ? 255 : r) << 16 | (g > 255 ? 255 : g) << 8 |
+                    (b > 255 ? 255 : b);
+            }
+            memcpy(out + ((size_t)y * (size_t)w + (size_t)x) * 4, &v, 4);
+        }
+    return out;
+}
+
+int cp_png_write(FILE *fp, const unsigned char *data, int w, int h, int stride,
+                 const cp_png_info *info)
+{
     if (!fp || !data || w <= 0 || h <= 0 || stride < 4 * w)
         return EINVAL;
+    int alpha = info && info->alpha;
+    double dpi = info ? info->dpi : 0.0;
+    if (!(dpi >= 0.0) || dpi > 1e6)
+        return EINVAL;
+    unsigned char *straight = NULL;
+    if (alpha) {
+        if (!(straight = unpremultiply(data, w, h, stride)))
+            return ENOMEM;
+        data = straight;
+        stride = 4 * w;
+    }
     png_enc *e = calloc(1, sizeof *e);
-    /* A row adds at most 3w + 1 tokens to a block of under BLOCK_TOKENS. */
-    size_t cap = BLOCK_TOKENS + 3 * (size_t)w + 1;
+    /* A row adds at most 4w + 1 tokens to a block of under BLOCK_TOKENS. */
+    size_t cap = BLOCK_TOKENS + 4 * (size_t)w + 1;
     if (e) {
         e->tok = malloc(cap * sizeof e->tok[0]);
         e->out = malloc(IDAT_BYTES + 16);
@@ -502,6 +551,7 @@ int cp_png_write_rgb24(FILE *fp, const unsigned char *data, int w, int h, int st
             free(e->out);
         }
         free(e);
+        free(straight);
         return ENOMEM;
     }
     e->fp = fp;
@@ -519,11 +569,21 @@ int cp_png_write_rgb24(FILE *fp, const unsigned char *data, int w, int h, int st
     put_be32(ihdr, (uint32_t)w);
     put_be32(ihdr + 4, (uint32_t)h);
     ihdr[8] = 8;  /* bit depth */
-    ihdr[9] = 2;  /* colour type: RGB */
+    ihdr[9] = alpha ? 6 : 2; /* colour type: RGB, or RGB with alpha */
     ihdr[10] = 0; /* deflate */
     ihdr[11] = 0; /* adaptive filtering */
     ihdr[12] = 0; /* no interlace */
     write_chunk(e, "IHDR", ihdr, sizeof ihdr);
+    if (dpi > 0.0) {
+        /* pHYs (PNG 11.3.5.3): pixels per metre in x and y, unit 1 (metre),
+         * so that word processors and LaTeX size the image as drawn */
+        unsigned char phys[9];
+        uint32_t ppm = (uint32_t)floor(dpi / 0.0254 + 0.5);
+        put_be32(phys, ppm);
+        put_be32(phys + 4, ppm);
+        phys[8] = 1;
+        write_chunk(e, "pHYs", phys, sizeof phys);
+    }
 
     /* zlib header: deflate, 32 KiB window, fastest level, check bits
      * making 0x7801 a multiple of 31 (RFC 1950, 2.2). */
@@ -531,7 +591,7 @@ int cp_png_write_rgb24(FILE *fp, const unsigned char *data, int w, int h, int st
     e->out[e->nout++] = 0x01;
     for (int y = 0; y < h && !e->err; y++) {
         const unsigned char *row = data + (size_t)y * (size_t)stride;
-        encode_row(e, row, y > 0 ? row - stride : NULL, w);
+        encode_row(e, row, y > 0 ? row - stride : NULL, w, alpha);
         if (e->ntok >= BLOCK_TOKENS && y + 1 < h)
             emit_block(e, 0);
     }
@@ -548,5 +608,6 @@ int cp_png_write_rgb24(FILE *fp, const unsigned char *data, int w, int h, int st
     free(e->tok);
     free(e->out);
     free(e);
+    free(straight);
     return err;
 }

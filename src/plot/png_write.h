@@ -25,4 +25,17 @@
  * write. */
 int cp_png_write_rgb24(FILE *fp, const unsigned char *data, int w, int h, int stride);
 
+/* What else the PNG says: its resolution (a pHYs chunk of dpi / 0.0254
+ * pixels per metre, rounded; 0: none) and whether it has an alpha channel
+ * (then data is a Cairo ARGB32 image, premultiplied, written as 8-bit
+ * RGBA with straight alpha). */
+typedef struct cp_png_info {
+    double dpi;
+    int alpha;
+} cp_png_info;
+
+/* As cp_png_write_rgb24 with info (NULL: RGB, no pHYs). */
+int cp_png_write(FILE *fp, const unsigned char *data, int w, int h, int stride,
+                 const cp_png_info *info);
+
 #endif
