@@ -5,23 +5,33 @@
 #include <stddef.h>
 
 #include "crashpulse/analysis.h"
+#include "crashpulse/cairo_out.h"
 #include "crashpulse/caseio.h"
 #include "crashpulse/status.h"
+#include "crashpulse/style.h"
 
 /* Exit codes (README): 0 success, 1 failure inside (solver, library), 2 bad
  * input (case, option, value, unit, unwritable output). */
 enum { CP_EXIT_OK = 0, CP_EXIT_FAILURE = 1, CP_EXIT_USAGE = 2 };
 
 #define CP_CLI_MAX_SETS 256
+#define CP_CLI_MAX_SCENARIOS 64
+#define CP_CLI_MAX_CASES 1024
 
 /* Options every case-driven command takes: [CASE] [--scenario NAME|all]
  * [--set K=V]... */
 typedef struct cp_cli_case {
     const char *case_path;  /* NULL: built-in default (or the command's own) */
-    const char *scenario;   /* NULL: the command's default */
+    const char *scenario;   /* NULL: the command's default; the first --scenario */
+    const char *scenarios[CP_CLI_MAX_SCENARIOS]; /* every --scenario, each a
+                             * name, a comma-separated list or "all" */
+    size_t n_scenarios;
     const char *sets[CP_CLI_MAX_SETS];
     size_t n_sets;
     int verbose;            /* --verbose: solver diagnostics on stderr */
+    int many;               /* the command takes several CASE arguments */
+    const char *cases[CP_CLI_MAX_CASES]; /* with many: each CASE or DIR given */
+    size_t n_cases;
 } cp_cli_case;
 
 /* Try to consume argv[*i] (and its value) as a shared case option or the
@@ -49,8 +59,23 @@ cp_status cp_cli_analyze(const cp_caseset *cs, const size_t *sel, size_t n_sel,
                          unsigned flags, cp_cli_runs *out, cp_error *err);
 void cp_cli_runs_free(cp_cli_runs *r);
 
-/* Print "crashpulse: <msg>" on stderr and return the exit code of err. */
+/* Print "crashpulse: <msg>" on stderr and return the exit code of err.
+ * With --error-format json the message is one JSON object on a line:
+ * {"file", "line", "key", "message", "exit_code"} (file, line and key
+ * taken from a message of the form "FILE:LINE: ... section.key ...", null
+ * where it has none). */
 int cp_cli_fail(const cp_error *err);
+/* The same for a message of the program's own (not an error value). */
+int cp_cli_fail_msg(int exit_code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+/* Remove "--error-format FMT" from argv (main calls it before dispatch);
+ * returns -1 (usage error printed) for a format other than text or json. */
+int cp_cli_error_format(int *argc, char **argv);
+/* 1 when errors are printed as JSON. */
+int cp_cli_json_errors(void);
 /* Print a usage error on stderr (with a hint to --help) and return 2. */
 int cp_cli_usage(const char *cmd, const char *fmt, ...)
 #if defined(__GNUC__)
@@ -65,6 +90,68 @@ int cp_cmd_fit(int argc, char **argv);
 int cp_cmd_plot(int argc, char **argv);
 int cp_cmd_figures(int argc, char **argv);
 int cp_cmd_report(int argc, char **argv);
+int cp_cmd_check(int argc, char **argv);
+
+/* --- several case files ---------------------------------------------------- */
+
+/* The case files of the CASE and DIR arguments: a directory stands for
+ * every *.ini directly inside it, sorted by name (bytes, not the locale).
+ * *out (malloc'd array of malloc'd paths) with cp_cli_paths_free. Returns
+ * an exit code; messages printed. */
+int cp_cli_expand_cases(const char *const *args, size_t n, char ***out, size_t *n_out);
+void cp_cli_paths_free(char **paths, size_t n);
+/* The file name of path without directory and extension, into buf. */
+char *cp_cli_stem(const char *path, char *buf, size_t n);
+
+/* Select scenarios of cs by o's --scenario lists (default: def, or the
+ * base case when def is NULL): indices into sel (cs->n entries), count in
+ * *n_sel. CP_ERR_INPUT naming the scenarios there are for an unknown name. */
+cp_status cp_cli_select(const cp_cli_case *o, const char *def, const cp_caseset *cs,
+                        size_t *sel, size_t *n_sel, cp_error *err);
+
+/* Lower-case hex SHA-256 of a file (65 bytes with the NUL). */
+cp_status cp_cli_sha256_file(const char *path, char hex[65], cp_error *err);
+
+/* --- figure options (plot, figures, check) ---------------------------------------- */
+
+typedef struct cp_cli_fig {
+    const char *style;      /* --style NAME|FILE */
+    double font_size;       /* --font-size, 0: the style's */
+    const char *title, *xlabel, *ylabel;
+    int have_xlim, have_ylim;
+    double xlim[2], ylim[2];
+    const char *legend;     /* --legend */
+    int transparent, svg_text;
+    const char *size;       /* --size WxH[in|mm|cm|pt] */
+    double dpi;             /* --dpi (default 200) */
+} cp_cli_fig;
+
+void cp_cli_fig_init(cp_cli_fig *f);
+/* Try to consume argv[*i] as a figure option; as cp_cli_case_arg. */
+int cp_cli_fig_arg(cp_cli_fig *f, const char *cmd, int argc, char **argv, int *i);
+/* The style these options ask for, and the writer's options. Exit code. */
+int cp_cli_fig_resolve(const cp_cli_fig *f, const char *cmd, cp_style *style,
+                       cp_cairo_opts *copts);
+/* Page size from --size (or the given default, points). Exit code. */
+int cp_cli_fig_size(const cp_cli_fig *f, const char *cmd, double *w_pt, double *h_pt);
+/* "3.5x2.6", "88x66mm", "9cmx6cm", "3.5inx70mm": sides in in (default),
+ * mm, cm or pt. Returns 0, or -1 with a message in msg. */
+int cp_cli_parse_size(const char *text, double *w_pt, double *h_pt, char *msg, size_t n);
+
+/* --- manifest of written files ------------------------------------------------ */
+
+typedef struct cp_cli_manifest {
+    char **paths;
+    size_t n, cap;
+} cp_cli_manifest;
+
+void cp_cli_manifest_init(cp_cli_manifest *m);
+/* Record a file a command wrote (copied). */
+void cp_cli_manifest_add(cp_cli_manifest *m, const char *path);
+/* Write {"files": [{"path", "sha256", "bytes"}, ...]} to path (sorted by
+ * path; atomically). Exit code. NULL path: nothing. */
+int cp_cli_manifest_write(const cp_cli_manifest *m, const char *path);
+void cp_cli_manifest_free(cp_cli_manifest *m);
 
 /* "crashpulse CMD ARG ..." with each argument quoted for a POSIX shell
  * where it needs it (argv[0] is the command's name); the value of each
@@ -72,6 +159,12 @@ int cp_cmd_report(int argc, char **argv);
  * as OUTPUT, so that where a file was written does not change what is
  * recorded in it. malloc'd, NULL when out of memory. */
 char *cp_cli_command_line(int argc, char **argv, const char *const *outputs);
+
+/* --strict: what a CI gate refuses in an analysis (every warning, a second
+ * impact, a creep stop, linear curve B not found), each printed on stderr
+ * as "crashpulse: strict: SCENARIO: ..." (or as JSON errors). Returns how
+ * many. */
+size_t cp_cli_strict_issues(const cp_analysis *a, const char *case_path);
 
 /* --verbose: for each analysis, the diagnostics the outputs leave out (a
  * linear curve's solver message, the warnings) on stderr. */

@@ -1,6 +1,7 @@
-/* cmd_plot.c — `crashpulse plot`: one standard figure of a case as PNG, PDF
- * or SVG. Every option is checked before the models run, so bad input costs
- * nothing and leaves no file. */
+/* cmd_plot.c — `crashpulse plot`: one standard figure of a case as PNG,
+ * PDF, SVG, EPS or PostScript, with the runs of one or more case files and
+ * a user's own data overlaid. Every option is checked before the models
+ * run, so bad input costs nothing and leaves no file. */
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -11,30 +12,55 @@
 #include "cli/cli.h"
 #include "crashpulse/analysis.h"
 #include "crashpulse/cairo_out.h"
+#include "crashpulse/csvtrace.h"
 #include "crashpulse/figures.h"
 #include "crashpulse/fileio.h"
 
-#define SIZE_MIN_IN 1.0
-#define SIZE_MAX_IN 100.0
+#define MAX_WITH 8
 
 static void help(void)
 {
     printf(
-        "usage: crashpulse plot [CASE] [--scenario NAME|all] [--set SECTION.KEY=VALUE]...\n"
-        "                       --figure KIND -o FILE.png|FILE.pdf|FILE.svg\n"
-        "                       [--dpi N] [--size WxH] [--units si|us] [--linear]\n"
-        "                       [--caption TEXT]\n\n"
+        "usage: crashpulse plot [CASE] [--scenario NAME[,NAME...]|all]... [--set SECTION.KEY=VALUE]...\n"
+        "                       --figure KIND -o FILE.png|.pdf|.svg|.eps|.ps\n"
+        "                       [--with CASE[:SCENARIO]]... [--data FILE.csv:COLUMN]...\n"
+        "                       [--style NAME|FILE] [--font-size PT] [--size WxH[in|mm|cm]]\n"
+        "                       [--title T] [--xlabel T] [--ylabel T] [--xlim A,B] [--ylim A,B]\n"
+        "                       [--legend POS] [--dpi N] [--transparent] [--svg-text]\n"
+        "                       [--units si|us] [--linear] [--caption TEXT] [--strict]\n"
+        "                       [--manifest FILE]\n\n"
         "Draw one figure of the case (default: the paper's test without braking).\n\n"
-        "  --figure KIND   force, accel, velocity, crush, hysteresis, summary, overlay\n"
-        "                  (overlay: the struck car's acceleration of each scenario)\n"
-        "  -o FILE         output; the format follows the extension (.png .pdf .svg)\n"
-        "  --dpi N         PNG resolution, 10 to 1200 (default 200)\n"
-        "  --size WxH      page size in inches, each 1 to 100 (default 6.4x4.8,\n"
-        "                  summary 6.4x7.2)\n"
-        "  --units U       si (default) or us: second scales in lbf, ft/s², mph, in\n"
-        "  --linear        force: overlay the linear curves A and B\n"
-        "  --caption TEXT  caption line (default: Δt, e, f and the contact law)\n"
-        "  --scenario all  overlay every scenario of the case file (at most %d)\n\n"
+        "  --figure KIND     force, accel, velocity, crush, hysteresis, summary, overlay\n"
+        "                    (overlay: the struck car's acceleration of each run)\n"
+        "  -o FILE           output; the format follows the extension\n"
+        "  --scenario LIST   runs of the case file to draw: names separated by commas,\n"
+        "                    or all; repeatable (at most %d runs in all)\n"
+        "  --with CASE[:S]   add the base case (or scenario S, or a list) of another\n"
+        "                    case file; repeatable\n"
+        "  --data F.csv:COL  draw column COL (name or number) of a CSV file on the axes of\n"
+        "                    its quantity, with its own legend entry; repeatable. The CSV\n"
+        "                    has a header row, time first, units in brackets:\n"
+        "                    'time [ms], a1 [g]' (README 'Data files')\n"
+        "  --data-unit U     unit of data columns whose header gives none\n"
+        "  --style S         default, paper (8 pt, single column), print (grayscale, a\n"
+        "                    dash and marker per run), slides, or a style file (.ini)\n"
+        "  --font-size PT    base text size, 4 to 40 pt (default: the style's)\n"
+        "  --size WxH        page size, sides in in (default unit), mm, cm or pt:\n"
+        "                    3.5x2.6, 88x66mm (default 6.4x4.8 in, summary 6.4x7.2)\n"
+        "  --title, --xlabel, --ylabel TEXT   replace the automatic texts ('' removes)\n"
+        "  --xlim A,B --ylim A,B              fixed axis limits (every panel)\n"
+        "  --legend POS      best, upper-right, upper-left, lower-left, lower-right,\n"
+        "                    outside (below the axes) or none\n"
+        "  --dpi N           PNG resolution, 10 to 1200 (default 200; written as pHYs)\n"
+        "  --transparent     no background (PNG with alpha)\n"
+        "  --svg-text        SVG text as <text> elements (default: glyph outlines)\n"
+        "  --units U         si (default) or us: second scales in lbf, ft/s², mph, in\n"
+        "  --linear          force: overlay the linear curves A and B\n"
+        "  --caption TEXT    caption line (default: Δt, e, f and the contact law)\n"
+        "  --strict          exit 1 after writing when a run has a warning, a second\n"
+        "                    impact, a creep stop or no linear curve B\n"
+        "  --manifest FILE   write a JSON list of the files written with their SHA-256\n\n"
+        "A figure whose text cannot fit the size is refused (exit 2), never clipped.\n"
         "Exit status: 0 written, 1 failure inside, 2 bad input (nothing written).\n",
         CP_FIGURE_MAX_ANALYSES);
 }
@@ -61,30 +87,6 @@ static const char *take(const char *opt, int argc, char **argv, int *i, int *mis
     return argv[*i - 1];
 }
 
-/* "WxH" in inches. Split at the 'x' first: strtod alone would read "0x3"
- * as a hexadecimal number. */
-static int parse_size(const char *text, double *w, double *h)
-{
-    const char *x = strpbrk(text, "xX");
-    if (!x || x == text || x[1] == '\0' || strlen(text) >= 64)
-        return -1;
-    char first[64];
-    memcpy(first, text, (size_t)(x - text));
-    first[x - text] = '\0';
-    const char *parts[2] = {first, x + 1};
-    double *outs[2] = {w, h};
-    for (int k = 0; k < 2; k++) {
-        char *end;
-        errno = 0;
-        if (strpbrk(parts[k], "xX"))
-            return -1;
-        *outs[k] = strtod(parts[k], &end);
-        if (end == parts[k] || *end != '\0' || errno != 0)
-            return -1;
-    }
-    return 0;
-}
-
 /* The directory of path exists and is writable. */
 static int check_out_dir(const char *path)
 {
@@ -98,23 +100,47 @@ static int check_out_dir(const char *path)
         snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
     struct stat st;
     if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        fprintf(stderr, "crashpulse plot: %s: output directory %s does not exist\n", path, dir);
+        cp_cli_fail_msg(CP_EXIT_USAGE, "plot: %s: output directory %s does not exist", path, dir);
         return -1;
     }
     if (access(dir, W_OK) != 0) {
-        fprintf(stderr, "crashpulse plot: %s: output directory %s is not writable\n", path,
-                dir);
+        cp_cli_fail_msg(CP_EXIT_USAGE, "plot: %s: output directory %s is not writable", path,
+                        dir);
         return -1;
     }
     return 0;
 }
 
+/* "PATH:SUFFIX" split at the last ':' whose suffix holds no '/' (so a
+ * path may hold ':' where the suffix is given). */
+static void split_suffix(const char *arg, char *path, size_t n, const char **suffix)
+{
+    const char *c = strrchr(arg, ':');
+    *suffix = NULL;
+    if (c && c != arg && c[1] && !strchr(c + 1, '/')) {
+        snprintf(path, n, "%.*s", (int)(c - arg), arg);
+        *suffix = c + 1;
+    } else {
+        snprintf(path, n, "%s", arg);
+    }
+}
+
+typedef struct plot_with {
+    cp_caseset cs;
+    int loaded;
+    cp_cli_runs runs;
+} plot_with;
+
 int cp_cmd_plot(int argc, char **argv)
 {
     cp_cli_case opt = {0};
-    const char *kind_name = NULL, *out = NULL, *size = NULL, *units = "si", *caption = NULL;
-    const char *dpi_text = NULL;
-    int linear = 0;
+    cp_cli_fig fo;
+    cp_cli_fig_init(&fo);
+    const char *kind_name = NULL, *out = NULL, *units = "si", *caption = NULL;
+    const char *manifest = NULL, *data_unit = NULL;
+    const char *withs[MAX_WITH], *datas[CP_FIGURE_MAX_DATA];
+    size_t n_with = 0, n_data = 0;
+    int linear = 0, strict = 0;
     for (int i = 1; i < argc;) {
         const char *v;
         int missing;
@@ -122,28 +148,44 @@ int cp_cmd_plot(int argc, char **argv)
             help();
             return CP_EXIT_OK;
         }
-        if (strcmp(argv[i], "--linear") == 0) {
-            linear = 1;
+        if (strcmp(argv[i], "--linear") == 0 || strcmp(argv[i], "--strict") == 0) {
+            if (argv[i][2] == 'l')
+                linear = 1;
+            else
+                strict = 1;
             i++;
             continue;
         }
+        int r = cp_cli_fig_arg(&fo, "plot", argc, argv, &i);
+        if (r < 0)
+            return CP_EXIT_USAGE;
+        if (r > 0)
+            continue;
         if ((v = take("--figure", argc, argv, &i, &missing)))
             kind_name = v;
-        else if ((v = take("-o", argc, argv, &i, &missing)) ||
-                 (!missing && (v = take("--output", argc, argv, &i, &missing))))
+        else if (!missing && ((v = take("-o", argc, argv, &i, &missing)) ||
+                              (!missing && (v = take("--output", argc, argv, &i, &missing)))))
             out = v;
-        else if (!missing && (v = take("--dpi", argc, argv, &i, &missing)))
-            dpi_text = v;
-        else if (!missing && (v = take("--size", argc, argv, &i, &missing)))
-            size = v;
         else if (!missing && (v = take("--units", argc, argv, &i, &missing)))
             units = v;
         else if (!missing && (v = take("--caption", argc, argv, &i, &missing)))
             caption = v;
-        else if (missing)
+        else if (!missing && (v = take("--manifest", argc, argv, &i, &missing)))
+            manifest = v;
+        else if (!missing && (v = take("--data-unit", argc, argv, &i, &missing)))
+            data_unit = v;
+        else if (!missing && (v = take("--with", argc, argv, &i, &missing))) {
+            if (n_with >= MAX_WITH)
+                return cp_cli_usage("plot", "more than %d --with options", MAX_WITH);
+            withs[n_with++] = v;
+        } else if (!missing && (v = take("--data", argc, argv, &i, &missing))) {
+            if (n_data >= CP_FIGURE_MAX_DATA)
+                return cp_cli_usage("plot", "more than %d --data options", CP_FIGURE_MAX_DATA);
+            datas[n_data++] = v;
+        } else if (missing)
             return cp_cli_usage("plot", "%s needs a value", argv[i]);
         else {
-            int r = cp_cli_case_arg(&opt, argc, argv, &i);
+            r = cp_cli_case_arg(&opt, argc, argv, &i);
             if (r < 0)
                 return CP_EXIT_USAGE;
             if (r == 0)
@@ -159,32 +201,20 @@ int cp_cmd_plot(int argc, char **argv)
     if (cp_figure_kind_parse(kind_name, &kind, &err) != CP_OK)
         return cp_cli_usage("plot", "%s", err.msg);
     if (!out)
-        return cp_cli_usage("plot", "-o FILE is required (.png, .pdf or .svg)");
+        return cp_cli_usage("plot", "-o FILE is required (.png, .pdf, .svg, .eps or .ps)");
     cp_cairo_format fmt;
     if (cp_cairo_format_from_path(out, &fmt, &err) != CP_OK)
         return cp_cli_usage("plot", "%s", err.msg);
-    double dpi = 200.0;
-    if (dpi_text) {
-        if (cp_cli_parse_double("plot", "--dpi", dpi_text, &dpi) != 0)
-            return CP_EXIT_USAGE;
-        if (!(dpi >= CP_CAIRO_MIN_DPI && dpi <= CP_CAIRO_MAX_DPI))
-            return cp_cli_usage("plot", "--dpi: expected %g to %g, found %s", CP_CAIRO_MIN_DPI,
-                                CP_CAIRO_MAX_DPI, dpi_text);
-    }
+    cp_style style;
+    cp_cairo_opts copts;
+    int rc = cp_cli_fig_resolve(&fo, "plot", &style, &copts);
+    if (rc != CP_EXIT_OK)
+        return rc;
     double w_pt, h_pt;
     cp_figure_default_size(kind, &w_pt, &h_pt);
-    if (size) {
-        double w, h;
-        if (parse_size(size, &w, &h) != 0)
-            return cp_cli_usage("plot", "--size: expected WxH in inches (e.g. 6.4x4.8), found '%s'",
-                                size);
-        if (!(w >= SIZE_MIN_IN && w <= SIZE_MAX_IN && h >= SIZE_MIN_IN && h <= SIZE_MAX_IN))
-            return cp_cli_usage("plot", "--size: expected each side %g to %g in, found '%s'",
-                                SIZE_MIN_IN, SIZE_MAX_IN, size);
-        w_pt = w * 72.0;
-        h_pt = h * 72.0;
-    }
-    if (cp_cairo_check_size(fmt, w_pt, h_pt, dpi, &err) != CP_OK)
+    if ((rc = cp_cli_fig_size(&fo, "plot", &w_pt, &h_pt)) != CP_EXIT_OK)
+        return rc;
+    if (cp_cairo_check_size(fmt, w_pt, h_pt, copts.dpi, &err) != CP_OK)
         return cp_cli_usage("plot", "%s", err.msg);
     int us;
     if (strcmp(units, "si") == 0)
@@ -198,37 +228,149 @@ int cp_cmd_plot(int argc, char **argv)
 
     cp_caseset cs;
     size_t *sel, n_sel;
-    int rc = cp_cli_load(&opt, NULL, &cs, &sel, &n_sel);
+    rc = cp_cli_load(&opt, NULL, &cs, &sel, &n_sel);
     if (rc != CP_EXIT_OK)
         return rc;
-    if (n_sel > CP_FIGURE_MAX_ANALYSES) {
-        free(sel);
-        cp_caseset_free(&cs);
-        return cp_cli_usage("plot", "--scenario all: %zu scenarios, a figure takes at most %d",
-                            n_sel, CP_FIGURE_MAX_ANALYSES);
+    plot_with with[MAX_WITH];
+    memset(with, 0, sizeof with);
+    size_t *wsel[MAX_WITH] = {0}, wn[MAX_WITH] = {0};
+    size_t total = n_sel;
+    cp_csvtrace traces[CP_FIGURE_MAX_DATA];
+    memset(traces, 0, sizeof traces);
+    cp_figure_data data[CP_FIGURE_MAX_DATA];
+    char labels[CP_FIGURE_MAX_DATA][CP_CSVTRACE_NAME_MAX + 80];
+    cp_cli_runs runs = {0};
+    cp_figure *fig = NULL;
+    const cp_analysis *ptrs[CP_FIGURE_MAX_ANALYSES];
+    cp_status st = CP_OK;
+    cp_error_clear(&err);
+
+    /* --with: other case files, loaded and checked before anything runs */
+    for (size_t k = 0; k < n_with && st == CP_OK; k++) {
+        char path[CP_PATH_MAX];
+        const char *scen;
+        split_suffix(withs[k], path, sizeof path, &scen);
+        if ((st = cp_caseset_load(&with[k].cs, path, NULL, 0, &err)) != CP_OK)
+            break;
+        with[k].loaded = 1;
+        cp_cli_case wo = {0};
+        if (scen) {
+            wo.scenarios[0] = scen;
+            wo.n_scenarios = 1;
+        }
+        wsel[k] = calloc(with[k].cs.n, sizeof *wsel[k]);
+        if (!wsel[k])
+            st = cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
+        else
+            st = cp_cli_select(&wo, NULL, &with[k].cs, wsel[k], &wn[k], &err);
+        total += wn[k];
+    }
+    if (st == CP_OK && total > CP_FIGURE_MAX_ANALYSES)
+        st = cp_error_set(&err, CP_ERR_INPUT,
+                          "plot: %zu runs selected; a figure takes at most %d (choose them with "
+                          "--scenario a,b,c)",
+                          total, CP_FIGURE_MAX_ANALYSES);
+    /* --data: the user's columns, in SI */
+    for (size_t k = 0; k < n_data && st == CP_OK; k++) {
+        char path[CP_PATH_MAX];
+        const char *col;
+        split_suffix(datas[k], path, sizeof path, &col);
+        if (!col) {
+            st = cp_error_set(&err, CP_ERR_INPUT,
+                              "--data %s: expected FILE.csv:COLUMN (a column name or number)",
+                              datas[k]);
+            break;
+        }
+        cp_csvtrace_opts to;
+        cp_csvtrace_opts_default(&to);
+        to.g = cs.cases[sel[0]].g;
+        to.default_unit = data_unit;
+        if ((st = cp_csvtrace_load(path, &to, &traces[k], &err)) != CP_OK)
+            break;
+        const cp_csvtrace_col *c = cp_csvtrace_find(&traces[k], col, &err);
+        if (!c) {
+            st = CP_ERR_INPUT;
+            break;
+        }
+        if (c->dim != CP_DIM_FORCE && c->dim != CP_DIM_ACCEL && c->dim != CP_DIM_SPEED &&
+            c->dim != CP_DIM_LENGTH) {
+            st = cp_error_set(&err, CP_ERR_INPUT,
+                              "%s: column '%s' has %s; a figure draws a force, an "
+                              "acceleration, a speed or a crush (give its unit in the header, "
+                              "\"%s [g]\", or --data-unit)",
+                              path, c->name, c->unit[0] ? cp_units_dim_str(c->dim) : "no unit",
+                              c->name);
+            break;
+        }
+        char stem[256];
+        if (n_data > 1)
+            snprintf(labels[k], sizeof labels[k], "%s (%s)", c->name,
+                     cp_cli_stem(path, stem, sizeof stem));
+        else
+            snprintf(labels[k], sizeof labels[k], "%s", c->name);
+        data[k] = (cp_figure_data){labels[k], c->dim, traces[k].t, c->v, traces[k].n};
     }
 
-    cp_error_clear(&err);
-    cp_cli_runs runs = {0};
-    cp_status st = cp_cli_analyze(&cs, sel, n_sel, CP_SIM_HISTORY, &runs, &err);
-    if (st == CP_OK && opt.verbose)
-        cp_cli_verbose(&runs);
-    cp_figure *fig = NULL;
+    if (st == CP_OK)
+        st = cp_cli_analyze(&cs, sel, n_sel, CP_SIM_HISTORY, &runs, &err);
+    for (size_t k = 0; k < n_with && st == CP_OK; k++)
+        st = cp_cli_analyze(&with[k].cs, wsel[k], wn[k], CP_SIM_HISTORY, &with[k].runs, &err);
+    size_t na = 0, issues = 0;
     if (st == CP_OK) {
+        for (size_t k = 0; k < runs.n; k++)
+            ptrs[na++] = &runs.an[k];
+        for (size_t w = 0; w < n_with; w++)
+            for (size_t k = 0; k < with[w].runs.n; k++)
+                ptrs[na++] = &with[w].runs.an[k];
+        if (opt.verbose) {
+            cp_cli_verbose(&runs);
+            for (size_t w = 0; w < n_with; w++)
+                cp_cli_verbose(&with[w].runs);
+        }
         cp_figure_opts o;
         cp_figure_opts_default(&o);
         o.us_units = us;
         o.overlay_linear = linear;
         o.caption = caption;
-        st = cp_figure_build(kind, runs.ptrs, n_sel, &o, &fig, &err);
+        o.style = &style;
+        o.title = fo.title;
+        o.xlabel = fo.xlabel;
+        o.ylabel = fo.ylabel;
+        o.have_xlim = fo.have_xlim;
+        o.have_ylim = fo.have_ylim;
+        memcpy(o.xlim, fo.xlim, sizeof o.xlim);
+        memcpy(o.ylim, fo.ylim, sizeof o.ylim);
+        o.data = data;
+        o.n_data = n_data;
+        st = cp_figure_build(kind, ptrs, na, &o, &fig, &err);
     }
     if (st == CP_OK)
-        st = cp_cairo_write(fig, out, w_pt, h_pt, dpi, &err);
+        st = cp_cairo_write_opts(fig, out, w_pt, h_pt, &copts, &err);
+    if (st == CP_OK && strict)
+        for (size_t k = 0; k < na; k++)
+            issues += cp_cli_strict_issues(ptrs[k], k < runs.n ? opt.case_path : NULL);
     cp_figure_free(fig);
     cp_cli_runs_free(&runs);
+    for (size_t k = 0; k < MAX_WITH; k++) {
+        cp_cli_runs_free(&with[k].runs);
+        if (with[k].loaded)
+            cp_caseset_free(&with[k].cs);
+        free(wsel[k]);
+    }
+    for (size_t k = 0; k < n_data; k++)
+        cp_csvtrace_free(&traces[k]);
     free(sel);
     cp_caseset_free(&cs);
     if (st != CP_OK)
         return cp_cli_fail(&err);
-    return CP_EXIT_OK;
+    if (manifest) {
+        cp_cli_manifest m;
+        cp_cli_manifest_init(&m);
+        cp_cli_manifest_add(&m, out);
+        rc = cp_cli_manifest_write(&m, manifest);
+        cp_cli_manifest_free(&m);
+        if (rc != CP_EXIT_OK)
+            return rc;
+    }
+    return issues ? CP_EXIT_FAILURE : CP_EXIT_OK;
 }

@@ -1,23 +1,146 @@
 /* common.c — option handling shared by the case-driven commands (cli.h). */
 #include "cli/cli.h"
 
+#include <dirent.h>
 #include <errno.h>
+#include <jansson.h>
 #include <math.h>
 #include <stdarg.h>
 #include <ctype.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+
+#include "crashpulse/fileio.h"
+#include "report/provenance.h"
+
+/* How errors are printed: set once by main from --error-format, before any
+ * command runs (the process's only such setting). */
+static int json_errors;
+
+int cp_cli_json_errors(void) { return json_errors; }
+
+int cp_cli_error_format(int *argc, char **argv)
+{
+    for (int i = 1; i < *argc; i++) {
+        const char *v = NULL;
+        int take = 0;
+        if (strcmp(argv[i], "--error-format") == 0 && i + 1 < *argc) {
+            v = argv[i + 1];
+            take = 2;
+        } else if (strncmp(argv[i], "--error-format=", 15) == 0) {
+            v = argv[i] + 15;
+            take = 1;
+        } else if (strcmp(argv[i], "--error-format") == 0) {
+            fprintf(stderr, "crashpulse: --error-format needs a value: text or json\n");
+            return -1;
+        }
+        if (!v)
+            continue;
+        if (strcmp(v, "json") == 0)
+            json_errors = 1;
+        else if (strcmp(v, "text") == 0)
+            json_errors = 0;
+        else {
+            fprintf(stderr, "crashpulse: --error-format: expected text or json, found '%s'\n", v);
+            return -1;
+        }
+        for (int k = i; k + take <= *argc; k++)
+            argv[k] = argv[k + take];
+        *argc -= take;
+        i--;
+    }
+    return 0;
+}
+
+/* {"file", "line", "key", "message", "exit_code"} of a message written
+ * "FILE:LINE: KEY: text" (each part optional), on one line of stderr. */
+static void print_json_error(const char *msg, int code)
+{
+    json_t *o = json_object();
+    const char *p = msg, *file_end = NULL;
+    long line = -1;
+    /* FILE:LINE: — the first ':' followed by digits and ':' */
+    for (const char *q = msg; *q; q++)
+        if (*q == ':' && isdigit((unsigned char)q[1])) {
+            const char *d = q + 1;
+            while (isdigit((unsigned char)*d))
+                d++;
+            if (*d == ':') {
+                file_end = q;
+                line = strtol(q + 1, NULL, 10);
+                p = d + 1;
+                break;
+            }
+        }
+    while (*p == ' ')
+        p++;
+    const char *key_end = NULL;
+    if (file_end) {
+        /* KEY: a word with a dot (section.key), then ':' */
+        const char *q = p;
+        int dot = 0;
+        while (*q && (isalnum((unsigned char)*q) || *q == '_' || *q == '.' || *q == '-')) {
+            dot |= *q == '.';
+            q++;
+        }
+        if (dot && q > p && *q == ':')
+            key_end = q;
+    }
+    json_object_set_new(o, "file", file_end ? json_stringn(msg, (size_t)(file_end - msg))
+                                            : json_null());
+    json_object_set_new(o, "line", line >= 0 ? json_integer(line) : json_null());
+    json_object_set_new(o, "key", key_end ? json_stringn(p, (size_t)(key_end - p)) : json_null());
+    json_object_set_new(o, "message", json_string(msg));
+    json_object_set_new(o, "exit_code", json_integer(code));
+    char *text = json_dumps(o, JSON_COMPACT | JSON_ENSURE_ASCII);
+    if (text) {
+        fprintf(stderr, "%s\n", text);
+        free(text);
+    } else {
+        fprintf(stderr, "{\"message\": \"out of memory\", \"exit_code\": %d}\n", code);
+    }
+    json_decref(o);
+}
 
 int cp_cli_fail(const cp_error *err)
 {
-    fprintf(stderr, "crashpulse: %s\n", err->msg[0] ? err->msg : cp_status_str(err->status));
-    return cp_status_exit_code(err->status);
+    int code = cp_status_exit_code(err->status);
+    const char *msg = err->msg[0] ? err->msg : cp_status_str(err->status);
+    if (json_errors)
+        print_json_error(msg, code);
+    else
+        fprintf(stderr, "crashpulse: %s\n", msg);
+    return code;
+}
+
+int cp_cli_fail_msg(int code, const char *fmt, ...)
+{
+    char msg[CP_ERROR_MSG_MAX];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (json_errors)
+        print_json_error(msg, code);
+    else
+        fprintf(stderr, "crashpulse: %s\n", msg);
+    return code;
 }
 
 int cp_cli_usage(const char *cmd, const char *fmt, ...)
 {
     va_list ap;
+    if (json_errors) {
+        char msg[CP_ERROR_MSG_MAX];
+        int k = snprintf(msg, sizeof msg, "%s: ", cmd);
+        va_start(ap, fmt);
+        vsnprintf(msg + k, sizeof msg - (size_t)k, fmt, ap);
+        va_end(ap);
+        print_json_error(msg, CP_EXIT_USAGE);
+        return CP_EXIT_USAGE;
+    }
     fprintf(stderr, "crashpulse %s: ", cmd);
     va_start(ap, fmt);
     vfprintf(stderr, fmt, ap);
@@ -87,7 +210,13 @@ int cp_cli_case_arg(cp_cli_case *o, int argc, char **argv, int *i)
             cp_cli_usage(cmd, "--scenario needs a name (or 'all')");
             return -1;
         }
-        o->scenario = v;
+        if (o->n_scenarios >= CP_CLI_MAX_SCENARIOS) {
+            cp_cli_usage(cmd, "more than %d --scenario options", CP_CLI_MAX_SCENARIOS);
+            return -1;
+        }
+        if (!o->scenario)
+            o->scenario = v;
+        o->scenarios[o->n_scenarios++] = v;
         (*i)++;
         return 1;
     }
@@ -98,6 +227,17 @@ int cp_cli_case_arg(cp_cli_case *o, int argc, char **argv, int *i)
     }
     const char *a = argv[*i];
     if (a[0] != '-' || strcmp(a, "-") == 0) {
+        if (o->many) {
+            if (o->n_cases >= CP_CLI_MAX_CASES) {
+                cp_cli_usage(cmd, "more than %d case arguments", CP_CLI_MAX_CASES);
+                return -1;
+            }
+            if (!o->case_path)
+                o->case_path = a;
+            o->cases[o->n_cases++] = a;
+            (*i)++;
+            return 1;
+        }
         if (o->case_path) {
             cp_cli_usage(cmd, "more than one case file: '%s' and '%s'", o->case_path, a);
             return -1;
@@ -136,33 +276,72 @@ int cp_cli_load(const cp_cli_case *o, const char *default_scenario, cp_caseset *
         cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
         return cp_cli_fail(&err);
     }
-    const char *want = o->scenario ? o->scenario : default_scenario;
-    if (want && strcmp(want, "all") == 0) {
-        for (size_t k = 0; k < cs->n; k++)
-            idx[k] = k;
-        *n_sel = cs->n;
-    } else if (want) {
-        size_t k;
-        for (k = 0; k < cs->n; k++)
-            if (strcmp(cs->cases[k].name, want) == 0)
-                break;
-        if (k == cs->n) {
-            char names[1024];
-            list_names(cs, names, sizeof names);
-            fprintf(stderr, "crashpulse: %s: no scenario named '%s' (scenarios: %s, or all)\n",
-                    cs->source, want, names);
-            free(idx);
-            cp_caseset_free(cs);
-            return CP_EXIT_USAGE;
-        }
-        idx[0] = k;
-        *n_sel = 1;
-    } else {
-        idx[0] = 0;
-        *n_sel = 1;
+    cp_status st = cp_cli_select(o, default_scenario, cs, idx, n_sel, &err);
+    if (st != CP_OK) {
+        free(idx);
+        cp_caseset_free(cs);
+        return cp_cli_fail(&err);
     }
     *sel = idx;
     return CP_EXIT_OK;
+}
+
+/* Add scenario named (len bytes of) name to sel unless it is there. */
+static int select_one(const cp_caseset *cs, const char *name, size_t len, size_t *sel,
+                      size_t *n_sel)
+{
+    size_t k;
+    for (k = 0; k < cs->n; k++)
+        if (strlen(cs->cases[k].name) == len && memcmp(cs->cases[k].name, name, len) == 0)
+            break;
+    if (k == cs->n)
+        return -1;
+    for (size_t j = 0; j < *n_sel; j++)
+        if (sel[j] == k)
+            return 0;
+    sel[(*n_sel)++] = k;
+    return 0;
+}
+
+cp_status cp_cli_select(const cp_cli_case *o, const char *def, const cp_caseset *cs,
+                        size_t *sel, size_t *n_sel, cp_error *err)
+{
+    *n_sel = 0;
+    const char *one[1] = {def};
+    const char *const *lists = o->n_scenarios ? o->scenarios : one;
+    size_t nl = o->n_scenarios ? o->n_scenarios : def ? 1 : 0;
+    if (nl == 0) {
+        sel[0] = 0;
+        *n_sel = 1;
+        return CP_OK;
+    }
+    for (size_t l = 0; l < nl; l++) {
+        const char *p = lists[l];
+        for (;;) {
+            const char *e = strchr(p, ',');
+            size_t len = e ? (size_t)(e - p) : strlen(p);
+            while (len > 0 && *p == ' ') {
+                p++;
+                len--;
+            }
+            while (len > 0 && p[len - 1] == ' ')
+                len--;
+            if (len == 3 && memcmp(p, "all", 3) == 0) {
+                for (size_t k = 0; k < cs->n; k++)
+                    select_one(cs, cs->cases[k].name, strlen(cs->cases[k].name), sel, n_sel);
+            } else if (len == 0 || select_one(cs, p, len, sel, n_sel) != 0) {
+                char names[1024];
+                list_names(cs, names, sizeof names);
+                return cp_error_set(err, CP_ERR_INPUT,
+                                    "%s: no scenario named '%.*s' (scenarios: %s, or all)",
+                                    cs->source, (int)len, p, names);
+            }
+            if (!e)
+                break;
+            p = e + 1;
+        }
+    }
+    return CP_OK;
 }
 
 cp_status cp_cli_analyze(const cp_caseset *cs, const size_t *sel, size_t n_sel,
@@ -283,4 +462,401 @@ void cp_cli_verbose(const cp_cli_runs *runs)
         for (size_t i = 0; i < a->n_warnings; i++)
             fprintf(stderr, "crashpulse: %s: warning: %s\n", name, a->warnings[i]);
     }
+}
+
+/* --- several case files ------------------------------------------------------ */
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+void cp_cli_paths_free(char **paths, size_t n)
+{
+    for (size_t i = 0; paths && i < n; i++)
+        free(paths[i]);
+    free(paths);
+}
+
+static int paths_add(char ***v, size_t *n, size_t *cap, const char *p)
+{
+    if (*n == *cap) {
+        size_t c = *cap ? 2 * *cap : 16;
+        char **nv = realloc(*v, c * sizeof *nv);
+        if (!nv)
+            return -1;
+        *v = nv;
+        *cap = c;
+    }
+    size_t len = strlen(p) + 1;
+    if (!((*v)[*n] = malloc(len)))
+        return -1;
+    memcpy((*v)[*n], p, len);
+    (*n)++;
+    return 0;
+}
+
+int cp_cli_expand_cases(const char *const *args, size_t n, char ***out, size_t *n_out)
+{
+    char **v = NULL;
+    size_t nv = 0, cap = 0;
+    *out = NULL;
+    *n_out = 0;
+    for (size_t i = 0; i < n; i++) {
+        struct stat sb;
+        if (stat(args[i], &sb) != 0) {
+            cp_cli_paths_free(v, nv);
+            return cp_cli_fail_msg(CP_EXIT_USAGE, "%s: cannot open: %s", args[i],
+                                   strerror(errno));
+        }
+        if (!S_ISDIR(sb.st_mode)) {
+            if (paths_add(&v, &nv, &cap, args[i]) != 0)
+                goto nomem;
+            continue;
+        }
+        DIR *d = opendir(args[i]);
+        if (!d) {
+            cp_cli_paths_free(v, nv);
+            return cp_cli_fail_msg(CP_EXIT_USAGE, "%s: cannot read the directory: %s", args[i],
+                                   strerror(errno));
+        }
+        size_t first = nv;
+        struct dirent *de;
+        while ((de = readdir(d))) {
+            size_t len = strlen(de->d_name);
+            if (len < 5 || strcmp(de->d_name + len - 4, ".ini") != 0 || de->d_name[0] == '.')
+                continue;
+            char path[CP_PATH_MAX];
+            size_t dl = strlen(args[i]);
+            int slash = dl > 0 && args[i][dl - 1] == '/';
+            snprintf(path, sizeof path, "%s%s%s", args[i], slash ? "" : "/", de->d_name);
+            struct stat fs;
+            if (stat(path, &fs) != 0 || !S_ISREG(fs.st_mode))
+                continue;
+            if (paths_add(&v, &nv, &cap, path) != 0) {
+                closedir(d);
+                goto nomem;
+            }
+        }
+        closedir(d);
+        if (nv == first) {
+            cp_cli_paths_free(v, nv);
+            return cp_cli_fail_msg(CP_EXIT_USAGE, "%s: the directory holds no case file (*.ini)",
+                                   args[i]);
+        }
+        qsort(v + first, nv - first, sizeof *v, cmp_str);
+    }
+    *out = v;
+    *n_out = nv;
+    return CP_EXIT_OK;
+nomem:
+    cp_cli_paths_free(v, nv);
+    return cp_cli_fail_msg(CP_EXIT_FAILURE, "out of memory");
+}
+
+char *cp_cli_stem(const char *path, char *buf, size_t n)
+{
+    const char *base = strrchr(path, '/');
+    base = base ? base + 1 : path;
+    size_t len = strlen(base);
+    const char *dot = strrchr(base, '.');
+    if (dot && dot != base)
+        len = (size_t)(dot - base);
+    snprintf(buf, n, "%.*s", (int)len, base);
+    return buf;
+}
+
+cp_status cp_cli_sha256_file(const char *path, char hex[65], cp_error *err)
+{
+    return cp_prov_sha256_file(path, hex, err);
+}
+
+/* --- figure options ----------------------------------------------------------- */
+
+void cp_cli_fig_init(cp_cli_fig *f)
+{
+    memset(f, 0, sizeof *f);
+    f->dpi = 200.0;
+}
+
+static int parse_range(const char *cmd, const char *opt, const char *v, double out[2])
+{
+    char a[64], b[64];
+    const char *comma = strchr(v, ',');
+    if (!comma || strchr(comma + 1, ',') || (size_t)(comma - v) >= sizeof a ||
+        strlen(comma + 1) >= sizeof b) {
+        cp_cli_usage(cmd, "%s: expected LO,HI (e.g. 0,0.3), found '%s'", opt, v);
+        return -1;
+    }
+    snprintf(a, sizeof a, "%.*s", (int)(comma - v), v);
+    snprintf(b, sizeof b, "%s", comma + 1);
+    if (cp_cli_parse_double(cmd, opt, a, &out[0]) != 0 ||
+        cp_cli_parse_double(cmd, opt, b, &out[1]) != 0)
+        return -1;
+    if (!(out[0] < out[1])) {
+        cp_cli_usage(cmd, "%s: expected LO < HI, found '%s'", opt, v);
+        return -1;
+    }
+    return 0;
+}
+
+int cp_cli_fig_arg(cp_cli_fig *f, const char *cmd, int argc, char **argv, int *i)
+{
+    static const char *const valued[] = {"--style",  "--font-size", "--title", "--xlabel",
+                                         "--ylabel", "--xlim",      "--ylim",  "--legend",
+                                         "--size",   "--dpi",       NULL};
+    const char *a = argv[*i];
+    if (strcmp(a, "--transparent") == 0) {
+        f->transparent = 1;
+        (*i)++;
+        return 1;
+    }
+    if (strcmp(a, "--svg-text") == 0) {
+        f->svg_text = 1;
+        (*i)++;
+        return 1;
+    }
+    for (int k = 0; valued[k]; k++) {
+        int m;
+        const char *v = opt_value(valued[k], argc, argv, i, &m);
+        if (!m)
+            continue;
+        if (!v) {
+            cp_cli_usage(cmd, "%s needs a value", valued[k]);
+            return -1;
+        }
+        (*i)++;
+        switch (k) {
+        case 0: f->style = v; break;
+        case 1:
+            if (cp_cli_parse_double(cmd, "--font-size", v, &f->font_size) != 0)
+                return -1;
+            if (!(f->font_size >= 4.0 && f->font_size <= 40.0)) {
+                cp_cli_usage(cmd, "--font-size: expected 4 to 40 pt, found '%s'", v);
+                return -1;
+            }
+            break;
+        case 2: f->title = v; break;
+        case 3: f->xlabel = v; break;
+        case 4: f->ylabel = v; break;
+        case 5:
+            if (parse_range(cmd, "--xlim", v, f->xlim) != 0)
+                return -1;
+            f->have_xlim = 1;
+            break;
+        case 6:
+            if (parse_range(cmd, "--ylim", v, f->ylim) != 0)
+                return -1;
+            f->have_ylim = 1;
+            break;
+        case 7: f->legend = v; break;
+        case 8: f->size = v; break;
+        case 9:
+            if (cp_cli_parse_double(cmd, "--dpi", v, &f->dpi) != 0)
+                return -1;
+            if (!(f->dpi >= CP_CAIRO_MIN_DPI && f->dpi <= CP_CAIRO_MAX_DPI)) {
+                cp_cli_usage(cmd, "--dpi: expected %g to %g, found %s", CP_CAIRO_MIN_DPI,
+                             CP_CAIRO_MAX_DPI, v);
+                return -1;
+            }
+            break;
+        }
+        return 1;
+    }
+    return 0;
+}
+
+int cp_cli_fig_resolve(const cp_cli_fig *f, const char *cmd, cp_style *style,
+                       cp_cairo_opts *copts)
+{
+    cp_error err;
+    if (cp_style_load(f->style ? f->style : "default", style, &err) != CP_OK) {
+        if (err.status == CP_ERR_IO)
+            return cp_cli_fail(&err);
+        return f->style && (strchr(f->style, '/') || strstr(f->style, ".ini"))
+                   ? cp_cli_fail(&err)
+                   : cp_cli_usage(cmd, "--style: %s", err.msg);
+    }
+    if (f->font_size > 0.0)
+        style->font_size = f->font_size;
+    if (f->legend && cp_legend_parse(f->legend, &style->legend, &err) != CP_OK)
+        return cp_cli_usage(cmd, "--legend: %s", err.msg);
+    if (f->transparent)
+        style->transparent = 1;
+    cp_cairo_opts_default(copts);
+    copts->dpi = f->dpi;
+    copts->transparent = style->transparent;
+    copts->svg_text = f->svg_text;
+    return CP_EXIT_OK;
+}
+
+/* One side: a number and an optional unit (in, mm, cm, pt); *unit_given
+ * says whether it had one. Points through *pt (with unit_default when none). */
+static int parse_side(const char *s, size_t len, double *v, const char **unit)
+{
+    char buf[64];
+    if (len == 0 || len >= sizeof buf)
+        return -1;
+    memcpy(buf, s, len);
+    buf[len] = '\0';
+    size_t k = len;
+    while (k > 0 && isalpha((unsigned char)buf[k - 1]))
+        k--;
+    static const char *const units[] = {"in", "mm", "cm", "pt"};
+    *unit = NULL;
+    if (k < len) {
+        for (int u = 0; u < 4; u++)
+            if (strcmp(buf + k, units[u]) == 0)
+                *unit = units[u];
+        if (!*unit)
+            return -1;
+        buf[k] = '\0';
+    }
+    /* strtod alone would read "0x3" as hexadecimal: digits and '.' only */
+    if (k == 0 || strspn(buf, "0123456789.") != k)
+        return -1;
+    char *end = NULL;
+    errno = 0;
+    *v = strtod(buf, &end);
+    return end == buf || *end != '\0' || errno != 0 ? -1 : 0;
+}
+
+static double to_pt(double v, const char *unit)
+{
+    if (!unit || strcmp(unit, "in") == 0)
+        return v * 72.0;
+    if (strcmp(unit, "mm") == 0)
+        return v / 25.4 * 72.0;
+    if (strcmp(unit, "cm") == 0)
+        return v / 2.54 * 72.0;
+    return v;
+}
+
+int cp_cli_parse_size(const char *text, double *w_pt, double *h_pt, char *msg, size_t n)
+{
+    /* split at the 'x' that separates the sides (never inside a unit) */
+    const char *x = NULL;
+    for (const char *p = text; *p; p++)
+        if ((*p == 'x' || *p == 'X') && p > text && (isdigit((unsigned char)p[-1]) ||
+                                                      isalpha((unsigned char)p[-1])))
+            x = p;
+    double w, h;
+    const char *uw, *uh;
+    if (!x || parse_side(text, (size_t)(x - text), &w, &uw) != 0 ||
+        parse_side(x + 1, strlen(x + 1), &h, &uh) != 0) {
+        snprintf(msg, n, "expected WxH with sides in in (default), mm, cm or pt, e.g. 3.5x2.6, "
+                         "88x66mm or 9cmx6cm; found '%s'", text);
+        return -1;
+    }
+    if (!uw)
+        uw = uh; /* "88x66mm": the unit of the last side for both */
+    *w_pt = to_pt(w, uw);
+    *h_pt = to_pt(h, uh);
+    double lo = 72.0, hi = 7200.0; /* 1 to 100 in */
+    if (!(*w_pt >= lo - 1e-9 && *w_pt <= hi && *h_pt >= lo - 1e-9 && *h_pt <= hi)) {
+        snprintf(msg, n, "expected each side from 1 to 100 in (25.4 to 2540 mm), found '%s'",
+                 text);
+        return -1;
+    }
+    return 0;
+}
+
+int cp_cli_fig_size(const cp_cli_fig *f, const char *cmd, double *w_pt, double *h_pt)
+{
+    if (!f->size)
+        return CP_EXIT_OK;
+    char msg[256];
+    if (cp_cli_parse_size(f->size, w_pt, h_pt, msg, sizeof msg) != 0)
+        return cp_cli_usage(cmd, "--size: %s", msg);
+    return CP_EXIT_OK;
+}
+
+/* --- manifest ------------------------------------------------------------------- */
+
+void cp_cli_manifest_init(cp_cli_manifest *m) { memset(m, 0, sizeof *m); }
+
+void cp_cli_manifest_add(cp_cli_manifest *m, const char *path)
+{
+    paths_add(&m->paths, &m->n, &m->cap, path);
+}
+
+void cp_cli_manifest_free(cp_cli_manifest *m)
+{
+    cp_cli_paths_free(m->paths, m->n);
+    memset(m, 0, sizeof *m);
+}
+
+int cp_cli_manifest_write(const cp_cli_manifest *m, const char *path)
+{
+    if (!path)
+        return CP_EXIT_OK;
+    cp_error err;
+    qsort(m->paths, m->n, sizeof *m->paths, cmp_str);
+    json_t *root = json_object(), *files = json_array();
+    int ok = root && files;
+    for (size_t i = 0; ok && i < m->n; i++) {
+        char hex[65];
+        struct stat sb;
+        if (cp_cli_sha256_file(m->paths[i], hex, &err) != CP_OK || stat(m->paths[i], &sb) != 0) {
+            json_decref(root);
+            json_decref(files);
+            return cp_cli_fail(&err);
+        }
+        json_t *f = json_object();
+        ok = f && json_object_set_new(f, "path", json_string(m->paths[i])) == 0 &&
+             json_object_set_new(f, "sha256", json_string(hex)) == 0 &&
+             json_object_set_new(f, "bytes", json_integer((json_int_t)sb.st_size)) == 0 &&
+             json_array_append_new(files, f) == 0;
+    }
+    ok = ok && json_object_set_new(root, "crashpulse", json_string(CP_VERSION)) == 0 &&
+         json_object_set_new(root, "files", files) == 0;
+    if (!ok) {
+        json_decref(root);
+        return cp_cli_fail_msg(CP_EXIT_FAILURE, "out of memory writing the manifest");
+    }
+    cp_atomic a;
+    if (cp_atomic_begin(&a, path, &err) != CP_OK) {
+        json_decref(root);
+        return cp_cli_fail(&err);
+    }
+    int rc = json_dumpf(root, a.fp, JSON_INDENT(2));
+    json_decref(root);
+    fputc('\n', a.fp);
+    if (rc != 0 || ferror(a.fp)) {
+        cp_atomic_abort(&a);
+        return cp_cli_fail_msg(CP_EXIT_USAGE, "%s: cannot write the manifest", path);
+    }
+    if (cp_atomic_commit(&a, &err) != CP_OK)
+        return cp_cli_fail(&err);
+    return CP_EXIT_OK;
+}
+
+/* --- --strict ---------------------------------------------------------------------- */
+
+size_t cp_cli_strict_issues(const cp_analysis *a, const char *case_path)
+{
+    size_t n = 0;
+    const char *name = a->input.name;
+    const char *cf = case_path ? case_path : "(built-in case)";
+    for (size_t i = 0; i < a->n_warnings; i++, n++)
+        cp_cli_fail_msg(CP_EXIT_FAILURE, "strict: %s: %s: warning: %s", cf, name, a->warnings[i]);
+    if (a->nonlinear.second_impact) {
+        cp_cli_fail_msg(CP_EXIT_FAILURE, "strict: %s: %s: a second impact at t = %.4g s", cf,
+                        name, a->nonlinear.t_second_impact);
+        n++;
+    }
+    for (size_t i = 0; i < a->nonlinear.n_events && i < CP_MAX_EVENTS; i++)
+        if (a->nonlinear.events[i].kind == CP_EV_CREEP_STOP) {
+            cp_cli_fail_msg(CP_EXIT_FAILURE,
+                            "strict: %s: %s: vehicle %d taken to be at rest by the creep rule "
+                            "(sim.rest_speed) at t = %.4g s",
+                            cf, name, a->nonlinear.events[i].vehicle, a->nonlinear.events[i].t);
+            n++;
+        }
+    if (!a->have_lin_b) {
+        cp_cli_fail_msg(CP_EXIT_FAILURE, "strict: %s: %s: linear curve B not found: %s", cf, name,
+                        a->lin_b_msg);
+        n++;
+    }
+    return n;
 }

@@ -14,6 +14,7 @@ static const struct {
     {"plot", cp_cmd_plot, "draw one figure of a case to PNG, PDF or SVG"},
     {"figures", cp_cmd_figures, "regenerate the paper's figures"},
     {"report", cp_cmd_report, "write a PDF expert report for a case"},
+    {"check", cp_cmd_check, "compare results and figures with stored baselines (CI)"},
 };
 
 static void usage(FILE *f)
@@ -23,11 +24,15 @@ static void usage(FILE *f)
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(f, "  %-10s %s\n", commands[i].name, commands[i].summary);
     fprintf(f, "\n'crashpulse COMMAND --help' describes a command.\n"
+               "Every command takes --error-format json: each error as one JSON object\n"
+               "on a line of standard error (file, line, key, message, exit_code).\n"
                "Exit status: 0 success, 1 failure inside (solver, library), 2 bad input.\n");
 }
 
 int main(int argc, char **argv)
 {
+    if (cp_cli_error_format(&argc, argv) != 0)
+        return CP_EXIT_USAGE;
     if (argc < 2) {
         usage(stderr);
         return CP_EXIT_USAGE;
@@ -44,6 +49,8 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (strcmp(argv[1], commands[i].name) == 0)
             return commands[i].run(argc - 1, argv + 1);
+    if (cp_cli_json_errors())
+        return cp_cli_fail_msg(CP_EXIT_USAGE, "unknown command '%s'", argv[1]);
     fprintf(stderr, "crashpulse: unknown command '%s'\n", argv[1]);
     usage(stderr);
     return CP_EXIT_USAGE;
