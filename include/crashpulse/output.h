@@ -32,6 +32,22 @@ cp_status cp_output_table_units(FILE *f, const cp_analysis *const *a, size_t n,
                                 cp_output_units u, cp_error *err);
 /* {"crashpulse": VERSION, "scenarios": [ ... ]}, SI. */
 cp_status cp_output_json(FILE *f, const cp_analysis *const *a, size_t n, cp_error *err);
+
+/* Where a scenario came from and how its run went, for JSON outputs. */
+typedef struct cp_output_meta {
+    const char *case_path;   /* the case file; NULL: the built-in default */
+    const char *case_sha256; /* SHA-256 of its bytes; NULL or "": none */
+    const char *status;      /* "ok" (NULL), or "failed" */
+    const char *error;       /* a failed run's message */
+} cp_output_meta;
+
+/* As cp_output_json, with "version", "git_revision" (rev) and "cases" (the
+ * distinct case files with their SHA-256) at the top, and in each
+ * scenario "case", "case_sha256" and "status" (meta[i]; meta NULL: none).
+ * A failed scenario carries its name, case, status and "error" only
+ * (a[i] must still hold its input). */
+cp_status cp_output_json_meta(FILE *f, const cp_analysis *const *a, const cp_output_meta *meta,
+                              size_t n, const char *rev, cp_error *err);
 /* Nonlinear time histories; with several analyses a "scenario" column leads. */
 cp_status cp_output_csv(FILE *f, const cp_analysis *const *a, size_t n, cp_error *err);
 /* Fit result, table or JSON ({"k","cd","dt","e","target_dt","target_e",

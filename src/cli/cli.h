@@ -7,6 +7,7 @@
 #include "crashpulse/analysis.h"
 #include "crashpulse/cairo_out.h"
 #include "crashpulse/caseio.h"
+#include "crashpulse/output.h"
 #include "crashpulse/status.h"
 #include "crashpulse/style.h"
 
@@ -111,6 +112,49 @@ cp_status cp_cli_select(const cp_cli_case *o, const char *def, const cp_caseset 
 
 /* Lower-case hex SHA-256 of a file (65 bytes with the NUL). */
 cp_status cp_cli_sha256_file(const char *path, char hex[65], cp_error *err);
+
+/* --- batches: several case files, each scenario run on its own -------------- */
+
+typedef struct cp_cli_item {
+    size_t case_index;      /* into cp_cli_batch.cases */
+    const cp_case *input;   /* the scenario (in its case set) */
+    cp_analysis an;
+    int ran;                /* an holds an analysis to free */
+    cp_status status;       /* CP_OK, or why it failed */
+    char error[CP_ERROR_MSG_MAX];
+} cp_cli_item;
+
+typedef struct cp_cli_bcase {
+    char *path;             /* NULL: the built-in default case */
+    char sha256[65];        /* of the file's bytes ("" for the built-in case) */
+    cp_caseset cs;
+    int loaded;
+    cp_status status;       /* CP_OK, or why it could not be loaded */
+    char error[CP_ERROR_MSG_MAX];
+    size_t first, n_items;  /* its scenarios: items[first .. first + n_items) */
+} cp_cli_bcase;
+
+typedef struct cp_cli_batch {
+    cp_cli_bcase *cases;
+    size_t n_cases;
+    cp_cli_item *items;
+    size_t n_items;
+    size_t failed;          /* failed cases and scenarios */
+    int worst;              /* exit code of the worst failure (0 none) */
+} cp_cli_batch;
+
+/* Load every case of o (its CASE and DIR arguments; none: def_case, NULL
+ * for the built-in default), select the scenarios (o's --scenario, else
+ * def_scenario) and analyse each with flags, on up to two threads. Without
+ * keep_going the first failure (in file order) stops the batch: its
+ * message is printed and its exit code returned. With keep_going every
+ * scenario runs and each failure is kept in its item; the return is 0
+ * and b->failed counts them. */
+int cp_cli_batch_run(cp_cli_batch *b, const cp_cli_case *o, const char *def_case,
+                     const char *def_scenario, unsigned flags, int keep_going);
+void cp_cli_batch_free(cp_cli_batch *b);
+/* The JSON metadata of item k (case path, SHA-256, status). */
+void cp_cli_batch_meta(const cp_cli_batch *b, size_t k, cp_output_meta *m);
 
 /* --- figure options (plot, figures, check) ---------------------------------------- */
 

@@ -693,6 +693,56 @@ static cp_status out_json_dump(FILE *f, json_t *root, out_json *j, cp_error *err
     return out_check(f, err);
 }
 
+cp_status cp_output_json_meta(FILE *f, const cp_analysis *const *a, const cp_output_meta *meta,
+                              size_t n, const char *rev, cp_error *err)
+{
+    out_json j = {1};
+    json_t *root = json_object();
+    jset(&j, root, "crashpulse", json_string(CP_VERSION));
+    jset(&j, root, "version", json_string(CP_VERSION));
+    jset(&j, root, "git_revision", json_string(rev ? rev : "unknown"));
+    json_t *cases = json_array(), *arr = json_array();
+    for (size_t i = 0; i < n; i++) {
+        const cp_output_meta *m = meta ? &meta[i] : NULL;
+        const char *path = m ? m->case_path : NULL;
+        const char *sha = m && m->case_sha256 && m->case_sha256[0] ? m->case_sha256 : NULL;
+        /* the case files, each once, in the order of their scenarios */
+        int seen = 0;
+        for (size_t k = 0; k < i && !seen; k++) {
+            const char *pk = meta[k].case_path;
+            seen = (pk == NULL && path == NULL) || (pk && path && strcmp(pk, path) == 0);
+        }
+        if (m && !seen) {
+            json_t *c = json_object();
+            jset(&j, c, "path", path ? json_string(path) : json_null());
+            jset(&j, c, "sha256", sha ? json_string(sha) : json_null());
+            if (!cases || json_array_append_new(cases, c) != 0)
+                j.ok = 0;
+        }
+        int failed = m && m->status && strcmp(m->status, "ok") != 0;
+        json_t *o;
+        if (failed) {
+            o = json_object();
+            jset(&j, o, "name", json_string(a[i]->input.name));
+            jset(&j, o, "title", json_string(a[i]->input.title));
+        } else {
+            o = out_json_scenario(&j, a[i]);
+        }
+        if (m) {
+            jset(&j, o, "case", path ? json_string(path) : json_null());
+            jset(&j, o, "case_sha256", sha ? json_string(sha) : json_null());
+            jset(&j, o, "status", json_string(failed ? m->status : "ok"));
+            if (failed)
+                jset(&j, o, "error", json_string(m->error ? m->error : ""));
+        }
+        if (!arr || json_array_append_new(arr, o) != 0)
+            j.ok = 0;
+    }
+    jset(&j, root, "cases", cases);
+    jset(&j, root, "scenarios", arr);
+    return out_json_dump(f, root, &j, err);
+}
+
 cp_status cp_output_json(FILE *f, const cp_analysis *const *a, size_t n, cp_error *err)
 {
     out_json j = {1};
