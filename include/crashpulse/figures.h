@@ -111,4 +111,23 @@ void cp_figure_default_size(cp_figure_kind kind, double *w_pt, double *h_pt);
 cp_status cp_figures_paper(const cp_caseset *cs, const char *dir, double dpi,
                            size_t *n_written, cp_error *err);
 
+/* How a set of figures is written. */
+typedef struct cp_figures_out {
+    const cp_style *style;  /* NULL: the built-in default */
+    double w_pt, h_pt;      /* page size; 0: each figure's own. Figures taller
+                             * than 6.4 x 4.8 in by default (stacked panels)
+                             * get h_pt times as much more */
+    double dpi;             /* PNG resolution */
+    int transparent, svg_text;
+    unsigned formats;       /* one bit (1u << cp_cairo_format) per format;
+                             * 0: PNG and PDF */
+    /* each file written, once all are in place (may be NULL) */
+    void (*written)(void *user, const char *path);
+    void *user;
+} cp_figures_out;
+
+/* cp_figures_paper with the formats, size and style of o. */
+cp_status cp_figures_paper_out(const cp_caseset *cs, const char *dir, const cp_figures_out *o,
+                               size_t *n_written, cp_error *err);
+
 #endif

@@ -142,6 +142,9 @@ cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double
 /* Axis labels and title; NULL leaves a label unchanged, "" removes it. */
 cp_status cp_panel_set_labels(cp_panel *p, const char *xlabel, const char *ylabel);
 cp_status cp_panel_set_title(cp_panel *p, const char *title);
+/* Shorter axis labels ("F (kN)") drawn instead of the labels where those
+ * would not fit beside the axes; NULL leaves one unchanged, "" removes it. */
+cp_status cp_panel_set_short_labels(cp_panel *p, const char *x, const char *y, const char *y2);
 /* Fixed limits (lo < hi, finite); otherwise limits follow the data. */
 cp_status cp_panel_set_xlim(cp_panel *p, double lo, double hi, cp_error *err);
 cp_status cp_panel_set_ylim(cp_panel *p, double lo, double hi, cp_error *err);

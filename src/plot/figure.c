@@ -91,6 +91,9 @@ static void panel_free(cp_panel *p)
     free(p->x.label);
     free(p->y.label);
     free(p->y2_label);
+    free(p->x_short);
+    free(p->y_short);
+    free(p->y2_short);
     free(p);
 }
 
@@ -193,6 +196,17 @@ cp_status cp_panel_set_labels(cp_panel *p, const char *xlabel, const char *ylabe
     if (xlabel && replace_text(&p->x.label, xlabel, NULL) != CP_OK)
         return CP_ERR_NOMEM;
     if (ylabel && replace_text(&p->y.label, ylabel, NULL) != CP_OK)
+        return CP_ERR_NOMEM;
+    return CP_OK;
+}
+
+cp_status cp_panel_set_short_labels(cp_panel *p, const char *x, const char *y, const char *y2)
+{
+    if (x && replace_text(&p->x_short, x, NULL) != CP_OK)
+        return CP_ERR_NOMEM;
+    if (y && replace_text(&p->y_short, y, NULL) != CP_OK)
+        return CP_ERR_NOMEM;
+    if (y2 && replace_text(&p->y2_short, y2, NULL) != CP_OK)
         return CP_ERR_NOMEM;
     return CP_OK;
 }

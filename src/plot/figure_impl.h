@@ -40,6 +40,7 @@ struct cp_panel {
     cp_axis_desc x, y;
     double y2_factor; /* 0: no second scale */
     char *y2_label;
+    char *x_short, *y_short, *y2_short; /* owned, NULL: none */
     int grid, minor;
     cp_legend_loc legend;
     cp_series *series;

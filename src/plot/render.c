@@ -68,6 +68,7 @@ typedef struct panel_lay {
     double left, right, top, bottom;
     double bottom_base; /* bottom margin without a legend below the axes */
     cp_legend_loc loc;  /* effective legend position */
+    const char *xlab, *ylab, *y2lab; /* the labels drawn: long, or short where needed */
     legend_geom lg;
 } panel_lay;
 
@@ -725,7 +726,38 @@ static int legend_candidates(const panel_lay *pl, const fonts *f, double w, doub
     return w <= A->w - 2.0 * inset && h <= A->h - 2.0 * inset;
 }
 
-static void draw_legend(cp_canvas *cv, const panel_lay *pl, const fonts *f, const boxes *placed)
+/* Where the legend goes: below the axes, or the inside candidate that
+ * covers the fewest data, event lines and labels already placed. */
+static rect legend_place(const panel_lay *pl, const fonts *f, const boxes *placed)
+{
+    const legend_geom *g = &pl->lg;
+    rect box = {0, 0, g->w, g->h};
+    const rect *A = &pl->area;
+    if (g->mode == 2) {
+        /* below the x axis and its label, centred on the axes, kept in the cell */
+        box.x = A->x + 0.5 * (A->w - box.w);
+        box.x = fmin(box.x, pl->cell.x + pl->cell.w - box.w);
+        box.x = fmax(box.x, pl->cell.x);
+        box.y = A->y + A->h + pl->bottom_base - OUTER_PAD + 0.6 * f->legend;
+        return box;
+    }
+    double cand[8][2];
+    int first, last;
+    legend_candidates(pl, f, box.w, box.h, cand, &first, &last);
+    double best = INFINITY;
+    for (int c = first; c < last; c++) {
+        rect r = {cand[c][0], cand[c][1], box.w, box.h};
+        double b = badness(pl, &r, placed);
+        if (b < best) {
+            best = b;
+            box.x = r.x;
+            box.y = r.y;
+        }
+    }
+    return box;
+}
+
+static void draw_legend(cp_canvas *cv, const panel_lay *pl, const fonts *f, rect box)
 {
     const cp_panel *p = pl->p;
     const legend_geom *g = &pl->lg;
@@ -735,29 +767,6 @@ static void draw_legend(cp_canvas *cv, const panel_lay *pl, const fonts *f, cons
     text_h(cv, CP_FONT_REGULAR, f->legend, &asc, &desc);
     double pad = legend_pad(f), sample = legend_sample(f), gap = legend_gap(f);
     double row = legend_row(f), cg = legend_colgap(f);
-    rect box = {0, 0, g->w, g->h};
-    const rect *A = &pl->area;
-    if (g->mode == 2) {
-        /* below the x axis and its label, centred on the axes, kept in the cell */
-        box.x = A->x + 0.5 * (A->w - box.w);
-        box.x = fmin(box.x, pl->cell.x + pl->cell.w - box.w);
-        box.x = fmax(box.x, pl->cell.x);
-        box.y = A->y + A->h + pl->bottom_base - OUTER_PAD + 0.6 * f->legend;
-    } else {
-        double cand[8][2];
-        int first, last;
-        legend_candidates(pl, f, box.w, box.h, cand, &first, &last);
-        double best = INFINITY;
-        for (int c = first; c < last; c++) {
-            rect r = {cand[c][0], cand[c][1], box.w, box.h};
-            double b = badness(pl, &r, placed);
-            if (b < best) {
-                best = b;
-                box.x = r.x;
-                box.y = r.y;
-            }
-        }
-    }
     cp_color fill = {1, 1, 1, 0.8}, edge = {0.8, 0.8, 0.8, 1};
     if (g->mode == 1) {
         cp_canvas_set_color(cv, fill);
@@ -891,6 +900,13 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const font
         cp_canvas_group_end(cv);
     }
     cp_canvas_clip_pop(cv);
+    /* the legend's place first, so that event and peak labels keep clear of it */
+    rect legend_box = {0, 0, 0, 0};
+    if (pl->lg.mode != 0 && pl->lg.n > 0) {
+        legend_box = legend_place(pl, f, &placed);
+        if (pl->lg.mode == 1)
+            boxes_add(&placed, legend_box);
+    }
     draw_annotations(cv, pl, f, &placed);
 
     /* Frame and ticks. */
@@ -986,21 +1002,21 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const font
     }
 
     /* Axis labels and title. */
-    if (pl->show_x && p->x.label) {
-        double w = cp_canvas_text_width(cv, p->x.label, CP_FONT_REGULAR, f->label);
-        cp_canvas_text(cv, A->x + 0.5 * (A->w - w), xlabel_base, p->x.label, CP_FONT_REGULAR,
+    if (pl->show_x && pl->xlab) {
+        double w = cp_canvas_text_width(cv, pl->xlab, CP_FONT_REGULAR, f->label);
+        cp_canvas_text(cv, A->x + 0.5 * (A->w - w), xlabel_base, pl->xlab, CP_FONT_REGULAR,
                        f->label, 0.0);
     }
-    if (p->y.label) {
-        double w = cp_canvas_text_width(cv, p->y.label, CP_FONT_REGULAR, f->label);
+    if (pl->ylab) {
+        double w = cp_canvas_text_width(cv, pl->ylab, CP_FONT_REGULAR, f->label);
         double lx = A->x - pl->left + OUTER_PAD + lasc;
-        cp_canvas_text(cv, lx, ylabel_bottom(pl, w), p->y.label, CP_FONT_REGULAR, f->label,
+        cp_canvas_text(cv, lx, ylabel_bottom(pl, w), pl->ylab, CP_FONT_REGULAR, f->label,
                        HALF_PI);
     }
-    if (p->y2_factor != 0.0 && p->y2_label) {
-        double w = cp_canvas_text_width(cv, p->y2_label, CP_FONT_REGULAR, f->label);
+    if (p->y2_factor != 0.0 && pl->y2lab) {
+        double w = cp_canvas_text_width(cv, pl->y2lab, CP_FONT_REGULAR, f->label);
         double rx = A->x + A->w + pl->right - OUTER_PAD - ldesc;
-        cp_canvas_text(cv, rx, ylabel_bottom(pl, w), p->y2_label, CP_FONT_REGULAR,
+        cp_canvas_text(cv, rx, ylabel_bottom(pl, w), pl->y2lab, CP_FONT_REGULAR,
                        f->label, HALF_PI);
     }
     if (p->title) {
@@ -1010,7 +1026,7 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const font
         cp_canvas_text(cv, A->x + 0.5 * (A->w - w), A->y - 6.0 - d + 0.5 * d, p->title,
                        CP_FONT_REGULAR, f->title, 0.0);
     }
-    draw_legend(cv, pl, f, &placed);
+    draw_legend(cv, pl, f, legend_box);
 }
 
 /* --- the figure ---------------------------------------------------------------- */
@@ -1112,7 +1128,7 @@ static int legend_goes_below(cp_canvas *cv, panel_lay *pl, const fonts *f)
 }
 
 /* The first text of the panel that does not fit its cell, or NULL. */
-static const char *panel_overflow(cp_canvas *cv, const panel_lay *pl, const fonts *f,
+static const char *panel_overflow(cp_canvas *cv, panel_lay *pl, const fonts *f,
                                   char *buf, size_t n)
 {
     const cp_panel *p = pl->p;
@@ -1124,22 +1140,32 @@ static const char *panel_overflow(cp_canvas *cv, const panel_lay *pl, const font
     }
     double lw, ytop, ybot;
     ylabel_span(pl, &ytop, &ybot);
-    if (p->y.label && (lw = cp_canvas_text_width(cv, p->y.label, CP_FONT_REGULAR, f->label)) >
-                          ybot - ytop) {
+    /* each label: the long one where it fits, else the short one */
+    if (pl->ylab && p->y_short &&
+        cp_canvas_text_width(cv, pl->ylab, CP_FONT_REGULAR, f->label) > ybot - ytop)
+        pl->ylab = p->y_short;
+    if (pl->y2lab && p->y2_short &&
+        cp_canvas_text_width(cv, pl->y2lab, CP_FONT_REGULAR, f->label) > ybot - ytop)
+        pl->y2lab = p->y2_short;
+    double xroom = A->w + fmin(pl->left, pl->right) * 2.0 - 2.0 * OUTER_PAD;
+    if (pl->xlab && p->x_short &&
+        cp_canvas_text_width(cv, pl->xlab, CP_FONT_REGULAR, f->label) > xroom)
+        pl->xlab = p->x_short;
+    if (pl->ylab && (lw = cp_canvas_text_width(cv, pl->ylab, CP_FONT_REGULAR, f->label)) >
+                        ybot - ytop) {
         snprintf(buf, n, "the y label \"%.60s\" is %.0f pt long beside axes %.0f pt high",
-                 p->y.label, lw, A->h);
+                 pl->ylab, lw, A->h);
         return buf;
     }
-    if (p->y2_factor != 0.0 && p->y2_label &&
-        (lw = cp_canvas_text_width(cv, p->y2_label, CP_FONT_REGULAR, f->label)) > ybot - ytop) {
+    if (p->y2_factor != 0.0 && pl->y2lab &&
+        (lw = cp_canvas_text_width(cv, pl->y2lab, CP_FONT_REGULAR, f->label)) > ybot - ytop) {
         snprintf(buf, n, "the right y label \"%.60s\" is %.0f pt long beside axes %.0f pt high",
-                 p->y2_label, lw, A->h);
+                 pl->y2lab, lw, A->h);
         return buf;
     }
-    if (pl->show_x && p->x.label &&
-        (lw = cp_canvas_text_width(cv, p->x.label, CP_FONT_REGULAR, f->label)) >
-            A->w + fmin(pl->left, pl->right) * 2.0 - 2.0 * OUTER_PAD) {
-        snprintf(buf, n, "the x label \"%.60s\" is %.0f pt wide, the axes %.0f pt", p->x.label,
+    if (pl->show_x && pl->xlab &&
+        (lw = cp_canvas_text_width(cv, pl->xlab, CP_FONT_REGULAR, f->label)) > xroom) {
+        snprintf(buf, n, "the x label \"%.60s\" is %.0f pt wide, the axes %.0f pt", pl->xlab,
                  lw, A->w);
         return buf;
     }
@@ -1264,6 +1290,9 @@ cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double
             pl->show_x = i + cols >= np;
         }
         x_range(pl->p, &pl->xdmin, &pl->xdmax);
+        pl->xlab = pl->p->x.label;
+        pl->ylab = pl->p->y.label;
+        pl->y2lab = pl->p->y2_label;
         /* the panel's own position, else the style's */
         pl->loc = pl->p->legend != CP_LEGEND_BEST ? pl->p->legend : fig->style.legend;
         if (pl->loc == CP_LEGEND_OUTSIDE)
@@ -1305,8 +1334,24 @@ cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double
             legend_measure(cv, lay[i].p, f, 1, g.cw - 2.0 * OUTER_PAD, &lay[i].lg);
             moved = 1;
         }
-    if (moved)
+    if (moved) {
         lay_out(cv, lay, np, f, &g);
+        /* a legend below that squeezes its axes flat goes back inside
+         * where it fits there: crowded data beat no data */
+        int back = 0;
+        for (size_t i = 0; i < np; i++) {
+            if (lay[i].loc != CP_LEGEND_BEST || lay[i].lg.mode != 2 ||
+                lay[i].area.h >= 5.0 * f->tick)
+                continue;
+            legend_geom in;
+            legend_measure(cv, lay[i].p, f, 0, 0.0, &in);
+            lay[i].lg = in;
+            back = 1;
+        }
+        /* one that fits neither way is refused below (panel_overflow) */
+        if (back)
+            lay_out(cv, lay, np, f, &g);
+    }
     for (size_t i = 0; i < np; i++) {
         char why[256];
         if (panel_overflow(cv, &lay[i], f, why, sizeof why)) {

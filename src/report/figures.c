@@ -262,6 +262,7 @@ static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
                              const cp_figure_opts *o, int events, cp_error *err)
 {
     TRY(cp_panel_set_labels(p, "Time t (s)", "Contact force F (kN)"));
+    TRY(cp_panel_set_short_labels(p, "t (s)", "F (kN)", "lbf"));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, 1000.0 / LBF_N, "F (lbf)", err));
     for (size_t i = 0; i < n; i++) {
@@ -323,6 +324,7 @@ static cp_status accel_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
 {
     double g = a[0]->input.g;
     TRY(cp_panel_set_labels(p, "Time t (s)", "Acceleration (g)"));
+    TRY(cp_panel_set_short_labels(p, "t (s)", "a (g)", o->us_units ? "ft/s²" : "m/s²"));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, g / FT_M, "Acceleration (ft/s²)", err));
     else
@@ -354,6 +356,7 @@ static cp_status velocity_panel(cp_panel *p, const cp_analysis *const *a, size_t
                                 const cp_figure_opts *o, int events, cp_error *err)
 {
     TRY(cp_panel_set_labels(p, "Time t (s)", "Velocity (m/s)"));
+    TRY(cp_panel_set_short_labels(p, "t (s)", "v (m/s)", "mph"));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, 1.0 / MPH_MS, "Velocity (mph)", err));
     for (size_t i = 0; i < n; i++) {
@@ -373,6 +376,7 @@ static cp_status crush_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
                              const cp_figure_opts *o, cp_error *err)
 {
     TRY(cp_panel_set_labels(p, "Time t (s)", "Crush δ = x₂ − x₁ (mm)"));
+    TRY(cp_panel_set_short_labels(p, "t (s)", "δ (mm)", "in"));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, 1.0 / MM_PER_IN, "δ (in)", err));
     for (size_t i = 0; i < n; i++) {
@@ -389,6 +393,7 @@ static cp_status hysteresis_panel(cp_panel *p, const cp_analysis *const *a, size
                                   const cp_figure_opts *o, cp_error *err)
 {
     TRY(cp_panel_set_labels(p, "Crush δ (mm)", "Contact force F (kN)"));
+    TRY(cp_panel_set_short_labels(p, "δ (mm)", "F (kN)", "lbf"));
     TRY(cp_panel_set_margins(p, 0.05, 0.05, err));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, 1000.0 / LBF_N, "F (lbf)", err));
@@ -412,6 +417,7 @@ static cp_status overlay_panel(cp_panel *p, const cp_analysis *const *a, size_t 
 {
     double g = a[0]->input.g;
     TRY(cp_panel_set_labels(p, "Time t (s)", "Struck car acceleration (g)"));
+    TRY(cp_panel_set_short_labels(p, "t (s)", "a₁ (g)", o->us_units ? "ft/s²" : "m/s²"));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, g / FT_M, "Acceleration (ft/s²)", err));
     else
@@ -524,14 +530,47 @@ static cp_status apply_overrides(cp_figure *fig, const cp_figure_opts *o, cp_err
 {
     for (size_t i = 0; i < cp_figure_panel_count(fig); i++) {
         cp_panel *p = cp_figure_panel(fig, i);
-        if (o->xlabel || o->ylabel)
+        if (o->xlabel || o->ylabel) {
+            /* the user's label, never swapped for a short one */
             TRY(cp_panel_set_labels(p, o->xlabel, o->ylabel));
+            TRY(cp_panel_set_short_labels(p, o->xlabel ? "" : NULL, o->ylabel ? "" : NULL, NULL));
+        }
         if (o->have_xlim)
             TRY(cp_panel_set_xlim(p, o->xlim[0], o->xlim[1], err));
         if (o->have_ylim)
             TRY(cp_panel_set_ylim(p, o->ylim[0], o->ylim[1], err));
     }
     return CP_OK;
+}
+
+/* No line break around "=" or between a number and its unit: the spaces
+ * of " = " and of " s" (seconds) become no-break spaces (U+00A0), which
+ * the caption's wrapping does not break at. */
+static void keep_together(char *cap, size_t n)
+{
+    size_t len = strlen(cap);
+    char *out = malloc(2 * len + 1);
+    if (!out)
+        return;
+    size_t o = 0;
+    for (size_t i = 0; i < len; i++) {
+        int eq = cap[i] == ' ' && (i + 2 < len && cap[i + 1] == '=' && cap[i + 2] == ' ');
+        int eq_after = cap[i] == ' ' && i >= 1 && cap[i - 1] == '=' && i >= 2 &&
+                       (cap[i - 2] == ' ' || (unsigned char)cap[i - 2] == 0xa0);
+        int sec = cap[i] == ' ' && i > 0 && cap[i - 1] >= '0' && cap[i - 1] <= '9' &&
+                  i + 1 < len && cap[i + 1] == 's' &&
+                  (i + 2 == len || strchr(",.;) ", cap[i + 2]));
+        if (eq || eq_after || sec) {
+            out[o++] = '\xc2';
+            out[o++] = '\xa0';
+        } else {
+            out[o++] = cap[i];
+        }
+    }
+    out[o] = '\0';
+    if (o < n)
+        memcpy(cap, out, o + 1);
+    free(out);
 }
 
 static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_analysis *const *a,
@@ -665,10 +704,12 @@ cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size
             /* "Figure 3. " (a report's numbering) before the caption */
             snprintf(cap, cap_n, "%s", o->caption_prefix ? o->caption_prefix : "");
             size_t k = strlen(cap);
-            if (o->caption)
+            if (o->caption) {
                 snprintf(cap + k, cap_n - k, "%s", o->caption);
-            else
+            } else {
                 auto_caption(cap + k, cap_n - k, kind, a, n, o);
+                keep_together(cap + k, cap_n - k);
+            }
             st = cp_figure_set_caption(fig, cap, err);
             free(cap);
         }
@@ -683,20 +724,74 @@ cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size
 
 /* --- the paper's figures --------------------------------------------------------- */
 
-/* PNG and PDF of fig, staged in set (committed by cp_figures_paper). */
-static cp_status write_both(const cp_figure *fig, const char *dir, const char *stem, double w,
-                            double h, double dpi, cp_atomic_set *set, size_t *count,
-                            cp_error *err)
+/* Paths begun in a set, to report once it is committed. */
+typedef struct path_list {
+    char **p;
+    size_t n, cap;
+} path_list;
+
+static int path_list_add(path_list *l, const char *path)
 {
-    static const char *const ext[2] = {"png", "pdf"};
+    if (l->n == l->cap) {
+        size_t c = l->cap ? 2 * l->cap : 32;
+        char **np = realloc(l->p, c * sizeof *np);
+        if (!np)
+            return -1;
+        l->p = np;
+        l->cap = c;
+    }
+    size_t len = strlen(path) + 1;
+    if (!(l->p[l->n] = malloc(len)))
+        return -1;
+    memcpy(l->p[l->n++], path, len);
+    return 0;
+}
+
+static void path_list_free(path_list *l)
+{
+    for (size_t i = 0; i < l->n; i++)
+        free(l->p[i]);
+    free(l->p);
+    memset(l, 0, sizeof *l);
+}
+
+typedef struct out_ctx {
+    const cp_figures_out *o;
+    cp_atomic_set *set;
+    size_t *count;
+    path_list paths;
+} out_ctx;
+
+/* fig in every format of the output, staged in its set (committed by the
+ * caller); w, h: the figure's own size unless the output sets one. */
+static cp_status write_formats(const cp_figure *fig, const char *dir, const char *stem, double w,
+                               double h, out_ctx *x, cp_error *err)
+{
     char path[CP_PATH_MAX];
-    for (int k = 0; k < 2; k++) {
-        int len = snprintf(path, sizeof path, "%s/%s.%s", dir, stem, ext[k]);
+    unsigned formats = x->o->formats ? x->o->formats
+                                     : (1u << CP_CAIRO_PNG) | (1u << CP_CAIRO_PDF);
+    cp_cairo_opts co;
+    cp_cairo_opts_default(&co);
+    co.dpi = x->o->dpi;
+    co.transparent = x->o->transparent;
+    co.svg_text = x->o->svg_text;
+    if (x->o->w_pt > 0.0 && x->o->h_pt > 0.0) {
+        /* taller figures (stacked panels) stay taller in proportion */
+        h = x->o->h_pt * h / (4.8 * 72.0);
+        w = x->o->w_pt;
+    }
+    for (int k = 0; k <= CP_CAIRO_PS; k++) {
+        if (!(formats & (1u << k)))
+            continue;
+        int len = snprintf(path, sizeof path, "%s/%s.%s", dir, stem,
+                           cp_cairo_format_ext((cp_cairo_format)k));
         if (len < 0 || (size_t)len >= sizeof path)
             return cp_error_set(err, CP_ERR_INPUT, "output directory path is too long: %.60s...",
                                 dir);
-        TRY(cp_cairo_write_staged(fig, path, w, h, dpi, set, err));
-        (*count)++;
+        TRY(cp_cairo_write_staged_opts(fig, path, w, h, &co, x->set, err));
+        if (path_list_add(&x->paths, path) != 0)
+            return cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+        (*x->count)++;
     }
     return CP_OK;
 }
@@ -714,8 +809,7 @@ static cp_status run_nonlinear(cp_solver *s, const cp_case *c, cp_analysis *an, 
 
 static cp_status paper_figure(cp_figure_kind kind, const cp_analysis *const *a, size_t n,
                               const cp_figure_opts *o, const char *title, const char *dir,
-                              const char *stem, double dpi, cp_atomic_set *set, size_t *count,
-                              cp_error *err)
+                              const char *stem, out_ctx *x, cp_error *err)
 {
     cp_figure *fig;
     TRY(cp_figure_build(kind, a, n, o, &fig, err));
@@ -723,15 +817,14 @@ static cp_status paper_figure(cp_figure_kind kind, const cp_analysis *const *a, 
     cp_figure_default_size(kind, &w, &h);
     cp_status st = cp_figure_set_title(fig, title, err);
     if (st == CP_OK)
-        st = write_both(fig, dir, stem, w, h, dpi, set, count, err);
+        st = write_formats(fig, dir, stem, w, h, x, err);
     cp_figure_free(fig);
     return st;
 }
 
 /* Figs 2, 3 trend: e and dt of the no-braking case against closing speed. */
 static cp_status restitution_sweep(cp_solver *s, const cp_case *base, const char *dir,
-                                   double dpi, cp_atomic_set *set, size_t *count,
-                                   cp_error *err)
+                                   out_ctx *x, cp_error *err)
 {
     enum { NV = 42 };
     double v[NV], e[NV], dt[NV];
@@ -785,8 +878,11 @@ static cp_status restitution_sweep(cp_solver *s, const cp_case *base, const char
         (st = cp_panel_add_series(pe, v, e, NV, NULL, &ms, err)) == CP_OK &&
         (st = cp_panel_add_series(pd, v, dt, NV, NULL, &md, err)) == CP_OK) {
         cp_figure_share_x(fig, 1);
-        st = write_both(fig, dir, "fig02_03_restitution_duration", 6.4 * 72, 6.0 * 72, dpi,
-                        set, count, err);
+        if (x->o->style)
+            st = cp_figure_set_style(fig, x->o->style, err);
+        if (st == CP_OK)
+            st = write_formats(fig, dir, "fig02_03_restitution_duration", 6.4 * 72, 6.0 * 72, x,
+                               err);
     }
     cp_figure_free(fig);
     return st;
@@ -805,6 +901,15 @@ static const cp_case *need(const cp_caseset *cs, const char *name, cp_error *err
 
 cp_status cp_figures_paper(const cp_caseset *cs, const char *dir, double dpi,
                            size_t *n_written, cp_error *err)
+{
+    cp_figures_out o;
+    memset(&o, 0, sizeof o);
+    o.dpi = dpi;
+    return cp_figures_paper_out(cs, dir, &o, n_written, err);
+}
+
+cp_status cp_figures_paper_out(const cp_caseset *cs, const char *dir, const cp_figures_out *out,
+                               size_t *n_written, cp_error *err)
 {
     size_t count = 0;
     if (n_written)
@@ -837,61 +942,70 @@ cp_status cp_figures_paper(const cp_caseset *cs, const char *dir, double dpi,
 
     cp_atomic_set set; /* every file renamed into place only once all are written */
     cp_atomic_set_init(&set);
+    out_ctx x;
+    memset(&x, 0, sizeof x);
+    x.o = out;
+    x.set = &set;
+    x.count = &count;
     cp_figure_opts o;
     cp_figure_opts_default(&o);
+    o.style = out->style;
     const cp_analysis *one[1], *two[2], *four[4];
     if (st == CP_OK) {
         one[0] = &base;
         st = paper_figure(CP_FIGURE_FORCE, one, 1, &o,
                           "Fig 6 — nonlinear contact force, no braking", dir, "fig06_force",
-                          dpi, &set, &count, err);
+                          &x, err);
     }
     if (st == CP_OK) {
         o.overlay_linear = 1;
         st = paper_figure(CP_FIGURE_FORCE, one, 1, &o,
                           "Fig 7 — linear curves A and B with the nonlinear pulse", dir,
-                          "fig07_linear", dpi, &set, &count, err);
+                          "fig07_linear", &x, err);
         o.overlay_linear = 0;
     }
     if (st == CP_OK) {
         one[0] = &an[0];
         st = paper_figure(CP_FIGURE_ACCEL, one, 1, &o,
                           "Fig 8 — struck car braked, f₁ = 0.35: accelerations", dir,
-                          "fig08_struck_braked_f035", dpi, &set, &count, err);
+                          "fig08_struck_braked_f035", &x, err);
     }
     if (st == CP_OK) {
         one[0] = &an[1];
         st = paper_figure(CP_FIGURE_ACCEL, one, 1, &o,
                           "Fig 9 — struck car braked, f₁ = 0.50: accelerations", dir,
-                          "fig09_struck_braked_f050", dpi, &set, &count, err);
+                          "fig09_struck_braked_f050", &x, err);
     }
     if (st == CP_OK) {
         one[0] = &an[0];
         st = paper_figure(CP_FIGURE_VELOCITY, one, 1, &o,
                           "Fig 10 — velocities with the braked struck car, f₁ = 0.35", dir,
-                          "fig10_velocity_struck_braked", dpi, &set, &count, err);
+                          "fig10_velocity_struck_braked", &x, err);
     }
     if (st == CP_OK) {
         for (int i = 0; i < 4; i++)
             four[i] = &an[3 + i];
         st = paper_figure(CP_FIGURE_STRUCK_ACCEL_OVERLAY, four, 4, &o,
                           "Fig 13 — pulse shapes A to D (Table 2)", dir, "fig13_pulse_shapes",
-                          dpi, &set, &count, err);
+                          &x, err);
     }
     if (st == CP_OK) {
         two[0] = &base;
         two[1] = &an[2];
         st = paper_figure(CP_FIGURE_ACCEL, two, 2, &o,
                           "Fig 14 — striking car braked, f₂ = 0.35 (dashed), no braking (solid)",
-                          dir, "fig14_striking_braked", dpi, &set, &count, err);
+                          dir, "fig14_striking_braked", &x, err);
     }
     if (st == CP_OK)
-        st = restitution_sweep(s, &cs->cases[0], dir, dpi, &set, &count, err);
+        st = restitution_sweep(s, &cs->cases[0], dir, &x, err);
 
     if (st == CP_OK)
         st = cp_atomic_set_commit(&set, err);
     else
         cp_atomic_set_abort(&set);
+    for (size_t i = 0; st == CP_OK && out->written && i < x.paths.n; i++)
+        out->written(out->user, x.paths.p[i]);
+    path_list_free(&x.paths);
     for (int i = 0; i < NS; i++)
         cp_analysis_free(&an[i]);
     cp_analysis_free(&base);
