@@ -92,9 +92,10 @@ static void every_kind_builds(void **state)
                 CP_OK);
             assert_int_equal(cp_figure_panel_count(fig), k == CP_FIGURE_SUMMARY ? 3 : 1);
             assert_non_null(fig->caption);
-            assert_non_null(strstr(fig->caption, "Δt = "));
+            /* "Δt = " kept on one line: no-break spaces (U+00A0) around "=" */
+            assert_non_null(strstr(fig->caption, "Δt\xc2\xa0=\xc2\xa0"));
             if (n == 2)
-                assert_non_null(strstr(fig->caption, "f₁ = 0.35")); /* the braked input */
+                assert_non_null(strstr(fig->caption, "f₁\xc2\xa0=\xc2\xa0" "0.35")); /* the braked input */
             char path[2048];
             snprintf(path, sizeof path, "%s/kind-%s-%zu.png", out_dir,
                      cp_figure_kind_name((cp_figure_kind)k), n);

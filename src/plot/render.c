@@ -563,7 +563,8 @@ static int label_blocked(const panel_lay *pl, const rect *r, const boxes *placed
     return 0;
 }
 
-static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f, boxes *placed)
+static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f, boxes *placed,
+                             int vlines)
 {
     const cp_panel *p = pl->p;
     double asc, desc;
@@ -573,6 +574,8 @@ static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f,
     for (size_t i = 0; i < p->n_annots; i++) {
         const cp_annot *a = &p->annots[i];
         double x = map_x(pl, a->x);
+        if ((a->kind == CP_ANNOT_VLINE) != (vlines != 0))
+            continue; /* the other pass */
         if (a->kind == CP_ANNOT_VLINE) {
             if (x < A->x - 0.01 || x > A->x + A->w + 0.01)
                 continue;
@@ -900,14 +903,16 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const font
         cp_canvas_group_end(cv);
     }
     cp_canvas_clip_pop(cv);
-    /* the legend's place first, so that event and peak labels keep clear of it */
+    /* event lines and their labels, then the legend's place (clear of
+     * them), then the peak markers and labels (clear of the legend) */
+    draw_annotations(cv, pl, f, &placed, 1);
     rect legend_box = {0, 0, 0, 0};
     if (pl->lg.mode != 0 && pl->lg.n > 0) {
         legend_box = legend_place(pl, f, &placed);
         if (pl->lg.mode == 1)
             boxes_add(&placed, legend_box);
     }
-    draw_annotations(cv, pl, f, &placed);
+    draw_annotations(cv, pl, f, &placed, 0);
 
     /* Frame and ticks. */
     cp_canvas_set_color(cv, black);
