@@ -20,6 +20,9 @@
  *
  * Field paths are those inside a scenario ("nonlinear.events[2].t"),
  * matched with shell wildcards (fnmatch), the first matching rule winning.
+ * Sentences (warnings, linear_a_error, linear_b_error) are compared by
+ * their presence and count, not their wording: the numbers in them are
+ * fields of their own.
  */
 #include <fnmatch.h>
 #include <ini.h>
@@ -297,6 +300,14 @@ static int metadata_key(const char *path)
            strcmp(path, "linear_b_detail") == 0;
 }
 
+/* Sentences for people, whose numbers are fields of their own: compared by
+ * their presence and count (a new warning is a difference), not wording. */
+static int sentence(const char *path)
+{
+    return fnmatch("warnings\\[*\\]", path, 0) == 0 || strcmp(path, "linear_a_error") == 0 ||
+           strcmp(path, "linear_b_error") == 0;
+}
+
 static void compare(json_t *got, json_t *base, const char *path,
                     const tolerances *t, diffs *d)
 {
@@ -358,6 +369,8 @@ static void compare(json_t *got, json_t *base, const char *path,
         return;
     }
     d->fields++;
+    if (json_is_string(got) && sentence(path))
+        return;
     if (!json_equal(got, base)) {
         char *gs = json_dumps(got, JSON_ENCODE_ANY | JSON_COMPACT);
         char *bs = json_dumps(base, JSON_ENCODE_ANY | JSON_COMPACT);
