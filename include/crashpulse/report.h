@@ -26,6 +26,7 @@
 #include "crashpulse/caseio.h"
 #include "crashpulse/output.h"
 #include "crashpulse/status.h"
+#include "crashpulse/style.h"
 
 typedef struct cp_report_template cp_report_template;
 
@@ -57,6 +58,9 @@ typedef struct cp_report_opts {
      * inputs table shows US beside SI whatever this is), CP_UNITS_US (US
      * customary instead of SI), CP_UNITS_BOTH (a US row under each SI row). */
     cp_output_units units;
+    /* Look of the figures (style.h; NULL: the default). Their numbered
+     * captions stay, whatever the style says of captions. */
+    const cp_style *style;
 } cp_report_opts;
 
 /* case_path, out_path, figures_dir NULL; date from SOURCE_DATE_EPOCH when

@@ -31,6 +31,8 @@ static void help(void)
            "  --units U          results in si (default), us (mph, lbf·s, in, lbf) or\n"
            "                     both (a US row under each SI row); inputs show both\n"
            "  --verbose          solver diagnostics and warnings on stderr (never in the PDF)\n"
+           "  --style S          look of the figures: default, paper, print, slides or a\n"
+           "                     style file (README 'Figures for papers'); captions stay\n"
            "Without an analyst the report prints [analyst name] and says it is a draft.\n"
            "The title page lists the command line and every --set with the value it\n"
            "replaced, and the SHA-256 of the inputs as run beside the case file's.\n\n"
@@ -77,7 +79,7 @@ int cp_cmd_report(int argc, char **argv)
     cp_cli_case opt = {0};
     const char *tmpl_path = NULL, *out = NULL, *figdir = NULL;
     const char *analyst = NULL, *credentials = NULL, *firm = NULL, *case_number = NULL;
-    const char *units = "si";
+    const char *units = "si", *style_name = NULL;
     for (int i = 1; i < argc;) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             help();
@@ -100,6 +102,8 @@ int cp_cmd_report(int argc, char **argv)
             r = option_value(argc, argv, &i, "--case-number", &case_number);
         if (r == 0)
             r = option_value(argc, argv, &i, "--units", &units);
+        if (r == 0)
+            r = option_value(argc, argv, &i, "--style", &style_name);
         if (r < 0)
             return cp_cli_usage("report", "option '%s' needs a value", argv[i]);
         if (r > 0)
@@ -123,6 +127,13 @@ int cp_cmd_report(int argc, char **argv)
         ounits = CP_UNITS_BOTH;
     else
         return cp_cli_usage("report", "--units: expected si, us or both, found '%s'", units);
+
+    cp_style style;
+    if (style_name) {
+        cp_error serr;
+        if (cp_style_load(style_name, &style, &serr) != CP_OK)
+            return cp_cli_fail(&serr);
+    }
 
     char def_case[CP_PATH_MAX];
     if (!opt.case_path)
@@ -184,6 +195,7 @@ int cp_cmd_report(int argc, char **argv)
         ro.firm = firm;
         ro.case_number = case_number;
         ro.units = ounits;
+        ro.style = style_name ? &style : NULL;
         st = cp_report_write(tmpl, &ro, runs.ptrs, n_sel, &err);
     }
     free(ovr);

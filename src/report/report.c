@@ -731,6 +731,13 @@ static void one_figure(builder *b, const cp_tmpl_item *it, int per_scenario,
     fo.overlay_linear = it->figure == CP_TFIG_FORCE;
     fo.caption = caption[0] ? caption : NULL;
     fo.caption_prefix = prefix;
+    cp_style st;
+    if (b->o->style) {
+        st = *b->o->style;
+        st.caption = 1;     /* "Figure N." is the report's reference */
+        st.transparent = 0; /* on a white page */
+        fo.style = &st;
+    }
     cp_figure *fig = NULL;
     cp_error ferr;
     if (cp_figure_build(kinds[it->figure], set, n, &fo, &fig, &ferr) != CP_OK) {
