@@ -392,6 +392,71 @@ static void figures_batch(void **state)
     assert_false(exists("kg/bad"));
 }
 
+/* RMS of the differences of 8 x 8 px block averages: blind to the
+ * anti-aliasing two rasterisers do differently, not to anything moved (the
+ * measure test_plot_golden uses for PDF against PNG). */
+static double block_avg_rms(const cp_image *a, const cp_image *b)
+{
+    if (a->w != b->w || a->h != b->h)
+        return 1e9;
+    double sum = 0.0;
+    size_t n = 0;
+    for (int by = 0; by + 8 <= a->h; by += 8)
+        for (int bx = 0; bx + 8 <= a->w; bx += 8)
+            for (int c = 0; c < 3; c++) {
+                double d = 0.0;
+                for (int y = by; y < by + 8; y++)
+                    for (int x = bx; x < bx + 8; x++) {
+                        size_t k = 3 * ((size_t)y * (size_t)a->w + (size_t)x) + (size_t)c;
+                        d += (double)a->rgb[k] - (double)b->rgb[k];
+                    }
+                d /= 64.0;
+                sum += d * d;
+                n++;
+            }
+    return sqrt(sum / (double)n);
+}
+
+/* SVG: a group per series named after its run, glyph outlines by default
+ * and <text> in the font's family with --svg-text, and drawn by another
+ * renderer (librsvg) as the PNG is. */
+static void svg_groups_and_text(void **state)
+{
+    (void)state;
+    cp_ok("plot " CASE " --scenario nobrake,struck-braked,shape-B --figure overlay --style print "
+          "--size 3.5x2.6 -o groups.svg");
+    cp_ok("plot " CASE " --scenario nobrake,struck-braked,shape-B --figure overlay --style print "
+          "--size 3.5x2.6 --svg-text -o text.svg");
+    cp_ok("plot " CASE " --scenario nobrake,struck-braked,shape-B --figure overlay --style print "
+          "--size 3.5x2.6 --dpi 100 -o groups.png");
+    size_t len;
+    char *g = (char *)cp_test_slurp(at("groups.svg"), &len);
+    char *t = (char *)cp_test_slurp(at("text.svg"), &len);
+    assert_non_null(strstr(g, "<g id=\"nobrake\" class=\"series\">"));
+    assert_non_null(strstr(g, "<g id=\"struck-braked\" class=\"series\">"));
+    assert_non_null(strstr(g, "<g id=\"shape-B\" class=\"series\">"));
+    assert_null(strstr(g, "<text"));
+    assert_non_null(strstr(g, "<use xlink:href=\"#g0-"));
+    assert_non_null(strstr(t, "<g id=\"shape-B\" class=\"series\">"));
+    assert_non_null(strstr(t, "font-family=\"DejaVu Sans\""));
+    assert_non_null(strstr(t, ">struck-braked</text>"));
+    assert_non_null(strstr(t, ">Time t (s)</text>"));
+    free(g);
+    free(t);
+    char cmd[2300];
+    snprintf(cmd, sizeof cmd, "rsvg-convert -d 100 -p 100 -b white -o '%s' '%s'",
+             at("groups-svg.png"), at("groups.svg"));
+    free(cp_test_tool(cmd));
+    cp_image a, b;
+    assert_int_equal(cp_image_load_png(at("groups.png"), &a), 0);
+    assert_int_equal(cp_image_load_png(at("groups-svg.png"), &b), 0);
+    double r = block_avg_rms(&a, &b);
+    print_message("SVG (librsvg) against PNG: block RMS %.3f\n", r);
+    assert_true(r <= 5.0);
+    cp_image_free(&a);
+    cp_image_free(&b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -403,6 +468,7 @@ int main(void)
         cmocka_unit_test(user_data),
         cmocka_unit_test(transparent_png),
         cmocka_unit_test(figures_batch),
+        cmocka_unit_test(svg_groups_and_text),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

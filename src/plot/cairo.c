@@ -36,6 +36,7 @@
 #include "crashpulse/fileio.h"
 #include "crashpulse/style.h"
 #include "plot/png_write.h"
+#include "plot/svg_out.h"
 
 /* The FreeType library shared by one backend and the faces it created. */
 typedef struct ft_shared {
@@ -66,6 +67,7 @@ struct cp_cairo {
     size_t svg_len, svg_cap;
     cp_canvas canvas;
     cp_error err; /* first error, status CP_OK while none */
+    cp_svgw *svgw; /* .svg: crashpulse's own writer instead of Cairo's */
 };
 
 /* Address used as the key of the FT_Face attached to a cairo face. */
@@ -624,6 +626,7 @@ void cp_cairo_free(cp_cairo *c)
     if (!c)
         return;
     c->discard = 1;
+    cp_svgw_free(c->svgw);
     if (c->cr)
         cairo_destroy(c->cr);
     if (c->surf)
@@ -667,6 +670,16 @@ cp_status cp_cairo_open_opts(cp_cairo **out, cp_cairo_format fmt, FILE *fp, doub
     c->fmt = fmt;
     c->fp = fp;
     c->opts = *opts;
+    if (fmt == CP_CAIRO_SVG) {
+        /* groups per series and optional <text>: svg.c, not Cairo */
+        cp_status sst = cp_svgw_open(&c->svgw, w_pt, h_pt, opts->svg_text, err);
+        if (sst != CP_OK) {
+            free(c);
+            return sst;
+        }
+        *out = c;
+        return CP_OK;
+    }
     if (fmt != CP_CAIRO_PNG)
         c->opts.dpi = 0.0;
     c->ft = calloc(1, sizeof *c->ft);
@@ -751,12 +764,19 @@ cp_status cp_cairo_open_opts(cp_cairo **out, cp_cairo_format fmt, FILE *fp, doub
     return CP_OK;
 }
 
-cp_canvas *cp_cairo_canvas(cp_cairo *c) { return &c->canvas; }
+cp_canvas *cp_cairo_canvas(cp_cairo *c) { return c->svgw ? cp_svgw_canvas(c->svgw) : &c->canvas; }
 
 cp_status cp_cairo_finish(cp_cairo *c, cp_error *err)
 {
     if (!c)
         return cp_error_set(err, CP_ERR_INTERNAL, "cairo backend: finish without a page");
+    if (c->svgw) {
+        cp_svgw *s = c->svgw;
+        c->svgw = NULL;
+        cp_status sst = cp_svgw_finish(s, c->fp, err);
+        free(c);
+        return sst;
+    }
     check(c);
     if (c->err.status == CP_OK) {
         if (c->fmt == CP_CAIRO_PNG) {
