@@ -1,5 +1,6 @@
 /*
- * cairo.c — the Cairo backend of cp_canvas (cairo_out.h): PNG, PDF, SVG.
+ * cairo.c — the Cairo backend of cp_canvas (cairo_out.h): PNG, PDF, EPS,
+ * PostScript; SVG through crashpulse's own writer (svg.c).
  *
  * Fonts: each backend instance opens its own FreeType library and faces from
  * fonts/ (cp_data_path), wrapped with cairo_ft_font_face_create_for_ft_face.
@@ -28,7 +29,6 @@
 #include <cairo-ft.h>
 #include <cairo-pdf.h>
 #include <cairo-ps.h>
-#include <cairo-svg.h>
 #include <cairo.h>
 #include <ft2build.h>
 #include FT_FREETYPE_H
@@ -62,8 +62,7 @@ struct cp_cairo {
     cairo_font_options_t *fopts;
     int clip_depth;
     cp_cairo_opts opts;
-    unsigned char *svg;     /* SVG or PostScript output, held until its ids
-                             * are renumbered or its date is fixed */
+    unsigned char *svg;     /* PostScript output, held until its date is fixed */
     size_t svg_len, svg_cap;
     cp_canvas canvas;
     cp_error err; /* first error, status CP_OK while none */
@@ -391,7 +390,7 @@ static cairo_status_t write_cb(void *closure, const unsigned char *data, unsigne
         return CAIRO_STATUS_SUCCESS;
     if (c->write_error)
         return CAIRO_STATUS_WRITE_ERROR;
-    if (c->fmt == CP_CAIRO_SVG || c->fmt == CP_CAIRO_EPS || c->fmt == CP_CAIRO_PS) {
+    if (c->fmt == CP_CAIRO_EPS || c->fmt == CP_CAIRO_PS) {
         if (c->svg_len + len > c->svg_cap) {
             size_t cap = c->svg_cap ? c->svg_cap : 65536;
             while (cap < c->svg_len + len)
@@ -415,48 +414,6 @@ static cairo_status_t write_cb(void *closure, const unsigned char *data, unsigne
         return CAIRO_STATUS_WRITE_ERROR;
     }
     return CAIRO_STATUS_SUCCESS;
-}
-
-/* Cairo names SVG groups "surfaceN" after a process-wide surface counter,
- * so the same figure would get other ids in another run. Renumber every
- * "surfaceN" (ids and references alike) in order of first appearance and
- * write the result. */
-static int write_svg_stable(cp_cairo *c)
-{
-    enum { MAX_IDS = 256 };
-    unsigned long seen[MAX_IDS];
-    size_t n_seen = 0;
-    const char *key = "surface";
-    size_t klen = strlen(key);
-    const unsigned char *p = c->svg, *end = c->svg + c->svg_len;
-    while (p < end) {
-        const unsigned char *hit = NULL;
-        for (const unsigned char *q = p; q + klen < end; q++)
-            if (*q == 's' && memcmp(q, key, klen) == 0 && q > c->svg &&
-                (q[-1] == '"' || q[-1] == '#') && q[klen] >= '0' && q[klen] <= '9') {
-                hit = q;
-                break;
-            }
-        if (!hit) {
-            if (fwrite(p, 1, (size_t)(end - p), c->fp) != (size_t)(end - p))
-                return -1;
-            break;
-        }
-        const unsigned char *d = hit + klen;
-        unsigned long id = 0;
-        while (d < end && *d >= '0' && *d <= '9')
-            id = id * 10 + (unsigned long)(*d++ - '0');
-        size_t k = 0;
-        while (k < n_seen && seen[k] != id)
-            k++;
-        if (k == n_seen && n_seen < MAX_IDS)
-            seen[n_seen++] = id;
-        size_t before = (size_t)(hit - p) + klen;
-        if (fwrite(p, 1, before, c->fp) != before || fprintf(c->fp, "%zu", k + 1) < 0)
-            return -1;
-        p = d;
-    }
-    return ferror(c->fp) ? -1 : 0;
 }
 
 static void pdf_date(char *buf, size_t n);
@@ -714,8 +671,7 @@ cp_status cp_cairo_open_opts(cp_cairo **out, cp_cairo_format fmt, FILE *fp, doub
     case CP_CAIRO_PDF:
         c->surf = cairo_pdf_surface_create_for_stream(write_cb, c, w_pt, h_pt);
         break;
-    case CP_CAIRO_SVG:
-        c->surf = cairo_svg_surface_create_for_stream(write_cb, c, w_pt, h_pt);
+    case CP_CAIRO_SVG: /* svg.c, above */
         break;
     }
     cairo_status_t s = cairo_surface_status(c->surf);
@@ -731,8 +687,6 @@ cp_status cp_cairo_open_opts(cp_cairo **out, cp_cairo_format fmt, FILE *fp, doub
         cairo_pdf_surface_set_metadata(c->surf, CAIRO_PDF_METADATA_CREATE_DATE, date);
         cairo_pdf_surface_set_metadata(c->surf, CAIRO_PDF_METADATA_MOD_DATE, date);
         cairo_pdf_surface_set_metadata(c->surf, CAIRO_PDF_METADATA_CREATOR, "crashpulse");
-    } else if (fmt == CP_CAIRO_SVG) {
-        cairo_svg_surface_set_document_unit(c->surf, CAIRO_SVG_UNIT_PT);
     }
     c->cr = cairo_create(c->surf);
     c->fopts = cairo_font_options_create();
@@ -789,11 +743,6 @@ cp_status cp_cairo_finish(cp_cairo *c, cp_error *err)
             c->cr = NULL;
             cairo_surface_finish(c->surf);
             cairo_status_t s = cairo_surface_status(c->surf);
-            if (s == CAIRO_STATUS_SUCCESS && !c->write_error && c->fmt == CP_CAIRO_SVG &&
-                write_svg_stable(c) != 0) {
-                c->write_error = 1;
-                c->write_errno = errno;
-            }
             if (s == CAIRO_STATUS_SUCCESS && !c->write_error &&
                 (c->fmt == CP_CAIRO_EPS || c->fmt == CP_CAIRO_PS) && write_ps_stable(c) != 0) {
                 c->write_error = 1;
