@@ -262,6 +262,38 @@ static void simulate_batch(void **state)
     free(err);
 }
 
+/* report over a directory: one PDF per case file, named after it; past a
+ * bad case file with --keep-going. */
+static void report_batch(void **state)
+{
+    (void)state;
+    char args[2300];
+    snprintf(args, sizeof args,
+             "report kg cases -o reps --template '%s/../templates/report-summary.tmpl' "
+             "--keep-going",
+             cp_test_dir());
+    int st;
+    char *o = cp(args, &st);
+    assert_int_equal(st, 2); /* kg/b.ini cannot be read */
+    assert_non_null(strstr(o, "furlongs"));
+    free(o);
+    /* kg/a.ini has a scenario the solver cannot finish: no report of it */
+    const char *want[] = {"reps/paper.pdf", "reps/small.pdf"};
+    for (int i = 0; i < 2; i++) {
+        char path[2048];
+        struct stat sb;
+        snprintf(path, sizeof path, "%s/%s", out, want[i]);
+        assert_int_equal(stat(path, &sb), 0);
+        assert_true(sb.st_size > 1000);
+    }
+    char path[2048];
+    struct stat sb;
+    snprintf(path, sizeof path, "%s/reps/b.pdf", out);
+    assert_int_not_equal(stat(path, &sb), 0);
+    snprintf(path, sizeof path, "%s/reps/a.pdf", out);
+    assert_int_not_equal(stat(path, &sb), 0);
+}
+
 static void strict_and_side_channels(void **state)
 {
     (void)state;
@@ -314,6 +346,7 @@ int main(void)
         cmocka_unit_test(one_percent_k_fails),
         cmocka_unit_test(figures_against_baselines),
         cmocka_unit_test(simulate_batch),
+        cmocka_unit_test(report_batch),
         cmocka_unit_test(strict_and_side_channels),
     };
     return cmocka_run_group_tests(tests, setup, NULL);

@@ -17,7 +17,10 @@ static void help(void)
            "Write a PDF report of the case: title page with provenance, inputs, the\n"
            "results in the layout of the paper's Table 1, linear curves A and B,\n"
            "figures, notes on events and differences from the paper, and a summary.\n\n"
-           "  CASE               case file (default: templates/brach2003.ini)\n"
+           "  CASE               case file (default: templates/brach2003.ini); several, or\n"
+           "                     directories of them (every *.ini): one report each, as\n"
+           "                     DIR/<case name>.pdf with -o DIR (default reports/)\n"
+           "  --keep-going       with several case files: go on after one fails\n"
            "  --template FILE    report template (default: templates/report-full.tmpl;\n"
            "                     templates/report-summary.tmpl is a one-page summary)\n"
            "  --scenario NAME    one scenario, or 'all' (default: all)\n"
@@ -74,7 +77,7 @@ static int option_value(int argc, char **argv, int *i, const char *name, const c
     return 0;
 }
 
-int cp_cmd_report(int argc, char **argv)
+static int report_one(int argc, char **argv)
 {
     cp_cli_case opt = {0};
     const char *tmpl_path = NULL, *out = NULL, *figdir = NULL;
@@ -206,4 +209,115 @@ int cp_cmd_report(int argc, char **argv)
     free(sel);
     cp_caseset_free(&cs);
     return rc;
+}
+
+/* Several case files (or directories of them): one report each, as
+ * DIR/<case name>.pdf with -o DIR (default reports/), its figures in
+ * FIGDIR/<case name>/ with --figures FIGDIR; each made by the one-case
+ * command with that case and those outputs. */
+int cp_cmd_report(int argc, char **argv)
+{
+    static const char *const valued[] = {"--template", "-o",          "--output", "--figures",
+                                         "--analyst",  "--credentials", "--firm", "--case-number",
+                                         "--units",    "--style",     "--set",    "--scenario",
+                                         NULL};
+    const char *cases[CP_CLI_MAX_CASES];
+    size_t n_cases = 0;
+    int keep_going = 0, many_dir = 0;
+    const char *out = NULL, *figdir = NULL;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0)
+            return report_one(argc, argv);
+        if (strcmp(a, "--keep-going") == 0) {
+            keep_going = 1;
+            continue;
+        }
+        int takes = 0;
+        for (int k = 0; valued[k]; k++)
+            if (strcmp(a, valued[k]) == 0)
+                takes = 1;
+        if (takes) {
+            if (i + 1 < argc && (strcmp(a, "-o") == 0 || strcmp(a, "--output") == 0))
+                out = argv[i + 1];
+            if (i + 1 < argc && strcmp(a, "--figures") == 0)
+                figdir = argv[i + 1];
+            i++;
+            continue;
+        }
+        if (a[0] != '-' && n_cases < CP_CLI_MAX_CASES) {
+            struct stat sb;
+            if (stat(a, &sb) == 0 && S_ISDIR(sb.st_mode))
+                many_dir = 1;
+            cases[n_cases++] = a;
+        }
+    }
+    if (n_cases <= 1 && !many_dir && !keep_going)
+        return report_one(argc, argv);
+    char **paths = NULL;
+    size_t np = 0;
+    int rc = cp_cli_expand_cases(cases, n_cases, &paths, &np);
+    if (rc != CP_EXIT_OK)
+        return rc;
+    const char *dir = out ? out : "reports";
+    cp_error err;
+    if (cp_make_dirs(dir, NULL, &err) != CP_OK) {
+        cp_cli_paths_free(paths, np);
+        return cp_cli_fail(&err);
+    }
+    char **av = malloc((size_t)(argc + 6) * sizeof *av);
+    if (!av) {
+        cp_cli_paths_free(paths, np);
+        return cp_cli_fail_msg(CP_EXIT_FAILURE, "out of memory");
+    }
+    int worst = CP_EXIT_OK;
+    for (size_t c = 0; c < np; c++) {
+        char stem[256], pdf[CP_PATH_MAX], figs[CP_PATH_MAX];
+        cp_cli_stem(paths[c], stem, sizeof stem);
+        snprintf(pdf, sizeof pdf, "%s/%s.pdf", dir, stem);
+        int n = 0;
+        av[n++] = argv[0];
+        av[n++] = paths[c];
+        for (int i = 1; i < argc; i++) {
+            const char *a = argv[i];
+            if (strcmp(a, "--keep-going") == 0)
+                continue;
+            int drop = strcmp(a, "-o") == 0 || strcmp(a, "--output") == 0 ||
+                       strcmp(a, "--figures") == 0;
+            int takes = 0;
+            for (int k = 0; valued[k]; k++)
+                if (strcmp(a, valued[k]) == 0)
+                    takes = 1;
+            if (takes) {
+                if (!drop && i + 1 < argc) {
+                    av[n++] = argv[i];
+                    av[n++] = argv[i + 1];
+                }
+                i++;
+                continue;
+            }
+            if (a[0] != '-')
+                continue; /* the cases, given one at a time */
+            av[n++] = argv[i];
+        }
+        av[n++] = (char *)"-o";
+        av[n++] = pdf;
+        if (figdir) {
+            snprintf(figs, sizeof figs, "%s/%s", figdir, stem);
+            av[n++] = (char *)"--figures";
+            av[n++] = figs;
+        }
+        av[n] = NULL;
+        rc = report_one(n, av);
+        if (rc == CP_EXIT_OK) {
+            printf("crashpulse report: wrote %s\n", pdf);
+            continue;
+        }
+        worst = rc > worst ? rc : worst;
+        if (!keep_going)
+            break;
+    }
+    free(av);
+    cp_cli_paths_free(paths, np);
+    return worst;
 }
