@@ -23,6 +23,7 @@
  * corner that covers the fewest data.
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -536,12 +537,18 @@ static int overlaps(const rect *a, const rect *b)
 typedef struct boxes {
     rect r[MAX_BOXES];
     size_t n;
+    /* event labels placed but not yet drawn: index of the annotation of
+     * each box (SIZE_MAX for others), so a legend that must cover one can
+     * leave it out */
+    size_t annot[MAX_BOXES];
 } boxes;
 
 static void boxes_add(boxes *b, rect r)
 {
-    if (b->n < MAX_BOXES)
+    if (b->n < MAX_BOXES) {
+        b->annot[b->n] = SIZE_MAX;
         b->r[b->n++] = r;
+    }
 }
 
 static double badness(const panel_lay *pl, const rect *r, const boxes *placed);
@@ -608,11 +615,11 @@ static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f,
                     found = 1;
                 }
             }
-            if (!found)
+            if (!found || placed->n >= MAX_BOXES)
                 continue;
-            cp_canvas_set_color(cv, cp_style_color(f->style, a->color));
-            cp_canvas_text(cv, r.x, r.y + asc, a->text, CP_FONT_REGULAR, f->legend, 0.0);
-            boxes_add(placed, r);
+            /* drawn by draw_event_labels, once the legend has its place */
+            placed->annot[placed->n] = i;
+            placed->r[placed->n++] = r;
         } else if (a->kind == CP_ANNOT_POINT) {
             double y = map_y(pl, a->y);
             if (x < A->x - 0.01 || x > A->x + A->w + 0.01 || y < A->y - 0.01 ||
@@ -758,6 +765,25 @@ static rect legend_place(const panel_lay *pl, const fonts *f, const boxes *place
         }
     }
     return box;
+}
+
+/* The event labels placed in the first pass, but for those under an
+ * inside legend at lbox (legend 1): left out rather than covered. */
+static void draw_event_labels(cp_canvas *cv, const panel_lay *pl, const fonts *f,
+                              const boxes *placed, const rect *lbox)
+{
+    double asc, desc;
+    text_h(cv, CP_FONT_REGULAR, f->legend, &asc, &desc);
+    for (size_t j = 0; j < placed->n; j++) {
+        if (placed->annot[j] == SIZE_MAX)
+            continue;
+        if (lbox && overlaps(&placed->r[j], lbox))
+            continue;
+        const cp_annot *a = &pl->p->annots[placed->annot[j]];
+        cp_canvas_set_color(cv, cp_style_color(f->style, a->color));
+        cp_canvas_text(cv, placed->r[j].x, placed->r[j].y + asc, a->text, CP_FONT_REGULAR,
+                       f->legend, 0.0);
+    }
 }
 
 static void draw_legend(cp_canvas *cv, const panel_lay *pl, const fonts *f, rect box)
@@ -907,11 +933,12 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const font
      * them), then the peak markers and labels (clear of the legend) */
     draw_annotations(cv, pl, f, &placed, 1);
     rect legend_box = {0, 0, 0, 0};
-    if (pl->lg.mode != 0 && pl->lg.n > 0) {
+    int inside = pl->lg.mode == 1 && pl->lg.n > 0;
+    if (pl->lg.mode != 0 && pl->lg.n > 0)
         legend_box = legend_place(pl, f, &placed);
-        if (pl->lg.mode == 1)
-            boxes_add(&placed, legend_box);
-    }
+    draw_event_labels(cv, pl, f, &placed, inside ? &legend_box : NULL);
+    if (inside)
+        boxes_add(&placed, legend_box);
     draw_annotations(cv, pl, f, &placed, 0);
 
     /* Frame and ticks. */
@@ -1190,8 +1217,11 @@ static const char *panel_overflow(cp_canvas *cv, panel_lay *pl, const fonts *f,
         int first, last;
         if (!legend_candidates(pl, f, pl->lg.w, pl->lg.h, cand, &first, &last)) {
             snprintf(buf, n,
-                     "a legend of %.0f x %.0f pt does not fit inside axes of %.0f x %.0f pt "
-                     "(put it outside, below the axes)",
+                     pl->loc == CP_LEGEND_BEST
+                         ? "a legend of %.0f x %.0f pt fits neither inside axes of %.0f x "
+                           "%.0f pt nor below them"
+                         : "a legend of %.0f x %.0f pt does not fit inside axes of %.0f x "
+                           "%.0f pt (put it outside, below the axes)",
                      pl->lg.w, pl->lg.h, A->w, A->h);
             return buf;
         }
