@@ -11,8 +11,8 @@ static const struct {
 } commands[] = {
     {"simulate", cp_cmd_simulate, "simulate a case: Table 1 layout, JSON or CSV"},
     {"fit", cp_cmd_fit, "find k and cd for a target contact duration and restitution"},
-    {"plot", cp_cmd_plot, "draw one figure of a case to PNG, PDF or SVG"},
-    {"figures", cp_cmd_figures, "regenerate the paper's figures"},
+    {"plot", cp_cmd_plot, "draw one figure of a case to PNG, PDF, SVG, EPS or PS"},
+    {"figures", cp_cmd_figures, "the paper's figures, or every scenario's of case files"},
     {"report", cp_cmd_report, "write a PDF expert report for a case"},
     {"check", cp_cmd_check, "compare results and figures with stored baselines (CI)"},
 };
