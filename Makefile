@@ -26,7 +26,7 @@ BUILD   ?= build
 CSTD    := -std=c11
 WARN    := -Wall -Wextra -Werror -Wpedantic -Wshadow -Wstrict-prototypes \
            -Wmissing-prototypes -Wpointer-arith -Wcast-qual -Wvla \
-           -Wformat=2 -Wundef -Wdouble-promotion -Wno-error=double-promotion
+           -Wformat=2 -Wundef -Wdouble-promotion
 # GCC's -Wformat-truncation flags snprintf into fixed buffers that crashpulse
 # sizes on purpose; clang has no such warning (and would reject the flag).
 ifeq ($(shell $(CC) --version 2>/dev/null | grep -c clang),0)

@@ -119,10 +119,10 @@ int main(void)
         _exit(0);
     }
     close(fd[1]);
-    double secs = NAN, mb = NAN;
+    double secs = (double)NAN, mb = (double)NAN;
     int st = 0;
     if (read(fd[0], &secs, sizeof secs) != sizeof secs || read(fd[0], &mb, sizeof mb) != sizeof mb)
-        secs = mb = NAN;
+        secs = mb = (double)NAN;
     close(fd[0]);
     waitpid(pid, &st, 0);
     if (!WIFEXITED(st) || WEXITSTATUS(st) != 0)

@@ -207,7 +207,8 @@ static void inputs_that_are_not_case_files(void **state)
         {"simulate /dev/zero", "character device"},
         {"simulate /dev/urandom", "character device"},
         {"simulate fifo", "pipe"},
-        {"simulate .", "is a directory"},
+        /* (simulate takes a directory as its *.ini files: fit takes one case) */
+        {"fit --dt 0.186 --e 0.228 .", "is a directory"},
         {"simulate big.ini", "larger than 16 MiB"},
         {"report --template /dev/zero -o t.pdf", "character device"},
         {"report --template fifo -o t.pdf", "pipe"},

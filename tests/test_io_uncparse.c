@@ -60,8 +60,10 @@ static void any_text_is_answered(void **state)
     cp_case_default(&c);
     cp_unc_spec u;
     static const char *const lines[] = {"x", "1\tstriking.speed", "\t\t", "1\t\tnormal(1,2)",
-                                        "0\tsamples\t\n0\tseed\tx", "9\tstruck.mass\tfixed(1)\n"
-                                        "9\tstruck.weight\tfixed(10)"};
+                                        "0\tsamples\t\n0\tseed\tx",
+                                        /* one line after another: mass and weight both */
+                                        ("9\tstruck.mass\tfixed(1)\n"
+                                         "9\tstruck.weight\tfixed(10)")};
     for (size_t i = 0; i < sizeof lines / sizeof lines[0]; i++)
         assert_int_equal(cp_unc_parse_lines(lines[i], "t.ini", &c, &u, &err), CP_ERR_INPUT);
 }

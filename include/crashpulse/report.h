@@ -27,6 +27,7 @@
 #include "crashpulse/montecarlo.h"
 #include "crashpulse/output.h"
 #include "crashpulse/status.h"
+#include "crashpulse/style.h"
 
 typedef struct cp_report_template cp_report_template;
 
@@ -79,6 +80,9 @@ typedef struct cp_report_opts {
     /* NULL, or one Monte Carlo result per analysis (mc[k] for a[k], summarised;
      * spec.n == 0 where a scenario has none), for @uncertainty. Borrowed. */
     const cp_mc_result *mc;
+    /* Look of the figures (style.h; NULL: the default). Their numbered
+     * captions stay, whatever the style says of captions. */
+    const cp_style *style;
 } cp_report_opts;
 
 /* case_path, out_path, figures_dir NULL; date from SOURCE_DATE_EPOCH when

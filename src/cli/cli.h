@@ -10,22 +10,34 @@
 #include "crashpulse/caseio.h"
 #include "crashpulse/fileio.h"
 #include "crashpulse/montecarlo.h"
+#include "crashpulse/cairo_out.h"
+#include "crashpulse/caseio.h"
+#include "crashpulse/output.h"
 #include "crashpulse/status.h"
+#include "crashpulse/style.h"
 
 /* Exit codes (README): 0 success, 1 failure inside (solver, library), 2 bad
  * input (case, option, value, unit, unwritable output). */
 enum { CP_EXIT_OK = 0, CP_EXIT_FAILURE = 1, CP_EXIT_USAGE = 2 };
 
 #define CP_CLI_MAX_SETS 256
+#define CP_CLI_MAX_SCENARIOS 64
+#define CP_CLI_MAX_CASES 1024
 
 /* Options every case-driven command takes: [CASE] [--scenario NAME|all]
  * [--set K=V]... */
 typedef struct cp_cli_case {
     const char *case_path;  /* NULL: built-in default (or the command's own) */
-    const char *scenario;   /* NULL: the command's default */
+    const char *scenario;   /* NULL: the command's default; the first --scenario */
+    const char *scenarios[CP_CLI_MAX_SCENARIOS]; /* every --scenario, each a
+                             * name, a comma-separated list or "all" */
+    size_t n_scenarios;
     const char *sets[CP_CLI_MAX_SETS];
     size_t n_sets;
     int verbose;            /* --verbose: solver diagnostics on stderr */
+    int many;               /* the command takes several CASE arguments */
+    const char *cases[CP_CLI_MAX_CASES]; /* with many: each CASE or DIR given */
+    size_t n_cases;
 } cp_cli_case;
 
 /* Try to consume argv[*i] (and its value) as a shared case option or the
@@ -50,6 +62,18 @@ typedef struct cp_cli_runs {
 /* The selected scenarios' estimated cost (cp_analysis_estimate) against the
  * budgets CP_BUDGET_SAMPLES and CP_BUDGET_RKG_STEPS: CP_ERR_INPUT naming
  * the keys, the estimate and the budget when over. */
+/* What cp_caseset_load_select is to build for o's --scenario (default:
+ * default_scenario): one name, CP_CASESET_BASE_ONLY, or NULL (every case)
+ * for a list or "all". */
+const char *cp_cli_build_select(const cp_cli_case *o, const char *default_scenario);
+/* cp_cli_check_budget of the cases themselves (a batch over case files). */
+cp_status cp_cli_check_budget_cases(const cp_case *const *cases, size_t n, unsigned flags,
+                                    cp_error *err);
+/* One scenario's analysis (cp_analyze), with the measured test its case
+ * names loaded, attached and filling the experiment column; a[n] must be
+ * initialised. */
+cp_status cp_cli_analyze_case(cp_solver *solver, const cp_case *c, unsigned flags,
+                              cp_analysis *an, cp_error *err);
 cp_status cp_cli_check_budget(const cp_caseset *cs, const size_t *sel, size_t n_sel,
                               unsigned flags, cp_error *err);
 
@@ -60,8 +84,23 @@ cp_status cp_cli_analyze(const cp_caseset *cs, const size_t *sel, size_t n_sel,
                          unsigned flags, cp_cli_runs *out, cp_error *err);
 void cp_cli_runs_free(cp_cli_runs *r);
 
-/* Print "crashpulse: <msg>" on stderr and return the exit code of err. */
+/* Print "crashpulse: <msg>" on stderr and return the exit code of err.
+ * With --error-format json the message is one JSON object on a line:
+ * {"file", "line", "key", "message", "exit_code"} (file, line and key
+ * taken from a message of the form "FILE:LINE: ... section.key ...", null
+ * where it has none). */
 int cp_cli_fail(const cp_error *err);
+/* The same for a message of the program's own (not an error value). */
+int cp_cli_fail_msg(int exit_code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+/* Remove "--error-format FMT" from argv (main calls it before dispatch);
+ * returns -1 (usage error printed) for a format other than text or json. */
+int cp_cli_error_format(int *argc, char **argv);
+/* 1 when errors are printed as JSON. */
+int cp_cli_json_errors(void);
 /* Print a usage error on stderr (with a hint to --help) and return 2. */
 int cp_cli_usage(const char *cmd, const char *fmt, ...)
 #if defined(__GNUC__)
@@ -109,6 +148,111 @@ int cp_cmd_trace(int argc, char **argv);
 /* `fit CASE --trace` for case c: --free list (NULL: k,cd), --vehicle
  * (NULL: the cars measured), JSON or table. Returns the exit code. */
 int cp_cli_fit_trace(const cp_case *c, const char *free_list, const char *vehicle, int json);
+int cp_cmd_check(int argc, char **argv);
+
+/* --- several case files ---------------------------------------------------- */
+
+/* The case files of the CASE and DIR arguments: a directory stands for
+ * every *.ini directly inside it, sorted by name (bytes, not the locale).
+ * *out (malloc'd array of malloc'd paths) with cp_cli_paths_free. Returns
+ * an exit code; messages printed. */
+int cp_cli_expand_cases(const char *const *args, size_t n, char ***out, size_t *n_out);
+void cp_cli_paths_free(char **paths, size_t n);
+/* The file name of path without directory and extension, into buf. */
+char *cp_cli_stem(const char *path, char *buf, size_t n);
+
+/* Select scenarios of cs by o's --scenario lists (default: def, or the
+ * base case when def is NULL): indices into sel (cs->n entries), count in
+ * *n_sel. CP_ERR_INPUT naming the scenarios there are for an unknown name. */
+cp_status cp_cli_select(const cp_cli_case *o, const char *def, const cp_caseset *cs,
+                        size_t *sel, size_t *n_sel, cp_error *err);
+
+/* Lower-case hex SHA-256 of a file (65 bytes with the NUL). */
+cp_status cp_cli_sha256_file(const char *path, char hex[65], cp_error *err);
+
+/* --- batches: several case files, each scenario run on its own -------------- */
+
+typedef struct cp_cli_item {
+    size_t case_index;      /* into cp_cli_batch.cases */
+    const cp_case *input;   /* the scenario (in its case set) */
+    cp_analysis an;
+    int ran;                /* an holds an analysis to free */
+    cp_status status;       /* CP_OK, or why it failed */
+    char error[CP_ERROR_MSG_MAX];
+} cp_cli_item;
+
+typedef struct cp_cli_bcase {
+    char *path;             /* NULL: the built-in default case */
+    char sha256[65];        /* of the file's bytes ("" for the built-in case) */
+    cp_caseset cs;
+    int loaded;
+    cp_status status;       /* CP_OK, or why it could not be loaded */
+    char error[CP_ERROR_MSG_MAX];
+    size_t first, n_items;  /* its scenarios: items[first .. first + n_items) */
+} cp_cli_bcase;
+
+typedef struct cp_cli_batch {
+    cp_cli_bcase *cases;
+    size_t n_cases;
+    cp_cli_item *items;
+    size_t n_items;
+    size_t failed;          /* failed cases and scenarios */
+    int worst;              /* exit code of the worst failure (0 none) */
+} cp_cli_batch;
+
+/* Load every case of o (its CASE and DIR arguments; none: def_case, NULL
+ * for the built-in default), select the scenarios (o's --scenario, else
+ * def_scenario) and analyse each with flags, on up to two threads. Without
+ * keep_going the first failure (in file order) stops the batch: its
+ * message is printed and its exit code returned. With keep_going every
+ * scenario runs and each failure is kept in its item; the return is 0
+ * and b->failed counts them. */
+int cp_cli_batch_run(cp_cli_batch *b, const cp_cli_case *o, const char *def_case,
+                     const char *def_scenario, unsigned flags, int keep_going);
+void cp_cli_batch_free(cp_cli_batch *b);
+/* The JSON metadata of item k (case path, SHA-256, status). */
+void cp_cli_batch_meta(const cp_cli_batch *b, size_t k, cp_output_meta *m);
+
+/* --- figure options (plot, figures, check) ---------------------------------------- */
+
+typedef struct cp_cli_fig {
+    const char *style;      /* --style NAME|FILE */
+    double font_size;       /* --font-size, 0: the style's */
+    const char *title, *xlabel, *ylabel;
+    int have_xlim, have_ylim;
+    double xlim[2], ylim[2];
+    const char *legend;     /* --legend */
+    int transparent, svg_text;
+    const char *size;       /* --size WxH[in|mm|cm|pt] */
+    double dpi;             /* --dpi (default 200) */
+} cp_cli_fig;
+
+void cp_cli_fig_init(cp_cli_fig *f);
+/* Try to consume argv[*i] as a figure option; as cp_cli_case_arg. */
+int cp_cli_fig_arg(cp_cli_fig *f, const char *cmd, int argc, char **argv, int *i);
+/* The style these options ask for, and the writer's options. Exit code. */
+int cp_cli_fig_resolve(const cp_cli_fig *f, const char *cmd, cp_style *style,
+                       cp_cairo_opts *copts);
+/* Page size from --size (or the given default, points). Exit code. */
+int cp_cli_fig_size(const cp_cli_fig *f, const char *cmd, double *w_pt, double *h_pt);
+/* "3.5x2.6", "88x66mm", "9cmx6cm", "3.5inx70mm": sides in in (default),
+ * mm, cm or pt. Returns 0, or -1 with a message in msg. */
+int cp_cli_parse_size(const char *text, double *w_pt, double *h_pt, char *msg, size_t n);
+
+/* --- manifest of written files ------------------------------------------------ */
+
+typedef struct cp_cli_manifest {
+    char **paths;
+    size_t n, cap;
+} cp_cli_manifest;
+
+void cp_cli_manifest_init(cp_cli_manifest *m);
+/* Record a file a command wrote (copied). */
+void cp_cli_manifest_add(cp_cli_manifest *m, const char *path);
+/* Write {"files": [{"path", "sha256", "bytes"}, ...]} to path (sorted by
+ * path; atomically). Exit code. NULL path: nothing. */
+int cp_cli_manifest_write(const cp_cli_manifest *m, const char *path);
+void cp_cli_manifest_free(cp_cli_manifest *m);
 
 /* "crashpulse CMD ARG ..." with each argument quoted for a POSIX shell
  * where it needs it (argv[0] is the command's name); the value of each
@@ -116,6 +260,12 @@ int cp_cli_fit_trace(const cp_case *c, const char *free_list, const char *vehicl
  * as OUTPUT, so that where a file was written does not change what is
  * recorded in it. malloc'd, NULL when out of memory. */
 char *cp_cli_command_line(int argc, char **argv, const char *const *outputs);
+
+/* --strict: what a CI gate refuses in an analysis (every warning, a second
+ * impact, a creep stop, linear curve B not found), each printed on stderr
+ * as "crashpulse: strict: SCENARIO: ..." (or as JSON errors). Returns how
+ * many. */
+size_t cp_cli_strict_issues(const cp_analysis *a, const char *case_path);
 
 /* --verbose: for each analysis, the diagnostics the outputs leave out (a
  * linear curve's solver message, the warnings) on stderr. */

@@ -18,12 +18,13 @@ static const struct {
 } commands[] = {
     {"simulate", cp_cmd_simulate, "simulate a case: Table 1 layout, JSON or CSV"},
     {"fit", cp_cmd_fit, "find k and cd for a target contact duration and restitution"},
-    {"plot", cp_cmd_plot, "draw one figure of a case to PNG, PDF or SVG"},
-    {"figures", cp_cmd_figures, "regenerate the paper's figures"},
+    {"plot", cp_cmd_plot, "draw one figure of a case to PNG, PDF, SVG, EPS or PS"},
+    {"figures", cp_cmd_figures, "the paper's figures, or every scenario's of case files"},
     {"report", cp_cmd_report, "write a PDF expert report for a case"},
     {"montecarlo", cp_cmd_montecarlo, "percentiles and sensitivity over uncertain inputs"},
     {"merge", cp_cmd_merge, "join Monte Carlo shard files into one result"},
     {"trace", cp_cmd_trace, "inspect a measured crash test: channels, filter, pulse metrics"},
+    {"check", cp_cmd_check, "compare results and figures with stored baselines (CI)"},
 };
 
 static void usage(FILE *f)
@@ -33,6 +34,8 @@ static void usage(FILE *f)
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(f, "  %-10s %s\n", commands[i].name, commands[i].summary);
     fprintf(f, "\n'crashpulse COMMAND --help' describes a command.\n"
+               "Every command takes --error-format json: each error as one JSON object\n"
+               "on a line of standard error (file, line, key, message, exit_code).\n"
                "Exit status: 0 success, 1 failure inside (solver, library), 2 bad input.\n\n"
                "Data directory (fonts/ and templates/), the first of: --data-dir DIR;\n"
                "$CRASHPULSE_DATA_DIR; ../share/crashpulse beside the executable; the\n"
@@ -112,6 +115,8 @@ static int finish(int rc)
 
 static int dispatch(int argc, char **argv)
 {
+    if (cp_cli_error_format(&argc, argv) != 0)
+        return CP_EXIT_USAGE;
     /* --data-dir DIR (or --data-dir=DIR) anywhere: taken out before the
      * command sees its arguments */
     const char *data_dir = NULL;
@@ -151,6 +156,8 @@ static int dispatch(int argc, char **argv)
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (strcmp(argv[1], commands[i].name) == 0)
             return commands[i].run(argc - 1, argv + 1);
+    if (cp_cli_json_errors())
+        return cp_cli_fail_msg(CP_EXIT_USAGE, "unknown command '%s'", argv[1]);
     fprintf(stderr, "crashpulse: unknown command '%s'\n", argv[1]);
     usage(stderr);
     return CP_EXIT_USAGE;

@@ -305,7 +305,7 @@ cp_status cp_pulse_pair_make(const cp_pulse *p1, const cp_pulse *p2, double m1, 
     out->m2 = m2;
     out->v10 = v10;
     out->v20 = v20;
-    out->t_closed = NAN;
+    out->t_closed = (double)NAN;
     /* the common record, on p1's samples */
     double t_hi = fmin(cp_pulse_time(p1, p1->n - 1), cp_pulse_time(p2, p2->n - 1));
     double wprev = v20 - v10, fprev = 0.0, tprev = 0.0;

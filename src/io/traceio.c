@@ -709,7 +709,7 @@ static cp_status mme_read(const cp_trace_source *s, size_t k, int any, cp_trace 
     if (st != CP_OK)
         return st;
     char unit[32] = "", name[CP_TRACE_TEXT_MAX] = "", ref[64] = "";
-    double dt = NAN, t0 = NAN, count = NAN;
+    double dt = (double)NAN, t0 = (double)NAN, count = (double)NAN;
     int dt_line = 0, n_line = 0, unit_line = 0, lineno = 0;
     size_t n = 0, cap = 0;
     double *a = NULL;
@@ -1135,7 +1135,7 @@ unsigned cp_measured_fill_experiment(const cp_measured *m, cp_case *c)
 {
     cp_experiment *x = &c->experiment;
     unsigned got = 0;
-    double dv1 = NAN, dv2 = NAN, dt = NAN, e = NAN;
+    double dv1 = (double)NAN, dv2 = (double)NAN, dt = (double)NAN, e = (double)NAN;
     if (m->have_pair) {
         dv1 = m->pair.dv1;
         dv2 = m->pair.dv2;

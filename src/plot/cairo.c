@@ -1,5 +1,6 @@
 /*
- * cairo.c — the Cairo backend of cp_canvas (cairo_out.h): PNG, PDF, SVG.
+ * cairo.c — the Cairo backend of cp_canvas (cairo_out.h): PNG, PDF, EPS,
+ * PostScript; SVG through crashpulse's own writer (svg.c).
  *
  * Fonts: each backend instance opens its own FreeType library and faces from
  * fonts/ (cp_data_path), wrapped with cairo_ft_font_face_create_for_ft_face.
@@ -27,13 +28,15 @@
 
 #include <cairo-ft.h>
 #include <cairo-pdf.h>
-#include <cairo-svg.h>
+#include <cairo-ps.h>
 #include <cairo.h>
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
 #include "crashpulse/fileio.h"
+#include "crashpulse/style.h"
 #include "plot/png_write.h"
+#include "plot/svg_out.h"
 
 /* The FreeType library shared by one backend and the faces it created. */
 typedef struct ft_shared {
@@ -58,10 +61,12 @@ struct cp_cairo {
     cairo_font_face_t *faces[CP_FONT_COUNT];
     cairo_font_options_t *fopts;
     int clip_depth;
-    unsigned char *svg;     /* SVG output, held until its ids are renumbered */
+    cp_cairo_opts opts;
+    unsigned char *svg;     /* PostScript output, held until its date is fixed */
     size_t svg_len, svg_cap;
     cp_canvas canvas;
     cp_error err; /* first error, status CP_OK while none */
+    cp_svgw *svgw; /* .svg: crashpulse's own writer instead of Cairo's */
 };
 
 /* Address used as the key of the FT_Face attached to a cairo face. */
@@ -373,7 +378,8 @@ static void op_font_extents(void *impl, cp_font_face face, double size, double *
 static const cp_canvas_ops cairo_ops = {
     op_set_color, op_set_line_width, op_set_dash, op_move_to,   op_line_to,
     op_close_path, op_rectangle,     op_circle,   op_stroke,    op_fill,
-    op_clip_push, op_clip_pop,       op_text,     op_text_width, op_font_extents};
+    op_clip_push, op_clip_pop,       op_text,     op_text_width, op_font_extents,
+    NULL,         NULL};
 
 /* --- output ---------------------------------------------------------------------- */
 
@@ -384,7 +390,7 @@ static cairo_status_t write_cb(void *closure, const unsigned char *data, unsigne
         return CAIRO_STATUS_SUCCESS;
     if (c->write_error)
         return CAIRO_STATUS_WRITE_ERROR;
-    if (c->fmt == CP_CAIRO_SVG) {
+    if (c->fmt == CP_CAIRO_EPS || c->fmt == CP_CAIRO_PS) {
         if (c->svg_len + len > c->svg_cap) {
             size_t cap = c->svg_cap ? c->svg_cap : 65536;
             while (cap < c->svg_len + len)
@@ -410,45 +416,34 @@ static cairo_status_t write_cb(void *closure, const unsigned char *data, unsigne
     return CAIRO_STATUS_SUCCESS;
 }
 
-/* Cairo names SVG groups "surfaceN" after a process-wide surface counter,
- * so the same figure would get other ids in another run. Renumber every
- * "surfaceN" (ids and references alike) in order of first appearance and
- * write the result. */
-static int write_svg_stable(cp_cairo *c)
+static void pdf_date(char *buf, size_t n);
+
+/* Cairo's PostScript header dates the file by the clock. Write the buffered
+ * output with that one line replaced by the date of SOURCE_DATE_EPOCH (or
+ * the fixed date of PDFs), so the bytes depend on the figure only. */
+static int write_ps_stable(cp_cairo *c)
 {
-    enum { MAX_IDS = 256 };
-    unsigned long seen[MAX_IDS];
-    size_t n_seen = 0;
-    const char *key = "surface";
+    const char *key = "%%CreationDate:";
     size_t klen = strlen(key);
     const unsigned char *p = c->svg, *end = c->svg + c->svg_len;
-    while (p < end) {
-        const unsigned char *hit = NULL;
-        for (const unsigned char *q = p; q + klen < end; q++)
-            if (*q == 's' && memcmp(q, key, klen) == 0 && q > c->svg &&
-                (q[-1] == '"' || q[-1] == '#') && q[klen] >= '0' && q[klen] <= '9') {
-                hit = q;
-                break;
-            }
-        if (!hit) {
-            if (fwrite(p, 1, (size_t)(end - p), c->fp) != (size_t)(end - p))
-                return -1;
+    const unsigned char *hit = NULL;
+    /* the header comments come first: look only at the start */
+    for (const unsigned char *q = p; q + klen < end && q < p + 4096; q++)
+        if ((q == p || q[-1] == '\n') && memcmp(q, key, klen) == 0) {
+            hit = q;
             break;
         }
-        const unsigned char *d = hit + klen;
-        unsigned long id = 0;
-        while (d < end && *d >= '0' && *d <= '9')
-            id = id * 10 + (unsigned long)(*d++ - '0');
-        size_t k = 0;
-        while (k < n_seen && seen[k] != id)
-            k++;
-        if (k == n_seen && n_seen < MAX_IDS)
-            seen[n_seen++] = id;
-        size_t before = (size_t)(hit - p) + klen;
-        if (fwrite(p, 1, before, c->fp) != before || fprintf(c->fp, "%zu", k + 1) < 0)
-            return -1;
-        p = d;
-    }
+    if (!hit)
+        return fwrite(p, 1, (size_t)(end - p), c->fp) == (size_t)(end - p) ? 0 : -1;
+    const unsigned char *eol = hit;
+    while (eol < end && *eol != '\n')
+        eol++;
+    char date[32];
+    pdf_date(date, sizeof date);
+    if (fwrite(p, 1, (size_t)(hit - p), c->fp) != (size_t)(hit - p) ||
+        fprintf(c->fp, "%s %s", key, date) < 0 ||
+        fwrite(eol, 1, (size_t)(end - eol), c->fp) != (size_t)(end - eol))
+        return -1;
     return ferror(c->fp) ? -1 : 0;
 }
 
@@ -460,9 +455,10 @@ static int write_png_fast(cp_cairo *c)
     const unsigned char *data = cairo_image_surface_get_data(c->surf);
     if (!data)
         return -1;
-    int e = cp_png_write_rgb24(c->fp, data, cairo_image_surface_get_width(c->surf),
-                               cairo_image_surface_get_height(c->surf),
-                               cairo_image_surface_get_stride(c->surf));
+    cp_png_info info = {c->opts.dpi, c->opts.transparent};
+    int e = cp_png_write(c->fp, data, cairo_image_surface_get_width(c->surf),
+                         cairo_image_surface_get_height(c->surf),
+                         cairo_image_surface_get_stride(c->surf), &info);
     if (e == 0)
         return 0;
     c->write_error = 1;
@@ -472,7 +468,20 @@ static int write_png_fast(cp_cairo *c)
 
 static const char *fmt_name(cp_cairo_format f)
 {
-    return f == CP_CAIRO_PNG ? "PNG" : f == CP_CAIRO_PDF ? "PDF" : "SVG";
+    static const char *const names[] = {"PNG", "PDF", "SVG", "EPS", "PostScript"};
+    return (unsigned)f < 5 ? names[f] : "?";
+}
+
+const char *cp_cairo_format_ext(cp_cairo_format f)
+{
+    static const char *const ext[] = {"png", "pdf", "svg", "eps", "ps"};
+    return (unsigned)f < 5 ? ext[f] : "";
+}
+
+void cp_cairo_opts_default(cp_cairo_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->dpi = 200.0;
 }
 
 cp_status cp_cairo_format_from_path(const char *path, cp_cairo_format *fmt, cp_error *err)
@@ -497,13 +506,22 @@ cp_status cp_cairo_format_from_path(const char *path, cp_cairo_format *fmt, cp_e
                 *fmt = CP_CAIRO_SVG;
                 return CP_OK;
             }
+            if (strcmp(ext, "eps") == 0) {
+                *fmt = CP_CAIRO_EPS;
+                return CP_OK;
+            }
+            if (strcmp(ext, "ps") == 0) {
+                *fmt = CP_CAIRO_PS;
+                return CP_OK;
+            }
         }
         return cp_error_set(err, CP_ERR_INPUT,
-                            "%s: unknown output format '%s'; expected .png, .pdf or .svg",
+                            "%s: unknown output format '%s'; expected .png, .pdf, .svg, .eps "
+                            "or .ps",
                             path, dot);
     }
     return cp_error_set(err, CP_ERR_INPUT,
-                        "%s: no file extension; expected .png, .pdf or .svg",
+                        "%s: no file extension; expected .png, .pdf, .svg, .eps or .ps",
                         path ? path : "(null)");
 }
 
@@ -565,6 +583,7 @@ void cp_cairo_free(cp_cairo *c)
     if (!c)
         return;
     c->discard = 1;
+    cp_svgw_free(c->svgw);
     if (c->cr)
         cairo_destroy(c->cr);
     if (c->surf)
@@ -582,7 +601,21 @@ void cp_cairo_free(cp_cairo *c)
 cp_status cp_cairo_open(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double w_pt,
                         double h_pt, double dpi, cp_error *err)
 {
+    cp_cairo_opts o;
+    cp_cairo_opts_default(&o);
+    o.dpi = dpi;
+    return cp_cairo_open_opts(out, fmt, fp, w_pt, h_pt, &o, err);
+}
+
+cp_status cp_cairo_open_opts(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double w_pt,
+                             double h_pt, const cp_cairo_opts *opts, cp_error *err)
+{
     *out = NULL;
+    cp_cairo_opts defo;
+    cp_cairo_opts_default(&defo);
+    if (!opts)
+        opts = &defo;
+    double dpi = opts->dpi;
     if (!fp)
         return cp_error_set(err, CP_ERR_INPUT, "cairo backend: no output stream");
     cp_status st = cp_cairo_check_size(fmt, w_pt, h_pt, dpi, err);
@@ -593,6 +626,19 @@ cp_status cp_cairo_open(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double w_
         return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a %s page", fmt_name(fmt));
     c->fmt = fmt;
     c->fp = fp;
+    c->opts = *opts;
+    if (fmt == CP_CAIRO_SVG) {
+        /* groups per series and optional <text>: svg.c, not Cairo */
+        cp_status sst = cp_svgw_open(&c->svgw, w_pt, h_pt, opts->svg_text, err);
+        if (sst != CP_OK) {
+            free(c);
+            return sst;
+        }
+        *out = c;
+        return CP_OK;
+    }
+    if (fmt != CP_CAIRO_PNG)
+        c->opts.dpi = 0.0;
     c->ft = calloc(1, sizeof *c->ft);
     if (!c->ft) {
         free(c);
@@ -611,15 +657,21 @@ cp_status cp_cairo_open(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double w_
     case CP_CAIRO_PNG: {
         double wpx, hpx;
         png_pixels(w_pt, h_pt, dpi, &wpx, &hpx);
-        c->surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, (int)wpx, (int)hpx);
+        c->surf = cairo_image_surface_create(
+            opts->transparent ? CAIRO_FORMAT_ARGB32 : CAIRO_FORMAT_RGB24, (int)wpx, (int)hpx);
         scale = dpi / 72.0;
         break;
     }
+    case CP_CAIRO_EPS:
+    case CP_CAIRO_PS:
+        c->surf = cairo_ps_surface_create_for_stream(write_cb, c, w_pt, h_pt);
+        if (fmt == CP_CAIRO_EPS)
+            cairo_ps_surface_set_eps(c->surf, 1);
+        break;
     case CP_CAIRO_PDF:
         c->surf = cairo_pdf_surface_create_for_stream(write_cb, c, w_pt, h_pt);
         break;
-    case CP_CAIRO_SVG:
-        c->surf = cairo_svg_surface_create_for_stream(write_cb, c, w_pt, h_pt);
+    case CP_CAIRO_SVG: /* svg.c, above */
         break;
     }
     cairo_status_t s = cairo_surface_status(c->surf);
@@ -635,8 +687,6 @@ cp_status cp_cairo_open(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double w_
         cairo_pdf_surface_set_metadata(c->surf, CAIRO_PDF_METADATA_CREATE_DATE, date);
         cairo_pdf_surface_set_metadata(c->surf, CAIRO_PDF_METADATA_MOD_DATE, date);
         cairo_pdf_surface_set_metadata(c->surf, CAIRO_PDF_METADATA_CREATOR, "crashpulse");
-    } else if (fmt == CP_CAIRO_SVG) {
-        cairo_svg_surface_set_document_unit(c->surf, CAIRO_SVG_UNIT_PT);
     }
     c->cr = cairo_create(c->surf);
     c->fopts = cairo_font_options_create();
@@ -653,9 +703,12 @@ cp_status cp_cairo_open(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double w_
     cairo_scale(c->cr, scale, scale);
     cairo_set_line_join(c->cr, CAIRO_LINE_JOIN_ROUND);
     cairo_set_line_cap(c->cr, CAIRO_LINE_CAP_BUTT);
-    /* White page, as the figure's background. */
-    cairo_set_source_rgb(c->cr, 1, 1, 1);
-    cairo_paint(c->cr);
+    /* White page, as the figure's background (an EPS's bounding box is
+     * then the page; without a background it is what is drawn). */
+    if (!opts->transparent) {
+        cairo_set_source_rgb(c->cr, 1, 1, 1);
+        cairo_paint(c->cr);
+    }
     cairo_set_source_rgb(c->cr, 0, 0, 0);
     c->canvas.ops = &cairo_ops;
     c->canvas.impl = c;
@@ -665,12 +718,19 @@ cp_status cp_cairo_open(cp_cairo **out, cp_cairo_format fmt, FILE *fp, double w_
     return CP_OK;
 }
 
-cp_canvas *cp_cairo_canvas(cp_cairo *c) { return &c->canvas; }
+cp_canvas *cp_cairo_canvas(cp_cairo *c) { return c->svgw ? cp_svgw_canvas(c->svgw) : &c->canvas; }
 
 cp_status cp_cairo_finish(cp_cairo *c, cp_error *err)
 {
     if (!c)
         return cp_error_set(err, CP_ERR_INTERNAL, "cairo backend: finish without a page");
+    if (c->svgw) {
+        cp_svgw *s = c->svgw;
+        c->svgw = NULL;
+        cp_status sst = cp_svgw_finish(s, c->fp, err);
+        free(c);
+        return sst;
+    }
     check(c);
     if (c->err.status == CP_OK) {
         if (c->fmt == CP_CAIRO_PNG) {
@@ -683,8 +743,8 @@ cp_status cp_cairo_finish(cp_cairo *c, cp_error *err)
             c->cr = NULL;
             cairo_surface_finish(c->surf);
             cairo_status_t s = cairo_surface_status(c->surf);
-            if (s == CAIRO_STATUS_SUCCESS && !c->write_error && c->fmt == CP_CAIRO_SVG &&
-                write_svg_stable(c) != 0) {
+            if (s == CAIRO_STATUS_SUCCESS && !c->write_error &&
+                (c->fmt == CP_CAIRO_EPS || c->fmt == CP_CAIRO_PS) && write_ps_stable(c) != 0) {
                 c->write_error = 1;
                 c->write_errno = errno;
             }
@@ -704,7 +764,7 @@ cp_status cp_cairo_finish(cp_cairo *c, cp_error *err)
 /* Check, then begin the output file of path: alone (set NULL) or as one
  * more file of set. */
 static cp_status begin_output(const cp_figure *fig, const char *path, double w_pt, double h_pt,
-                              double dpi, cp_atomic_set *set, cp_atomic *alone,
+                              const cp_cairo_opts *o, cp_atomic_set *set, cp_atomic *alone,
                               cp_atomic **a, cp_cairo_format *fmt, cp_error *err)
 {
     cp_status st = cp_cairo_format_from_path(path, fmt, err);
@@ -712,7 +772,7 @@ static cp_status begin_output(const cp_figure *fig, const char *path, double w_p
         return st;
     if (!fig)
         return cp_error_set(err, CP_ERR_INPUT, "%s: no figure to write", path);
-    st = cp_cairo_check_size(*fmt, w_pt, h_pt, dpi, err);
+    st = cp_cairo_check_size(*fmt, w_pt, h_pt, o->dpi, err);
     if (st != CP_OK)
         return cp_error_prefix(err, "%s: ", path);
     if (set)
@@ -723,11 +783,14 @@ static cp_status begin_output(const cp_figure *fig, const char *path, double w_p
 
 /* Render fig into the open output a (of format fmt, for path). */
 static cp_status render_into(const cp_figure *fig, cp_cairo_format fmt, cp_atomic *a,
-                             const char *path, double w_pt, double h_pt, double dpi,
-                             cp_error *err)
+                             const char *path, double w_pt, double h_pt,
+                             const cp_cairo_opts *opts, cp_error *err)
 {
     cp_cairo *c;
-    cp_status st = cp_cairo_open(&c, fmt, a->fp, w_pt, h_pt, dpi, err);
+    cp_cairo_opts o = *opts;
+    if (cp_figure_style(fig)->transparent)
+        o.transparent = 1;
+    cp_status st = cp_cairo_open_opts(&c, fmt, a->fp, w_pt, h_pt, &o, err);
     if (st != CP_OK)
         return cp_error_prefix(err, "%s: ", path);
     st = cp_figure_render(fig, cp_cairo_canvas(c), 0.0, 0.0, w_pt, h_pt, err);
@@ -741,15 +804,19 @@ static cp_status render_into(const cp_figure *fig, cp_cairo_format fmt, cp_atomi
     return CP_OK;
 }
 
-cp_status cp_cairo_write(const cp_figure *fig, const char *path, double w_pt, double h_pt,
-                         double dpi, cp_error *err)
+cp_status cp_cairo_write_opts(const cp_figure *fig, const char *path, double w_pt,
+                              double h_pt, const cp_cairo_opts *o, cp_error *err)
 {
+    cp_cairo_opts defo;
+    cp_cairo_opts_default(&defo);
+    if (!o)
+        o = &defo;
     cp_atomic alone, *a;
     cp_cairo_format fmt;
-    cp_status st = begin_output(fig, path, w_pt, h_pt, dpi, NULL, &alone, &a, &fmt, err);
+    cp_status st = begin_output(fig, path, w_pt, h_pt, o, NULL, &alone, &a, &fmt, err);
     if (st != CP_OK)
         return st;
-    st = render_into(fig, fmt, a, path, w_pt, h_pt, dpi, err);
+    st = render_into(fig, fmt, a, path, w_pt, h_pt, o, err);
     if (st != CP_OK) {
         cp_atomic_abort(a);
         return st;
@@ -757,17 +824,40 @@ cp_status cp_cairo_write(const cp_figure *fig, const char *path, double w_pt, do
     return cp_atomic_commit(a, err);
 }
 
-cp_status cp_cairo_write_staged(const cp_figure *fig, const char *path, double w_pt,
-                                double h_pt, double dpi, cp_atomic_set *set, cp_error *err)
+cp_status cp_cairo_write(const cp_figure *fig, const char *path, double w_pt, double h_pt,
+                         double dpi, cp_error *err)
 {
+    cp_cairo_opts o;
+    cp_cairo_opts_default(&o);
+    o.dpi = dpi;
+    return cp_cairo_write_opts(fig, path, w_pt, h_pt, &o, err);
+}
+
+cp_status cp_cairo_write_staged_opts(const cp_figure *fig, const char *path, double w_pt,
+                                     double h_pt, const cp_cairo_opts *o, cp_atomic_set *set,
+                                     cp_error *err)
+{
+    cp_cairo_opts defo;
+    cp_cairo_opts_default(&defo);
+    if (!o)
+        o = &defo;
     cp_atomic *a;
     cp_cairo_format fmt;
-    cp_status st = begin_output(fig, path, w_pt, h_pt, dpi, set, NULL, &a, &fmt, err);
+    cp_status st = begin_output(fig, path, w_pt, h_pt, o, set, NULL, &a, &fmt, err);
     if (st != CP_OK)
         return st;
     /* on failure the file stays in the set, aborted with it by the caller */
-    st = render_into(fig, fmt, a, path, w_pt, h_pt, dpi, err);
+    st = render_into(fig, fmt, a, path, w_pt, h_pt, o, err);
     /* complete and closed now: a set of hundreds of figures holds no
      * descriptor per file until it is committed */
     return st == CP_OK ? cp_atomic_finish(a, err) : st;
+}
+
+cp_status cp_cairo_write_staged(const cp_figure *fig, const char *path, double w_pt,
+                                double h_pt, double dpi, cp_atomic_set *set, cp_error *err)
+{
+    cp_cairo_opts o;
+    cp_cairo_opts_default(&o);
+    o.dpi = dpi;
+    return cp_cairo_write_staged_opts(fig, path, w_pt, h_pt, &o, set, err);
 }

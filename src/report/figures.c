@@ -11,6 +11,7 @@
 
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -27,18 +28,17 @@
 #define MPH_MS 0.44704
 #define MM_PER_IN 25.4
 
-static const cp_line_style by_analysis[4] = {CP_LINE_SOLID, CP_LINE_DASHED, CP_LINE_DOTTED,
-                                             CP_LINE_DASHDOT};
-
 static const char *const kind_names[CP_FIGURE_KIND_COUNT] = {
     "force", "accel", "velocity", "crush", "hysteresis", "summary", "overlay", "spectrum"};
 
 void cp_figure_opts_default(cp_figure_opts *o)
 {
+    memset(o, 0, sizeof *o);
     o->us_units = 0;
     o->overlay_linear = 0;
     o->caption = NULL;
     o->caption_prefix = NULL;
+    o->style = NULL;
 }
 
 const char *cp_figure_kind_name(cp_figure_kind kind)
@@ -67,10 +67,25 @@ void cp_figure_default_size(cp_figure_kind kind, double *w_pt, double *h_pt)
 
 /* --- helpers ------------------------------------------------------------------- */
 
-static cp_series_style style(size_t color, size_t analysis)
+/* The style of the figure: the caller's, or the built-in default. */
+static const cp_style *style_of(const cp_figure_opts *o, cp_style *def)
 {
-    cp_series_style s = cp_series_style_default(color);
-    s.line = by_analysis[analysis % 4];
+    if (o->style)
+        return o->style;
+    cp_style_builtin("default", def, NULL);
+    return def;
+}
+
+/* The look of cycle entry i for a series of npts points, its markers
+ * (if any) spread along it, staggered from one series to the next. */
+static cp_series_style look(const cp_figure_opts *o, size_t i, size_t npts)
+{
+    cp_style def;
+    const cp_style *st = style_of(o, &def);
+    cp_series_style s = cp_style_series(st, i);
+    size_t per = st->markers_per_line > 0 ? (size_t)st->markers_per_line : 10;
+    s.marker_every = npts > per ? npts / per : 1;
+    s.marker_start = s.marker_every * (i % 4) / 4;
     return s;
 }
 
@@ -119,6 +134,39 @@ size_t cp_figure_thin(const double *x, const double *y, size_t n, size_t *keep)
                 keep[m++] = pick[i];
     }
     return m;
+}
+
+/* Looks of the two vehicles' curves of run i of n (npts points). Up to two
+ * runs: colour and marker by vehicle, dash by run, as the paper's Fig 14.
+ * More runs: colour, dash and marker by run, the striking car's curve
+ * thinner (legend: one entry per run and one per vehicle). */
+static void vehicle_looks(const cp_figure_opts *o, size_t i, size_t n, size_t npts,
+                          cp_series_style *s1, cp_series_style *s2)
+{
+    if (n <= 2) {
+        cp_series_style r = look(o, i, npts);
+        *s1 = look(o, 0, npts);
+        *s2 = look(o, 1, npts);
+        s1->line = s2->line = r.line;
+        return;
+    }
+    *s1 = look(o, i, npts);
+    *s2 = *s1;
+    s2->width *= 0.55;
+}
+
+/* Legend entries without data that say which line is which car. */
+static cp_status vehicle_key(cp_panel *p, const cp_figure_opts *o, cp_error *err)
+{
+    cp_series_style k = look(o, 0, 0);
+    k.color = (cp_color){0, 0, 0, 1};
+    k.line = CP_LINE_SOLID;
+    k.marker = CP_MARKER_NONE;
+    cp_status st = cp_panel_add_series(p, NULL, NULL, 0, "struck car (1)", &k, err);
+    k.width *= 0.55;
+    if (st == CP_OK)
+        st = cp_panel_add_series(p, NULL, NULL, 0, "striking car (2), thin", &k, err);
+    return st;
 }
 
 /* Add points (x[i] * xs, y[i] * ys) for i < n, thinned (cp_figure_thin). */
@@ -255,8 +303,10 @@ static cp_status event_lines(cp_panel *p, const cp_analysis *const *a, size_t n,
                 return err ? err->status : CP_ERR_NOMEM;
         }
         if (r->dt > 0.0) {
+            /* more than two runs: the lines without their labels (which
+             * would not say whose Δt they are) */
             snprintf(lab, sizeof lab, "Δt = %s s", num(r->dt, 3, b, sizeof b));
-            if (cp_panel_add_vline(p, r->dt, lab, err) != CP_OK)
+            if (cp_panel_add_vline(p, r->dt, n > 2 ? NULL : lab, err) != CP_OK)
                 return err ? err->status : CP_ERR_NOMEM;
         }
     }
@@ -351,6 +401,7 @@ static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
                              const cp_figure_opts *o, int events, cp_error *err)
 {
     TRY(cp_panel_set_labels(p, "Time t (s)", "Contact force F (kN)"));
+    TRY(cp_panel_set_short_labels(p, "t (s)", "F (kN)", "lbf"));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, 1000.0 / LBF_N, "F (lbf)", err));
     for (size_t i = 0; i < n; i++) {
@@ -372,21 +423,27 @@ static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
     }
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
-        cp_series_style st = style(i, i);
+        cp_series_style st = look(o, i, h->n);
         TRY(add_scaled(p, h->t, 1.0, h->force, 1e-3, h->n,
                        n == 1 ? "nonlinear (Eq 6, 7)" : name_of(a[i]), &st, err));
+        TRY(cp_panel_set_series_id(p, name_of(a[i]), err));
     }
     if (o->overlay_linear) {
         const cp_analysis *a0 = a[0];
         const cp_history *ha = &a0->lin_a.run.hist;
-        cp_series_style st = style(n, 1);
+        cp_style def;
+        const cp_style *sty = style_of(o, &def);
+        size_t nd = sty->n_dashes ? sty->n_dashes : 1;
+        cp_series_style st = look(o, n, ha->n);
+        st.line = sty->n_dashes ? sty->dashes[1 % nd] : CP_LINE_DASHED;
         /* an implausible law (analysis.h) would set the force scale alone
          * and hide the pulse: left out, and the caption says why */
         if (a0->have_lin_a && !a0->lin_a_implausible && ha->n > 1)
             TRY(add_scaled(p, ha->t, 1.0, ha->force, 1e-3, ha->n, "linear A (Eq 2, 3)", &st,
                            err));
         const cp_history *hb = &a0->lin_b.run.hist;
-        st = style(n + 1, 3);
+        st = look(o, n + 1, hb->n);
+        st.line = sty->n_dashes ? sty->dashes[3 % nd] : CP_LINE_DASHDOT;
         if (a0->have_lin_b && !a0->lin_b_implausible && hb->n > 1)
             TRY(add_scaled(p, hb->t, 1.0, hb->force, 1e-3, hb->n, "linear B (simulated Δt)",
                            &st, err));
@@ -396,16 +453,38 @@ static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
     return CP_OK;
 }
 
+/* The struck and striking car's curves y1, y2 (times ys) of run a of n,
+ * labelled for the legend (with more than two runs: the run's name on the
+ * struck car's curve only, the cars told apart by vehicle_key). */
+static cp_status vehicle_curves(cp_panel *p, const cp_analysis *a, size_t n, const double *y1,
+                                const double *y2, double ys, const cp_series_style *s1,
+                                const cp_series_style *s2, cp_error *err)
+{
+    const cp_history *h = &a->nonlinear.hist;
+    char lab[CP_NAME_MAX + 32], id[CP_NAME_MAX + 16];
+    if (n > 2)
+        snprintf(lab, sizeof lab, "%s", name_of(a));
+    else
+        snprintf(lab, sizeof lab, n == 1 ? "struck car (1)" : "struck car, %s", name_of(a));
+    TRY(add_scaled(p, h->t, 1.0, y1, ys, h->n, lab, s1, err));
+    snprintf(id, sizeof id, "%s-struck", name_of(a));
+    TRY(cp_panel_set_series_id(p, id, err));
+    snprintf(lab, sizeof lab, n == 1 ? "striking car (2)" : "striking car, %s", name_of(a));
+    TRY(add_scaled(p, h->t, 1.0, y2, ys, h->n, n > 2 ? NULL : lab, s2, err));
+    snprintf(id, sizeof id, "%s-striking", name_of(a));
+    return cp_panel_set_series_id(p, id, err);
+}
+
 static cp_status accel_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
                              const cp_figure_opts *o, int events, cp_error *err)
 {
     double g = a[0]->input.g;
     TRY(cp_panel_set_labels(p, "Time t (s)", "Acceleration (g)"));
+    TRY(cp_panel_set_short_labels(p, "t (s)", "a (g)", o->us_units ? "ft/s²" : "m/s²"));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, g / FT_M, "Acceleration (ft/s²)", err));
     else
         TRY(cp_panel_set_y2(p, g, "Acceleration (m/s²)", err));
-    char lab[CP_NAME_MAX + 32], b[32];
     for (size_t i = 0; i < n; i++) {
         const cp_measured *m = a[i]->measured;
         if (!m)
@@ -415,23 +494,22 @@ static cp_status accel_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
             if (!(v == 0 ? m->have1 : m->have2))
                 continue;
             const cp_pulse *q = v == 0 ? &m->p1 : &m->p2;
-            test_label(lab, sizeof lab, q,
+            char tlab[96];
+            test_label(tlab, sizeof tlab, q,
                        m->have1 && m->have2 ? (v == 0 ? "struck car" : "striking car") : NULL);
             cp_series_style st = test_style((size_t)v);
-            TRY(add_measured(p, q, NULL, 1.0 / gi, 0.0, xmax, lab, &st, err));
+            TRY(add_measured(p, q, NULL, 1.0 / gi, 0.0, xmax, tlab, &st, err));
         }
     }
     for (size_t i = 0; i < n; i++) {
         const cp_run *r = &a[i]->nonlinear;
         const cp_history *h = &r->hist;
         double gi = a[i]->input.g;
-        cp_series_style s1 = style(0, i), s2 = style(1, i);
-        snprintf(lab, sizeof lab, n == 1 ? "struck car (1)" : "struck car, %s", name_of(a[i]));
-        TRY(add_scaled(p, h->t, 1.0, h->a1, 1.0 / gi, h->n, lab, &s1, err));
-        snprintf(lab, sizeof lab, n == 1 ? "striking car (2)" : "striking car, %s",
-                 name_of(a[i]));
-        TRY(add_scaled(p, h->t, 1.0, h->a2, 1.0 / gi, h->n, lab, &s2, err));
+        cp_series_style s1, s2;
+        vehicle_looks(o, i, n, h->n, &s1, &s2);
+        TRY(vehicle_curves(p, a[i], n, h->a1, h->a2, 1.0 / gi, &s1, &s2, err));
         int label_peaks = n <= 2;
+        char lab[64], b[32];
         snprintf(lab, sizeof lab, "%s g", num(r->peak_accel1 / gi, 2, b, sizeof b));
         TRY(cp_panel_add_point(p, r->t_peak_accel1, r->peak_accel1 / gi, s1.color,
                                label_peaks ? lab : NULL, err));
@@ -439,6 +517,8 @@ static cp_status accel_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
         TRY(cp_panel_add_point(p, r->t_peak_accel2, r->peak_accel2 / gi, s2.color,
                                label_peaks ? lab : NULL, err));
     }
+    if (n > 2)
+        TRY(vehicle_key(p, o, err));
     if (events)
         TRY(event_lines(p, a, n, 0, err));
     return CP_OK;
@@ -448,9 +528,9 @@ static cp_status velocity_panel(cp_panel *p, const cp_analysis *const *a, size_t
                                 const cp_figure_opts *o, int events, cp_error *err)
 {
     TRY(cp_panel_set_labels(p, "Time t (s)", "Velocity (m/s)"));
+    TRY(cp_panel_set_short_labels(p, "t (s)", "v (m/s)", "mph"));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, 1.0 / MPH_MS, "Velocity (mph)", err));
-    char lab[CP_NAME_MAX + 32];
     for (size_t i = 0; i < n; i++) {
         const cp_measured *m = a[i]->measured;
         if (!m)
@@ -461,21 +541,21 @@ static cp_status velocity_panel(cp_panel *p, const cp_analysis *const *a, size_t
                 continue;
             const cp_pulse *q = v == 0 ? &m->p1 : &m->p2;
             double v0 = v == 0 ? a[i]->input.struck.speed : a[i]->input.striking.speed;
-            test_label(lab, sizeof lab, q,
+            char tlab[96];
+            test_label(tlab, sizeof tlab, q,
                        m->have1 && m->have2 ? (v == 0 ? "struck car" : "striking car") : NULL);
             cp_series_style st = test_style((size_t)v);
-            TRY(add_measured(p, q, q->v, 1.0, v0, xmax, lab, &st, err));
+            TRY(add_measured(p, q, q->v, 1.0, v0, xmax, tlab, &st, err));
         }
     }
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
-        cp_series_style s1 = style(0, i), s2 = style(1, i);
-        snprintf(lab, sizeof lab, n == 1 ? "struck car (1)" : "struck car, %s", name_of(a[i]));
-        TRY(add_scaled(p, h->t, 1.0, h->v1, 1.0, h->n, lab, &s1, err));
-        snprintf(lab, sizeof lab, n == 1 ? "striking car (2)" : "striking car, %s",
-                 name_of(a[i]));
-        TRY(add_scaled(p, h->t, 1.0, h->v2, 1.0, h->n, lab, &s2, err));
+        cp_series_style s1, s2;
+        vehicle_looks(o, i, n, h->n, &s1, &s2);
+        TRY(vehicle_curves(p, a[i], n, h->v1, h->v2, 1.0, &s1, &s2, err));
     }
+    if (n > 2)
+        TRY(vehicle_key(p, o, err));
     if (events)
         TRY(event_lines(p, a, n, 0, err));
     return CP_OK;
@@ -485,13 +565,15 @@ static cp_status crush_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
                              const cp_figure_opts *o, cp_error *err)
 {
     TRY(cp_panel_set_labels(p, "Time t (s)", "Crush δ = x₂ − x₁ (mm)"));
+    TRY(cp_panel_set_short_labels(p, "t (s)", "δ (mm)", "in"));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, 1.0 / MM_PER_IN, "δ (in)", err));
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
-        cp_series_style st = style(i, i);
+        cp_series_style st = look(o, i, h->n);
         TRY(add_scaled(p, h->t, 1.0, h->delta, 1e3, h->n, n == 1 ? NULL : name_of(a[i]), &st,
                        err));
+        TRY(cp_panel_set_series_id(p, name_of(a[i]), err));
     }
     return event_lines(p, a, n, 1, err);
 }
@@ -500,6 +582,7 @@ static cp_status hysteresis_panel(cp_panel *p, const cp_analysis *const *a, size
                                   const cp_figure_opts *o, cp_error *err)
 {
     TRY(cp_panel_set_labels(p, "Crush δ (mm)", "Contact force F (kN)"));
+    TRY(cp_panel_set_short_labels(p, "δ (mm)", "F (kN)", "lbf"));
     TRY(cp_panel_set_margins(p, 0.05, 0.05, err));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, 1000.0 / LBF_N, "F (lbf)", err));
@@ -510,9 +593,10 @@ static cp_status hysteresis_panel(cp_panel *p, const cp_analysis *const *a, size
         /* The loop of the contact only: samples up to and including t = dt. */
         while (m < h->n && h->t[m] <= r->dt * (1.0 + 1e-12))
             m++;
-        cp_series_style st = style(i, i);
+        cp_series_style st = look(o, i, m);
         TRY(add_scaled(p, h->delta, 1e3, h->force, 1e-3, m, n == 1 ? NULL : name_of(a[i]),
                        &st, err));
+        TRY(cp_panel_set_series_id(p, name_of(a[i]), err));
     }
     return CP_OK;
 }
@@ -522,15 +606,17 @@ static cp_status overlay_panel(cp_panel *p, const cp_analysis *const *a, size_t 
 {
     double g = a[0]->input.g;
     TRY(cp_panel_set_labels(p, "Time t (s)", "Struck car acceleration (g)"));
+    TRY(cp_panel_set_short_labels(p, "t (s)", "a₁ (g)", o->us_units ? "ft/s²" : "m/s²"));
     if (o->us_units)
         TRY(cp_panel_set_y2(p, g / FT_M, "Acceleration (ft/s²)", err));
     else
         TRY(cp_panel_set_y2(p, g, "Acceleration (m/s²)", err));
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
-        cp_series_style st = style(i, 0);
-        TRY(add_scaled(p, h->t, 1.0, h->a1, 1.0 / a[i]->input.g, h->n, title_of(a[i]), &st,
+        cp_series_style st = look(o, i, h->n);
+        TRY(add_scaled(p, h->t, 1.0, h->a1, 1.0 / a[i]->input.g, h->n, name_of(a[i]), &st,
                        err));
+        TRY(cp_panel_set_series_id(p, name_of(a[i]), err));
     }
     return CP_OK;
 }
@@ -579,6 +665,7 @@ static double *model_even(const cp_history *h, int v, double T, size_t *n)
 }
 
 static cp_status spectrum_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
+                                const cp_figure_opts *o,
                                 cp_error *err)
 {
     double g = a[0]->input.g;
@@ -611,7 +698,9 @@ static cp_status spectrum_panel(cp_panel *p, const cp_analysis *const *a, size_t
                 return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a spectrum");
             snprintf(lab, sizeof lab, n == 1 ? "%s, model" : "%s, %s",
                      v == 1 ? "struck car" : "striking car", name_of(a[i]));
-            cp_series_style st = style((size_t)(v - 1), i);
+            cp_series_style l1, l2;
+            vehicle_looks(o, i, n, m, &l1, &l2);
+            cp_series_style st = v == 1 ? l1 : l2;
             cp_status s2 = spectrum_series(p, x, m, T, g, lab, &st, err);
             free(x);
             TRY(s2);
@@ -660,9 +749,106 @@ static cp_status build(cp_figure *fig, cp_figure_kind kind, const cp_analysis *c
         TRY(overlay_panel(p, a, n, o, err));
         TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
         break;
-    case CP_FIGURE_SPECTRUM: TRY(spectrum_panel(p, a, n, err)); break;
+    case CP_FIGURE_SPECTRUM: TRY(spectrum_panel(p, a, n, o, err)); break;
     }
     return CP_OK;
+}
+
+/* Panel of fig showing quantity dim, with the factor from SI to its unit. */
+static cp_panel *panel_for(cp_figure *fig, cp_figure_kind kind, cp_dim dim, double g,
+                           double *scale)
+{
+    /* panels in build order: summary = force, accel, velocity */
+    size_t idx = SIZE_MAX;
+    switch (kind) {
+    case CP_FIGURE_FORCE: idx = dim == CP_DIM_FORCE ? 0 : SIZE_MAX; break;
+    case CP_FIGURE_ACCEL:
+    case CP_FIGURE_STRUCK_ACCEL_OVERLAY: idx = dim == CP_DIM_ACCEL ? 0 : SIZE_MAX; break;
+    case CP_FIGURE_VELOCITY: idx = dim == CP_DIM_SPEED ? 0 : SIZE_MAX; break;
+    case CP_FIGURE_CRUSH: idx = dim == CP_DIM_LENGTH ? 0 : SIZE_MAX; break;
+    case CP_FIGURE_SUMMARY:
+        idx = dim == CP_DIM_FORCE ? 0 : dim == CP_DIM_ACCEL ? 1 : dim == CP_DIM_SPEED ? 2
+                                                                               : SIZE_MAX;
+        break;
+    default: break;
+    }
+    *scale = dim == CP_DIM_FORCE ? 1e-3 : dim == CP_DIM_ACCEL ? 1.0 / g
+             : dim == CP_DIM_LENGTH ? 1e3 : 1.0;
+    if (idx == SIZE_MAX || idx >= cp_figure_panel_count(fig))
+        return NULL;
+    return cp_figure_panel(fig, idx);
+}
+
+static cp_status add_data(cp_figure *fig, cp_figure_kind kind, const cp_analysis *const *a,
+                          size_t n, const cp_figure_opts *o, cp_error *err)
+{
+    for (size_t k = 0; k < o->n_data; k++) {
+        const cp_figure_data *d = &o->data[k];
+        double scale;
+        cp_panel *p = panel_for(fig, kind, d->dim, a[0]->input.g, &scale);
+        if (!p)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "data '%s' is %s; the %s figure shows none (force: force; "
+                                "accel, overlay: acceleration; velocity: speed; crush: "
+                                "length; summary: force, acceleration, speed)",
+                                d->label ? d->label : "", cp_units_dim_str(d->dim),
+                                kind_names[kind]);
+        /* after the runs in the style's cycle, drawn with markers even in
+         * a style without them, so measured data never pass for a run */
+        cp_series_style st = look(o, n + 2 + k, d->n);
+        if (st.marker == CP_MARKER_NONE)
+            st.marker = CP_MARKER_CIRCLE;
+        TRY(add_scaled(p, d->t, 1.0, d->v, scale, d->n, d->label, &st, err));
+        TRY(cp_panel_set_series_id(p, d->label, err));
+    }
+    return CP_OK;
+}
+
+static cp_status apply_overrides(cp_figure *fig, const cp_figure_opts *o, cp_error *err)
+{
+    for (size_t i = 0; i < cp_figure_panel_count(fig); i++) {
+        cp_panel *p = cp_figure_panel(fig, i);
+        if (o->xlabel || o->ylabel) {
+            /* the user's label, never swapped for a short one */
+            TRY(cp_panel_set_labels(p, o->xlabel, o->ylabel));
+            TRY(cp_panel_set_short_labels(p, o->xlabel ? "" : NULL, o->ylabel ? "" : NULL, NULL));
+        }
+        if (o->have_xlim)
+            TRY(cp_panel_set_xlim(p, o->xlim[0], o->xlim[1], err));
+        if (o->have_ylim)
+            TRY(cp_panel_set_ylim(p, o->ylim[0], o->ylim[1], err));
+    }
+    return CP_OK;
+}
+
+/* No line break around "=" or between a number and its unit: the spaces
+ * of " = " and of " s" (seconds) become no-break spaces (U+00A0), which
+ * the caption's wrapping does not break at. */
+static void keep_together(char *cap, size_t n)
+{
+    size_t len = strlen(cap);
+    char *out = malloc(2 * len + 1);
+    if (!out)
+        return;
+    size_t o = 0;
+    for (size_t i = 0; i < len; i++) {
+        int eq = cap[i] == ' ' && (i + 2 < len && cap[i + 1] == '=' && cap[i + 2] == ' ');
+        int eq_after = cap[i] == ' ' && i >= 1 && cap[i - 1] == '=' && i >= 2 &&
+                       (cap[i - 2] == ' ' || (unsigned char)cap[i - 2] == 0xa0);
+        int sec = cap[i] == ' ' && i > 0 && cap[i - 1] >= '0' && cap[i - 1] <= '9' &&
+                  i + 1 < len && cap[i + 1] == 's' &&
+                  (i + 2 == len || strchr(",.;) ", cap[i + 2]));
+        if (eq || eq_after || sec) {
+            out[o++] = '\xc2';
+            out[o++] = '\xa0';
+        } else {
+            out[o++] = cap[i];
+        }
+    }
+    out[o] = '\0';
+    if (o < n)
+        memcpy(cap, out, o + 1);
+    free(out);
 }
 
 static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_analysis *const *a,
@@ -674,23 +860,31 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
         caption_run(cap, n, a[0], 0);
         caption_contact(cap, n, a[0]);
         cat(cap, n, ".");
-    } else {
+    } else if (na == 2) {
         for (size_t i = 0; i < na; i++) {
             if (i)
                 cat(cap, n, "; ");
             caption_run(cap, n, a[i], 1);
         }
-        cat(cap, n, ". Line styles: ");
-        for (size_t i = 0; i < na; i++)
-            cat(cap, n, "%s%s %s", i ? ", " : "", name_of(a[i]),
-                i % 4 == 0 ? "solid" : i % 4 == 1 ? "dashed" : i % 4 == 2 ? "dotted" : "dash-dot");
-        cat(cap, n, ".");
-        if (kind == CP_FIGURE_STRUCK_ACCEL_OVERLAY) {
-            /* One colour per analysis, all solid. */
-            char *ls = strstr(cap, " Line styles: ");
-            if (ls)
-                *ls = '\0';
+        if (kind != CP_FIGURE_STRUCK_ACCEL_OVERLAY) {
+            cat(cap, n, ". Line styles: ");
+            for (size_t i = 0; i < na; i++)
+                cat(cap, n, "%s%s %s", i ? ", " : "", name_of(a[i]),
+                    cp_line_style_name(look(o, i, 0).line));
         }
+        cat(cap, n, ".");
+    } else {
+        /* the legend tells the runs apart; the caption gives their numbers */
+        char b1[32], b2[32], b3[32], b4[32];
+        cat(cap, n, "Δt, e, f₁, f₂ of each run: ");
+        for (size_t i = 0; i < na; i++) {
+            const cp_run *r = &a[i]->nonlinear;
+            cat(cap, n, "%s%s %s s, %s, %s, %s", i ? "; " : "", name_of(a[i]),
+                num(r->dt, 3, b1, sizeof b1), num(r->e, 3, b2, sizeof b2),
+                num(a[i]->input.struck.brake, 2, b3, sizeof b3),
+                num(a[i]->input.striking.brake, 2, b4, sizeof b4));
+        }
+        cat(cap, n, ".");
     }
     if (kind == CP_FIGURE_SPECTRUM)
         cat(cap, n, " Amplitude spectra A(f) = |∫ a(t) e^(−2πift) dt| from first contact (at "
@@ -778,10 +972,25 @@ cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size
                                 "CP_SIM_HISTORY)",
                                 kind_names[kind], name_of(a[i]));
     }
+    if ((o->have_xlim && !(o->xlim[0] < o->xlim[1])) ||
+        (o->have_ylim && !(o->ylim[0] < o->ylim[1])))
+        return cp_error_set(err, CP_ERR_INPUT, "figure %s: limits must be finite with lo < hi",
+                            kind_names[kind]);
+    if (o->n_data > CP_FIGURE_MAX_DATA || (o->n_data && !o->data))
+        return cp_error_set(err, CP_ERR_INPUT, "figure %s: at most %d data overlays",
+                            kind_names[kind], CP_FIGURE_MAX_DATA);
     cp_figure *fig;
     TRY(cp_figure_new(&fig, err));
     cp_status st = build(fig, kind, a, n, o, err);
-    if (st == CP_OK && n == 1 && kind != CP_FIGURE_STRUCK_ACCEL_OVERLAY) {
+    if (st == CP_OK && o->style)
+        st = cp_figure_set_style(fig, o->style, err);
+    if (st == CP_OK)
+        st = add_data(fig, kind, a, n, o, err);
+    if (st == CP_OK)
+        st = apply_overrides(fig, o, err);
+    if (st == CP_OK && o->title) {
+        st = cp_figure_set_title(fig, o->title, err);
+    } else if (st == CP_OK && n == 1 && kind != CP_FIGURE_STRUCK_ACCEL_OVERLAY) {
         static const char *const what[CP_FIGURE_KIND_COUNT] = {
             "Contact force", "Accelerations", "Velocities", "Crush", "Force against crush",
             "Force, accelerations and velocities", "Struck car acceleration",
@@ -799,10 +1008,12 @@ cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size
             /* "Figure 3. " (a report's numbering) before the caption */
             snprintf(cap, cap_n, "%s", o->caption_prefix ? o->caption_prefix : "");
             size_t k = strlen(cap);
-            if (o->caption)
+            if (o->caption) {
                 snprintf(cap + k, cap_n - k, "%s", o->caption);
-            else
+            } else {
                 auto_caption(cap + k, cap_n - k, kind, a, n, o);
+                keep_together(cap + k, cap_n - k);
+            }
             st = cp_figure_set_caption(fig, cap, err);
             free(cap);
         }
@@ -817,20 +1028,74 @@ cp_status cp_figure_build(cp_figure_kind kind, const cp_analysis *const *a, size
 
 /* --- the paper's figures --------------------------------------------------------- */
 
-/* PNG and PDF of fig, staged in set (committed by cp_figures_paper). */
-static cp_status write_both(const cp_figure *fig, const char *dir, const char *stem, double w,
-                            double h, double dpi, cp_atomic_set *set, size_t *count,
-                            cp_error *err)
+/* Paths begun in a set, to report once it is committed. */
+typedef struct path_list {
+    char **p;
+    size_t n, cap;
+} path_list;
+
+static int path_list_add(path_list *l, const char *path)
 {
-    static const char *const ext[2] = {"png", "pdf"};
+    if (l->n == l->cap) {
+        size_t c = l->cap ? 2 * l->cap : 32;
+        char **np = realloc(l->p, c * sizeof *np);
+        if (!np)
+            return -1;
+        l->p = np;
+        l->cap = c;
+    }
+    size_t len = strlen(path) + 1;
+    if (!(l->p[l->n] = malloc(len)))
+        return -1;
+    memcpy(l->p[l->n++], path, len);
+    return 0;
+}
+
+static void path_list_free(path_list *l)
+{
+    for (size_t i = 0; i < l->n; i++)
+        free(l->p[i]);
+    free(l->p);
+    memset(l, 0, sizeof *l);
+}
+
+typedef struct out_ctx {
+    const cp_figures_out *o;
+    cp_atomic_set *set;
+    size_t *count;
+    path_list paths;
+} out_ctx;
+
+/* fig in every format of the output, staged in its set (committed by the
+ * caller); w, h: the figure's own size unless the output sets one. */
+static cp_status write_formats(const cp_figure *fig, const char *dir, const char *stem, double w,
+                               double h, out_ctx *x, cp_error *err)
+{
     char path[CP_PATH_MAX];
-    for (int k = 0; k < 2; k++) {
-        int len = snprintf(path, sizeof path, "%s/%s.%s", dir, stem, ext[k]);
+    unsigned formats = x->o->formats ? x->o->formats
+                                     : (1u << CP_CAIRO_PNG) | (1u << CP_CAIRO_PDF);
+    cp_cairo_opts co;
+    cp_cairo_opts_default(&co);
+    co.dpi = x->o->dpi;
+    co.transparent = x->o->transparent;
+    co.svg_text = x->o->svg_text;
+    if (x->o->w_pt > 0.0 && x->o->h_pt > 0.0) {
+        /* taller figures (stacked panels) stay taller in proportion */
+        h = x->o->h_pt * h / (4.8 * 72.0);
+        w = x->o->w_pt;
+    }
+    for (int k = 0; k <= CP_CAIRO_PS; k++) {
+        if (!(formats & (1u << k)))
+            continue;
+        int len = snprintf(path, sizeof path, "%s/%s.%s", dir, stem,
+                           cp_cairo_format_ext((cp_cairo_format)k));
         if (len < 0 || (size_t)len >= sizeof path)
             return cp_error_set(err, CP_ERR_INPUT, "output directory path is too long: %.60s...",
                                 dir);
-        TRY(cp_cairo_write_staged(fig, path, w, h, dpi, set, err));
-        (*count)++;
+        TRY(cp_cairo_write_staged_opts(fig, path, w, h, &co, x->set, err));
+        if (path_list_add(&x->paths, path) != 0)
+            return cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+        (*x->count)++;
     }
     return CP_OK;
 }
@@ -848,8 +1113,7 @@ static cp_status run_nonlinear(cp_solver *s, const cp_case *c, cp_analysis *an, 
 
 static cp_status paper_figure(cp_figure_kind kind, const cp_analysis *const *a, size_t n,
                               const cp_figure_opts *o, const char *title, const char *dir,
-                              const char *stem, double dpi, cp_atomic_set *set, size_t *count,
-                              cp_error *err)
+                              const char *stem, out_ctx *x, cp_error *err)
 {
     cp_figure *fig;
     TRY(cp_figure_build(kind, a, n, o, &fig, err));
@@ -857,15 +1121,14 @@ static cp_status paper_figure(cp_figure_kind kind, const cp_analysis *const *a, 
     cp_figure_default_size(kind, &w, &h);
     cp_status st = cp_figure_set_title(fig, title, err);
     if (st == CP_OK)
-        st = write_both(fig, dir, stem, w, h, dpi, set, count, err);
+        st = write_formats(fig, dir, stem, w, h, x, err);
     cp_figure_free(fig);
     return st;
 }
 
 /* Figs 2, 3 trend: e and dt of the no-braking case against closing speed. */
 static cp_status restitution_sweep(cp_solver *s, const cp_case *base, const char *dir,
-                                   double dpi, cp_atomic_set *set, size_t *count,
-                                   cp_error *err)
+                                   out_ctx *x, cp_error *err)
 {
     enum { NV = 42 };
     double v[NV], e[NV], dt[NV];
@@ -919,8 +1182,11 @@ static cp_status restitution_sweep(cp_solver *s, const cp_case *base, const char
         (st = cp_panel_add_series(pe, v, e, NV, NULL, &ms, err)) == CP_OK &&
         (st = cp_panel_add_series(pd, v, dt, NV, NULL, &md, err)) == CP_OK) {
         cp_figure_share_x(fig, 1);
-        st = write_both(fig, dir, "fig02_03_restitution_duration", 6.4 * 72, 6.0 * 72, dpi,
-                        set, count, err);
+        if (x->o->style)
+            st = cp_figure_set_style(fig, x->o->style, err);
+        if (st == CP_OK)
+            st = write_formats(fig, dir, "fig02_03_restitution_duration", 6.4 * 72, 6.0 * 72, x,
+                               err);
     }
     cp_figure_free(fig);
     return st;
@@ -939,6 +1205,15 @@ static const cp_case *need(const cp_caseset *cs, const char *name, cp_error *err
 
 cp_status cp_figures_paper(const cp_caseset *cs, const char *dir, double dpi,
                            size_t *n_written, cp_error *err)
+{
+    cp_figures_out o;
+    memset(&o, 0, sizeof o);
+    o.dpi = dpi;
+    return cp_figures_paper_out(cs, dir, &o, n_written, err);
+}
+
+cp_status cp_figures_paper_out(const cp_caseset *cs, const char *dir, const cp_figures_out *out,
+                               size_t *n_written, cp_error *err)
 {
     size_t count = 0;
     if (n_written)
@@ -971,61 +1246,70 @@ cp_status cp_figures_paper(const cp_caseset *cs, const char *dir, double dpi,
 
     cp_atomic_set set; /* every file renamed into place only once all are written */
     cp_atomic_set_init(&set);
+    out_ctx x;
+    memset(&x, 0, sizeof x);
+    x.o = out;
+    x.set = &set;
+    x.count = &count;
     cp_figure_opts o;
     cp_figure_opts_default(&o);
+    o.style = out->style;
     const cp_analysis *one[1], *two[2], *four[4];
     if (st == CP_OK) {
         one[0] = &base;
         st = paper_figure(CP_FIGURE_FORCE, one, 1, &o,
                           "Fig 6 — nonlinear contact force, no braking", dir, "fig06_force",
-                          dpi, &set, &count, err);
+                          &x, err);
     }
     if (st == CP_OK) {
         o.overlay_linear = 1;
         st = paper_figure(CP_FIGURE_FORCE, one, 1, &o,
                           "Fig 7 — linear curves A and B with the nonlinear pulse", dir,
-                          "fig07_linear", dpi, &set, &count, err);
+                          "fig07_linear", &x, err);
         o.overlay_linear = 0;
     }
     if (st == CP_OK) {
         one[0] = &an[0];
         st = paper_figure(CP_FIGURE_ACCEL, one, 1, &o,
                           "Fig 8 — struck car braked, f₁ = 0.35: accelerations", dir,
-                          "fig08_struck_braked_f035", dpi, &set, &count, err);
+                          "fig08_struck_braked_f035", &x, err);
     }
     if (st == CP_OK) {
         one[0] = &an[1];
         st = paper_figure(CP_FIGURE_ACCEL, one, 1, &o,
                           "Fig 9 — struck car braked, f₁ = 0.50: accelerations", dir,
-                          "fig09_struck_braked_f050", dpi, &set, &count, err);
+                          "fig09_struck_braked_f050", &x, err);
     }
     if (st == CP_OK) {
         one[0] = &an[0];
         st = paper_figure(CP_FIGURE_VELOCITY, one, 1, &o,
                           "Fig 10 — velocities with the braked struck car, f₁ = 0.35", dir,
-                          "fig10_velocity_struck_braked", dpi, &set, &count, err);
+                          "fig10_velocity_struck_braked", &x, err);
     }
     if (st == CP_OK) {
         for (int i = 0; i < 4; i++)
             four[i] = &an[3 + i];
         st = paper_figure(CP_FIGURE_STRUCK_ACCEL_OVERLAY, four, 4, &o,
                           "Fig 13 — pulse shapes A to D (Table 2)", dir, "fig13_pulse_shapes",
-                          dpi, &set, &count, err);
+                          &x, err);
     }
     if (st == CP_OK) {
         two[0] = &base;
         two[1] = &an[2];
         st = paper_figure(CP_FIGURE_ACCEL, two, 2, &o,
                           "Fig 14 — striking car braked, f₂ = 0.35 (dashed), no braking (solid)",
-                          dir, "fig14_striking_braked", dpi, &set, &count, err);
+                          dir, "fig14_striking_braked", &x, err);
     }
     if (st == CP_OK)
-        st = restitution_sweep(s, &cs->cases[0], dir, dpi, &set, &count, err);
+        st = restitution_sweep(s, &cs->cases[0], dir, &x, err);
 
     if (st == CP_OK)
         st = cp_atomic_set_commit(&set, err);
     else
         cp_atomic_set_abort(&set);
+    for (size_t i = 0; st == CP_OK && out->written && i < x.paths.n; i++)
+        out->written(out->user, x.paths.p[i]);
+    path_list_free(&x.paths);
     for (int i = 0; i < NS; i++)
         cp_analysis_free(&an[i]);
     cp_analysis_free(&base);

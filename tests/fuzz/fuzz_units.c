@@ -22,7 +22,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     text[size - 1] = '\0';
     static const double gs[] = {9.80665, 9.81, 1.62};
     for (size_t k = 0; k < 3; k++) {
-        double si = NAN;
+        double si = (double)NAN;
         cp_error err;
         cp_status st = cp_units_parse(text, dim, gs[k], &si, &err);
         if (st != CP_OK) {
