@@ -54,7 +54,9 @@ LDLIBS  += -lsundials_arkode -lsundials_nvecserial -linih -ljansson -lhpdf \
 LDFLAGS += -pthread $(EXTRA_LDFLAGS)
 
 # One archive per layer, so a layer's tests link only what they use.
-LAYERS  := engine io plot report
+# One archive per layer, bottom up: base (status and error messages, file
+# output, the data directory, allocation) is what every other layer uses.
+LAYERS  := base engine io plot report
 $(foreach L,$(LAYERS),$(eval SRC_$(L) := $(sort $(wildcard src/$(L)/*.c))))
 $(foreach L,$(LAYERS),$(eval OBJ_$(L) := $(patsubst src/%.c,$(BUILD)/obj/%.o,$(SRC_$(L)))))
 OBJ_ALL := $(foreach L,$(LAYERS),$(OBJ_$(L)))
@@ -86,7 +88,7 @@ endif
 
 .SECONDEXPANSION:
 .SECONDARY:
-.PHONY: all deps install uninstall test-install test test-asan update-baselines bench report figures clean check-deps
+.PHONY: all deps install uninstall test-install test-layers test test-asan update-baselines bench report figures clean check-deps
 .PHONY: fuzz fuzz-build test-valgrind
 .DEFAULT_GOAL := all
 
@@ -126,7 +128,7 @@ $(OBJ_CLI) $(OBJ_report): $(REV_STAMP)
 # Likewise the install prefix, compiled into the data directory lookup.
 PREFIX_STAMP := $(BUILD)/prefix.stamp
 $(shell mkdir -p $(BUILD) && (echo '$(PREFIX)' | cmp -s - $(PREFIX_STAMP) || echo '$(PREFIX)' > $(PREFIX_STAMP)))
-$(BUILD)/obj/io/fileio.o: $(PREFIX_STAMP)
+$(BUILD)/obj/base/fileio.o: $(PREFIX_STAMP)
 
 # The shared library exports the public cp_ names only (src/libcrashpulse.map).
 $(SOLIB): $(OBJ_ALL) src/libcrashpulse.map
@@ -145,11 +147,13 @@ $(BIN): $(OBJ_CLI) $(LIB)
 
 # --- tests ------------------------------------------------------------------
 # tests/test_<layer>_<module>.c links the layers it may use: engine tests the
-# engine only, io tests io+engine, plot tests plot+io (the engine archive
-# only for fileio's status helpers), report and cli tests everything. The runner prints the closing "N passed, N failed" line.
-layer_libs = $(if $(filter test_engine_%,$(1)),$(BUILD)/libcp_engine.a,\
-             $(if $(filter test_io_%,$(1)),$(BUILD)/libcp_io.a $(BUILD)/libcp_engine.a,\
-             $(if $(filter test_plot_%,$(1)),$(BUILD)/libcp_plot.a $(BUILD)/libcp_io.a $(BUILD)/libcp_engine.a,\
+# engine and base, io tests io+engine+base, plot tests plot+io+engine+base
+# (the shared test helpers run the engine; the plot archive itself needs only
+# base, which tests/layers_test.sh checks), report and cli tests everything.
+# The runner prints the closing "N passed, N failed" line.
+layer_libs = $(if $(filter test_engine_%,$(1)),$(BUILD)/libcp_engine.a $(BUILD)/libcp_base.a,\
+             $(if $(filter test_io_%,$(1)),$(BUILD)/libcp_io.a $(BUILD)/libcp_engine.a $(BUILD)/libcp_base.a,\
+             $(if $(filter test_plot_%,$(1)),$(BUILD)/libcp_plot.a $(BUILD)/libcp_io.a $(BUILD)/libcp_engine.a $(BUILD)/libcp_base.a,\
              $(LIB))))
 
 $(BUILD)/obj/tests/%.o: tests/%.c | $(DEPS_STAMP)
@@ -177,8 +181,12 @@ ifeq ($(findstring sanitize,$(EXTRA_CFLAGS)),)
 TEST_INSTALL := test-install
 endif
 
-test: $(TEST_BIN) $(BIN) $(TEST_INSTALL)
+test: $(TEST_BIN) $(BIN) $(TEST_INSTALL) test-layers
 	@CP_BIN=$(abspath $(BIN)) CP_BUILD=$(abspath $(BUILD)) sh tests/run.sh $(TEST_BIN)
+
+# Each layer archive uses only the layers below it (tests/layers_test.sh).
+test-layers: $(foreach L,$(LAYERS),$(BUILD)/libcp_$(L).a)
+	@CP_BUILD=$(abspath $(BUILD)) sh tests/layers_test.sh
 
 # The programs that compare images with tests/baselines/ (tests/support/imagecmp.h),
 # run so that every baseline whose pixels differ is rewritten instead of compared.

@@ -34,6 +34,7 @@
 #include <sys/stat.h>
 
 #include "cli/cli.h"
+#include "crashpulse/grow.h"
 #include "crashpulse/cairo_out.h"
 #include "crashpulse/figures.h"
 #include "crashpulse/fileio.h"
@@ -415,14 +416,10 @@ typedef struct suite {
 
 static testcase *suite_add(suite *s, const char *name)
 {
-    if (s->n == s->cap) {
-        size_t c = s->cap ? 2 * s->cap : 16;
-        testcase *nt = realloc(s->tc, c * sizeof *nt);
-        if (!nt)
-            return NULL;
-        s->tc = nt;
-        s->cap = c;
-    }
+    testcase *nt = cp_grow(s->tc, &s->cap, s->n + 1, sizeof *nt);
+    if (!nt)
+        return NULL;
+    s->tc = nt;
     testcase *t = &s->tc[s->n++];
     memset(t, 0, sizeof *t);
     snprintf(t->name, sizeof t->name, "%s", name);

@@ -1,5 +1,6 @@
 /* common.c — option handling shared by the case-driven commands (cli.h). */
 #include "cli/cli.h"
+#include "crashpulse/grow.h"
 #include "crashpulse/tracefit.h"
 #include "crashpulse/traceio.h"
 
@@ -664,14 +665,10 @@ void cp_cli_paths_free(char **paths, size_t n)
 
 static int paths_add(char ***v, size_t *n, size_t *cap, const char *p)
 {
-    if (*n == *cap) {
-        size_t c = *cap ? 2 * *cap : 16;
-        char **nv = realloc(*v, c * sizeof *nv);
-        if (!nv)
-            return -1;
-        *v = nv;
-        *cap = c;
-    }
+    char **nv = cp_grow(*v, cap, *n + 1, sizeof *nv);
+    if (!nv)
+        return -1;
+    *v = nv;
     size_t len = strlen(p) + 1;
     if (!((*v)[*n] = malloc(len)))
         return -1;

@@ -21,6 +21,7 @@
  * right after the reader returned its line. The reader also reads section
  * headers itself, so that an empty or unknown section is still seen.
  */
+#include "crashpulse/grow.h"
 #include "crashpulse/caseio.h"
 
 #include <ctype.h>
@@ -336,14 +337,10 @@ static void cio_list_free(cio_list *l)
 static cp_status cio_list_add(cio_list *l, const cio_key *k, const char *value, int line,
                               const char *cli, cp_error *err)
 {
-    if (l->n == l->cap) {
-        size_t cap = l->cap ? 2 * l->cap : 4;
-        cio_assign *nv = realloc(l->v, cap * sizeof *nv);
-        if (!nv)
-            return cp_error_set(err, CP_ERR_NOMEM, "out of memory reading the case");
-        l->v = nv;
-        l->cap = cap;
-    }
+    cio_assign *nv = cp_grow(l->v, &l->cap, l->n + 1, sizeof *nv);
+    if (!nv)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory reading the case");
+    l->v = nv;
     cio_assign *a = &l->v[l->n];
     memset(a, 0, sizeof *a);
     a->value = strdup(value);
@@ -785,14 +782,10 @@ static int cio_section_line(cio_reader *r, const char *line)
             return cio_fail(r, CP_ERR_INPUT,
                             "duplicate scenario '%s' (first defined at line %d)", sn,
                             r->scen[dup].line);
-        if (r->n_scen == r->cap_scen) {
-            size_t cap = r->cap_scen ? 2 * r->cap_scen : 8;
-            cio_scenario *ns = realloc(r->scen, cap * sizeof *ns);
-            if (!ns)
-                return cio_fail(r, CP_ERR_NOMEM, "out of memory");
-            r->scen = ns;
-            r->cap_scen = cap;
-        }
+        cio_scenario *ns = cp_grow(r->scen, &r->cap_scen, r->n_scen + 1, sizeof *ns);
+        if (!ns)
+            return cio_fail(r, CP_ERR_NOMEM, "out of memory");
+        r->scen = ns;
         cio_scenario *s = &r->scen[r->n_scen];
         memset(s, 0, sizeof *s);
         snprintf(s->name, sizeof s->name, "%s", sn);

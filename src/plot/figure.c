@@ -3,6 +3,7 @@
  * annotations. Everything given is copied; cp_figure_free releases it all.
  */
 #include "plot/figure_impl.h"
+#include "crashpulse/grow.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -164,14 +165,10 @@ cp_status cp_figure_add_panel(cp_figure *fig, cp_panel **out, cp_error *err)
     *out = NULL;
     if (fig->n_panels >= 256)
         return cp_error_set(err, CP_ERR_INPUT, "figure: more than 256 panels");
-    if (fig->n_panels == fig->cap_panels) {
-        size_t cap = fig->cap_panels ? 2 * fig->cap_panels : 4;
-        cp_panel **np = realloc(fig->panels, cap * sizeof *np);
-        if (!np)
-            return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a panel");
-        fig->panels = np;
-        fig->cap_panels = cap;
-    }
+    cp_panel **np = cp_grow(fig->panels, &fig->cap_panels, fig->n_panels + 1, sizeof *np);
+    if (!np)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a panel");
+    fig->panels = np;
     cp_panel *p = calloc(1, sizeof *p);
     if (!p)
         return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a panel");
@@ -302,14 +299,10 @@ cp_status cp_panel_add_series(cp_panel *p, const double *x, const double *y, siz
         return cp_error_set(err, CP_ERR_INPUT,
                             "series style: expected a line width in (0, 20] pt, found %g",
                             style->width);
-    if (p->n_series == p->cap_series) {
-        size_t cap = p->cap_series ? 2 * p->cap_series : 4;
-        cp_series *ns = realloc(p->series, cap * sizeof *ns);
-        if (!ns)
-            return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a series");
-        p->series = ns;
-        p->cap_series = cap;
-    }
+    cp_series *ns = cp_grow(p->series, &p->cap_series, p->n_series + 1, sizeof *ns);
+    if (!ns)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a series");
+    p->series = ns;
     cp_series s;
     memset(&s, 0, sizeof s);
     s.n = n;
@@ -346,14 +339,10 @@ static cp_status add_annot(cp_panel *p, cp_annot_kind kind, double x, double y,
 {
     if (!isfinite(x) || (kind != CP_ANNOT_VLINE && !isfinite(y)))
         return cp_error_set(err, CP_ERR_INPUT, "annotation: position must be finite");
-    if (p->n_annots == p->cap_annots) {
-        size_t cap = p->cap_annots ? 2 * p->cap_annots : 4;
-        cp_annot *na = realloc(p->annots, cap * sizeof *na);
-        if (!na)
-            return cp_error_set(err, CP_ERR_NOMEM, "out of memory for an annotation");
-        p->annots = na;
-        p->cap_annots = cap;
-    }
+    cp_annot *na = cp_grow(p->annots, &p->cap_annots, p->n_annots + 1, sizeof *na);
+    if (!na)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory for an annotation");
+    p->annots = na;
     int ok;
     cp_annot a = {kind, x, y, c, dup_text(text, &ok)};
     if (!ok)

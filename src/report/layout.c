@@ -2,6 +2,8 @@
  * report (layout.h). */
 #include "report/layout.h"
 
+#include "crashpulse/grow.h"
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -82,14 +84,10 @@ static void lines_free(lines *ls)
 
 static void lines_push(lines *ls, const char *s, size_t n)
 {
-    if (ls->n == ls->cap) {
-        size_t nc = ls->cap ? ls->cap * 2 : 8;
-        char **nv = realloc(ls->v, nc * sizeof *nv);
-        if (!nv)
-            return; /* out of memory: the line is dropped, never a crash */
-        ls->v = nv;
-        ls->cap = nc;
-    }
+    char **nv = cp_grow(ls->v, &ls->cap, ls->n + 1, sizeof *nv);
+    if (!nv)
+        return; /* out of memory: the line is dropped, never a crash */
+    ls->v = nv;
     char *c = malloc(n + 1);
     if (!c)
         return;
@@ -259,14 +257,10 @@ void cp_table_init(cp_table *t, size_t n_cols, double size)
 
 cp_status cp_table_add(cp_table *t, int style, const char *const *cells)
 {
-    if (t->n_rows == t->cap_rows) {
-        size_t nc = t->cap_rows ? t->cap_rows * 2 : 16;
-        struct cp_table_row *nr = realloc(t->rows, nc * sizeof *nr);
-        if (!nr)
-            return CP_ERR_NOMEM;
-        t->rows = nr;
-        t->cap_rows = nc;
-    }
+    struct cp_table_row *nr = cp_grow(t->rows, &t->cap_rows, t->n_rows + 1, sizeof *nr);
+    if (!nr)
+        return CP_ERR_NOMEM;
+    t->rows = nr;
     struct cp_table_row *r = &t->rows[t->n_rows];
     memset(r, 0, sizeof *r);
     r->style = style;

@@ -5,6 +5,7 @@
  * footers ("n of N" needs the final page count), the outline and the
  * document info, and serialises the PDF.
  */
+#include "crashpulse/grow.h"
 #include "crashpulse/report.h"
 #include "crashpulse/tracefit.h"
 
@@ -781,17 +782,13 @@ static void item_signature(builder *b)
 
 static void keep_figure(builder *b, cp_figure *fig, const char *name, double w, double h)
 {
-    if (b->n_kept == b->cap_kept) {
-        size_t nc = b->cap_kept ? b->cap_kept * 2 : 16;
-        kept_figure *nk = realloc(b->kept, nc * sizeof *nk);
-        if (!nk) {
-            cp_figure_free(fig);
-            b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory keeping figures");
-            return;
-        }
-        b->kept = nk;
-        b->cap_kept = nc;
+    kept_figure *nk = cp_grow(b->kept, &b->cap_kept, b->n_kept + 1, sizeof *nk);
+    if (!nk) {
+        cp_figure_free(fig);
+        b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory keeping figures");
+        return;
     }
+    b->kept = nk;
     kept_figure *k = &b->kept[b->n_kept++];
     k->fig = fig;
     snprintf(k->name, sizeof k->name, "%s", name);
