@@ -182,9 +182,40 @@ static void rejects_bad_input(void **state)
     assert_int_equal(cp_momentum_solve(&c, 0.185, 0.2, &m, &err), CP_ERR_INPUT);
 }
 
+/* A struck car braked far beyond what the collision needs is held like a
+ * wall: the striking car may leave no faster than it came. Without the
+ * bound the full solution's impulse threw it back at 1.06 times its closing
+ * speed (found by fuzzing): energy from nowhere. Checked against energy
+ * conservation, the bound's case: the held car does not move, so an
+ * e_effective of 1 is an elastic rebound, V2 = -v2. */
+static void held_struck_car_returns_no_energy(void **state)
+{
+    (void)state;
+    cp_case c;
+    cp_case_default(&c);
+    c.g = 9.81;
+    c.struck.brake = 1.35;
+    cp_momentum m;
+    cp_error err;
+    assert_int_equal(cp_momentum_solve(&c, 0.282, 0.225, &m, &err), CP_OK);
+    double m1 = c.struck.mass, m2 = c.striking.mass, v2 = c.striking.speed;
+    assert_true(m.stopped1);
+    assert_rel(m.V1, 0.0, 0.0);
+    assert_true(m.e_effective <= 1.0 + 1e-9);
+    double ke0 = 0.5 * m2 * v2 * v2;
+    double ke1 = 0.5 * m1 * m.V1 * m.V1 + 0.5 * m2 * m.V2 * m.V2;
+    assert_true(ke1 <= ke0 * (1.0 + 1e-9));
+    assert_rel(m.V2, -v2, 1e-9);
+    /* both momentum equations with the friction the struck car spent */
+    assert_rel(m1 * m.dv1 + 0.0, m.impulse - m.pf1, 1e-9);
+    assert_rel(m2 * m.dv2, -m.impulse - m.pf2, 1e-9);
+    assert_true(m.pf1 <= 1.35 * m1 * c.g * 0.282);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(held_struck_car_returns_no_energy),
         cmocka_unit_test(no_braking_closed_form_and_table1),
         cmocka_unit_test(braked_table1),
         cmocka_unit_test(braked_struck_car_stops),

@@ -24,6 +24,8 @@
  *     speed no longer equals e (v2 - v1), and e_effective reports
  *     -(V2 - V1)/(v2 - v1) as it is. With both vehicles held, e_effective = 0
  *     (MODEL.md: both at rest in contact means e = 0).
+ * The one bound on that: e_effective never exceeds 1 (a contact cannot
+ * return more energy than the closing motion brought); see below.
  * P is kept >= 0: the contact can only push. If the full solution gives
  * P < 0 (drag alone exceeds what the collision needs), P = 0 and each
  * vehicle just slides towards rest under its own drag.
@@ -121,6 +123,30 @@ cp_status cp_momentum_solve(const cp_case *c, double dt, double e,
 
     settle(m1, v1, s1, full1, P, &out->V1, &out->pf1, &out->stopped1);
     settle(m2, v2, s2, full2, -P, &out->V2, &out->pf2, &out->stopped2);
+    if ((out->stopped1 || out->stopped2) && -(out->V2 - out->V1) / w > 1.0) {
+        /* Kept at the full solution's value, the contact impulse can make
+         * the other vehicle leave faster than the two closed (a struck car
+         * braked far past what the collision needs: the held car acts as a
+         * wall and the full P exceeds what a wall returns): e_effective > 1
+         * would create energy. P is then lowered to the value at which the
+         * separation speed equals the closing speed, e_effective = 1, the
+         * most a contact can return; e_effective rises with P, so a
+         * bisection finds it. */
+        double lo = 0.0, hi = P;
+        for (int it = 0; it < 200 && hi - lo > 1e-12 * P; it++) {
+            double mid = 0.5 * (lo + hi), V1m, V2m, pfm;
+            int sm;
+            settle(m1, v1, s1, full1, mid, &V1m, &pfm, &sm);
+            settle(m2, v2, s2, full2, -mid, &V2m, &pfm, &sm);
+            if (-(V2m - V1m) / w > 1.0)
+                hi = mid;
+            else
+                lo = mid;
+        }
+        P = lo;
+        settle(m1, v1, s1, full1, P, &out->V1, &out->pf1, &out->stopped1);
+        settle(m2, v2, s2, full2, -P, &out->V2, &out->pf2, &out->stopped2);
+    }
 
     out->dt = dt;
     out->e = e;

@@ -458,8 +458,44 @@ static void cio_unit_part(const char *text, char *buf, size_t n)
     snprintf(buf, n, "%s", p);
 }
 
+/* Offset of the first byte of s that is not well-formed UTF-8 (RFC 3629:
+ * no overlong forms, no surrogates, at most U+10FFFF), or -1. */
+static long cio_utf8_bad(const char *s)
+{
+    const unsigned char *p = (const unsigned char *)s;
+    for (size_t i = 0; p[i];) {
+        unsigned c = p[i];
+        size_t len = c < 0x80 ? 1 : (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3
+                                 : (c & 0xF8) == 0xF0 ? 4 : 0;
+        if (len == 0 || (len == 2 && c < 0xC2) || (len == 4 && c > 0xF4))
+            return (long)i;
+        for (size_t k = 1; k < len; k++)
+            if ((p[i + k] & 0xC0) != 0x80)
+                return (long)i;
+        if (len == 3) {
+            unsigned c1 = p[i + 1];
+            if ((c == 0xE0 && c1 < 0xA0) || (c == 0xED && c1 >= 0xA0))
+                return (long)i;
+        }
+        if (len == 4) {
+            unsigned c1 = p[i + 1];
+            if ((c == 0xF0 && c1 < 0x90) || (c == 0xF4 && c1 >= 0x90))
+                return (long)i;
+        }
+        i += len;
+    }
+    return -1;
+}
+
 static cp_status cio_set_string(char *dst, size_t size, const char *value, cp_error *err)
 {
+    /* text goes into reports and JSON, which are UTF-8 */
+    long bad = cio_utf8_bad(value);
+    if (bad >= 0)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "expected UTF-8 text, found the byte 0x%02X at character %ld (save "
+                            "the file as UTF-8)",
+                            (unsigned)(unsigned char)value[bad], bad + 1);
     size_t n = strlen(value);
     if (n >= size)
         return cp_error_set(err, CP_ERR_INPUT,

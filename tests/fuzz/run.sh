@@ -24,7 +24,9 @@ for name in "$@"; do
   # -timeout: one input taking longer than 10 s is a finding; -rss_limit_mb
   # likewise for memory. The log goes to a file: libFuzzer is verbose.
   log="$build/fuzz-$name.log"
-  "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+  # FUZZ_SEED fixes libFuzzer's random seed (CI), so that a pass can be
+  # repeated; unset or 0, libFuzzer picks one.
+  "$bin" -seed="${FUZZ_SEED:-0}" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
          -print_final_stats=1 -artifact_prefix="$build/crashes/$name-" \
          "$corpus" > "$log" 2>&1
   rc=$?
