@@ -353,6 +353,10 @@ int cp_cmd_figures(int argc, char **argv)
     out.dpi = co.dpi;
     out.transparent = co.transparent;
     out.svg_text = co.svg_text;
+    if (dir && strcmp(dir, "-") == 0)
+        return cp_cli_usage("figures", "-o - (standard output): figures writes many files, "
+                                       "give a directory (crashpulse plot -o - writes one "
+                                       "figure to standard output)");
     if (!dir)
         dir = DEFAULT_DIR;
     cp_error err;

@@ -38,7 +38,8 @@ static void help(void)
         "                    with [uncertainty], with [--quantity NAME] (default dv1_peak)\n"
         "                    [--samples N] [--seed S] [--threads N] (see 'crashpulse\n"
         "                    montecarlo --help')\n"
-        "  -o FILE           output; the format follows the extension\n"
+        "  -o FILE           output; the format follows the extension; - for standard\n"
+        "                    output, with --format png|pdf|svg|eps|ps\n"
         "  --scenario LIST   runs of the case file to draw: names separated by commas,\n"
         "                    or all; repeatable (at most %d runs in all)\n"
         "  --with CASE[:S]   add the base case (or scenario S, or a list) of another\n"
@@ -94,6 +95,33 @@ static const char *take(const char *opt, int argc, char **argv, int *i, int *mis
 }
 
 /* The directory of path exists and is writable. */
+/* The whole figure drawn in memory, then written to standard output: a
+ * failure writes nothing. */
+static cp_status write_stdout(const cp_figure *fig, cp_cairo_format fmt, double w_pt,
+                              double h_pt, const cp_cairo_opts *o, cp_error *err)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&buf, &len);
+    if (!mem)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory for the figure");
+    cp_cairo *c = NULL;
+    cp_status st = cp_cairo_open_opts(&c, fmt, mem, w_pt, h_pt, o, err);
+    if (st == CP_OK) {
+        st = cp_figure_render(fig, cp_cairo_canvas(c), 0, 0, w_pt, h_pt, err);
+        if (st == CP_OK)
+            st = cp_cairo_finish(c, err);
+        else
+            cp_cairo_free(c);
+    }
+    if (fclose(mem) != 0 && st == CP_OK)
+        st = cp_error_set(err, CP_ERR_NOMEM, "out of memory for the figure");
+    if (st == CP_OK && (fwrite(buf, 1, len, stdout) != len || fflush(stdout) != 0))
+        st = cp_error_set(err, CP_ERR_IO, "cannot write the figure to standard output");
+    free(buf);
+    return st;
+}
+
 static int check_out_dir(const char *path)
 {
     char dir[CP_PATH_MAX];
@@ -145,6 +173,7 @@ int cp_cmd_plot(int argc, char **argv)
     cp_cli_fig fo;
     cp_cli_fig_init(&fo);
     const char *kind_name = NULL, *out = NULL, *units = "si", *caption = NULL;
+    const char *format = NULL; /* --format, for -o - (standard output) */
     const char *manifest = NULL, *data_unit = NULL;
     const char *withs[MAX_WITH], *datas[CP_FIGURE_MAX_DATA];
     size_t n_with = 0, n_data = 0;
@@ -176,6 +205,8 @@ int cp_cmd_plot(int argc, char **argv)
             out = v;
         else if (!missing && (v = take("--units", argc, argv, &i, &missing)))
             units = v;
+        else if (!missing && (v = take("--format", argc, argv, &i, &missing)))
+            format = v;
         else if (!missing && (v = take("--caption", argc, argv, &i, &missing)))
             caption = v;
         else if (!missing && (v = take("--manifest", argc, argv, &i, &missing)))
@@ -211,8 +242,23 @@ int cp_cmd_plot(int argc, char **argv)
     if (!out)
         return cp_cli_usage("plot", "-o FILE is required (.png, .pdf, .svg, .eps or .ps)");
     cp_cairo_format fmt;
-    if (cp_cairo_format_from_path(out, &fmt, &err) != CP_OK)
+    int to_stdout = strcmp(out, "-") == 0;
+    if (to_stdout) {
+        /* standard output has no name to take the format from */
+        char fake[64];
+        if (!format)
+            return cp_cli_usage("plot", "-o - (standard output) needs --format png, pdf, svg, "
+                                        "eps or ps");
+        snprintf(fake, sizeof fake, "stdout.%.32s", format);
+        if (cp_cairo_format_from_path(fake, &fmt, &err) != CP_OK)
+            return cp_cli_usage("plot", "--format: expected png, pdf, svg, eps or ps, found "
+                                        "'%s'", format);
+    } else if (format) {
+        return cp_cli_usage("plot", "--format is for -o - only: with a file the format "
+                                    "follows its extension");
+    } else if (cp_cairo_format_from_path(out, &fmt, &err) != CP_OK) {
         return cp_cli_usage("plot", "%s", err.msg);
+    }
     cp_style style;
     cp_cairo_opts copts;
     int rc = cp_cli_fig_resolve(&fo, "plot", &style, &copts);
@@ -231,7 +277,7 @@ int cp_cmd_plot(int argc, char **argv)
         us = 1;
     else
         return cp_cli_usage("plot", "--units: expected si or us, found '%s'", units);
-    if (check_out_dir(out) != 0)
+    if (!to_stdout && check_out_dir(out) != 0)
         return CP_EXIT_USAGE;
 
     cp_caseset cs;
@@ -352,7 +398,9 @@ int cp_cmd_plot(int argc, char **argv)
         o.n_data = n_data;
         st = cp_figure_build(kind, ptrs, na, &o, &fig, &err);
     }
-    if (st == CP_OK)
+    if (st == CP_OK && to_stdout)
+        st = write_stdout(fig, fmt, w_pt, h_pt, &copts, &err);
+    else if (st == CP_OK)
         st = cp_cairo_write_opts(fig, out, w_pt, h_pt, &copts, &err);
     if (st == CP_OK && strict)
         for (size_t k = 0; k < na; k++)
