@@ -56,7 +56,7 @@ LDFLAGS += -pthread $(EXTRA_LDFLAGS)
 # One archive per layer, so a layer's tests link only what they use.
 # One archive per layer, bottom up: base (status and error messages, file
 # output, the data directory, allocation) is what every other layer uses.
-LAYERS  := base engine io plot report
+LAYERS  := base engine io plot figures report
 $(foreach L,$(LAYERS),$(eval SRC_$(L) := $(sort $(wildcard src/$(L)/*.c))))
 $(foreach L,$(LAYERS),$(eval OBJ_$(L) := $(patsubst src/%.c,$(BUILD)/obj/%.o,$(SRC_$(L)))))
 OBJ_ALL := $(foreach L,$(LAYERS),$(OBJ_$(L)))

@@ -2,7 +2,9 @@
 # layers_test.sh — each layer archive uses crashpulse names only from the
 # layers below it: base from none, engine from base, io from engine and
 # base, plot from base alone (not the engine: its errors and files come from
-# base), report from all. Run by `make test` (CP_BUILD: the build directory).
+# base), figures (the standard figures built from results, the paper's
+# figures, the Monte Carlo figures) from plot, io, engine and base, report
+# from all. Run by `make test` (CP_BUILD: the build directory).
 set -u
 b=${CP_BUILD:?}
 pass=0
@@ -27,6 +29,7 @@ check base
 check engine base
 check io engine base
 check plot base
-check report plot io engine base
+check figures plot io engine base
+check report figures plot io engine base
 echo "layers: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
