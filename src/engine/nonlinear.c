@@ -830,6 +830,72 @@ static void atol_scales(const cp_case *c, double atol, double *out)
     out[CP_Y_WD] = atol * mbar * v * v;
 }
 
+/* The solver's state for a run of case c (validated): the model, the
+ * backend, the tolerances, the step limit. */
+static void solver_begin(cp_solver *s, const cp_case *c, long max_steps)
+{
+    cp_impact_setup(&s->im, c);
+    s->rhs_bad = 0;
+    s->max_steps = max_steps;
+    s->lib_msg[0] = '\0';
+    s->use_rkg = c->sim.integrator == CP_INTEGRATOR_RKG;
+    if (!s->use_rkg) {
+        /* read by ark_ewt */
+        atol_scales(c, c->sim.atol, NV_DATA_S(s->atol));
+        s->rtol = c->sim.rtol;
+    } else {
+        cp_rkg_setup(&s->rkg, c->sim.rkg_step);
+    }
+}
+
+/* A run that failed while the bumpers were in contact: where it stopped,
+ * before the backend's reason. */
+static void say_still_in_contact(const cp_case *c, double t, const double *y, cp_error *err)
+{
+    /* name the creep only where it is the likely cause: a braked car held
+     * or nearly at rest while the other still pushes */
+    int creeping = (c->struck.brake > 0.0 || c->striking.brake > 0.0) &&
+                   fmin(fabs(y[CP_Y_V1]), fabs(y[CP_Y_V2])) < 1e-2;
+    cp_error_prefix(err,
+                    "the collision did not end (still in contact at t = %.6g s, struck car at "
+                    "%.3g m/s, striking car at %.3g m/s, crush %.4g m%s): ",
+                    t, y[CP_Y_V1], y[CP_Y_V2], y[CP_Y_X2] - y[CP_Y_X1],
+                    creeping ? "; a braked car pushed close to its friction limit creeps ever "
+                               "slower as the damping grows as (t/t_p)^d: raise sim.rest_speed"
+                             : "");
+}
+
+/* Both vehicles held at rest at t: nothing moves any more, so the history
+ * holds the last state at every sample up to the end time. */
+static cp_status hold_to_end(cp_history *h, const cp_impact *im, double t, const double *y,
+                             long k_next, double sample, double t_end, cp_error *err)
+{
+    cp_impact_point pt;
+    cp_impact_eval(im, t, y, &pt);
+    pt.ddelta = 0.0;
+    for (;; k_next++) {
+        double ts = (double)k_next * sample;
+        if (ts > t_end * (1.0 + 1e-12))
+            break;
+        if (ts < t)
+            continue;
+        cp_status st = hist_push(h, ts > t_end ? t_end : ts, y, &pt, err);
+        if (st != CP_OK)
+            return st;
+    }
+    return CP_OK;
+}
+
+static cp_status check_finite(const cp_run *out, cp_error *err)
+{
+    if (!isfinite(out->dt) || !isfinite(out->e) || !isfinite(out->impulse) ||
+        !isfinite(out->peak_force) || !isfinite(out->ke_lost))
+        return cp_error_set(err, CP_ERR_SOLVER,
+                            "the run produced a non-finite result (dt = %g, e = %g)", out->dt,
+                            out->e);
+    return CP_OK;
+}
+
 cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *out,
                       cp_error *err)
 {
@@ -843,18 +909,7 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
     const long max_steps = cp_sim_step_limit(c);
 
     cp_impact *im = &s->im;
-    cp_impact_setup(im, c);
-    s->rhs_bad = 0;
-    s->max_steps = max_steps;
-    s->lib_msg[0] = '\0';
-    s->use_rkg = c->sim.integrator == CP_INTEGRATOR_RKG;
-    if (!s->use_rkg) {
-        /* read by ark_ewt */
-        atol_scales(c, c->sim.atol, NV_DATA_S(s->atol));
-        s->rtol = c->sim.rtol;
-    } else {
-        cp_rkg_setup(&s->rkg, c->sim.rkg_step);
-    }
+    solver_begin(s, c, max_steps);
 
     double y[CP_NSTATE] = {0.0, c->struck.speed, 0.0, c->striking.speed, 0.0, 0.0};
     cp_impact_start(im, y);
@@ -920,21 +975,8 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
         if ((st = backend_advance(s, tout, budget, rs.ended ? NULL : out, &t, y, roots, &hit,
                                   err))
             != CP_OK) {
-            if (!rs.ended && im->contact) {
-                /* name the creep only where it is the likely cause: a braked
-                 * car held or nearly at rest while the other still pushes */
-                int creeping = (c->struck.brake > 0.0 || c->striking.brake > 0.0)
-                               && fmin(fabs(y[CP_Y_V1]), fabs(y[CP_Y_V2])) < 1e-2;
-                cp_error_prefix(err,
-                                "the collision did not end (still in contact at t = %.6g s, "
-                                "struck car at %.3g m/s, striking car at %.3g m/s, crush "
-                                "%.4g m%s): ",
-                                t, y[CP_Y_V1], y[CP_Y_V2], y[CP_Y_X2] - y[CP_Y_X1],
-                                creeping ? "; a braked car pushed close to its friction limit "
-                                           "creeps ever slower as the damping grows as "
-                                           "(t/t_p)^d: raise sim.rest_speed"
-                                         : "");
-            }
+            if (!rs.ended && im->contact)
+                say_still_in_contact(c, t, y, err);
             return st;
         }
         if (!rs.ended)
@@ -996,24 +1038,8 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
     if (!rs.ended)
         return cp_error_set(err, CP_ERR_SOLVER, "the contact did not end");
 
-    if (want_hist && rs.at_rest) {
-        /* nothing moves any more: hold the last state up to the end time */
-        cp_impact_eval(im, t, y, &pt);
-        pt.ddelta = 0.0;
-        for (;; k_next++) {
-            double ts = (double)k_next * sample;
-            if (ts > t_end * (1.0 + 1e-12))
-                break;
-            if (ts < t)
-                continue;
-            if ((st = hist_push(h, ts > t_end ? t_end : ts, y, &pt, err)) != CP_OK)
-                return st;
-        }
-    }
-    if (!isfinite(out->dt) || !isfinite(out->e) || !isfinite(out->impulse)
-        || !isfinite(out->peak_force) || !isfinite(out->ke_lost))
-        return cp_error_set(err, CP_ERR_SOLVER,
-                            "the run produced a non-finite result (dt = %g, e = %g)", out->dt,
-                            out->e);
-    return CP_OK;
+    if (want_hist && rs.at_rest &&
+        (st = hold_to_end(h, im, t, y, k_next, sample, t_end, err)) != CP_OK)
+        return st;
+    return check_finite(out, err);
 }
