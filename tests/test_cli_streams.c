@@ -57,6 +57,14 @@ static void same_bytes_on_stdout_and_in_a_file(void **state)
     assert_int_equal(run_to("fit --dt 0.186 --e 0.228", "f1.txt"), 0);
     assert_int_equal(run_to("fit --dt 0.186 --e 0.228 -o f2.txt", "empty2"), 0);
     cp_test_assert_same_bytes(path_of("f1.txt", a, sizeof a), path_of("f2.txt", b, sizeof b));
+    char tr[1024];
+    snprintf(tr, sizeof tr, "trace '%s/data/nhtsa-10146/v10146.EV5' --channel 93 --format json",
+             cp_test_dir());
+    assert_int_equal(run_to(tr, "t1.json"), 0);
+    size_t k = strlen(tr);
+    snprintf(tr + k, sizeof tr - k, " -o t2.json");
+    assert_int_equal(run_to(tr, "empty5"), 0);
+    cp_test_assert_same_bytes(path_of("t1.json", a, sizeof a), path_of("t2.json", b, sizeof b));
     assert_int_equal(run_to("plot --figure force -o p.png", "empty3"), 0);
     assert_int_equal(run_to("plot --figure force -o - --format png", "p-stdout.png"), 0);
     cp_test_assert_same_bytes(path_of("p.png", a, sizeof a),

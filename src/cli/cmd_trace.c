@@ -25,7 +25,7 @@ static void help(void)
         "                        [--invert C]... [--cfc N] [--filter sae|iso6487]\n"
         "                        [--ends reflect|hold|zero] [--t0 T] [--case CASE]\n"
         "                        [--set struck.mass=M] [--set striking.speed=V] ...\n"
-        "                        [--format table|json|csv]\n\n"
+        "                        [--format table|json|csv] [-o FILE]\n\n"
         "Inspect a measured crash test: an NHTSA .EV5 file, an ISO-MME folder, .mme or\n"
         ".chn file, or a CSV file (README \"Measured pulses\").\n\n"
         "  --list           list the channels and stop\n"
@@ -41,7 +41,9 @@ static void help(void)
         "  --case CASE      masses and impact speeds from CASE's base case\n"
         "  --set K=V        struck.mass, striking.mass, struck.speed, striking.speed\n"
         "  --format F       table (default), json (SI) or csv (filtered accelerations and\n"
-        "                   velocity changes, units in the header)\n\n"
+        "                   velocity changes, units in the header)\n"
+        "  -o FILE          write to FILE (complete or not at all) instead of standard\n"
+        "                   output\n\n"
         "With --struck and --striking and both masses and speeds, also the contact\n"
         "duration, restitution, impulse and momentum balance.\n"
         "Exit status: 0 done, 1 failure inside, 2 bad input or file (nothing printed).\n");
@@ -57,6 +59,7 @@ typedef struct tr_opts {
     int list;
     cp_pulse_opts po;
     int fmt; /* 0 table, 1 json, 2 csv */
+    const char *out_path; /* -o FILE; NULL or "-": standard output */
     double m1, m2, v1, v2;
     int have_m1, have_m2, have_v1, have_v2;
 } tr_opts;
@@ -172,6 +175,8 @@ static int tr_parse(tr_opts *o, int argc, char **argv)
             t0 = v;
         } else if (!bad && (v = tr_value(argc, argv, &i, "--format", &bad))) {
             fmt = v;
+        } else if (!bad && (v = tr_value(argc, argv, &i, "-o", &bad))) {
+            o->out_path = v;
         } else if (!bad && (v = tr_value(argc, argv, &i, "--case", &bad))) {
             casefile = v;
         } else if (!bad && (v = tr_value(argc, argv, &i, "--set", &bad))) {
@@ -555,8 +560,13 @@ int cp_cmd_trace(int argc, char **argv)
         }
     }
     fclose(mem);
-    if (st == CP_OK && (fwrite(buf, 1, len, stdout) != len || fflush(stdout) != 0))
-        st = cp_error_set(&err, CP_ERR_IO, "cannot write to standard output");
+    cp_cli_out out;
+    if (st == CP_OK && (st = cp_cli_out_begin(&out, o.out_path, &err)) == CP_OK) {
+        cp_status wst = fwrite(buf, 1, len, out.fp) == len
+                            ? CP_OK
+                            : cp_error_set(&err, CP_ERR_IO, "cannot write the output");
+        st = cp_cli_out_end(&out, wst, &err);
+    }
     free(buf);
     for (size_t k = 0; k < TR_MAX_CH; k++) {
         cp_pulse_free(&p[k]);
