@@ -287,4 +287,9 @@ cp_status cp_cli_out_begin(cp_cli_out *o, const char *path, cp_error *err);
  * Returns the final status. */
 cp_status cp_cli_out_end(cp_cli_out *o, cp_status st, cp_error *err);
 
+/* Value of "--opt V" or "--opt=V" at argv[*i], advancing *i past it; NULL
+ * when argv[*i] is another argument. *missing is set (and NULL returned)
+ * when the option has no value. The one option reader of the commands. */
+const char *cp_cli_take(const char *opt, int argc, char **argv, int *i, int *missing);
+
 #endif

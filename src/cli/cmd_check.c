@@ -499,28 +499,6 @@ static int write_junit(const char *path, const suite *suites, size_t ns)
     return CP_EXIT_OK;
 }
 
-/* --- the command ------------------------------------------------------------------ */
-
-static const char *value_of(const char *name, int argc, char **argv, int *i, int *bad)
-{
-    size_t n = strlen(name);
-    *bad = 0;
-    if (strncmp(argv[*i], name, n) != 0)
-        return NULL;
-    if (argv[*i][n] == '=') {
-        (*i)++;
-        return argv[*i - 1] + n + 1;
-    }
-    if (argv[*i][n] != '\0')
-        return NULL;
-    if (*i + 1 >= argc) {
-        *bad = 1;
-        return NULL;
-    }
-    *i += 2;
-    return argv[*i - 1];
-}
-
 /* JSON of the items of case c (metadata included), parsed. */
 static json_t *case_json(const cp_cli_batch *b, size_t c, char **text_out, cp_error *err)
 {
@@ -621,28 +599,28 @@ int cp_cmd_check(int argc, char **argv)
             i++;
             continue;
         }
-        if ((v = value_of("--baseline", argc, argv, &i, &bad)))
+        if ((v = cp_cli_take("--baseline", argc, argv, &i, &bad)))
             baseline = v;
-        else if (!bad && (v = value_of("--junit", argc, argv, &i, &bad)))
+        else if (!bad && (v = cp_cli_take("--junit", argc, argv, &i, &bad)))
             junit = v;
-        else if (!bad && (v = value_of("--tolerances", argc, argv, &i, &bad)))
+        else if (!bad && (v = cp_cli_take("--tolerances", argc, argv, &i, &bad)))
             tol_path = v;
-        else if (!bad && (v = value_of("--artifacts", argc, argv, &i, &bad)))
+        else if (!bad && (v = cp_cli_take("--artifacts", argc, argv, &i, &bad)))
             artifacts = v;
-        else if (!bad && (v = value_of("--manifest", argc, argv, &i, &bad)))
+        else if (!bad && (v = cp_cli_take("--manifest", argc, argv, &i, &bad)))
             manifest = v;
-        else if (!bad && (v = value_of("--style", argc, argv, &i, &bad)))
+        else if (!bad && (v = cp_cli_take("--style", argc, argv, &i, &bad)))
             style_name = v;
-        else if (!bad && (v = value_of("--rtol", argc, argv, &i, &bad))) {
+        else if (!bad && (v = cp_cli_take("--rtol", argc, argv, &i, &bad))) {
             if (cp_cli_parse_double("check", "--rtol", v, &rtol) != 0 || rtol < 0)
                 return cp_cli_usage("check", "--rtol: expected a number >= 0, found '%s'", v);
-        } else if (!bad && (v = value_of("--atol", argc, argv, &i, &bad))) {
+        } else if (!bad && (v = cp_cli_take("--atol", argc, argv, &i, &bad))) {
             if (cp_cli_parse_double("check", "--atol", v, &atol) != 0 || atol < 0)
                 return cp_cli_usage("check", "--atol: expected a number >= 0, found '%s'", v);
-        } else if (!bad && (v = value_of("--dpi", argc, argv, &i, &bad))) {
+        } else if (!bad && (v = cp_cli_take("--dpi", argc, argv, &i, &bad))) {
             if (cp_cli_parse_double("check", "--dpi", v, &dpi) != 0 || dpi < 10 || dpi > 600)
                 return cp_cli_usage("check", "--dpi: expected 10 to 600, found '%s'", v);
-        } else if (!bad && (v = value_of("--image-tol", argc, argv, &i, &bad))) {
+        } else if (!bad && (v = cp_cli_take("--image-tol", argc, argv, &i, &bad))) {
             if (cp_cli_parse_double("check", "--image-tol", v, &image_tol) != 0 ||
                 image_tol < 0)
                 return cp_cli_usage("check", "--image-tol: expected an RMS >= 0, found '%s'",

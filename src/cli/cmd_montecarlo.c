@@ -94,27 +94,6 @@ static int parse_whole(const char *s, unsigned long long lo, unsigned long long 
     return 0;
 }
 
-/* Value of "--opt V" / "--opt=V"; NULL when argv[*i] is not opt. */
-static const char *take(const char *opt, int argc, char **argv, int *i, int *missing)
-{
-    size_t n = strlen(opt);
-    *missing = 0;
-    if (strncmp(argv[*i], opt, n) != 0)
-        return NULL;
-    if (argv[*i][n] == '=') {
-        (*i)++;
-        return argv[*i - 1] + n + 1;
-    }
-    if (argv[*i][n] != '\0')
-        return NULL;
-    if (*i + 1 >= argc) {
-        *missing = 1;
-        return NULL;
-    }
-    *i += 2;
-    return argv[*i - 1];
-}
-
 static int default_threads(void)
 {
     long n = sysconf(_SC_NPROCESSORS_ONLN);
@@ -456,24 +435,24 @@ int cp_cmd_montecarlo(int argc, char **argv)
         } else if (strcmp(argv[i], "--no-figures") == 0) {
             figures = 0;
             i++;
-        } else if ((v = take("--format", argc, argv, &i, &missing)))
+        } else if ((v = cp_cli_take("--format", argc, argv, &i, &missing)))
             format = v;
-        else if (!missing && ((v = take("-o", argc, argv, &i, &missing)) ||
-                              (!missing && (v = take("--output", argc, argv, &i, &missing)))))
+        else if (!missing && ((v = cp_cli_take("-o", argc, argv, &i, &missing)) ||
+                              (!missing && (v = cp_cli_take("--output", argc, argv, &i, &missing)))))
             out = v;
-        else if (!missing && (v = take("--figures", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--figures", argc, argv, &i, &missing)))
             figdir = v;
-        else if (!missing && (v = take("--dpi", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--dpi", argc, argv, &i, &missing)))
             dpi_text = v;
-        else if (!missing && (v = take("--samples", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--samples", argc, argv, &i, &missing)))
             samples = v;
-        else if (!missing && (v = take("--seed", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--seed", argc, argv, &i, &missing)))
             seed = v;
-        else if (!missing && (v = take("--threads", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--threads", argc, argv, &i, &missing)))
             threads = v;
-        else if (!missing && (v = take("--shards", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--shards", argc, argv, &i, &missing)))
             shards = v;
-        else if (!missing && (v = take("--shard", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--shard", argc, argv, &i, &missing)))
             shard = v;
         else if (missing)
             return cp_cli_usage("montecarlo", "%s needs a value", argv[i]);
@@ -625,14 +604,14 @@ int cp_cmd_merge(int argc, char **argv)
         } else if (strcmp(argv[i], "--quiet") == 0 || strcmp(argv[i], "-q") == 0) {
             quiet = 1;
             i++;
-        } else if ((v = take("--format", argc, argv, &i, &missing)))
+        } else if ((v = cp_cli_take("--format", argc, argv, &i, &missing)))
             format = v;
-        else if (!missing && ((v = take("-o", argc, argv, &i, &missing)) ||
-                              (!missing && (v = take("--output", argc, argv, &i, &missing)))))
+        else if (!missing && ((v = cp_cli_take("-o", argc, argv, &i, &missing)) ||
+                              (!missing && (v = cp_cli_take("--output", argc, argv, &i, &missing)))))
             out = v;
-        else if (!missing && (v = take("--figures", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--figures", argc, argv, &i, &missing)))
             figdir = v;
-        else if (!missing && (v = take("--dpi", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--dpi", argc, argv, &i, &missing)))
             dpi_text = v;
         else if (missing) {
             free(paths);
@@ -714,22 +693,22 @@ int cp_cmd_plot_mc(int argc, char **argv)
         if (strcmp(argv[i], "--quiet") == 0 || strcmp(argv[i], "-q") == 0) {
             mo.quiet = 1;
             i++;
-        } else if ((v = take("--figure", argc, argv, &i, &missing)))
+        } else if ((v = cp_cli_take("--figure", argc, argv, &i, &missing)))
             kind_name = v;
-        else if (!missing && ((v = take("-o", argc, argv, &i, &missing)) ||
-                              (!missing && (v = take("--output", argc, argv, &i, &missing)))))
+        else if (!missing && ((v = cp_cli_take("-o", argc, argv, &i, &missing)) ||
+                              (!missing && (v = cp_cli_take("--output", argc, argv, &i, &missing)))))
             out = v;
-        else if (!missing && (v = take("--quantity", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--quantity", argc, argv, &i, &missing)))
             qty = v;
-        else if (!missing && (v = take("--dpi", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--dpi", argc, argv, &i, &missing)))
             dpi_text = v;
-        else if (!missing && (v = take("--size", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--size", argc, argv, &i, &missing)))
             size = v;
-        else if (!missing && (v = take("--samples", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--samples", argc, argv, &i, &missing)))
             samples = v;
-        else if (!missing && (v = take("--seed", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--seed", argc, argv, &i, &missing)))
             seed = v;
-        else if (!missing && (v = take("--threads", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--threads", argc, argv, &i, &missing)))
             threads = v;
         else if (missing)
             return cp_cli_usage("plot", "%s needs a value", argv[i]);

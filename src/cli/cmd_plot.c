@@ -72,28 +72,6 @@ static void help(void)
         CP_FIGURE_MAX_ANALYSES);
 }
 
-/* Value of "--opt V" / "--opt=V" at argv[*i]; NULL when argv[*i] is not opt.
- * *missing is set when the option has no value. */
-static const char *take(const char *opt, int argc, char **argv, int *i, int *missing)
-{
-    size_t n = strlen(opt);
-    *missing = 0;
-    if (strncmp(argv[*i], opt, n) != 0)
-        return NULL;
-    if (argv[*i][n] == '=') {
-        (*i)++;
-        return argv[*i - 1] + n + 1;
-    }
-    if (argv[*i][n] != '\0')
-        return NULL;
-    if (*i + 1 >= argc) {
-        *missing = 1;
-        return NULL;
-    }
-    *i += 2;
-    return argv[*i - 1];
-}
-
 /* The directory of path exists and is writable. */
 /* The whole figure drawn in memory, then written to standard output: a
  * failure writes nothing. */
@@ -198,26 +176,26 @@ int cp_cmd_plot(int argc, char **argv)
             return CP_EXIT_USAGE;
         if (r > 0)
             continue;
-        if ((v = take("--figure", argc, argv, &i, &missing)))
+        if ((v = cp_cli_take("--figure", argc, argv, &i, &missing)))
             kind_name = v;
-        else if (!missing && ((v = take("-o", argc, argv, &i, &missing)) ||
-                              (!missing && (v = take("--output", argc, argv, &i, &missing)))))
+        else if (!missing && ((v = cp_cli_take("-o", argc, argv, &i, &missing)) ||
+                              (!missing && (v = cp_cli_take("--output", argc, argv, &i, &missing)))))
             out = v;
-        else if (!missing && (v = take("--units", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--units", argc, argv, &i, &missing)))
             units = v;
-        else if (!missing && (v = take("--format", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--format", argc, argv, &i, &missing)))
             format = v;
-        else if (!missing && (v = take("--caption", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--caption", argc, argv, &i, &missing)))
             caption = v;
-        else if (!missing && (v = take("--manifest", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--manifest", argc, argv, &i, &missing)))
             manifest = v;
-        else if (!missing && (v = take("--data-unit", argc, argv, &i, &missing)))
+        else if (!missing && (v = cp_cli_take("--data-unit", argc, argv, &i, &missing)))
             data_unit = v;
-        else if (!missing && (v = take("--with", argc, argv, &i, &missing))) {
+        else if (!missing && (v = cp_cli_take("--with", argc, argv, &i, &missing))) {
             if (n_with >= MAX_WITH)
                 return cp_cli_usage("plot", "more than %d --with options", MAX_WITH);
             withs[n_with++] = v;
-        } else if (!missing && (v = take("--data", argc, argv, &i, &missing))) {
+        } else if (!missing && (v = cp_cli_take("--data", argc, argv, &i, &missing))) {
             if (n_data >= CP_FIGURE_MAX_DATA)
                 return cp_cli_usage("plot", "more than %d --data options", CP_FIGURE_MAX_DATA);
             datas[n_data++] = v;

@@ -64,25 +64,6 @@ typedef struct tr_opts {
     int have_m1, have_m2, have_v1, have_v2;
 } tr_opts;
 
-static const char *tr_value(int argc, char **argv, int *i, const char *opt, int *bad)
-{
-    size_t n = strlen(opt);
-    const char *a = argv[*i];
-    *bad = 0;
-    if (strncmp(a, opt, n) != 0 || (a[n] != '\0' && a[n] != '='))
-        return NULL;
-    if (a[n] == '=') {
-        (*i)++;
-        return a + n + 1;
-    }
-    if (*i + 1 >= argc) {
-        *bad = 1;
-        return NULL;
-    }
-    *i += 2;
-    return argv[*i - 1];
-}
-
 static int tr_set(tr_opts *o, const char *kv)
 {
     const char *eq = strchr(kv, '=');
@@ -153,33 +134,33 @@ static int tr_parse(tr_opts *o, int argc, char **argv)
             i++;
             continue;
         }
-        if ((v = tr_value(argc, argv, &i, "--channel", &bad))) {
+        if ((v = cp_cli_take("--channel", argc, argv, &i, &bad))) {
             if (o->n_ch == TR_MAX_CH)
                 return cp_cli_usage("trace", "at most %d channels", TR_MAX_CH);
             o->ch[o->n_ch++] = v;
-        } else if (!bad && (v = tr_value(argc, argv, &i, "--struck", &bad))) {
+        } else if (!bad && (v = cp_cli_take("--struck", argc, argv, &i, &bad))) {
             o->struck = v;
-        } else if (!bad && (v = tr_value(argc, argv, &i, "--striking", &bad))) {
+        } else if (!bad && (v = cp_cli_take("--striking", argc, argv, &i, &bad))) {
             o->striking = v;
-        } else if (!bad && (v = tr_value(argc, argv, &i, "--invert", &bad))) {
+        } else if (!bad && (v = cp_cli_take("--invert", argc, argv, &i, &bad))) {
             if (o->n_inv == TR_MAX_CH)
                 return cp_cli_usage("trace", "at most %d --invert", TR_MAX_CH);
             o->inv[o->n_inv++] = v;
-        } else if (!bad && (v = tr_value(argc, argv, &i, "--cfc", &bad))) {
+        } else if (!bad && (v = cp_cli_take("--cfc", argc, argv, &i, &bad))) {
             cfc = v;
-        } else if (!bad && (v = tr_value(argc, argv, &i, "--filter", &bad))) {
+        } else if (!bad && (v = cp_cli_take("--filter", argc, argv, &i, &bad))) {
             filter = v;
-        } else if (!bad && (v = tr_value(argc, argv, &i, "--ends", &bad))) {
+        } else if (!bad && (v = cp_cli_take("--ends", argc, argv, &i, &bad))) {
             ends = v;
-        } else if (!bad && (v = tr_value(argc, argv, &i, "--t0", &bad))) {
+        } else if (!bad && (v = cp_cli_take("--t0", argc, argv, &i, &bad))) {
             t0 = v;
-        } else if (!bad && (v = tr_value(argc, argv, &i, "--format", &bad))) {
+        } else if (!bad && (v = cp_cli_take("--format", argc, argv, &i, &bad))) {
             fmt = v;
-        } else if (!bad && (v = tr_value(argc, argv, &i, "-o", &bad))) {
+        } else if (!bad && (v = cp_cli_take("-o", argc, argv, &i, &bad))) {
             o->out_path = v;
-        } else if (!bad && (v = tr_value(argc, argv, &i, "--case", &bad))) {
+        } else if (!bad && (v = cp_cli_take("--case", argc, argv, &i, &bad))) {
             casefile = v;
-        } else if (!bad && (v = tr_value(argc, argv, &i, "--set", &bad))) {
+        } else if (!bad && (v = cp_cli_take("--set", argc, argv, &i, &bad))) {
             if (n_sets == CP_CLI_MAX_SETS)
                 return cp_cli_usage("trace", "too many --set");
             sets[n_sets++] = v;

@@ -1041,3 +1041,23 @@ size_t cp_cli_strict_issues(const cp_analysis *a, const char *case_path)
     }
     return n;
 }
+
+const char *cp_cli_take(const char *opt, int argc, char **argv, int *i, int *missing)
+{
+    size_t n = strlen(opt);
+    *missing = 0;
+    if (strncmp(argv[*i], opt, n) != 0)
+        return NULL;
+    if (argv[*i][n] == '=') {
+        (*i)++;
+        return argv[*i - 1] + n + 1;
+    }
+    if (argv[*i][n] != '\0')
+        return NULL;
+    if (*i + 1 >= argc) {
+        *missing = 1;
+        return NULL;
+    }
+    *i += 2;
+    return argv[*i - 1];
+}

@@ -280,22 +280,6 @@ void cp_analysis_estimate(const cp_case *c, unsigned flags, cp_analysis_cost *ou
         out->rkg_steps = ceil(o->t_end / o->rkg_step);
 }
 
-static void measured_warn(cp_analysis *a, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-
-static void measured_warn(cp_analysis *a, const char *fmt, ...)
-{
-    if (a->n_warnings >= CP_MAX_WARNINGS)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(a->warnings[a->n_warnings++], CP_WARNING_MAX, fmt, ap);
-    va_end(ap);
-}
-
 void cp_analysis_attach_measured(cp_analysis *a, cp_measured *m, unsigned filled)
 {
     if (a->measured) {
@@ -310,17 +294,17 @@ void cp_analysis_attach_measured(cp_analysis *a, cp_measured *m, unsigned filled
     static const char *const who[2] = {"struck", "striking"};
     for (int v = 0; v < 2; v++)
         if (p[v] && p[v]->truncated)
-            measured_warn(a,
+            warn(a,
                           "The measured pulse of the %s car (channel %s) lasts to the end of its "
                           "record: its end and speed change are those of the record, not of "
                           "the collision.",
                           who[v], p[v]->channel);
     if (m->have_pair && !m->pair.ended)
-        measured_warn(a,
+        warn(a,
                       "In the measured test the contact does not end within the record, so "
                       "its duration and restitution are not known from it.");
     if (m->have_pair && fabs(m->pair.balance_rel) > CP_MEASURED_BALANCE_WARN)
-        measured_warn(a,
+        warn(a,
                       "The measured speed changes do not balance momentum: m1 Δv1 + m2 Δv2 is "
                       "%.0f %% of the impulse (expected near 0 without braking); the masses, "
                       "the channels or their signs may be wrong.",
