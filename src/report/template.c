@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "crashpulse/grow.h"
 #include "crashpulse/figures.h"
 #include "crashpulse/fileio.h"
 #include "crashpulse/hpdf_canvas.h"
@@ -375,89 +376,73 @@ static const struct body_directive {
     {"uncertainty", CP_ITEM_UNCERTAINTY, ARG_NONE},
 };
 
-static cp_status directive(parser *p, const char *line)
+/* A document setting (before the first section): @analyst, @firm, @paper,
+ * @document, @subject, @header, @footer, @units. */
+static cp_status setting(parser *p, const char *name, const char *arg)
 {
-    char name[64];
-    const char *s = line + 1;
-    size_t k = 0;
-    while (*s && (isalnum((unsigned char)*s) || *s == '_')) {
-        if (k + 1 < sizeof name)
-            name[k++] = *s;
-        s++;
-    }
-    name[k] = '\0';
-    if (*s && *s != ' ' && *s != '\t')
-        return perr(p, "malformed directive \"%s\": expected @name followed by a space", line);
-    const char *arg = skip_ws(s);
     cp_report_template *t = p->t;
-
-    /* Settings: only before the first section. */
-    static const char *const settings[] = {"analyst", "firm",   "paper",  "document",
-                                           "subject", "header", "footer", "units", NULL};
-    int is_setting = 0;
-    for (size_t i = 0; settings[i]; i++)
-        if (strcmp(name, settings[i]) == 0)
-            is_setting = 1;
-    if (is_setting) {
-        if (p->sec)
-            return perr(p, "@%s is a document setting and must come before the first @section",
-                        name);
-        if (strcmp(name, "analyst") == 0)
-            return set_string(p, &t->analyst, arg);
-        if (strcmp(name, "firm") == 0)
-            return set_string(p, &t->firm, arg);
-        if (strcmp(name, "document") == 0)
-            return set_string(p, &t->title, arg);
-        if (strcmp(name, "subject") == 0)
-            return set_string(p, &t->subject, arg);
-        if (strcmp(name, "header") == 0)
-            return set_three(p, t->header, arg);
-        if (strcmp(name, "footer") == 0)
-            return set_three(p, t->footer, arg);
-        if (strcmp(name, "units") == 0) {
-            if (strcmp(arg, "si") == 0)
-                t->us_units = 0;
-            else if (strcmp(arg, "si+us") == 0)
-                t->us_units = 1;
-            else
-                return perr(p, "@units: expected si or si+us, found \"%s\"", arg);
-            return CP_OK;
-        }
-        /* paper */
-        if (strcmp(arg, "a4") == 0 || strcmp(arg, "A4") == 0) {
-            t->page_w = CP_HPDF_A4_WIDTH;
-            t->page_h = CP_HPDF_A4_HEIGHT;
-        } else if (strcmp(arg, "letter") == 0 || strcmp(arg, "Letter") == 0) {
-            t->page_w = CP_HPDF_LETTER_WIDTH;
-            t->page_h = CP_HPDF_LETTER_HEIGHT;
-        } else
-            return perr(p, "@paper: expected a4 or letter, found \"%s\"", arg);
+    if (p->sec)
+        return perr(p, "@%s is a document setting and must come before the first @section",
+                    name);
+    if (strcmp(name, "analyst") == 0)
+        return set_string(p, &t->analyst, arg);
+    if (strcmp(name, "firm") == 0)
+        return set_string(p, &t->firm, arg);
+    if (strcmp(name, "document") == 0)
+        return set_string(p, &t->title, arg);
+    if (strcmp(name, "subject") == 0)
+        return set_string(p, &t->subject, arg);
+    if (strcmp(name, "header") == 0)
+        return set_three(p, t->header, arg);
+    if (strcmp(name, "footer") == 0)
+        return set_three(p, t->footer, arg);
+    if (strcmp(name, "units") == 0) {
+        if (strcmp(arg, "si") == 0)
+            t->us_units = 0;
+        else if (strcmp(arg, "si+us") == 0)
+            t->us_units = 1;
+        else
+            return perr(p, "@units: expected si or si+us, found \"%s\"", arg);
         return CP_OK;
     }
-
-    if (strcmp(name, "section") == 0) {
-        static const char *const kinds[] = {"title", "scenarios", "summary", "text"};
-        int kind = -1;
-        for (int i = 0; i < 4; i++)
-            if (strcmp(arg, kinds[i]) == 0)
-                kind = i;
-        if (kind < 0)
-            return perr(p, "unknown section \"%s\"; expected title, scenarios, summary or text", arg);
-        if (t->n_sections == t->cap_sections) {
-            size_t nc = t->cap_sections ? t->cap_sections * 2 : 8;
-            cp_tmpl_section *ns = realloc(t->sections, nc * sizeof *ns);
-            if (!ns)
-                return nomem(p);
-            t->sections = ns;
-            t->cap_sections = nc;
-        }
-        p->sec = &t->sections[t->n_sections++];
-        memset(p->sec, 0, sizeof *p->sec);
-        p->sec->kind = (cp_tmpl_section_kind)kind;
-        p->sec->line = p->line;
-        return CP_OK;
+    /* paper */
+    if (strcmp(arg, "a4") == 0 || strcmp(arg, "A4") == 0) {
+        t->page_w = CP_HPDF_A4_WIDTH;
+        t->page_h = CP_HPDF_A4_HEIGHT;
+    } else if (strcmp(arg, "letter") == 0 || strcmp(arg, "Letter") == 0) {
+        t->page_w = CP_HPDF_LETTER_WIDTH;
+        t->page_h = CP_HPDF_LETTER_HEIGHT;
+    } else {
+        return perr(p, "@paper: expected a4 or letter, found \"%s\"", arg);
     }
+    return CP_OK;
+}
 
+/* @section KIND: a new section, which the items after it go into. */
+static cp_status section(parser *p, const char *arg)
+{
+    cp_report_template *t = p->t;
+    static const char *const kinds[] = {"title", "scenarios", "summary", "text"};
+    int kind = -1;
+    for (int i = 0; i < 4; i++)
+        if (strcmp(arg, kinds[i]) == 0)
+            kind = i;
+    if (kind < 0)
+        return perr(p, "unknown section \"%s\"; expected title, scenarios, summary or text", arg);
+    cp_tmpl_section *ns = cp_grow(t->sections, &t->cap_sections, t->n_sections + 1, sizeof *ns);
+    if (!ns)
+        return nomem(p);
+    t->sections = ns;
+    p->sec = &t->sections[t->n_sections++];
+    memset(p->sec, 0, sizeof *p->sec);
+    p->sec->kind = (cp_tmpl_section_kind)kind;
+    p->sec->line = p->line;
+    return CP_OK;
+}
+
+/* An item of a section (body[] says which take an argument). */
+static cp_status item(parser *p, const char *name, const char *arg)
+{
     const struct body_directive *bd = NULL;
     for (size_t i = 0; i < sizeof body / sizeof body[0]; i++)
         if (strcmp(name, body[i].name) == 0)
@@ -502,6 +487,31 @@ static cp_status directive(parser *p, const char *line)
     case CP_ITEM_SPACE: return parse_number(p, arg, 0, 400, &it->height);
     default: return CP_OK;
     }
+}
+
+/* A line starting with '@': a setting, a section or an item. */
+static cp_status directive(parser *p, const char *line)
+{
+    char name[64];
+    const char *s = line + 1;
+    size_t k = 0;
+    while (*s && (isalnum((unsigned char)*s) || *s == '_')) {
+        if (k + 1 < sizeof name)
+            name[k++] = *s;
+        s++;
+    }
+    name[k] = '\0';
+    if (*s && *s != ' ' && *s != '\t')
+        return perr(p, "malformed directive \"%s\": expected @name followed by a space", line);
+    const char *arg = skip_ws(s);
+    static const char *const settings[] = {"analyst", "firm",   "paper",  "document",
+                                           "subject", "header", "footer", "units", NULL};
+    for (size_t i = 0; settings[i]; i++)
+        if (strcmp(name, settings[i]) == 0)
+            return setting(p, name, arg);
+    if (strcmp(name, "section") == 0)
+        return section(p, arg);
+    return item(p, name, arg);
 }
 
 static cp_status set_defaults(cp_report_template *t)
