@@ -143,66 +143,72 @@ typedef struct plot_with {
     cp_cli_runs runs;
 } plot_with;
 
-int cp_cmd_plot(int argc, char **argv)
-{
-    if (cp_cli_is_mc_figure(argc, argv))
-        return cp_cmd_plot_mc(argc, argv); /* histogram, cdf, tornado */
-    cp_cli_case opt = {0};
+/* What the command line asks of plot. */
+typedef struct plot_args {
+    cp_cli_case opt;
     cp_cli_fig fo;
-    cp_cli_fig_init(&fo);
-    const char *kind_name = NULL, *out = NULL, *units = "si", *caption = NULL;
-    const char *format = NULL; /* --format, for -o - (standard output) */
-    const char *manifest = NULL, *data_unit = NULL;
+    const char *kind_name, *out, *units, *caption;
+    const char *format; /* --format, for -o - (standard output) */
+    const char *manifest, *data_unit;
     const char *withs[MAX_WITH], *datas[CP_FIGURE_MAX_DATA];
-    size_t n_with = 0, n_data = 0;
-    int linear = 0, strict = 0;
+    size_t n_with, n_data;
+    int linear, strict;
+} plot_args;
+
+/* Read the options into *a: 0, 1 when --help was printed, or an exit code
+ * (> 1) after a usage message. */
+static int plot_parse(int argc, char **argv, plot_args *a)
+{
+    memset(a, 0, sizeof *a);
+    cp_cli_fig_init(&a->fo);
+    a->units = "si";
     for (int i = 1; i < argc;) {
         const char *v;
         int missing;
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             help();
-            return CP_EXIT_OK;
+            return 1;
         }
         if (strcmp(argv[i], "--linear") == 0 || strcmp(argv[i], "--strict") == 0) {
             if (argv[i][2] == 'l')
-                linear = 1;
+                a->linear = 1;
             else
-                strict = 1;
+                a->strict = 1;
             i++;
             continue;
         }
-        int r = cp_cli_fig_arg(&fo, "plot", argc, argv, &i);
+        int r = cp_cli_fig_arg(&a->fo, "plot", argc, argv, &i);
         if (r < 0)
             return CP_EXIT_USAGE;
         if (r > 0)
             continue;
         if ((v = cp_cli_take("--figure", argc, argv, &i, &missing)))
-            kind_name = v;
+            a->kind_name = v;
         else if (!missing && ((v = cp_cli_take("-o", argc, argv, &i, &missing)) ||
                               (!missing && (v = cp_cli_take("--output", argc, argv, &i, &missing)))))
-            out = v;
+            a->out = v;
         else if (!missing && (v = cp_cli_take("--units", argc, argv, &i, &missing)))
-            units = v;
+            a->units = v;
         else if (!missing && (v = cp_cli_take("--format", argc, argv, &i, &missing)))
-            format = v;
+            a->format = v;
         else if (!missing && (v = cp_cli_take("--caption", argc, argv, &i, &missing)))
-            caption = v;
+            a->caption = v;
         else if (!missing && (v = cp_cli_take("--manifest", argc, argv, &i, &missing)))
-            manifest = v;
+            a->manifest = v;
         else if (!missing && (v = cp_cli_take("--data-unit", argc, argv, &i, &missing)))
-            data_unit = v;
+            a->data_unit = v;
         else if (!missing && (v = cp_cli_take("--with", argc, argv, &i, &missing))) {
-            if (n_with >= MAX_WITH)
+            if (a->n_with >= MAX_WITH)
                 return cp_cli_usage("plot", "more than %d --with options", MAX_WITH);
-            withs[n_with++] = v;
+            a->withs[a->n_with++] = v;
         } else if (!missing && (v = cp_cli_take("--data", argc, argv, &i, &missing))) {
-            if (n_data >= CP_FIGURE_MAX_DATA)
+            if (a->n_data >= CP_FIGURE_MAX_DATA)
                 return cp_cli_usage("plot", "more than %d --data options", CP_FIGURE_MAX_DATA);
-            datas[n_data++] = v;
+            a->datas[a->n_data++] = v;
         } else if (missing)
             return cp_cli_usage("plot", "%s needs a value", argv[i]);
         else {
-            r = cp_cli_case_arg(&opt, argc, argv, &i);
+            r = cp_cli_case_arg(&a->opt, argc, argv, &i);
             if (r < 0)
                 return CP_EXIT_USAGE;
             if (r == 0)
@@ -210,6 +216,52 @@ int cp_cmd_plot(int argc, char **argv)
         }
     }
 
+    return 0;
+}
+
+/* The output's format: from the file name, or --format for -o -. Exit code. */
+static int plot_format(const plot_args *a, cp_cairo_format *fmt, int *to_stdout_out)
+{
+    cp_error err;
+    const char *out = a->out, *format = a->format;
+    int to_stdout = strcmp(out, "-") == 0;
+    *to_stdout_out = to_stdout;
+    if (to_stdout) {
+        /* standard output has no name to take the format from */
+        char fake[64];
+        if (!format)
+            return cp_cli_usage("plot", "-o - (standard output) needs --format png, pdf, svg, "
+                                        "eps or ps");
+        snprintf(fake, sizeof fake, "stdout.%.32s", format);
+        if (cp_cairo_format_from_path(fake, fmt, &err) != CP_OK)
+            return cp_cli_usage("plot", "--format: expected png, pdf, svg, eps or ps, found "
+                                        "'%s'", format);
+    } else if (format) {
+        return cp_cli_usage("plot", "--format is for -o - only: with a file the format "
+                                    "follows its extension");
+    } else if (cp_cairo_format_from_path(out, fmt, &err) != CP_OK) {
+        return cp_cli_usage("plot", "%s", err.msg);
+    }
+    return CP_EXIT_OK;
+}
+
+int cp_cmd_plot(int argc, char **argv)
+{
+    if (cp_cli_is_mc_figure(argc, argv))
+        return cp_cmd_plot_mc(argc, argv); /* histogram, cdf, tornado */
+    plot_args pa;
+    int rc = plot_parse(argc, argv, &pa);
+    if (rc == 1)
+        return CP_EXIT_OK;
+    if (rc != 0)
+        return rc;
+    cp_cli_case opt = pa.opt;
+    cp_cli_fig fo = pa.fo;
+    const char *kind_name = pa.kind_name, *out = pa.out, *units = pa.units;
+    const char *caption = pa.caption, *manifest = pa.manifest, *data_unit = pa.data_unit;
+    const char *const *withs = pa.withs, *const *datas = pa.datas;
+    size_t n_with = pa.n_with, n_data = pa.n_data;
+    int linear = pa.linear, strict = pa.strict;
     cp_error err;
     cp_figure_kind kind;
     if (!kind_name)
@@ -220,26 +272,12 @@ int cp_cmd_plot(int argc, char **argv)
     if (!out)
         return cp_cli_usage("plot", "-o FILE is required (.png, .pdf, .svg, .eps or .ps)");
     cp_cairo_format fmt;
-    int to_stdout = strcmp(out, "-") == 0;
-    if (to_stdout) {
-        /* standard output has no name to take the format from */
-        char fake[64];
-        if (!format)
-            return cp_cli_usage("plot", "-o - (standard output) needs --format png, pdf, svg, "
-                                        "eps or ps");
-        snprintf(fake, sizeof fake, "stdout.%.32s", format);
-        if (cp_cairo_format_from_path(fake, &fmt, &err) != CP_OK)
-            return cp_cli_usage("plot", "--format: expected png, pdf, svg, eps or ps, found "
-                                        "'%s'", format);
-    } else if (format) {
-        return cp_cli_usage("plot", "--format is for -o - only: with a file the format "
-                                    "follows its extension");
-    } else if (cp_cairo_format_from_path(out, &fmt, &err) != CP_OK) {
-        return cp_cli_usage("plot", "%s", err.msg);
-    }
+    int to_stdout = 0;
+    if ((rc = plot_format(&pa, &fmt, &to_stdout)) != CP_EXIT_OK)
+        return rc;
     cp_style style;
     cp_cairo_opts copts;
-    int rc = cp_cli_fig_resolve(&fo, "plot", &style, &copts);
+    rc = cp_cli_fig_resolve(&fo, "plot", &style, &copts);
     if (rc != CP_EXIT_OK)
         return rc;
     double w_pt, h_pt;
