@@ -162,10 +162,16 @@ $(BUILD)/obj/tests/%.o: tests/%.c | $(DEPS_STAMP)
 
 TEST_SUPPORT := $(BUILD)/obj/tests/support/testutil.o $(BUILD)/obj/tests/support/enginetest.o \
                 $(BUILD)/obj/tests/support/imagecmp.o
+# An archive, so that a test program takes only the helpers it calls: the
+# image helpers use the plot layer, which engine tests do not link.
+TEST_SUPPORT_LIB := $(BUILD)/libcptest.a
+$(TEST_SUPPORT_LIB): $(TEST_SUPPORT)
+	@rm -f $@
+	$(AR) rcs $@ $^
 
-$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $$(call layer_libs,$$*) $(TEST_SUPPORT)
+$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $$(call layer_libs,$$*) $(TEST_SUPPORT_LIB)
 	@mkdir -p $(@D)
-	$(CC) $(LDFLAGS) $(LDFLAGS_$*) $< $(TEST_SUPPORT) $(call layer_libs,$*) $(LDLIBS) -lcmocka -o $@
+	$(CC) $(LDFLAGS) $(LDFLAGS_$*) $< $(TEST_SUPPORT_LIB) $(call layer_libs,$*) $(LDLIBS) -lcmocka -o $@
 
 # Fault injection by the linker: the solver's set-up fails in this test.
 LDFLAGS_test_engine_solver_faults := -Wl,--wrap=ERKStepSetTableNum

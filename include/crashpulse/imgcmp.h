@@ -35,7 +35,26 @@ typedef struct cp_imgcmp_result {
     double rms, worst;  /* whole image; the worst block */
     int worst_x, worst_y;
     size_t bad_blocks, blocks;
+    size_t pixels;      /* pixels that differ in any channel */
 } cp_imgcmp_result;
+
+/* An 8-bit RGB image, rows top to bottom, w * h * 3 bytes. */
+typedef struct cp_imgcmp_image {
+    int w, h;
+    unsigned char *rgb;
+} cp_imgcmp_image;
+
+/* Load any PNG (gray, palette, RGB, with or without alpha), painted over
+ * white. 0, or -1 when it cannot be read (im is then empty). */
+int cp_imgcmp_load(const char *path, cp_imgcmp_image *im);
+void cp_imgcmp_image_free(cp_imgcmp_image *im);
+/* Compare a with b within tol into *r (r->match as cp_imgcmp_files). */
+void cp_imgcmp_compare(const cp_imgcmp_image *a, const cp_imgcmp_image *b, cp_imgcmp_tol tol,
+                       cp_imgcmp_result *r);
+/* The diff image of cp_imgcmp_files for a and b (of one size) at path,
+ * written atomically. CP_ERR_INPUT when the sizes differ. */
+cp_status cp_imgcmp_write_diff(const cp_imgcmp_image *a, const cp_imgcmp_image *b,
+                               cp_imgcmp_tol tol, const char *path, cp_error *err);
 
 /* Compare the PNG at got with the one at base (each painted over white);
  * when they do not match and diff_path is not NULL, write there an image of

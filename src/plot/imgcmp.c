@@ -14,12 +14,9 @@
 #include "crashpulse/fileio.h"
 #include "plot/png_write.h"
 
-typedef struct img {
-    int w, h;
-    unsigned char *rgb;
-} img;
+typedef cp_imgcmp_image img;
 
-static int load(const char *path, img *im)
+int cp_imgcmp_load(const char *path, cp_imgcmp_image *im)
 {
     im->w = im->h = 0;
     im->rgb = NULL;
@@ -77,6 +74,13 @@ static double block_rms(const img *a, const img *b, int bx, int by, int bs)
     return sqrt(sum / (3.0 * (double)(x1 - bx) * (double)(y1 - by)));
 }
 
+void cp_imgcmp_image_free(cp_imgcmp_image *im)
+{
+    free(im->rgb);
+    im->rgb = NULL;
+    im->w = im->h = 0;
+}
+
 static int write_diff(const img *a, const img *b, cp_imgcmp_tol tol, const char *path,
                       cp_error *err)
 {
@@ -122,49 +126,70 @@ static int write_diff(const img *a, const img *b, cp_imgcmp_tol tol, const char 
     return cp_atomic_commit(&at, err) == CP_OK ? 0 : -1;
 }
 
+cp_status cp_imgcmp_write_diff(const cp_imgcmp_image *a, const cp_imgcmp_image *b,
+                               cp_imgcmp_tol tol, const char *path, cp_error *err)
+{
+    if (a->w != b->w || a->h != b->h || !a->rgb || !b->rgb)
+        return cp_error_set(err, CP_ERR_INPUT, "%s: the images differ in size", path);
+    return write_diff(a, b, tol, path, err) == 0 ? CP_OK : (err ? err->status : CP_ERR_IO);
+}
+
+void cp_imgcmp_compare(const cp_imgcmp_image *a, const cp_imgcmp_image *b, cp_imgcmp_tol tol,
+                       cp_imgcmp_result *r)
+{
+    memset(r, 0, sizeof *r);
+    r->w = a->w;
+    r->h = a->h;
+    r->base_w = b->w;
+    r->base_h = b->h;
+    r->same_size = a->w == b->w && a->h == b->h && a->rgb && b->rgb;
+    if (!r->same_size)
+        return;
+    int bs = tol.block > 0 ? tol.block : 16;
+    double sum = 0.0;
+    size_t n = (size_t)a->w * (size_t)a->h;
+    for (size_t i = 0; i < n; i++) {
+        const unsigned char *p = a->rgb + 3 * i, *q = b->rgb + 3 * i;
+        int differs = 0;
+        for (int c = 0; c < 3; c++) {
+            double e = (double)p[c] - (double)q[c];
+            sum += e * e;
+            differs |= p[c] != q[c];
+        }
+        r->pixels += (size_t)differs;
+    }
+    r->rms = n ? sqrt(sum / (3.0 * (double)n)) : 0.0;
+    for (int by = 0; by < a->h; by += bs)
+        for (int bx = 0; bx < a->w; bx += bs) {
+            double v = block_rms(a, b, bx, by, bs);
+            r->blocks++;
+            if (v > tol.block_rms)
+                r->bad_blocks++;
+            if (v > r->worst) {
+                r->worst = v;
+                r->worst_x = bx;
+                r->worst_y = by;
+            }
+        }
+    r->match = r->bad_blocks == 0 && (tol.rms < 0.0 || r->rms <= tol.rms);
+}
+
 cp_status cp_imgcmp_files(const char *got, const char *base, cp_imgcmp_tol tol,
                           const char *diff_path, cp_imgcmp_result *r, cp_error *err)
 {
     memset(r, 0, sizeof *r);
     img a, b;
-    if (load(got, &a) != 0)
+    if (cp_imgcmp_load(got, &a) != 0)
         return cp_error_set(err, CP_ERR_IO, "%s: cannot be read as a PNG", got);
-    if (load(base, &b) != 0) {
-        free(a.rgb);
+    if (cp_imgcmp_load(base, &b) != 0) {
+        cp_imgcmp_image_free(&a);
         return cp_error_set(err, CP_ERR_IO, "%s: cannot be read as a PNG", base);
     }
-    r->w = a.w;
-    r->h = a.h;
-    r->base_w = b.w;
-    r->base_h = b.h;
-    r->same_size = a.w == b.w && a.h == b.h;
+    cp_imgcmp_compare(&a, &b, tol, r);
     cp_status st = CP_OK;
-    if (r->same_size) {
-        int bs = tol.block > 0 ? tol.block : 16;
-        double sum = 0.0;
-        size_t n = (size_t)a.w * (size_t)a.h * 3;
-        for (size_t i = 0; i < n; i++) {
-            double e = (double)a.rgb[i] - (double)b.rgb[i];
-            sum += e * e;
-        }
-        r->rms = n ? sqrt(sum / (double)n) : 0.0;
-        for (int by = 0; by < a.h; by += bs)
-            for (int bx = 0; bx < a.w; bx += bs) {
-                double v = block_rms(&a, &b, bx, by, bs);
-                r->blocks++;
-                if (v > tol.block_rms)
-                    r->bad_blocks++;
-                if (v > r->worst) {
-                    r->worst = v;
-                    r->worst_x = bx;
-                    r->worst_y = by;
-                }
-            }
-        r->match = r->bad_blocks == 0 && (tol.rms < 0.0 || r->rms <= tol.rms);
-        if (!r->match && diff_path && write_diff(&a, &b, tol, diff_path, err) != 0)
-            st = err ? err->status : CP_ERR_IO;
-    }
-    free(a.rgb);
-    free(b.rgb);
+    if (r->same_size && !r->match && diff_path && write_diff(&a, &b, tol, diff_path, err) != 0)
+        st = err ? err->status : CP_ERR_IO;
+    cp_imgcmp_image_free(&a);
+    cp_imgcmp_image_free(&b);
     return st;
 }

@@ -3,7 +3,6 @@
 
 #include "support/testutil.h"
 
-#include <cairo.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,157 +11,44 @@
 
 int cp_image_load_png(const char *path, cp_image *im)
 {
-    im->w = im->h = 0;
-    im->rgb = NULL;
-    cairo_surface_t *s = cairo_image_surface_create_from_png(path);
-    if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(s);
-        return -1;
-    }
-    /* any PNG to RGB24 by painting it over white */
-    int w = cairo_image_surface_get_width(s), h = cairo_image_surface_get_height(s);
-    cairo_surface_t *d = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
-    cairo_t *cr = cairo_create(d);
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
-    cairo_set_source_surface(cr, s, 0, 0);
-    cairo_paint(cr);
-    cairo_destroy(cr);
-    cairo_surface_flush(d);
-    unsigned char *rgb = malloc((size_t)w * (size_t)h * 3 + 1);
-    if (!rgb || cairo_surface_status(d) != CAIRO_STATUS_SUCCESS) {
-        free(rgb);
-        cairo_surface_destroy(d);
-        cairo_surface_destroy(s);
-        return -1;
-    }
-    const unsigned char *data = cairo_image_surface_get_data(d);
-    int stride = cairo_image_surface_get_stride(d);
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++) {
-            uint32_t px;
-            memcpy(&px, data + (size_t)y * (size_t)stride + 4 * (size_t)x, 4);
-            unsigned char *o = rgb + 3 * ((size_t)y * (size_t)w + (size_t)x);
-            o[0] = (unsigned char)((px >> 16) & 0xff);
-            o[1] = (unsigned char)((px >> 8) & 0xff);
-            o[2] = (unsigned char)(px & 0xff);
-        }
-    cairo_surface_destroy(d);
-    cairo_surface_destroy(s);
-    im->w = w;
-    im->h = h;
-    im->rgb = rgb;
-    return 0;
+    return cp_imgcmp_load(path, im);
 }
 
 void cp_image_free(cp_image *im)
 {
-    free(im->rgb);
-    im->rgb = NULL;
-    im->w = im->h = 0;
+    cp_imgcmp_image_free(im);
 }
 
-static int block_side(cp_image_tol tol) { return tol.block > 0 ? tol.block : 16; }
-
-/* RMS of the block with top-left (bx, by), over its pixels and channels. */
-static double block_rms(const cp_image *a, const cp_image *b, int bx, int by, int bs)
+static cp_imgcmp_tol lib_tol(cp_image_tol tol)
 {
-    double sum = 0.0;
-    int x1 = bx + bs < a->w ? bx + bs : a->w, y1 = by + bs < a->h ? by + bs : a->h;
-    for (int y = by; y < y1; y++) {
-        size_t k = 3 * ((size_t)y * (size_t)a->w + (size_t)bx);
-        for (int i = 0; i < 3 * (x1 - bx); i++) {
-            double e = (double)a->rgb[k + (size_t)i] - (double)b->rgb[k + (size_t)i];
-            sum += e * e;
-        }
-    }
-    return sqrt(sum / (3.0 * (double)(x1 - bx) * (double)(y1 - by)));
+    return (cp_imgcmp_tol){tol.block, tol.block_rms, tol.rms};
 }
 
 int cp_image_compare(const cp_image *a, const cp_image *b, cp_image_tol tol, cp_image_diff *d)
 {
-    cp_image_diff r;
-    memset(&r, 0, sizeof r);
-    if (a->w != b->w || a->h != b->h || !a->rgb || !b->rgb) {
-        if (d)
-            *d = r;
-        return 0;
+    cp_imgcmp_result r;
+    cp_imgcmp_compare(a, b, lib_tol(tol), &r);
+    if (d) {
+        memset(d, 0, sizeof *d);
+        d->same_size = r.same_size;
+        d->rms = r.rms;
+        d->worst = r.worst;
+        d->worst_x = r.worst_x;
+        d->worst_y = r.worst_y;
+        d->bad_blocks = r.bad_blocks;
+        d->blocks = r.blocks;
+        d->pixels = r.pixels;
     }
-    r.same_size = 1;
-    int bs = block_side(tol);
-    double sum = 0.0;
-    size_t n = (size_t)a->w * (size_t)a->h;
-    for (size_t i = 0; i < n; i++) {
-        const unsigned char *p = a->rgb + 3 * i, *q = b->rgb + 3 * i;
-        int differs = 0;
-        for (int c = 0; c < 3; c++) {
-            double e = (double)p[c] - (double)q[c];
-            sum += e * e;
-            differs |= p[c] != q[c];
-        }
-        r.pixels += (size_t)differs;
-    }
-    r.rms = n ? sqrt(sum / (3.0 * (double)n)) : 0.0;
-    r.worst = -1.0;
-    for (int by = 0; by < a->h; by += bs)
-        for (int bx = 0; bx < a->w; bx += bs) {
-            double v = block_rms(a, b, bx, by, bs);
-            r.blocks++;
-            if (v > tol.block_rms)
-                r.bad_blocks++;
-            if (v > r.worst) {
-                r.worst = v;
-                r.worst_x = bx;
-                r.worst_y = by;
-            }
-        }
-    if (r.worst < 0)
-        r.worst = 0.0;
-    if (d)
-        *d = r;
-    return r.bad_blocks == 0 && (tol.rms < 0 || r.rms <= tol.rms);
+    return r.match;
 }
 
 int cp_image_write_diff(const cp_image *a, const cp_image *b, cp_image_tol tol,
                         const char *path)
 {
-    if (a->w != b->w || a->h != b->h || !a->rgb || !b->rgb)
-        return -1;
-    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, a->w, a->h);
-    if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(s);
-        return -1;
-    }
-    cairo_surface_flush(s);
-    unsigned char *data = cairo_image_surface_get_data(s);
-    int stride = cairo_image_surface_get_stride(s);
-    for (int y = 0; y < a->h; y++)
-        for (int x = 0; x < a->w; x++) {
-            size_t k = 3 * ((size_t)y * (size_t)a->w + (size_t)x);
-            uint32_t px = 0;
-            for (int c = 0; c < 3; c++) {
-                int v = abs((int)a->rgb[k + (size_t)c] - (int)b->rgb[k + (size_t)c]) * 10;
-                px = (px << 8) | (uint32_t)(v > 255 ? 255 : v);
-            }
-            memcpy(data + (size_t)y * (size_t)stride + 4 * (size_t)x, &px, 4);
-        }
-    cairo_surface_mark_dirty(s);
-    cairo_t *cr = cairo_create(s);
-    cairo_set_source_rgb(cr, 1, 0, 0);
-    cairo_set_line_width(cr, 1.0);
-    int bs = block_side(tol);
-    for (int by = 0; by < a->h; by += bs)
-        for (int bx = 0; bx < a->w; bx += bs)
-            if (block_rms(a, b, bx, by, bs) > tol.block_rms) {
-                int w = bx + bs < a->w ? bs : a->w - bx, h = by + bs < a->h ? bs : a->h - by;
-                cairo_rectangle(cr, bx + 0.5, by + 0.5, w - 1.0, h - 1.0);
-                cairo_stroke(cr);
-            }
-    cairo_destroy(cr);
-    int rc = cairo_surface_write_to_png(s, path) == CAIRO_STATUS_SUCCESS ? 0 : -1;
-    cairo_surface_destroy(s);
-    return rc;
+    return cp_imgcmp_write_diff(a, b, lib_tol(tol), path, NULL) == CP_OK ? 0 : -1;
 }
+
+static int block_side(cp_image_tol tol) { return tol.block > 0 ? tol.block : 16; }
 
 char *cp_image_describe(const cp_image_diff *d, cp_image_tol tol, char *buf, size_t n)
 {

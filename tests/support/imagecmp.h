@@ -19,11 +19,12 @@
 
 #include <stddef.h>
 
-/* An 8-bit RGB image, rows top to bottom, w * h * 3 bytes. */
-typedef struct cp_image {
-    int w, h;
-    unsigned char *rgb;
-} cp_image;
+#include "crashpulse/imgcmp.h"
+
+/* The images and the comparison are the library's (crashpulse/imgcmp.h,
+ * what `crashpulse check --figures` uses); this header adds what only the
+ * tests need: descriptions, the output directory and the baseline check. */
+typedef cp_imgcmp_image cp_image;
 
 /* Load any PNG (gray, palette, RGB, with or without alpha), painted over
  * white. Returns 0, or -1 when it cannot be read (im is then empty). */
