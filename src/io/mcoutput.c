@@ -176,6 +176,35 @@ static void mo_tornado(FILE *f, const cp_mc_result *r, int o)
 static const int mo_key_outs[] = {CP_MC_DV1_PEAK, CP_MC_PEAK_ACCEL1, CP_MC_DV2, CP_MC_DT, CP_MC_E};
 #define MO_NKEY (sizeof mo_key_outs / sizeof mo_key_outs[0])
 
+/* One row per uncertain input, one column per key output: Spearman
+ * correlations or Sobol indices (m[input][output]). */
+static void mo_input_table(FILE *f, const cp_mc_result *r,
+                           const double (*m)[CP_MC_NOUT])
+{
+    static const char *const kh[MO_NKEY] = {"Δv1 peak", "peak acc.1", "Δv2", "Δt", "e"};
+    char b[64];
+    fputs("  ", f);
+    mo_pad(f, "input", 18, 0);
+    for (size_t k = 0; k < MO_NKEY; k++)
+        mo_pad(f, kh[k], 12, 1);
+    fputc('\n', f);
+    for (size_t i = 0; i < r->spec.n; i++) {
+        fputs("  ", f);
+        mo_pad(f, cp_unc_key_name(r->spec.in[i].key), 18, 0);
+        for (size_t k = 0; k < MO_NKEY; k++) {
+            double v = m[i][mo_key_outs[k]];
+            if (isfinite(v))
+                snprintf(b, sizeof b, "%.3f", v);
+            else
+                snprintf(b, sizeof b, "%s", MO_DASH);
+            if (strcmp(b, "-0.000") == 0)
+                snprintf(b, sizeof b, "0.000");
+            mo_pad(f, b, 12, 1);
+        }
+        fputc('\n', f);
+    }
+}
+
 static void mo_table_one(FILE *f, const cp_mc_result *r)
 {
     const cp_mc_summary *s = r->summary;
@@ -236,47 +265,12 @@ static void mo_table_one(FILE *f, const cp_mc_result *r)
     fputs("  Percentiles are exact order statistics of the successful samples, interpolated "
           "linearly (type 7).\n", f);
 
-    fputs("\n  Spearman rank correlation of each input with the outputs\n  ", f);
-    mo_pad(f, "input", 18, 0);
-    static const char *const kh[MO_NKEY] = {"Δv1 peak", "peak acc.1", "Δv2", "Δt", "e"};
-    for (size_t k = 0; k < MO_NKEY; k++)
-        mo_pad(f, kh[k], 12, 1);
-    fputc('\n', f);
-    for (size_t i = 0; i < r->spec.n; i++) {
-        fputs("  ", f);
-        mo_pad(f, cp_unc_key_name(r->spec.in[i].key), 18, 0);
-        for (size_t k = 0; k < MO_NKEY; k++) {
-            double v = s->spearman[i][mo_key_outs[k]];
-            if (isfinite(v))
-                snprintf(b, sizeof b, "%.3f", v);
-            else
-                snprintf(b, sizeof b, "%s", MO_DASH);
-            if (strcmp(b, "-0.000") == 0)
-                snprintf(b, sizeof b, "0.000");
-            mo_pad(f, b, 12, 1);
-        }
-        fputc('\n', f);
-    }
+    fputs("\n  Spearman rank correlation of each input with the outputs\n", f);
+    mo_input_table(f, r, s->spearman);
     if (s->have_sobol) {
         fprintf(f, "\n  First-order Sobol indices (Saltelli estimator, %zu samples of %zu runs "
-                   "each)\n  ", s->sobol_n, r->spec.n + 2);
-        mo_pad(f, "input", 18, 0);
-        for (size_t k = 0; k < MO_NKEY; k++)
-            mo_pad(f, kh[k], 12, 1);
-        fputc('\n', f);
-        for (size_t i = 0; i < r->spec.n; i++) {
-            fputs("  ", f);
-            mo_pad(f, cp_unc_key_name(r->spec.in[i].key), 18, 0);
-            for (size_t k = 0; k < MO_NKEY; k++) {
-                double v = s->sobol[i][mo_key_outs[k]];
-                if (isfinite(v))
-                    snprintf(b, sizeof b, "%.3f", v);
-                else
-                    snprintf(b, sizeof b, "%s", MO_DASH);
-                mo_pad(f, b, 12, 1);
-            }
-            fputc('\n', f);
-        }
+                   "each)\n", s->sobol_n, r->spec.n + 2);
+        mo_input_table(f, r, s->sobol);
     }
     mo_tornado(f, r, CP_MC_DV1_PEAK);
     mo_tornado(f, r, CP_MC_PEAK_ACCEL1);
