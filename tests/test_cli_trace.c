@@ -142,6 +142,23 @@ static void write_case(const char *name, const char *extra)
     fclose(f);
 }
 
+/* text with every run of white space (line breaks included) as one space */
+static char *squeeze_space(const char *text)
+{
+    char *out = malloc(strlen(text) + 1);
+    assert_non_null(out);
+    size_t n = 0;
+    for (const char *p = text; *p; p++) {
+        int sp = *p == ' ' || *p == '\n' || *p == '\t' || *p == '\f' || *p == '\r';
+        if (!sp)
+            out[n++] = *p;
+        else if (n > 0 && out[n - 1] != ' ')
+            out[n++] = ' ';
+    }
+    out[n] = '\0';
+    return out;
+}
+
 static void case_with_trace(void **state)
 {
     (void)state;
@@ -190,7 +207,12 @@ static void case_with_trace(void **state)
     char *sum = cp_test_tool(cmd);
     sum[64] = '\0';
     assert_non_null(strstr(text, sum));
-    assert_non_null(strstr(text, "v10146.093 (channel"));
+    /* the file's name is never cut, whatever the length of the directory
+     * it sits in; a cell may wrap, so runs of white space count as one */
+    char *flat = squeeze_space(text);
+    assert_non_null(strstr(flat, "/data/nhtsa-10146/v10146.093 (channel 93)"));
+    assert_null(strstr(flat, "/../"));
+    free(flat);
     assert_non_null(strstr(text, "Measured data SHA-256"));
     free(sum);
     free(text);

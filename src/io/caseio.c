@@ -26,6 +26,7 @@
 
 #include <ctype.h>
 #include <ini.h>
+#include <limits.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -550,6 +551,12 @@ static cp_status cio_set(cp_case *c, const cio_key *k, const char *value, cio_tr
         if (w < 0 || (size_t)w >= k->size)
             return cp_error_set(err, CP_ERR_INPUT, "path too long (at most %zu bytes)",
                                 k->size - 1);
+        /* an existing file by its canonical name, so that reports show
+         * where it is without the "dir/../" of the join; a missing one
+         * stays as joined and is reported when it is read */
+        char canon[PATH_MAX];
+        if (realpath(field, canon) && strlen(canon) < k->size)
+            memcpy(field, canon, strlen(canon) + 1);
         return CP_OK;
     }
     case CIO_BOOL: {

@@ -148,14 +148,20 @@ static void wrap(cp_canvas *cv, const char *text, cp_font_face f, double size, d
                 i++;
             }
             if (best == 0) {
-                /* one word wider than the line: cut it by characters */
-                size_t k = start, last = start;
+                /* one word wider than the line: cut it after the last "/"
+                 * that fits (a path keeps its file name whole), else by
+                 * characters */
+                size_t k = start, last = start, slash = start;
                 while (k < para && p[k] != ' ') {
                     size_t next = k + u8len(p + k);
                     if (width_of(cv, p + start, next - start, f, size) > w && last > start)
                         break;
+                    if (p[k] == '/')
+                        slash = next;
                     last = k = next;
                 }
+                if (k < para && p[k] != ' ' && slash > start)
+                    last = slash;
                 best = last > start ? last : start + u8len(p + start);
             }
             lines_push(out, p + start, best - start);
