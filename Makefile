@@ -146,15 +146,16 @@ $(BIN): $(OBJ_CLI) $(LIB)
 	$(CC) $(LDFLAGS) $(OBJ_CLI) $(LIB) $(LDLIBS) -o $@
 
 # --- tests ------------------------------------------------------------------
-# tests/test_<layer>_<module>.c links the layers it may use: engine tests the
-# engine and base, io tests io+engine+base, plot tests plot+io+engine+base
+# tests/test_<layer>_<module>.c links the layers it may use: base tests base,
+# engine tests the engine and base, io tests io+engine+base, plot tests plot+io+engine+base
 # (the shared test helpers run the engine; the plot archive itself needs only
 # base, which tests/layers_test.sh checks), report and cli tests everything.
 # The runner prints the closing "N passed, N failed" line.
-layer_libs = $(if $(filter test_engine_%,$(1)),$(BUILD)/libcp_engine.a $(BUILD)/libcp_base.a,\
+layer_libs = $(if $(filter test_base_%,$(1)),$(BUILD)/libcp_base.a,\
+             $(if $(filter test_engine_%,$(1)),$(BUILD)/libcp_engine.a $(BUILD)/libcp_base.a,\
              $(if $(filter test_io_%,$(1)),$(BUILD)/libcp_io.a $(BUILD)/libcp_engine.a $(BUILD)/libcp_base.a,\
              $(if $(filter test_plot_%,$(1)),$(BUILD)/libcp_plot.a $(BUILD)/libcp_io.a $(BUILD)/libcp_engine.a $(BUILD)/libcp_base.a,\
-             $(LIB))))
+             $(LIB)))))
 
 $(BUILD)/obj/tests/%.o: tests/%.c | $(DEPS_STAMP)
 	@mkdir -p $(@D)

@@ -22,6 +22,7 @@
 #include "crashpulse/cairo_out.h"
 #include "crashpulse/fileio.h"
 #include "crashpulse/model.h"
+#include "crashpulse/numfmt.h"
 #include "crashpulse/spectrum.h"
 
 #define LBF_N 4.4482216152605
@@ -197,15 +198,7 @@ static cp_status add_scaled(cp_panel *p, const double *x, double xs, const doubl
 /* Trimmed number: at most `dec` decimals, trailing zeros dropped. */
 char *cp_fig_num(double v, int dec, char *buf, size_t n)
 {
-    cp_plot_format_number(v, dec, buf, n);
-    if (strchr(buf, '.')) {
-        size_t len = strlen(buf);
-        while (len > 0 && buf[len - 1] == '0')
-            buf[--len] = '\0';
-        if (len > 0 && buf[len - 1] == '.')
-            buf[--len] = '\0';
-    }
-    return buf;
+    return cp_format_fixed(v, dec, CP_NUM_TYPOGRAPHIC_MINUS | CP_NUM_TRIM_ZEROS, NULL, buf, n);
 }
 
 static const char *name_of(const cp_analysis *a)

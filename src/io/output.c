@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "crashpulse/numfmt.h"
 #include "crashpulse/units.h"
 
 #ifndef CP_VERSION
@@ -29,21 +30,7 @@
  * decimals (so that 1e-17 prints as 0.000, not 1.00e-17) and no "-0.000". */
 static void out_num(char *buf, size_t n, double x, int maxdec)
 {
-    if (!isfinite(x)) {
-        snprintf(buf, n, "%s", OUT_DASH);
-        return;
-    }
-    int dec = maxdec;
-    if (x != 0.0) {
-        dec = 2 - (int)floor(log10(fabs(x)));
-        if (dec < 0)
-            dec = 0;
-        if (dec > maxdec)
-            dec = maxdec;
-    }
-    snprintf(buf, n, "%.*f", dec, x);
-    if (buf[0] == '-' && strspn(buf + 1, "0.") == strlen(buf + 1))
-        memmove(buf, buf + 1, strlen(buf));
+    cp_format_fixed(x, cp_format_sig_decimals(x, 3, maxdec), 0, OUT_DASH, buf, n);
 }
 
 /* Display width of UTF-8 text: one column per code point. */

@@ -3,8 +3,8 @@
  *
  * Tick values are computed as k * q * 10^p with integers k, q and an exact
  * power of ten, so a tick is the double nearest its decimal value (0.3, not
- * 0.30000000000000004); labels are then printed from integers, which makes
- * them independent of the C locale.
+ * 0.30000000000000004); labels are printed by the one number formatter
+ * (crashpulse/numfmt.h), independent of the C locale.
  */
 #include "plot/ticks.h"
 
@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "crashpulse/numfmt.h"
 #include "crashpulse/plot.h"
 
 static const double pow10_exact[] = {
@@ -26,55 +27,9 @@ static double scale10(double x, int p)
     return p < 0 ? x / f : x * f;
 }
 
-#define MINUS "\xe2\x88\x92" /* U+2212 */
-
 char *cp_plot_format_number(double v, int decimals, char *buf, size_t n)
 {
-    if (!buf || n == 0)
-        return buf;
-    if (isnan(v)) {
-        snprintf(buf, n, "nan");
-        return buf;
-    }
-    if (isinf(v)) {
-        snprintf(buf, n, "%sinf", v < 0 ? MINUS : "");
-        return buf;
-    }
-    int d = decimals < 0 ? 0 : decimals > 15 ? 15 : decimals;
-    double r = round(fabs(v) * pow10_exact[d]);
-    while (r > 9e15 && d > 0) {
-        d--;
-        r = round(fabs(v) * pow10_exact[d]);
-    }
-    if (r > 9e15) {
-        /* Beyond 2^53: mantissa and exponent, still from integers. */
-        int e = (int)floor(log10(fabs(v)));
-        double m = round(fabs(v) / scale10(1.0, e) * 1000.0);
-        if (m >= 10000.0) {
-            m = round(m / 10.0);
-            e++;
-        }
-        unsigned long long mi = (unsigned long long)m;
-        snprintf(buf, n, "%s%llu.%03llue%d", v < 0 ? MINUS : "", mi / 1000, mi % 1000, e);
-        return buf;
-    }
-    unsigned long long u = (unsigned long long)r;
-    char digits[32];
-    int len = snprintf(digits, sizeof digits, "%llu", u);
-    /* Pad so that there is at least one digit before the point. */
-    char padded[48];
-    int zeros = d + 1 - len;
-    if (zeros < 0)
-        zeros = 0;
-    memset(padded, '0', (size_t)zeros);
-    memcpy(padded + zeros, digits, (size_t)len + 1);
-    len += zeros;
-    const char *sign = (v < 0 && u != 0) ? MINUS : "";
-    if (d == 0)
-        snprintf(buf, n, "%s%s", sign, padded);
-    else
-        snprintf(buf, n, "%s%.*s.%s", sign, len - d, padded, padded + len - d);
-    return buf;
+    return cp_format_fixed(v, decimals, CP_NUM_TYPOGRAPHIC_MINUS, NULL, buf, n);
 }
 
 void cp_ticks_auto_limits(double dmin, double dmax, double margin, int include_zero,

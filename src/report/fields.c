@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "crashpulse/numfmt.h"
+
 /* Table 1 order first (v20, dv2, v10, dv1, dt, e, Pf), then the
  * quantities the nonlinear model adds. */
 static const cp_qty qtys[] = {
@@ -221,26 +223,7 @@ int cp_qty_possible(cp_model_col col, const cp_qty *q)
 
 char *cp_field_number(double v, int decimals, char *buf, size_t n)
 {
-    if (decimals < 0)
-        decimals = 0;
-    if (decimals > 12)
-        decimals = 12;
-    if (!isfinite(v)) {
-        snprintf(buf, n, "n/a");
-        return buf;
-    }
-    snprintf(buf, n, "%.*f", decimals, v);
-    /* never "-0.000": a value that rounds to zero has no sign */
-    if (buf[0] == '-') {
-        int zero = 1;
-        for (const char *p = buf + 1; *p; p++)
-            if (*p >= '1' && *p <= '9')
-                zero = 0;
-        if (zero)
-            memmove(buf, buf + 1, strlen(buf));
-    }
-    /* %f uses the C locale's point: crashpulse never calls setlocale */
-    return buf;
+    return cp_format_fixed(v, decimals, 0, "n/a", buf, n);
 }
 
 double cp_field_to_unit(double si, cp_dim dim, const char *unit, double g)
@@ -267,7 +250,7 @@ char *cp_qty_format_measured(const cp_qty *q, double si, double g, char *buf, si
     int d = 0;
     for (; d < q->decimals; d++) {
         char tmp[64];
-        snprintf(tmp, sizeof tmp, "%.*f", d, v);
+        cp_format_fixed(v, d, 0, NULL, tmp, sizeof tmp);
         if (fabs(strtod(tmp, NULL) - v) <= 1e-9 * fmax(1.0, fabs(v)))
             break;
     }

@@ -86,7 +86,8 @@ char *cp_qty_format_measured(const cp_qty *q, double si, double g, char *buf, si
 /* SI value si of dimension dim in unit ("" : SI); NaN (printed "n/a") when
  * the unit is not one of dim's. The one conversion for display. */
 double cp_field_to_unit(double si, cp_dim dim, const char *unit, double g);
-/* Fixed decimals, locale-independent, never "-0.000". */
+/* Fixed decimals (crashpulse/numfmt.h: half away from zero, never
+ * "-0.000"); "n/a" for a non-finite v. */
 char *cp_field_number(double v, int decimals, char *buf, size_t n);
 
 /* Check every placeholder of text (unknown name, unit of the wrong kind,
