@@ -207,11 +207,13 @@ static void case_with_trace(void **state)
     char *sum = cp_test_tool(cmd);
     sum[64] = '\0';
     assert_non_null(strstr(text, sum));
-    /* the file's name is never cut, whatever the length of the directory
-     * it sits in; a cell may wrap, so runs of white space count as one */
+    /* the file as seen from the case file (tests/out/cli-trace/ to
+     * tests/data/), so the row does not depend on where the checkout is;
+     * a cell may wrap, so runs of white space count as one */
     char *flat = squeeze_space(text);
-    assert_non_null(strstr(flat, "/data/nhtsa-10146/v10146.093 (channel 93)"));
-    assert_null(strstr(flat, "/../"));
+    assert_non_null(strstr(flat, "Measured data ../../data/nhtsa-10146/v10146.093 (channel 93; "
+                                 "path from the case file's directory)"));
+    assert_non_null(strstr(flat, "Measured pulses from v10146.EV5 (NHTSA EV5): striking car"));
     free(flat);
     assert_non_null(strstr(text, "Measured data SHA-256"));
     free(sum);

@@ -215,6 +215,39 @@ static void inputs_hash_follows_the_inputs(void **state)
     }
 }
 
+/* The default case and template are named by their place in the data
+ * directory, so that the provenance reads the same from the checkout and
+ * from a copy of the data directory elsewhere (an installed one). */
+static void data_files_named_by_their_place(void **state)
+{
+    (void)state;
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd,
+             "rm -rf '%s/data-copy' && mkdir -p '%s/data-copy' && cp -r fonts templates "
+             "'%s/data-copy/'",
+             tmpdir, tmpdir, tmpdir);
+    int rc;
+    char *out = cp_test_run(cmd, &rc);
+    assert_int_equal(rc, 0);
+    free(out);
+    char args[600];
+    snprintf(args, sizeof args, "--data-dir '%s/data-copy'", tmpdir);
+    char *texts[2] = {report_text_mode("here", "", 1), report_text_mode("copy", args, 1)};
+    for (int k = 0; k < 2; k++) {
+        /* the table's columns are padded with spaces: count a run as one */
+        char *w = texts[k];
+        for (char *r = texts[k]; *r; r++)
+            if (*r != ' ' || w == texts[k] || w[-1] != ' ')
+                *w++ = *r;
+        *w = '\0';
+        assert_has(texts[k], "Case file templates/brach2003.ini (crashpulse data directory)");
+        assert_has(texts[k],
+                   "Report template templates/report-full.tmpl (crashpulse data directory)");
+        assert_null(strstr(texts[k], tmpdir));
+        free(texts[k]);
+    }
+}
+
 /* 13 scenarios: a full report, the overlay split into two figures and the
  * summary table listing every scenario. */
 static void thirteen_scenarios(void **state)
@@ -251,6 +284,7 @@ int main(void)
         cmocka_unit_test(braked_us_case),
         cmocka_unit_test(overrides_are_listed),
         cmocka_unit_test(inputs_hash_follows_the_inputs),
+        cmocka_unit_test(data_files_named_by_their_place),
         cmocka_unit_test(thirteen_scenarios),
     };
     return cmocka_run_group_tests_name("report_signable", tests, setup, teardown);

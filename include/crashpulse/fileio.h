@@ -156,4 +156,11 @@ cp_status cp_read_file_max(const char *path, size_t max_bytes, char **data, size
 /* cp_read_file_max with CP_READ_MAX_BYTES. */
 cp_status cp_read_file(const char *path, char **data, size_t *len, cp_error *err);
 
+/* The path of the file `to` as seen from the directory from_dir
+ * ("../data/test.EV5"), both resolved to their canonical names first, so
+ * that a report shows where a file lies relative to its case file and not
+ * where the checkout happens to be. NULL when either does not exist or the
+ * result does not fit n bytes. */
+char *cp_path_relative(const char *from_dir, const char *to, char *buf, size_t n);
+
 #endif

@@ -1116,8 +1116,11 @@ cp_status cp_measured_load(const cp_case *c, cp_measured *m, cp_error *err)
         const char *t0w = t0_src == 0   ? "first contact as the case gives it"
                           : t0_src == 1 ? "first contact at the record's time zero"
                                         : "first contact detected where the pulse begins";
+        /* the file by its name: where it lies and its SHA-256 are the
+         * report's provenance table's to give */
+        const char *path = cp_trace_source_path(src), *slash = strrchr(path, '/');
         snprintf(m->note, sizeof m->note, "Measured pulses from %s (%s): %s; %s; %s; %s.",
-                 cp_trace_source_path(src), cp_trace_format_name(cp_trace_source_format(src)),
+                 slash ? slash + 1 : path, cp_trace_format_name(cp_trace_source_format(src)),
                  chans, filt, bias, t0w);
     }
     cp_trace_free(&tr[0]);

@@ -49,6 +49,7 @@ typedef struct builder {
     cp_report_meta meta;
     char case_sha[65], inputs_sha[65], date[32], title[512], solver[160];
     char analyst[400], firm[CP_TITLE_MAX], case_number[CP_NAME_MAX];
+    char case_shown[CP_PATH_MAX + 48], template_shown[CP_PATH_MAX + 48];
     int draft;       /* nobody named as the analyst */
     int n_table, n_figure; /* numbers given so far */
     int in_scenarios; /* laying out a scenarios section */
@@ -132,6 +133,20 @@ static const char *plain_reason(const char *msg)
     return msg;
 }
 
+/* A file of the data directory (the default case, the templates) by its
+ * place there, so that the same report reads the same from a checkout and
+ * from an installed copy; any other file as the command line gave it. */
+static const char *shown_path(const char *path, char *buf, size_t n)
+{
+    char rel[CP_PATH_MAX];
+    if (cp_path_relative(cp_data_dir(), path, rel, sizeof rel) && strncmp(rel, "../", 3) != 0 &&
+        strcmp(rel, ".") != 0) {
+        snprintf(buf, n, "%s (crashpulse data directory)", rel);
+        return buf;
+    }
+    return path;
+}
+
 static const char *integrator_name(const cp_case *c)
 {
     return c->sim.integrator == CP_INTEGRATOR_RKG
@@ -199,10 +214,22 @@ static void item_provenance(builder *b)
             }
             if (seen)
                 continue;
-            char hex[65], what[1200];
+            char hex[65], what[CP_PATH_MAX + 128];
             if (cp_prov_sha256_file(q->source, hex, NULL) != CP_OK)
                 snprintf(hex, sizeof hex, "unavailable");
-            snprintf(what, sizeof what, "%s (channel %s)", q->source, q->channel);
+            /* as seen from the case file, so that the row reads the same
+             * wherever the case and its data are copied together */
+            char from[CP_PATH_MAX], rel[CP_PATH_MAX];
+            const char *cf = b->o->case_path, *slash = cf ? strrchr(cf, '/') : NULL;
+            snprintf(from, sizeof from, "%.*s", slash ? (int)(slash - cf) : 1,
+                     slash ? cf : ".");
+            if (slash == cf)
+                snprintf(from, sizeof from, "/");
+            if (cf && cp_path_relative(from, q->source, rel, sizeof rel))
+                snprintf(what, sizeof what, "%s (channel %s; path from the case file's directory)",
+                         rel, q->channel);
+            else
+                snprintf(what, sizeof what, "%s (channel %s)", q->source, q->channel);
             table_add(b, &t, CP_ROW_BODY, "Measured data", what, NULL, NULL);
             table_add(b, &t, CP_ROW_BODY, "Measured data SHA-256", hex, NULL, NULL);
         }
@@ -1365,9 +1392,10 @@ static cp_status build(builder *b, unsigned char **pdf, size_t *len)
         snprintf(case_title, sizeof case_title, "%s (inputs overridden)", m->case_title);
         m->case_title = case_title;
     }
-    m->case_file = o->case_path ? o->case_path : "(built-in default case)";
+    m->case_file = o->case_path ? shown_path(o->case_path, b->case_shown, sizeof b->case_shown)
+                                : "(built-in default case)";
     m->case_sha256 = b->case_sha;
-    m->template_file = t->path;
+    m->template_file = shown_path(t->path, b->template_shown, sizeof b->template_shown);
     m->template_sha256 = t->sha256;
     m->analyst = b->analyst;
     m->firm = b->firm;
