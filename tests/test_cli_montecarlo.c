@@ -297,6 +297,36 @@ static void figures_and_quiet_logs(void **state)
     free(err);
 }
 
+/* report --samples/--seed: the run uses them, and the report says what they
+ * replaced (the case above gives 403 samples and seed 20031). */
+static void report_records_its_settings(void **state)
+{
+    (void)state;
+    ok("SOURCE_DATE_EPOCH=1700000000 $BIN report case.ini --samples 60 --seed 5 --threads 2 "
+       "-o r.pdf");
+    int st;
+    char *text = sh("pdftotext r.pdf - | tr -s ' \\n' '  '", &st);
+    assert_int_equal(st, 0);
+    if (!strstr(text, "--samples 60 (replaced 403); --seed 5 (replaced 20031)"))
+        print_error("%s\n", text);
+    assert_non_null(strstr(text, "Monte Carlo settings"));
+    assert_non_null(strstr(text, "--samples 60 (replaced 403); --seed 5 (replaced 20031)"));
+    assert_non_null(strstr(text, "60 samples were drawn"));
+    assert_non_null(strstr(text, "seeded with 5,"));
+    free(text);
+    write_file("plain.ini", "[struck]\nmass = 1287 kg\nspeed = 0\n[striking]\nmass = 1637 kg\n"
+                            "speed = 1.08 m/s\n[contact]\nk = 73 kN/m\ncd = 96 kN*s/m^2\nd = 3\n");
+    refused("$BIN report plain.ini --seed 3 -o p.pdf 2>&1", "no scenario of the report has", "p.pdf");
+    refused("$BIN report case.ini --samples 0 -o p.pdf 2>&1", "--samples: expected a whole number",
+            "p.pdf");
+    refused("$BIN report case.ini --threads 9999 -o p.pdf 2>&1", "--threads: expected", "p.pdf");
+    char line[600], top[400];
+    assert_non_null(getcwd(top, sizeof top)); /* the checkout, where the tests run */
+    snprintf(line, sizeof line, "$BIN report case.ini --template '%s/templates/report-summary.tmpl' "
+                                "--samples 50 -o p.pdf 2>&1", top);
+    refused(line, "no uncertainty section", "p.pdf");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -305,6 +335,7 @@ int main(void)
         cmocka_unit_test(bad_shard_sets),
         cmocka_unit_test(bad_sections),
         cmocka_unit_test(figures_and_quiet_logs),
+        cmocka_unit_test(report_records_its_settings),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

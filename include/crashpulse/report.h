@@ -80,6 +80,10 @@ typedef struct cp_report_opts {
     /* NULL, or one Monte Carlo result per analysis (mc[k] for a[k], summarised;
      * spec.n == 0 where a scenario has none), for @uncertainty. Borrowed. */
     const cp_mc_result *mc;
+    /* NULL, or how the command line changed the Monte Carlo settings of the
+     * case ("--samples 500 (replaced 2000)"), shown in the provenance and
+     * in the uncertainty section. */
+    const char *mc_note;
     /* Look of the figures (style.h; NULL: the default). Their numbered
      * captions stay, whatever the style says of captions. */
     const cp_style *style;

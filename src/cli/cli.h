@@ -131,6 +131,10 @@ typedef struct cp_cli_mc_opts {
     unsigned shard_index, shard_count;
 } cp_cli_mc_opts;
 void cp_cli_mc_opts_default(cp_cli_mc_opts *o);
+/* --samples, --seed and --threads (each NULL when not given) into *mo;
+ * the exit code (a usage error for `cmd` names the option and its range). */
+int cp_cli_mc_opts_set(const char *cmd, const char *samples, const char *seed,
+                       const char *threads, cp_cli_mc_opts *mo);
 /* The specs of cs->cases[sel[k]] (with --samples / --seed) into specs[k]. */
 cp_status cp_cli_mc_specs(const cp_caseset *cs, const size_t *sel, size_t n_sel,
                           const cp_cli_mc_opts *o, cp_unc_spec *specs, cp_error *err);

@@ -149,6 +149,33 @@ void cp_cli_mc_opts_default(cp_cli_mc_opts *o)
     o->shard_count = 1;
 }
 
+int cp_cli_mc_opts_set(const char *cmd, const char *samples, const char *seed,
+                       const char *threads, cp_cli_mc_opts *mo)
+{
+    unsigned long long v;
+    if (samples) {
+        if (parse_whole(samples, 1, (unsigned long long)CP_UNC_MAX_SAMPLES, &v) != 0)
+            return cp_cli_usage(cmd, "--samples: expected a whole number from 1 to %ld, "
+                                "found '%s'", CP_UNC_MAX_SAMPLES, samples);
+        mo->samples = (long)v;
+        mo->samples_set = 1;
+    }
+    if (seed) {
+        if (parse_whole(seed, 0, 9007199254740991ULL, &v) != 0)
+            return cp_cli_usage(cmd, "--seed: expected a whole number from 0 to "
+                                "2^53 - 1, found '%s'", seed);
+        mo->seed = v;
+        mo->seed_set = 1;
+    }
+    if (threads) {
+        if (parse_whole(threads, 1, MC_MAX_THREADS, &v) != 0)
+            return cp_cli_usage(cmd, "--threads: expected a whole number from 1 to %d, "
+                                "found '%s'", MC_MAX_THREADS, threads);
+        mo->threads = (int)v;
+    }
+    return CP_EXIT_OK;
+}
+
 void cp_cli_mc_free(cp_mc_result *r, size_t n)
 {
     for (size_t k = 0; r && k < n; k++)
@@ -467,27 +494,8 @@ int cp_cmd_montecarlo(int argc, char **argv)
     int fmt = 0, rc;
     if (format && (rc = parse_format("montecarlo", format, &fmt)) != CP_EXIT_OK)
         return rc;
-    unsigned long long v;
-    if (samples) {
-        if (parse_whole(samples, 1, (unsigned long long)CP_UNC_MAX_SAMPLES, &v) != 0)
-            return cp_cli_usage("montecarlo", "--samples: expected a whole number from 1 to %ld, "
-                                "found '%s'", CP_UNC_MAX_SAMPLES, samples);
-        mo.samples = (long)v;
-        mo.samples_set = 1;
-    }
-    if (seed) {
-        if (parse_whole(seed, 0, 9007199254740991ULL, &v) != 0)
-            return cp_cli_usage("montecarlo", "--seed: expected a whole number from 0 to "
-                                "2^53 - 1, found '%s'", seed);
-        mo.seed = v;
-        mo.seed_set = 1;
-    }
-    if (threads) {
-        if (parse_whole(threads, 1, MC_MAX_THREADS, &v) != 0)
-            return cp_cli_usage("montecarlo", "--threads: expected a whole number from 1 to %d, "
-                                "found '%s'", MC_MAX_THREADS, threads);
-        mo.threads = (int)v;
-    }
+    if ((rc = cp_cli_mc_opts_set("montecarlo", samples, seed, threads, &mo)) != CP_EXIT_OK)
+        return rc;
     double dpi = 150.0;
     if ((rc = parse_dpi("montecarlo", dpi_text, &dpi)) != CP_EXIT_OK)
         return rc;
@@ -757,25 +765,8 @@ int cp_cmd_plot_mc(int argc, char **argv)
     }
     if (cp_cairo_check_size(cf, w_pt, h_pt, dpi, &err) != CP_OK)
         return cp_cli_usage("plot", "%s", err.msg);
-    unsigned long long v;
-    if (samples) {
-        if (parse_whole(samples, 1, (unsigned long long)CP_UNC_MAX_SAMPLES, &v) != 0)
-            return cp_cli_usage("plot", "--samples: expected a whole number, found '%s'", samples);
-        mo.samples = (long)v;
-        mo.samples_set = 1;
-    }
-    if (seed) {
-        if (parse_whole(seed, 0, 9007199254740991ULL, &v) != 0)
-            return cp_cli_usage("plot", "--seed: expected a whole number, found '%s'", seed);
-        mo.seed = v;
-        mo.seed_set = 1;
-    }
-    if (threads) {
-        if (parse_whole(threads, 1, MC_MAX_THREADS, &v) != 0)
-            return cp_cli_usage("plot", "--threads: expected 1 to %d, found '%s'", MC_MAX_THREADS,
-                                threads);
-        mo.threads = (int)v;
-    }
+    if ((rc = cp_cli_mc_opts_set("plot", samples, seed, threads, &mo)) != CP_EXIT_OK)
+        return rc;
     if (opt.scenario && strcmp(opt.scenario, "all") == 0)
         return cp_cli_usage("plot", "a Monte Carlo figure shows one scenario: give --scenario NAME");
 

@@ -37,6 +37,11 @@ static void help(void)
            "  --verbose          solver diagnostics and warnings on stderr (never in the PDF)\n"
            "  --style S          look of the figures: default, paper, print, slides or a\n"
            "                     style file (README 'Figures for papers'); captions stay\n"
+           "  --samples N        Monte Carlo samples of the uncertainty section (else the\n"
+           "                     case's [uncertainty] samples); recorded in the report\n"
+           "  --seed S           its random seed (else the case's); recorded likewise\n"
+           "  --threads N        threads for it (default: the machine's cores; the\n"
+           "                     numbers do not depend on it)\n"
            "Without an analyst the report prints [analyst name] and says it is a draft.\n"
            "The title page lists the command line and every --set with the value it\n"
            "replaced, and the SHA-256 of the inputs as run beside the case file's.\n\n"
@@ -83,12 +88,45 @@ static int option_value(int argc, char **argv, int *i, const char *name, const c
     return 0;
 }
 
+/* What --samples and --seed changed, in the words of the report ("--samples
+ * 500 (replaced 2000)"), from the settings of the first scenario that has
+ * distributions; "" when neither was given or no scenario has any. */
+static cp_status mc_settings_note(const cp_caseset *cs, const size_t *sel, size_t n_sel,
+                                  const cp_cli_mc_opts *mo, char *note, size_t n, cp_error *err)
+{
+    note[0] = '\0';
+    if (!mo->samples_set && !mo->seed_set)
+        return CP_OK;
+    cp_cli_mc_opts from_case;
+    cp_cli_mc_opts_default(&from_case);
+    for (size_t k = 0; k < n_sel; k++) {
+        cp_unc_spec spec;
+        cp_status st = cp_cli_mc_specs(cs, &sel[k], 1, &from_case, &spec, err);
+        if (st != CP_OK)
+            return st;
+        if (spec.n == 0)
+            continue;
+        int w = 0;
+        if (mo->samples_set)
+            w = snprintf(note, n, "--samples %ld (replaced %ld)", mo->samples, spec.samples);
+        if (mo->seed_set && w >= 0 && (size_t)w < n)
+            snprintf(note + w, n - (size_t)w, "%s--seed %llu (replaced %llu)", w ? "; " : "",
+                     mo->seed, (unsigned long long)spec.seed);
+        return CP_OK;
+    }
+    return cp_error_set(err, CP_ERR_INPUT,
+                        "%s: no scenario of the report has [uncertainty] distributions, so "
+                        "there is nothing for --samples or --seed to change",
+                        cs->source);
+}
+
 static int report_one(int argc, char **argv)
 {
     cp_cli_case opt = {0};
     const char *tmpl_path = NULL, *out = NULL, *figdir = NULL;
     const char *analyst = NULL, *credentials = NULL, *firm = NULL, *case_number = NULL;
     const char *units = "si", *style_name = NULL;
+    const char *samples = NULL, *seed = NULL, *threads = NULL;
     for (int i = 1; i < argc;) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             help();
@@ -113,6 +151,12 @@ static int report_one(int argc, char **argv)
             r = option_value(argc, argv, &i, "--units", &units);
         if (r == 0)
             r = option_value(argc, argv, &i, "--style", &style_name);
+        if (r == 0)
+            r = option_value(argc, argv, &i, "--samples", &samples);
+        if (r == 0)
+            r = option_value(argc, argv, &i, "--seed", &seed);
+        if (r == 0)
+            r = option_value(argc, argv, &i, "--threads", &threads);
         if (r < 0)
             return cp_cli_usage("report", "option '%s' needs a value", argv[i]);
         if (r > 0)
@@ -133,6 +177,11 @@ static int report_one(int argc, char **argv)
     cp_output_units ounits;
     if (cp_cli_units("report", units, &ounits) != 0)
         return CP_EXIT_USAGE;
+    cp_cli_mc_opts mo;
+    cp_cli_mc_opts_default(&mo);
+    int mrc = cp_cli_mc_opts_set("report", samples, seed, threads, &mo);
+    if (mrc != CP_EXIT_OK)
+        return mrc;
 
     cp_style style;
     if (style_name) {
@@ -173,12 +222,19 @@ static int report_one(int argc, char **argv)
     /* @uncertainty: the Monte Carlo runs of the scenarios with distributions */
     cp_mc_result *mc = NULL;
     cp_unc_spec *specs = NULL;
+    char mc_note[256] = "";
+    if (st == CP_OK && (mo.samples_set || mo.seed_set) &&
+        !cp_report_template_has_uncertainty(tmpl))
+        st = cp_error_set(&err, CP_ERR_INPUT,
+                          "%s: the template has no uncertainty section (@uncertainty), so "
+                          "there is nothing for --samples or --seed to change",
+                          tmpl_path ? tmpl_path : "templates/report-full.tmpl");
     if (st == CP_OK && cp_report_template_has_uncertainty(tmpl)) {
-        cp_cli_mc_opts mo;
-        cp_cli_mc_opts_default(&mo);
         specs = calloc(n_sel, sizeof *specs);
         st = specs ? cp_cli_mc_specs(&cs, sel, n_sel, &mo, specs, &err)
                    : cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
+        if (st == CP_OK)
+            st = mc_settings_note(&cs, sel, n_sel, &mo, mc_note, sizeof mc_note, &err);
         if (st == CP_OK)
             st = cp_cli_mc_run(&cs, sel, n_sel, specs, &mo, &mc, &err);
     }
@@ -217,6 +273,7 @@ static int report_one(int argc, char **argv)
         ro.case_number = case_number;
         ro.units = ounits;
         ro.mc = mc;
+        ro.mc_note = mc_note[0] ? mc_note : NULL;
         ro.style = style_name ? &style : NULL;
         if (strcmp(out, "-") == 0) {
             /* standard output: the whole PDF is built in memory first, so
@@ -254,7 +311,7 @@ int cp_cmd_report(int argc, char **argv)
     static const char *const valued[] = {"--template", "-o",          "--output", "--figures",
                                          "--analyst",  "--credentials", "--firm", "--case-number",
                                          "--units",    "--style",     "--set",    "--scenario",
-                                         NULL};
+                                         "--samples",  "--seed",      "--threads", NULL};
     const char *cases[CP_CLI_MAX_CASES];
     size_t n_cases = 0;
     int keep_going = 0, many_dir = 0;

@@ -195,6 +195,8 @@ static void item_provenance(builder *b)
             table_add(b, &t, CP_ROW_BODY, shown ? "" : "Override (--set)", line, NULL, NULL);
         }
     }
+    if (b->o->mc_note)
+        table_add(b, &t, CP_ROW_BODY, "Monte Carlo settings", b->o->mc_note, NULL, NULL);
     /* the measured data the report used, each file once, with its hash */
     for (size_t i = 0; i < b->n && !failed(b); i++) {
         const cp_measured *m = b->a[i]->measured;
@@ -1078,12 +1080,13 @@ static void item_uncertainty(builder *b)
     snprintf(text, sizeof text,
              "The inputs of Table %d are uncertain. %ld samples were drawn from their "
              "distributions (random streams seeded with %llu, so that the run can be repeated "
-             "exactly), and each was run as a complete nonlinear collision%s. %s The "
+             "exactly%s%s), and each was run as a complete nonlinear collision%s. %s The "
              "percentiles of Table %d are exact order statistics of the successful samples, "
              "interpolated linearly between neighbouring ranks; Table %d ranks the inputs by "
              "their Spearman rank correlation with the results.",
              b->n_table + 1, r->spec.samples, (unsigned long long)r->spec.seed,
-             r->spec.target_mode
+             b->o->mc_note ? "; set on the command line: " : "",
+             b->o->mc_note ? b->o->mc_note : "", r->spec.target_mode
                  ? " after fitting k and c'_d to the sample's drawn contact duration and "
                    "restitution (without braking, as the tests behind those values were)"
                  : "",
