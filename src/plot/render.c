@@ -40,6 +40,7 @@ typedef struct fonts {
     double tick, label, title, legend, caption, ftitle;
     double tick_len, tick_pad, label_pad, outer;
     double axes_w;
+    double base, k; /* the base text size, and it over 10 pt */
     const cp_style *style;
 } fonts;
 
@@ -570,107 +571,149 @@ static int label_blocked(const panel_lay *pl, const rect *r, const boxes *placed
     return 0;
 }
 
+/* Where the label of event line i at x goes: right of the line, else left
+ * of it, else a row lower (as long as the label stays in the top third),
+ * never across another event line or label. 0 when none of those is free. */
+static int event_label_place(const panel_lay *pl, const boxes *placed, size_t i, double x,
+                             double w, double asc, double desc, rect *out)
+{
+    const rect *A = &pl->area;
+    for (int row = 0; row < 8; row++) {
+        rect right = {x + 3.0, A->y + 3.0 + row * (asc + desc + 1.0), w, asc + desc};
+        rect left = right;
+        left.x = x - 3.0 - w;
+        if (right.y + right.h > A->y + A->h / 3.0 && row > 0)
+            break;
+        int ok_r = right.x + w <= A->x + A->w - 2.0 && !label_blocked(pl, &right, placed, i);
+        int ok_l = left.x >= A->x + 2.0 && !label_blocked(pl, &left, placed, i);
+        if (ok_r || ok_l) {
+            *out = ok_r ? right : left;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Event line i at x, dashed across the axes. Its label is only placed
+ * here; draw_event_labels draws it once the legend has its place. Where
+ * the label has no free place it is left out and the line stays. */
+static void draw_event_line(cp_canvas *cv, const panel_lay *pl, const fonts *f, boxes *placed,
+                            size_t i, double x, double asc, double desc)
+{
+    const cp_annot *a = &pl->p->annots[i];
+    const rect *A = &pl->area;
+    double dash[2] = {4.0, 2.5};
+    if (x < A->x - 0.01 || x > A->x + A->w + 0.01)
+        return;
+    cp_canvas_set_color(cv, cp_style_color(f->style, a->color));
+    cp_canvas_set_line_width(cv, f->axes_w);
+    cp_canvas_set_dash(cv, dash, 2, 0.0);
+    cp_canvas_move_to(cv, x, A->y);
+    cp_canvas_line_to(cv, x, A->y + A->h);
+    cp_canvas_stroke(cv);
+    cp_canvas_set_dash(cv, NULL, 0, 0.0);
+    if (!a->text)
+        return;
+    double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
+    rect r = {0, 0, 0, 0};
+    if (!event_label_place(pl, placed, i, x, w, asc, desc, &r) || placed->n >= MAX_BOXES)
+        return;
+    placed->annot[placed->n] = i;
+    placed->r[placed->n++] = r;
+}
+
+/* r leaves a 1 pt inset of the axes. */
+static int outside_axes(const rect *A, const rect *r)
+{
+    return r->x < A->x + 1.0 || r->x + r->w > A->x + A->w - 1.0 || r->y < A->y + 1.0 ||
+           r->y + r->h > A->y + A->h - 1.0;
+}
+
+/* Where the label (w x th) of a peak marker at (x, y) goes: beside the
+ * marker where it covers the least data. 0 when even that place is over
+ * another label or outside the axes: the label is then left out. */
+static int peak_label_place(const panel_lay *pl, const boxes *placed, double x, double y,
+                            double w, double th, rect *out)
+{
+    const rect *A = &pl->area;
+    rect cand[6] = {{x + 4.0, y - 4.0 - th, w, th}, {x + 4.0, y + 4.0, w, th},
+                    {x - 4.0 - w, y - 4.0 - th, w, th}, {x - 4.0 - w, y + 4.0, w, th},
+                    {x + 6.0, y - 0.5 * th, w, th}, {x - 6.0 - w, y - 0.5 * th, w, th}};
+    rect r = cand[0];
+    double best = HUGE_VAL;
+    for (int k = 0; k < 6; k++) {
+        const rect *q = &cand[k];
+        double b = badness(pl, q, placed);
+        if (outside_axes(A, q))
+            b += 1000.0;
+        if (b < best) {
+            best = b;
+            r = *q;
+        }
+    }
+    int clash = outside_axes(A, &r);
+    for (size_t j = 0; j < placed->n && !clash; j++)
+        clash = overlaps(&r, &placed->r[j]);
+    *out = r;
+    return !clash;
+}
+
+/* A peak marker (a dot on a white ring) and its label. */
+static void draw_peak(cp_canvas *cv, const panel_lay *pl, const fonts *f, boxes *placed,
+                      const cp_annot *a, double x, double asc, double desc)
+{
+    const rect *A = &pl->area;
+    double y = map_y(pl, a->y);
+    if (x < A->x - 0.01 || x > A->x + A->w + 0.01 || y < A->y - 0.01 || y > A->y + A->h + 0.01)
+        return;
+    cp_color white = {1, 1, 1, 1};
+    cp_canvas_set_color(cv, white);
+    cp_canvas_circle(cv, x, y, 3.6);
+    cp_canvas_fill(cv);
+    cp_canvas_set_color(cv, cp_style_color(f->style, a->color));
+    cp_canvas_circle(cv, x, y, 2.6);
+    cp_canvas_fill(cv);
+    boxes_add(placed, (rect){x - 3, y - 3, 6, 6});
+    if (!a->text)
+        return;
+    double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
+    rect r;
+    if (!peak_label_place(pl, placed, x, y, w, asc + desc, &r))
+        return;
+    cp_canvas_set_color(cv, black);
+    cp_canvas_text(cv, r.x, r.y + asc, a->text, CP_FONT_REGULAR, f->legend, 0.0);
+    boxes_add(placed, r);
+}
+
+/* A free text at its data point. */
+static void draw_note(cp_canvas *cv, const panel_lay *pl, const fonts *f, boxes *placed,
+                      const cp_annot *a, double x, double asc, double desc)
+{
+    double y = map_y(pl, a->y);
+    double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
+    cp_canvas_set_color(cv, a->color);
+    cp_canvas_text(cv, x, y, a->text, CP_FONT_REGULAR, f->legend, 0.0);
+    boxes_add(placed, (rect){x, y - asc, w, asc + desc});
+}
+
+/* The event lines (vlines: 1), or the other annotations (vlines: 0). */
 static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f, boxes *placed,
                              int vlines)
 {
     const cp_panel *p = pl->p;
     double asc, desc;
     text_h(cv, CP_FONT_REGULAR, f->legend, &asc, &desc);
-    const rect *A = &pl->area;
-    double dash[2] = {4.0, 2.5};
     for (size_t i = 0; i < p->n_annots; i++) {
         const cp_annot *a = &p->annots[i];
         double x = map_x(pl, a->x);
         if ((a->kind == CP_ANNOT_VLINE) != (vlines != 0))
             continue; /* the other pass */
-        if (a->kind == CP_ANNOT_VLINE) {
-            if (x < A->x - 0.01 || x > A->x + A->w + 0.01)
-                continue;
-            cp_canvas_set_color(cv, cp_style_color(f->style, a->color));
-            cp_canvas_set_line_width(cv, f->axes_w);
-            cp_canvas_set_dash(cv, dash, 2, 0.0);
-            cp_canvas_move_to(cv, x, A->y);
-            cp_canvas_line_to(cv, x, A->y + A->h);
-            cp_canvas_stroke(cv);
-            cp_canvas_set_dash(cv, NULL, 0, 0.0);
-            if (!a->text)
-                continue;
-            double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
-            /* Right of the line, else left of it, else a row lower (as long
-             * as the label stays in the top third): never across another
-             * event line or label. Where none of those is free the label
-             * is left out and the line stays. */
-            rect r = {0, 0, 0, 0};
-            int found = 0;
-            for (int row = 0; row < 8 && !found; row++) {
-                rect right = {x + 3.0, A->y + 3.0 + row * (asc + desc + 1.0), w, asc + desc};
-                rect left = right;
-                left.x = x - 3.0 - w;
-                if (right.y + right.h > A->y + A->h / 3.0 && row > 0)
-                    break;
-                int ok_r = right.x + w <= A->x + A->w - 2.0 && !label_blocked(pl, &right, placed, i);
-                int ok_l = left.x >= A->x + 2.0 && !label_blocked(pl, &left, placed, i);
-                if (ok_r || ok_l) {
-                    r = ok_r ? right : left;
-                    found = 1;
-                }
-            }
-            if (!found || placed->n >= MAX_BOXES)
-                continue;
-            /* drawn by draw_event_labels, once the legend has its place */
-            placed->annot[placed->n] = i;
-            placed->r[placed->n++] = r;
-        } else if (a->kind == CP_ANNOT_POINT) {
-            double y = map_y(pl, a->y);
-            if (x < A->x - 0.01 || x > A->x + A->w + 0.01 || y < A->y - 0.01 ||
-                y > A->y + A->h + 0.01)
-                continue;
-            cp_color white = {1, 1, 1, 1};
-            cp_canvas_set_color(cv, white);
-            cp_canvas_circle(cv, x, y, 3.6);
-            cp_canvas_fill(cv);
-            cp_canvas_set_color(cv, cp_style_color(f->style, a->color));
-            cp_canvas_circle(cv, x, y, 2.6);
-            cp_canvas_fill(cv);
-            boxes_add(placed, (rect){x - 3, y - 3, 6, 6});
-            if (!a->text)
-                continue;
-            double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
-            double th = asc + desc;
-            /* Beside the marker where the label covers the least data. */
-            rect cand[6] = {{x + 4.0, y - 4.0 - th, w, th}, {x + 4.0, y + 4.0, w, th},
-                            {x - 4.0 - w, y - 4.0 - th, w, th}, {x - 4.0 - w, y + 4.0, w, th},
-                            {x + 6.0, y - 0.5 * th, w, th}, {x - 6.0 - w, y - 0.5 * th, w, th}};
-            rect r = cand[0];
-            double best = HUGE_VAL;
-            for (int k = 0; k < 6; k++) {
-                const rect *q = &cand[k];
-                double b = badness(pl, q, placed);
-                if (q->x < A->x + 1.0 || q->x + q->w > A->x + A->w - 1.0 || q->y < A->y + 1.0 ||
-                    q->y + q->h > A->y + A->h - 1.0)
-                    b += 1000.0;
-                if (b < best) {
-                    best = b;
-                    r = *q;
-                }
-            }
-            /* over another label or outside the axes: left out */
-            int clash = r.x < A->x + 1.0 || r.x + r.w > A->x + A->w - 1.0 || r.y < A->y + 1.0 ||
-                        r.y + r.h > A->y + A->h - 1.0;
-            for (size_t j = 0; j < placed->n && !clash; j++)
-                clash = overlaps(&r, &placed->r[j]);
-            if (clash)
-                continue;
-            cp_canvas_set_color(cv, black);
-            cp_canvas_text(cv, r.x, r.y + asc, a->text, CP_FONT_REGULAR, f->legend, 0.0);
-            boxes_add(placed, r);
-        } else {
-            double y = map_y(pl, a->y);
-            double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
-            cp_canvas_set_color(cv, a->color);
-            cp_canvas_text(cv, x, y, a->text, CP_FONT_REGULAR, f->legend, 0.0);
-            boxes_add(placed, (rect){x, y - asc, w, asc + desc});
-        }
+        if (a->kind == CP_ANNOT_VLINE)
+            draw_event_line(cv, pl, f, placed, i, x, asc, desc);
+        else if (a->kind == CP_ANNOT_POINT)
+            draw_peak(cv, pl, f, placed, a, x, asc, desc);
+        else
+            draw_note(cv, pl, f, placed, a, x, asc, desc);
     }
 }
 
@@ -879,45 +922,53 @@ static void series_id(const cp_series *s, size_t pi, size_t k, char *buf, size_t
     buf[o] = '\0';
 }
 
-static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const fonts *f)
+/* Ascent and descent of the tick and axis label fonts of a panel. */
+typedef struct panel_text {
+    double tasc, tdesc, lasc, ldesc;
+} panel_text;
+
+/* Light grid lines at the major ticks, behind everything. */
+static void draw_grid(cp_canvas *cv, const panel_lay *pl, const fonts *f)
+{
+    const rect *A = &pl->area;
+    if (!(pl->p->grid && f->style->grid))
+        return;
+    cp_color g = {0.87, 0.87, 0.87, 1};
+    cp_canvas_set_color(cv, g);
+    cp_canvas_set_line_width(cv, 0.5);
+    for (size_t i = 0; i < pl->xt.n; i++) {
+        double x = map_x(pl, pl->xt.v[i]);
+        cp_canvas_move_to(cv, x, A->y);
+        cp_canvas_line_to(cv, x, A->y + A->h);
+    }
+    for (size_t i = 0; i < pl->yt.n; i++) {
+        double y = map_y(pl, pl->yt.v[i]);
+        cp_canvas_move_to(cv, A->x, y);
+        cp_canvas_line_to(cv, A->x + A->w, y);
+    }
+    if (pl->xt.n || pl->yt.n)
+        cp_canvas_stroke(cv);
+}
+
+/* A zero line helps to read signed pulses (accelerations). */
+static void draw_zero_line(cp_canvas *cv, const panel_lay *pl)
+{
+    const rect *A = &pl->area;
+    if (!(pl->yt.lo < 0.0 && pl->yt.hi > 0.0))
+        return;
+    cp_color z = {0.55, 0.55, 0.55, 1};
+    cp_canvas_set_color(cv, z);
+    cp_canvas_set_line_width(cv, 0.6);
+    cp_canvas_move_to(cv, A->x, map_y(pl, 0.0));
+    cp_canvas_line_to(cv, A->x + A->w, map_y(pl, 0.0));
+    cp_canvas_stroke(cv);
+}
+
+/* The series of panel pi, clipped to the axes, each in a group of its id. */
+static void draw_data(cp_canvas *cv, const panel_lay *pl, size_t pi, const fonts *f)
 {
     const cp_panel *p = pl->p;
     const rect *A = &pl->area;
-    char buf[64];
-    double tasc, tdesc, lasc, ldesc;
-    text_h(cv, CP_FONT_REGULAR, f->tick, &tasc, &tdesc);
-    text_h(cv, CP_FONT_REGULAR, f->label, &lasc, &ldesc);
-
-    /* Grid behind everything. */
-    if (p->grid && f->style->grid) {
-        cp_color g = {0.87, 0.87, 0.87, 1};
-        cp_canvas_set_color(cv, g);
-        cp_canvas_set_line_width(cv, 0.5);
-        for (size_t i = 0; i < pl->xt.n; i++) {
-            double x = map_x(pl, pl->xt.v[i]);
-            cp_canvas_move_to(cv, x, A->y);
-            cp_canvas_line_to(cv, x, A->y + A->h);
-        }
-        for (size_t i = 0; i < pl->yt.n; i++) {
-            double y = map_y(pl, pl->yt.v[i]);
-            cp_canvas_move_to(cv, A->x, y);
-            cp_canvas_line_to(cv, A->x + A->w, y);
-        }
-        if (pl->xt.n || pl->yt.n)
-            cp_canvas_stroke(cv);
-    }
-    /* A zero line helps to read signed pulses (accelerations). */
-    if (pl->yt.lo < 0.0 && pl->yt.hi > 0.0) {
-        cp_color z = {0.55, 0.55, 0.55, 1};
-        cp_canvas_set_color(cv, z);
-        cp_canvas_set_line_width(cv, 0.6);
-        cp_canvas_move_to(cv, A->x, map_y(pl, 0.0));
-        cp_canvas_line_to(cv, A->x + A->w, map_y(pl, 0.0));
-        cp_canvas_stroke(cv);
-    }
-
-    boxes placed;
-    placed.n = 0;
     cp_canvas_clip_push(cv, A->x, A->y, A->w, A->h);
     for (size_t i = 0; i < p->n_series; i++) {
         char id[96];
@@ -929,8 +980,15 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const font
         cp_canvas_group_end(cv);
     }
     cp_canvas_clip_pop(cv);
-    /* event lines and their labels, then the legend's place (clear of
-     * them), then the peak markers and labels (clear of the legend) */
+}
+
+/* The event lines and their labels, then the legend's place (clear of
+ * them), then the peak markers and labels (clear of the legend). Returns
+ * the legend's box, drawn last. */
+static rect draw_annots_around_legend(cp_canvas *cv, const panel_lay *pl, const fonts *f)
+{
+    boxes placed;
+    placed.n = 0;
     draw_annotations(cv, pl, f, &placed, 1);
     rect legend_box = {0, 0, 0, 0};
     int inside = pl->lg.mode == 1 && pl->lg.n > 0;
@@ -940,8 +998,14 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const font
     if (inside)
         boxes_add(&placed, legend_box);
     draw_annotations(cv, pl, f, &placed, 0);
+    return legend_box;
+}
 
-    /* Frame and ticks. */
+/* The frame and the major ticks: bottom, left, and right for a second y axis. */
+static void draw_frame(cp_canvas *cv, const panel_lay *pl, const fonts *f)
+{
+    const cp_panel *p = pl->p;
+    const rect *A = &pl->area;
     cp_canvas_set_color(cv, black);
     cp_canvas_set_line_width(cv, f->axes_w);
     cp_canvas_rectangle(cv, A->x, A->y, A->w, A->h);
@@ -963,45 +1027,60 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const font
             cp_canvas_line_to(cv, A->x + A->w + TICK_LEN, y);
         }
     cp_canvas_stroke(cv);
-    if (p->minor) {
-        cp_canvas_set_line_width(cv, 0.75 * f->axes_w);
-        int any = 0;
-        const cp_ticks *ax[2] = {&pl->xt, &pl->yt};
-        for (int k = 0; k < 2; k++) {
-            const cp_ticks *t = ax[k];
-            if (!(t->minor_step > 0.0) || (t->hi - t->lo) / t->minor_step > 200)
-                continue;
-            long long m0 = (long long)ceil(t->lo / t->minor_step - 1e-9);
-            long long m1 = (long long)floor(t->hi / t->minor_step + 1e-9);
-            for (long long m = m0; m <= m1; m++) {
-                double v = (double)m * t->minor_step;
-                if (k == 0) {
-                    double x = map_x(pl, v);
-                    cp_canvas_move_to(cv, x, A->y + A->h);
-                    cp_canvas_line_to(cv, x, A->y + A->h + 2.0);
-                } else {
-                    double y = map_y(pl, v);
-                    cp_canvas_move_to(cv, A->x, y);
-                    cp_canvas_line_to(cv, A->x - 2.0, y);
-                }
-                any = 1;
-            }
-        }
-        if (any)
-            cp_canvas_stroke(cv);
-    }
+}
 
-    /* Tick labels. */
+/* Minor ticks on the x and y axes where the panel asks for them; none on
+ * an axis that would get more than 200. */
+static void draw_minor_ticks(cp_canvas *cv, const panel_lay *pl, const fonts *f)
+{
+    const rect *A = &pl->area;
+    if (!pl->p->minor)
+        return;
+    cp_canvas_set_line_width(cv, 0.75 * f->axes_w);
+    int any = 0;
+    const cp_ticks *ax[2] = {&pl->xt, &pl->yt};
+    for (int k = 0; k < 2; k++) {
+        const cp_ticks *t = ax[k];
+        if (!(t->minor_step > 0.0) || (t->hi - t->lo) / t->minor_step > 200)
+            continue;
+        long long m0 = (long long)ceil(t->lo / t->minor_step - 1e-9);
+        long long m1 = (long long)floor(t->hi / t->minor_step + 1e-9);
+        for (long long m = m0; m <= m1; m++) {
+            double v = (double)m * t->minor_step;
+            if (k == 0) {
+                double x = map_x(pl, v);
+                cp_canvas_move_to(cv, x, A->y + A->h);
+                cp_canvas_line_to(cv, x, A->y + A->h + 2.0);
+            } else {
+                double y = map_y(pl, v);
+                cp_canvas_move_to(cv, A->x, y);
+                cp_canvas_line_to(cv, A->x - 2.0, y);
+            }
+            any = 1;
+        }
+    }
+    if (any)
+        cp_canvas_stroke(cv);
+}
+
+/* Tick labels: below the x axis where it is shown, left of the y axis and
+ * right of a second one. */
+static void draw_tick_labels(cp_canvas *cv, const panel_lay *pl, const fonts *f,
+                             const panel_text *t)
+{
+    const cp_panel *p = pl->p;
+    const rect *A = &pl->area;
+    char buf[64];
     cp_canvas_set_color(cv, black);
     if (pl->show_x)
         for (size_t i = 0; i < pl->xt.n; i++) {
             cp_ticks_label(&pl->xt, pl->xt.v[i], buf, sizeof buf);
             double w = cp_canvas_text_width(cv, buf, CP_FONT_REGULAR, f->tick);
             cp_canvas_text(cv, map_x(pl, pl->xt.v[i]) - 0.5 * w,
-                           A->y + A->h + TICK_LEN + TICK_PAD + tasc, buf, CP_FONT_REGULAR,
+                           A->y + A->h + TICK_LEN + TICK_PAD + t->tasc, buf, CP_FONT_REGULAR,
                            f->tick, 0.0);
         }
-    double ymid = 0.5 * (tasc - tdesc);
+    double ymid = 0.5 * (t->tasc - t->tdesc);
     for (size_t i = 0; i < pl->yt.n; i++) {
         cp_ticks_label(&pl->yt, pl->yt.v[i], buf, sizeof buf);
         double w = cp_canvas_text_width(cv, buf, CP_FONT_REGULAR, f->tick);
@@ -1015,41 +1094,62 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const font
                            map_y(pl, pl->y2t.v[i] / p->y2_factor) + ymid, buf, CP_FONT_REGULAR,
                            f->tick, 0.0);
         }
-    /* Scale factors (×10ⁿ) once per axis. */
+}
+
+/* Baseline of the x label, and of the x scale factor at its right. */
+static double xlabel_baseline(const panel_lay *pl, const fonts *f, const panel_text *t)
+{
+    const rect *A = &pl->area;
+    return A->y + A->h + TICK_LEN + TICK_PAD + t->tasc + t->tdesc + LABEL_PAD + t->lasc;
+}
+
+/* Scale factors (×10ⁿ) once per axis: above the y axes, right of the x label. */
+static void draw_scale_factors(cp_canvas *cv, const panel_lay *pl, const fonts *f,
+                               const panel_text *t)
+{
+    const cp_panel *p = pl->p;
+    const rect *A = &pl->area;
+    char buf[64];
     if (pl->yt.exp10) {
         cp_ticks_scale_text(&pl->yt, buf, sizeof buf);
-        cp_canvas_text(cv, A->x, A->y - 3.0 - tdesc, buf, CP_FONT_REGULAR, f->tick, 0.0);
+        cp_canvas_text(cv, A->x, A->y - 3.0 - t->tdesc, buf, CP_FONT_REGULAR, f->tick, 0.0);
     }
     if (p->y2_factor != 0.0 && pl->y2t.exp10) {
         cp_ticks_scale_text(&pl->y2t, buf, sizeof buf);
         double w = cp_canvas_text_width(cv, buf, CP_FONT_REGULAR, f->tick);
-        cp_canvas_text(cv, A->x + A->w - w, A->y - 3.0 - tdesc, buf, CP_FONT_REGULAR, f->tick,
-                       0.0);
+        cp_canvas_text(cv, A->x + A->w - w, A->y - 3.0 - t->tdesc, buf, CP_FONT_REGULAR,
+                       f->tick, 0.0);
     }
-    double xlabel_base = A->y + A->h + TICK_LEN + TICK_PAD + tasc + tdesc + LABEL_PAD + lasc;
     if (pl->show_x && pl->xt.exp10) {
         cp_ticks_scale_text(&pl->xt, buf, sizeof buf);
         double w = cp_canvas_text_width(cv, buf, CP_FONT_REGULAR, f->tick);
-        cp_canvas_text(cv, A->x + A->w - w, xlabel_base, buf, CP_FONT_REGULAR, f->tick, 0.0);
+        cp_canvas_text(cv, A->x + A->w - w, xlabel_baseline(pl, f, t), buf, CP_FONT_REGULAR,
+                       f->tick, 0.0);
     }
+}
 
-    /* Axis labels and title. */
+/* The axis labels (the y labels turned a quarter) and the panel title. */
+static void draw_axis_labels(cp_canvas *cv, const panel_lay *pl, const fonts *f,
+                             const panel_text *t)
+{
+    const cp_panel *p = pl->p;
+    const rect *A = &pl->area;
     if (pl->show_x && pl->xlab) {
         double w = cp_canvas_text_width(cv, pl->xlab, CP_FONT_REGULAR, f->label);
-        cp_canvas_text(cv, A->x + 0.5 * (A->w - w), xlabel_base, pl->xlab, CP_FONT_REGULAR,
-                       f->label, 0.0);
+        cp_canvas_text(cv, A->x + 0.5 * (A->w - w), xlabel_baseline(pl, f, t), pl->xlab,
+                       CP_FONT_REGULAR, f->label, 0.0);
     }
     if (pl->ylab) {
         double w = cp_canvas_text_width(cv, pl->ylab, CP_FONT_REGULAR, f->label);
-        double lx = A->x - pl->left + OUTER_PAD + lasc;
+        double lx = A->x - pl->left + OUTER_PAD + t->lasc;
         cp_canvas_text(cv, lx, ylabel_bottom(pl, w), pl->ylab, CP_FONT_REGULAR, f->label,
                        HALF_PI);
     }
     if (p->y2_factor != 0.0 && pl->y2lab) {
         double w = cp_canvas_text_width(cv, pl->y2lab, CP_FONT_REGULAR, f->label);
-        double rx = A->x + A->w + pl->right - OUTER_PAD - ldesc;
-        cp_canvas_text(cv, rx, ylabel_bottom(pl, w), pl->y2lab, CP_FONT_REGULAR,
-                       f->label, HALF_PI);
+        double rx = A->x + A->w + pl->right - OUTER_PAD - t->ldesc;
+        cp_canvas_text(cv, rx, ylabel_bottom(pl, w), pl->y2lab, CP_FONT_REGULAR, f->label,
+                       HALF_PI);
     }
     if (p->title) {
         double w = cp_canvas_text_width(cv, p->title, CP_FONT_REGULAR, f->title);
@@ -1058,6 +1158,24 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const font
         cp_canvas_text(cv, A->x + 0.5 * (A->w - w), A->y - 6.0 - d + 0.5 * d, p->title,
                        CP_FONT_REGULAR, f->title, 0.0);
     }
+}
+
+/* A panel, back to front: grid, data, annotations, frame and ticks, texts,
+ * legend. */
+static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const fonts *f)
+{
+    panel_text t;
+    text_h(cv, CP_FONT_REGULAR, f->tick, &t.tasc, &t.tdesc);
+    text_h(cv, CP_FONT_REGULAR, f->label, &t.lasc, &t.ldesc);
+    draw_grid(cv, pl, f);
+    draw_zero_line(cv, pl);
+    draw_data(cv, pl, pi, f);
+    rect legend_box = draw_annots_around_legend(cv, pl, f);
+    draw_frame(cv, pl, f);
+    draw_minor_ticks(cv, pl, f);
+    draw_tick_labels(cv, pl, f, &t);
+    draw_scale_factors(cv, pl, f, &t);
+    draw_axis_labels(cv, pl, f, &t);
     draw_legend(cv, pl, f, legend_box);
 }
 
@@ -1077,6 +1195,8 @@ static double base_size(const cp_figure *fig, double w, double h)
 
 typedef struct grid_geom {
     size_t rows, cols;
+    double x, y;       /* the top left corner of the first cell */
+    double hgap, vgap; /* between the cells */
     double cw, ch;
     double *mleft, *mright, *mtop, *mbottom;
 } grid_geom;
@@ -1229,8 +1349,10 @@ static const char *panel_overflow(cp_canvas *cv, panel_lay *pl, const fonts *f,
     return NULL;
 }
 
-cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double y,
-                           double w, double h, cp_error *err)
+/* The figure and the rectangle can be drawn: the grid's rows and columns,
+ * else an error. */
+static cp_status check_request(const cp_figure *fig, const cp_canvas *cv, double x, double y,
+                               double w, double h, size_t *rows, size_t *cols, cp_error *err)
 {
     if (!fig || !cv)
         return cp_error_set(err, CP_ERR_INPUT, "figure render: no figure or canvas");
@@ -1242,14 +1364,21 @@ cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double
     size_t np = fig->n_panels;
     if (np == 0)
         return cp_error_set(err, CP_ERR_INPUT, "figure render: the figure has no panels");
-    size_t rows = fig->rows ? fig->rows : np, cols = fig->rows ? fig->cols : 1;
-    if (rows * cols < np)
+    *rows = fig->rows ? fig->rows : np;
+    *cols = fig->rows ? fig->cols : 1;
+    if (*rows * *cols < np)
         return cp_error_set(err, CP_ERR_INPUT,
-                            "figure render: a %zux%zu grid cannot hold %zu panels", rows, cols,
+                            "figure render: a %zux%zu grid cannot hold %zu panels", *rows, *cols,
                             np);
-    fonts fs;
-    fonts *f = &fs;
+    return CP_OK;
+}
+
+/* Text sizes and lengths of a figure of w x h pt, from its base size. */
+static void fonts_init(fonts *f, const cp_figure *fig, double w, double h)
+{
     double b = base_size(fig, w, h), k = b / 10.0;
+    f->base = b;
+    f->k = k;
     f->tick = 0.9 * b;
     f->label = b;
     f->title = b;
@@ -1262,63 +1391,114 @@ cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double
     f->outer = 3.0 * k;
     f->axes_w = fig->style.axes_width;
     f->style = &fig->style;
+}
 
-    if (!fig->style.transparent) {
-        cp_canvas_set_color(cv, fig->style.background);
-        cp_canvas_rectangle(cv, x, y, w, h);
-        cp_canvas_fill(cv);
-    }
+/* The figure title and the caption, wrapped to the width, and the height
+ * of the band each takes. */
+typedef struct bands {
+    size_t tstarts[3], tlens[3], tlines;
+    double fasc, fdesc, title_row, top;
+    const char *caption; /* NULL where the style shows none */
+    size_t starts[MAX_CAPTION_LINES], lens[MAX_CAPTION_LINES], nlines;
+    double casc, cdesc, cap_row, cap;
+} bands;
 
-    /* Title and caption bands, wrapped to the width. */
-    double top_band = 2.0 * k, cap_band = 0.0;
-    double fasc = 0.0, fdesc = 0.0, casc = 0.0, cdesc = 0.0;
-    size_t tstarts[3], tlens[3], tlines = 0;
+static cp_status title_band(cp_canvas *cv, const cp_figure *fig, const fonts *f, double w,
+                            double h, bands *bd, cp_error *err)
+{
+    bd->top = 2.0 * f->k;
+    bd->fasc = bd->fdesc = 0.0;
+    bd->tlines = 0;
+    bd->title_row = 1.2 * f->ftitle;
+    if (!fig->title)
+        return CP_OK;
     int fits = 1;
-    double title_row = 1.2 * f->ftitle;
-    if (fig->title) {
-        text_h(cv, CP_FONT_BOLD, f->ftitle, &fasc, &fdesc);
-        tlines = wrap(cv, fig->title, CP_FONT_BOLD, f->ftitle, w - 2 * OUTER_PAD, 3, tstarts,
-                      tlens, &fits);
-        if (!fits)
-            return cp_error_set(err, CP_ERR_INPUT,
-                                "figure of %.0f x %.0f pt is too small: the title \"%.60s\" "
-                                "needs more than 3 lines of %.0f pt at %.1f pt",
-                                w, h, fig->title, w - 2 * OUTER_PAD, f->ftitle);
-        top_band = fasc + fdesc + (double)(tlines - 1) * title_row + 6.0 * k;
-    }
-    size_t starts[MAX_CAPTION_LINES], lens[MAX_CAPTION_LINES], nlines = 0;
-    double cap_row = 1.25 * f->caption;
-    const char *caption = fig->style.caption ? fig->caption : NULL;
-    if (caption) {
-        text_h(cv, CP_FONT_REGULAR, f->caption, &casc, &cdesc);
-        nlines = wrap(cv, caption, CP_FONT_REGULAR, f->caption, w - 2 * OUTER_PAD - 8.0 * k,
-                      MAX_CAPTION_LINES, starts, lens, &fits);
-        if (!fits)
-            return cp_error_set(err, CP_ERR_INPUT,
-                                "figure of %.0f x %.0f pt is too small: the caption needs more "
-                                "than %d lines of %.0f pt at %.1f pt (shorten it, or use a "
-                                "style without a caption)",
-                                w, h, MAX_CAPTION_LINES, w - 2 * OUTER_PAD - 8.0 * k, f->caption);
-        cap_band = (double)nlines * cap_row + 4.0 * k;
-    }
+    text_h(cv, CP_FONT_BOLD, f->ftitle, &bd->fasc, &bd->fdesc);
+    bd->tlines = wrap(cv, fig->title, CP_FONT_BOLD, f->ftitle, w - 2 * OUTER_PAD, 3, bd->tstarts,
+                      bd->tlens, &fits);
+    if (!fits)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "figure of %.0f x %.0f pt is too small: the title \"%.60s\" "
+                            "needs more than 3 lines of %.0f pt at %.1f pt",
+                            w, h, fig->title, w - 2 * OUTER_PAD, f->ftitle);
+    bd->top = bd->fasc + bd->fdesc + (double)(bd->tlines - 1) * bd->title_row + 6.0 * f->k;
+    return CP_OK;
+}
 
-    panel_lay *lay = calloc(np, sizeof *lay);
-    if (!lay)
+static cp_status caption_band(cp_canvas *cv, const cp_figure *fig, const fonts *f, double w,
+                              double h, bands *bd, cp_error *err)
+{
+    double k = f->k;
+    bd->cap = 0.0;
+    bd->casc = bd->cdesc = 0.0;
+    bd->nlines = 0;
+    bd->cap_row = 1.25 * f->caption;
+    bd->caption = fig->style.caption ? fig->caption : NULL;
+    if (!bd->caption)
+        return CP_OK;
+    int fits = 1;
+    text_h(cv, CP_FONT_REGULAR, f->caption, &bd->casc, &bd->cdesc);
+    bd->nlines = wrap(cv, bd->caption, CP_FONT_REGULAR, f->caption, w - 2 * OUTER_PAD - 8.0 * k,
+                      MAX_CAPTION_LINES, bd->starts, bd->lens, &fits);
+    if (!fits)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "figure of %.0f x %.0f pt is too small: the caption needs more "
+                            "than %d lines of %.0f pt at %.1f pt (shorten it, or use a "
+                            "style without a caption)",
+                            w, h, MAX_CAPTION_LINES, w - 2 * OUTER_PAD - 8.0 * k, f->caption);
+    bd->cap = (double)bd->nlines * bd->cap_row + 4.0 * k;
+    return CP_OK;
+}
+
+/* The grid of cells between the title and caption bands of a figure at
+ * (x, y), w x h pt. */
+static void grid_init(grid_geom *g, const cp_figure *fig, const fonts *f, size_t rows,
+                      size_t cols, double x, double y, double w, double h, const bands *bd)
+{
+    double k = f->k;
+    double gw = w - 2 * OUTER_PAD, gh = h - bd->top - bd->cap - OUTER_PAD;
+    g->x = x + OUTER_PAD;
+    g->y = y + bd->top;
+    g->hgap = 8.0 * k;
+    g->vgap = (fig->share_x ? 4.0 : 8.0) * k;
+    g->rows = rows;
+    g->cols = cols;
+    g->cw = (gw - (double)(cols - 1) * g->hgap) / (double)cols;
+    g->ch = (gh - (double)(rows - 1) * g->vgap) / (double)rows;
+    g->mleft = g->mright = g->mtop = g->mbottom = NULL;
+}
+
+/* The per-column and per-row margins; an error when out of memory. */
+static cp_status grid_alloc_margins(grid_geom *g, cp_error *err)
+{
+    g->mleft = calloc(g->cols, sizeof *g->mleft);
+    g->mright = calloc(g->cols, sizeof *g->mright);
+    g->mtop = calloc(g->rows, sizeof *g->mtop);
+    g->mbottom = calloc(g->rows, sizeof *g->mbottom);
+    if (!g->mleft || !g->mright || !g->mtop || !g->mbottom)
         return cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
-    double gx = x + OUTER_PAD, gy = y + top_band, gw = w - 2 * OUTER_PAD,
-           gh = h - top_band - cap_band - OUTER_PAD;
-    double hgap = 8.0 * k, vgap = (fig->share_x ? 4.0 : 8.0) * k;
-    grid_geom g;
-    g.rows = rows;
-    g.cols = cols;
-    g.cw = (gw - (double)(cols - 1) * hgap) / (double)cols;
-    g.ch = (gh - (double)(rows - 1) * vgap) / (double)rows;
+    return CP_OK;
+}
+
+static void grid_free(grid_geom *g)
+{
+    free(g->mleft);
+    free(g->mright);
+    free(g->mtop);
+    free(g->mbottom);
+}
+
+/* Each panel's cell, x data range, labels and legend as asked. */
+static void panels_init(cp_canvas *cv, const cp_figure *fig, const fonts *f, panel_lay *lay,
+                        const grid_geom *g)
+{
+    size_t np = fig->n_panels, cols = g->cols;
     for (size_t i = 0; i < np; i++) {
         panel_lay *pl = &lay[i];
         size_t r = i / cols, c = i % cols;
         pl->p = fig->panels[i];
-        pl->cell = (rect){gx + (double)c * (g.cw + hgap), gy + (double)r * (g.ch + vgap), g.cw,
-                          g.ch};
+        pl->cell = (rect){g->x + (double)c * (g->cw + g->hgap),
+                          g->y + (double)r * (g->ch + g->vgap), g->cw, g->ch};
         pl->show_x = 1;
         if (fig->share_x) {
             /* Bottom panel of its column: no panel below it. */
@@ -1331,115 +1511,170 @@ cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double
         /* the panel's own position, else the style's */
         pl->loc = pl->p->legend != CP_LEGEND_BEST ? pl->p->legend : fig->style.legend;
         if (pl->loc == CP_LEGEND_OUTSIDE)
-            legend_measure(cv, pl->p, f, 1, g.cw - 2.0 * OUTER_PAD, &pl->lg);
+            legend_measure(cv, pl->p, f, 1, g->cw - 2.0 * OUTER_PAD, &pl->lg);
         else if (pl->loc != CP_LEGEND_NONE)
             legend_measure(cv, pl->p, f, 0, 0.0, &pl->lg);
     }
-    if (fig->share_x)
-        for (size_t c = 0; c < cols; c++) {
-            double mn = HUGE_VAL, mx = -HUGE_VAL;
-            const cp_panel *fixed = NULL;
-            for (size_t i = c; i < np; i += cols) {
-                mn = fmin(mn, lay[i].xdmin);
-                mx = fmax(mx, lay[i].xdmax);
-                if (lay[i].p->x.fixed && !fixed)
-                    fixed = lay[i].p;
-            }
-            for (size_t i = c; i < np; i += cols) {
-                lay[i].xdmin = fixed ? fixed->x.lo : mn;
-                lay[i].xdmax = fixed ? fixed->x.hi : mx;
-            }
-        }
+}
 
-    g.mleft = calloc(cols, sizeof *g.mleft);
-    g.mright = calloc(cols, sizeof *g.mright);
-    g.mtop = calloc(rows, sizeof *g.mtop);
-    g.mbottom = calloc(rows, sizeof *g.mbottom);
-    cp_status st = CP_OK;
-    if (!g.mleft || !g.mright || !g.mtop || !g.mbottom) {
-        st = cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
-        goto done;
+/* Panels sharing x: every panel of a column gets the column's x range, or
+ * the fixed limits of its first panel that has them. */
+static void share_x_ranges(panel_lay *lay, size_t np, size_t cols)
+{
+    for (size_t c = 0; c < cols; c++) {
+        double mn = HUGE_VAL, mx = -HUGE_VAL;
+        const cp_panel *fixed = NULL;
+        for (size_t i = c; i < np; i += cols) {
+            mn = fmin(mn, lay[i].xdmin);
+            mx = fmax(mx, lay[i].xdmax);
+            if (lay[i].p->x.fixed && !fixed)
+                fixed = lay[i].p;
+        }
+        for (size_t i = c; i < np; i += cols) {
+            lay[i].xdmin = fixed ? fixed->x.lo : mn;
+            lay[i].xdmax = fixed ? fixed->x.hi : mx;
+        }
     }
-    lay_out(cv, lay, np, f, &g);
+}
+
+/* The layout, with each "best" legend where it crowds its axes least. */
+static void lay_out_legends(cp_canvas *cv, panel_lay *lay, size_t np, const fonts *f,
+                            grid_geom *g)
+{
+    lay_out(cv, lay, np, f, g);
     /* "best" legends that would crowd the axes go below them: lay out again */
     int moved = 0;
     for (size_t i = 0; i < np; i++)
         if (lay[i].loc == CP_LEGEND_BEST && lay[i].lg.mode == 1 &&
             legend_goes_below(cv, &lay[i], f)) {
-            legend_measure(cv, lay[i].p, f, 1, g.cw - 2.0 * OUTER_PAD, &lay[i].lg);
+            legend_measure(cv, lay[i].p, f, 1, g->cw - 2.0 * OUTER_PAD, &lay[i].lg);
             moved = 1;
         }
-    if (moved) {
-        lay_out(cv, lay, np, f, &g);
-        /* a legend below that squeezes its axes flat goes back inside
-         * where it fits there: crowded data beat no data */
-        int back = 0;
-        for (size_t i = 0; i < np; i++) {
-            if (lay[i].loc != CP_LEGEND_BEST || lay[i].lg.mode != 2 ||
-                lay[i].area.h >= 5.0 * f->tick)
-                continue;
-            legend_geom in;
-            legend_measure(cv, lay[i].p, f, 0, 0.0, &in);
-            lay[i].lg = in;
-            back = 1;
-        }
-        /* one that fits neither way is refused below (panel_overflow) */
-        if (back)
-            lay_out(cv, lay, np, f, &g);
+    if (!moved)
+        return;
+    lay_out(cv, lay, np, f, g);
+    /* a legend below that squeezes its axes flat goes back inside
+     * where it fits there: crowded data beat no data */
+    int back = 0;
+    for (size_t i = 0; i < np; i++) {
+        if (lay[i].loc != CP_LEGEND_BEST || lay[i].lg.mode != 2 ||
+            lay[i].area.h >= 5.0 * f->tick)
+            continue;
+        legend_geom in;
+        legend_measure(cv, lay[i].p, f, 0, 0.0, &in);
+        lay[i].lg = in;
+        back = 1;
     }
+    /* one that fits neither way is refused below (panel_overflow) */
+    if (back)
+        lay_out(cv, lay, np, f, g);
+}
+
+/* Every panel's text fits its cell: else an error naming the first that
+ * does not. */
+static cp_status check_fit(cp_canvas *cv, panel_lay *lay, size_t np, const fonts *f, double w,
+                           double h, cp_error *err)
+{
     for (size_t i = 0; i < np; i++) {
         char why[256];
-        if (panel_overflow(cv, &lay[i], f, why, sizeof why)) {
-            st = cp_error_set(err, CP_ERR_INPUT,
-                              "figure of %.0f x %.0f pt (%.2f x %.2f in) with %.1f pt text is "
-                              "too small: %s%s; give a larger size or a smaller font size",
-                              w, h, w / 72.0, h / 72.0, b, np > 1 ? "in a panel, " : "", why);
-            goto done;
-        }
+        if (panel_overflow(cv, &lay[i], f, why, sizeof why))
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "figure of %.0f x %.0f pt (%.2f x %.2f in) with %.1f pt text is "
+                                "too small: %s%s; give a larger size or a smaller font size",
+                                w, h, w / 72.0, h / 72.0, f->base, np > 1 ? "in a panel, " : "",
+                                why);
     }
-    for (size_t i = 0; i < np; i++)
-        draw_panel(cv, &lay[i], i, f);
+    return CP_OK;
+}
 
-    if (tlines > 0) {
-        char *line = malloc(strlen(fig->title) + 1);
-        if (!line) {
-            st = cp_error_set(err, CP_ERR_NOMEM, "out of memory for a title");
-            goto done;
-        }
-        cp_canvas_set_color(cv, black);
-        for (size_t i = 0; i < tlines; i++) {
-            memcpy(line, fig->title + tstarts[i], tlens[i]);
-            line[tlens[i]] = '\0';
-            double tw = cp_canvas_text_width(cv, line, CP_FONT_BOLD, f->ftitle);
-            cp_canvas_text(cv, x + 0.5 * (w - tw), y + 3.0 * k + fasc + (double)i * title_row,
-                           line, CP_FONT_BOLD, f->ftitle, 0.0);
-        }
-        free(line);
+/* The figure title, its lines centred in the top band. */
+static cp_status draw_title(cp_canvas *cv, const cp_figure *fig, const fonts *f,
+                            const bands *bd, double x, double y, double w, cp_error *err)
+{
+    if (bd->tlines == 0)
+        return CP_OK;
+    char *line = malloc(strlen(fig->title) + 1);
+    if (!line)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a title");
+    cp_canvas_set_color(cv, black);
+    double top = y + 3.0 * f->k + bd->fasc; /* the first line's baseline */
+    for (size_t i = 0; i < bd->tlines; i++) {
+        memcpy(line, fig->title + bd->tstarts[i], bd->tlens[i]);
+        line[bd->tlens[i]] = '\0';
+        double tw = cp_canvas_text_width(cv, line, CP_FONT_BOLD, f->ftitle);
+        cp_canvas_text(cv, x + 0.5 * (w - tw), top + (double)i * bd->title_row, line,
+                       CP_FONT_BOLD, f->ftitle, 0.0);
     }
-    if (nlines > 0) {
-        char *line = malloc(strlen(caption) + 1);
-        if (!line) {
-            st = cp_error_set(err, CP_ERR_NOMEM, "out of memory for a caption");
-            goto done;
-        }
-        cp_color cc = {0.15, 0.15, 0.15, 1};
-        cp_canvas_set_color(cv, cc);
-        double by = y + h - OUTER_PAD - (double)nlines * cap_row + casc;
-        for (size_t i = 0; i < nlines; i++) {
-            memcpy(line, caption + starts[i], lens[i]);
-            line[lens[i]] = '\0';
-            double lw = cp_canvas_text_width(cv, line, CP_FONT_REGULAR, f->caption);
-            double lx = nlines == 1 ? x + 0.5 * (w - lw) : x + OUTER_PAD + 4.0 * k;
-            cp_canvas_text(cv, lx, by + (double)i * cap_row, line, CP_FONT_REGULAR, f->caption,
-                           0.0);
-        }
-        free(line);
+    free(line);
+    return CP_OK;
+}
+
+/* The caption in the bottom band: one line centred, more set flush left. */
+static cp_status draw_caption(cp_canvas *cv, const fonts *f, const bands *bd, double x,
+                              double y, double w, double h, cp_error *err)
+{
+    if (bd->nlines == 0)
+        return CP_OK;
+    char *line = malloc(strlen(bd->caption) + 1);
+    if (!line)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory for a caption");
+    cp_color cc = {0.15, 0.15, 0.15, 1};
+    cp_canvas_set_color(cv, cc);
+    size_t nlines = bd->nlines;
+    double by = y + h - OUTER_PAD - (double)nlines * bd->cap_row + bd->casc;
+    for (size_t i = 0; i < nlines; i++) {
+        memcpy(line, bd->caption + bd->starts[i], bd->lens[i]);
+        line[bd->lens[i]] = '\0';
+        double lw = cp_canvas_text_width(cv, line, CP_FONT_REGULAR, f->caption);
+        double lx = nlines == 1 ? x + 0.5 * (w - lw) : x + OUTER_PAD + 4.0 * f->k;
+        cp_canvas_text(cv, lx, by + (double)i * bd->cap_row, line, CP_FONT_REGULAR, f->caption,
+                       0.0);
     }
-done:
-    free(g.mleft);
-    free(g.mright);
-    free(g.mtop);
-    free(g.mbottom);
+    free(line);
+    return CP_OK;
+}
+
+cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double y,
+                           double w, double h, cp_error *err)
+{
+    size_t rows = 0, cols = 0;
+    cp_status st = check_request(fig, cv, x, y, w, h, &rows, &cols, err);
+    if (st != CP_OK)
+        return st;
+    size_t np = fig->n_panels;
+    fonts fs;
+    fonts_init(&fs, fig, w, h);
+    if (!fig->style.transparent) {
+        cp_canvas_set_color(cv, fig->style.background);
+        cp_canvas_rectangle(cv, x, y, w, h);
+        cp_canvas_fill(cv);
+    }
+    bands bd;
+    if ((st = title_band(cv, fig, &fs, w, h, &bd, err)) != CP_OK ||
+        (st = caption_band(cv, fig, &fs, w, h, &bd, err)) != CP_OK)
+        return st;
+
+    panel_lay *lay = calloc(np, sizeof *lay);
+    if (!lay)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
+    grid_geom g;
+    grid_init(&g, fig, &fs, rows, cols, x, y, w, h, &bd);
+    panels_init(cv, fig, &fs, lay, &g);
+    if (fig->share_x)
+        share_x_ranges(lay, np, cols);
+    st = grid_alloc_margins(&g, err);
+    if (st == CP_OK) {
+        lay_out_legends(cv, lay, np, &fs, &g);
+        st = check_fit(cv, lay, np, &fs, w, h, err);
+    }
+    if (st == CP_OK) {
+        for (size_t i = 0; i < np; i++)
+            draw_panel(cv, &lay[i], i, &fs);
+        st = draw_title(cv, fig, &fs, &bd, x, y, w, err);
+    }
+    if (st == CP_OK)
+        st = draw_caption(cv, &fs, &bd, x, y, w, h, err);
+    grid_free(&g);
     free(lay);
     return st;
 }
