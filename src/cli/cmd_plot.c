@@ -72,7 +72,6 @@ static void help(void)
         CP_FIGURE_MAX_ANALYSES);
 }
 
-/* The directory of path exists and is writable. */
 /* The whole figure drawn in memory, then written to standard output: a
  * failure writes nothing. */
 static cp_status write_stdout(const cp_figure *fig, cp_cairo_format fmt, double w_pt,
@@ -100,6 +99,8 @@ static cp_status write_stdout(const cp_figure *fig, cp_cairo_format fmt, double 
     return st;
 }
 
+/* The directory of path exists and is writable: 0, else -1 after a usage
+ * message. */
 static int check_out_dir(const char *path)
 {
     char dir[CP_PATH_MAX];
@@ -136,12 +137,6 @@ static void split_suffix(const char *arg, char *path, size_t n, const char **suf
         snprintf(path, n, "%s", arg);
     }
 }
-
-typedef struct plot_with {
-    cp_caseset cs;
-    int loaded;
-    cp_cli_runs runs;
-} plot_with;
 
 /* What the command line asks of plot. */
 typedef struct plot_args {
@@ -245,6 +240,234 @@ static int plot_format(const plot_args *a, cp_cairo_format *fmt, int *to_stdout_
     return CP_EXIT_OK;
 }
 
+/* What the options resolve to, checked before anything is loaded. */
+typedef struct plot_setup {
+    cp_figure_kind kind;
+    cp_cairo_format fmt;
+    int to_stdout, us;
+    cp_style style;
+    cp_cairo_opts copts;
+    double w_pt, h_pt;
+} plot_setup;
+
+/* Check the options and resolve them into *s: the figure, the output, the
+ * style, size and units. Exit code; a usage message where one is wrong. */
+static int plot_resolve(const plot_args *a, plot_setup *s)
+{
+    cp_error err;
+    int rc;
+    if (!a->kind_name)
+        return cp_cli_usage("plot", "--figure is required (force, accel, velocity, crush, "
+                                    "hysteresis, summary, overlay or spectrum)");
+    if (cp_figure_kind_parse(a->kind_name, &s->kind, &err) != CP_OK)
+        return cp_cli_usage("plot", "%s", err.msg);
+    if (!a->out)
+        return cp_cli_usage("plot", "-o FILE is required (.png, .pdf, .svg, .eps or .ps)");
+    s->to_stdout = 0;
+    if ((rc = plot_format(a, &s->fmt, &s->to_stdout)) != CP_EXIT_OK)
+        return rc;
+    rc = cp_cli_fig_resolve(&a->fo, "plot", &s->style, &s->copts);
+    if (rc != CP_EXIT_OK)
+        return rc;
+    cp_figure_default_size(s->kind, &s->w_pt, &s->h_pt);
+    if ((rc = cp_cli_fig_size(&a->fo, "plot", &s->w_pt, &s->h_pt)) != CP_EXIT_OK)
+        return rc;
+    if (cp_cairo_check_size(s->fmt, s->w_pt, s->h_pt, s->copts.dpi, &err) != CP_OK)
+        return cp_cli_usage("plot", "%s", err.msg);
+    if (strcmp(a->units, "si") == 0)
+        s->us = 0;
+    else if (strcmp(a->units, "us") == 0)
+        s->us = 1;
+    else
+        return cp_cli_usage("plot", "--units: expected si or us, found '%s'", a->units);
+    if (!s->to_stdout && check_out_dir(a->out) != 0)
+        return CP_EXIT_USAGE;
+    return CP_EXIT_OK;
+}
+
+/* A case file of --with, the runs chosen from it and their analyses. */
+typedef struct plot_with {
+    cp_caseset cs;
+    int loaded;
+    size_t *sel, n_sel;
+    cp_cli_runs runs;
+} plot_with;
+
+/* Everything plot loads and runs, released by plot_inputs_free. */
+typedef struct plot_inputs {
+    cp_caseset cs; /* the case file */
+    size_t *sel, n_sel;
+    cp_cli_runs runs;
+    plot_with with[MAX_WITH];
+    cp_csvtrace traces[CP_FIGURE_MAX_DATA]; /* --data */
+    cp_figure_data data[CP_FIGURE_MAX_DATA];
+    char labels[CP_FIGURE_MAX_DATA][CP_CSVTRACE_NAME_MAX + 80];
+    const cp_analysis *ptrs[CP_FIGURE_MAX_ANALYSES]; /* every run, in legend order */
+    size_t na;
+} plot_inputs;
+
+/* --with: other case files, loaded and checked before anything runs; the
+ * runs of all case files together must fit one figure. */
+static cp_status plot_load_withs(const plot_args *a, plot_inputs *in, cp_error *err)
+{
+    cp_status st = CP_OK;
+    size_t total = in->n_sel;
+    for (size_t k = 0; k < a->n_with && st == CP_OK; k++) {
+        plot_with *w = &in->with[k];
+        char path[CP_PATH_MAX];
+        const char *scen;
+        split_suffix(a->withs[k], path, sizeof path, &scen);
+        if ((st = cp_caseset_load(&w->cs, path, NULL, 0, err)) != CP_OK)
+            break;
+        w->loaded = 1;
+        cp_cli_case wo = {0};
+        if (scen) {
+            wo.scenarios[0] = scen;
+            wo.n_scenarios = 1;
+        }
+        w->sel = calloc(w->cs.n, sizeof *w->sel);
+        if (!w->sel)
+            st = cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+        else
+            st = cp_cli_select(&wo, NULL, &w->cs, w->sel, &w->n_sel, err);
+        total += w->n_sel;
+    }
+    if (st == CP_OK && total > CP_FIGURE_MAX_ANALYSES)
+        st = cp_error_set(err, CP_ERR_INPUT,
+                          "plot: %zu runs selected; a figure takes at most %d (choose them with "
+                          "--scenario a,b,c)",
+                          total, CP_FIGURE_MAX_ANALYSES);
+    return st;
+}
+
+/* --data k: the user's column, in SI, with its legend label. */
+static cp_status plot_load_data(const plot_args *a, plot_inputs *in, size_t k, cp_error *err)
+{
+    char path[CP_PATH_MAX];
+    const char *col;
+    split_suffix(a->datas[k], path, sizeof path, &col);
+    if (!col)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "--data %s: expected FILE.csv:COLUMN (a column name or number)",
+                            a->datas[k]);
+    cp_csvtrace_opts to;
+    cp_csvtrace_opts_default(&to);
+    to.g = in->cs.cases[in->sel[0]].g;
+    to.default_unit = a->data_unit;
+    cp_status st = cp_csvtrace_load(path, &to, &in->traces[k], err);
+    if (st != CP_OK)
+        return st;
+    const cp_csvtrace_col *c = cp_csvtrace_find(&in->traces[k], col, err);
+    if (!c)
+        return CP_ERR_INPUT;
+    if (c->dim != CP_DIM_FORCE && c->dim != CP_DIM_ACCEL && c->dim != CP_DIM_SPEED &&
+        c->dim != CP_DIM_LENGTH)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "%s: column '%s' has %s; a figure draws a force, an "
+                            "acceleration, a speed or a crush (give its unit in the header, "
+                            "\"%s [g]\", or --data-unit)",
+                            path, c->name, c->unit[0] ? cp_units_dim_str(c->dim) : "no unit",
+                            c->name);
+    char stem[256];
+    char *label = in->labels[k];
+    size_t n = sizeof in->labels[k];
+    if (a->n_data > 1)
+        snprintf(label, n, "%s (%s)", c->name, cp_cli_stem(path, stem, sizeof stem));
+    else
+        snprintf(label, n, "%s", c->name);
+    in->data[k] = (cp_figure_data){label, c->dim, in->traces[k].t, c->v, in->traces[k].n};
+    return CP_OK;
+}
+
+/* The runs of the case file, then of each --with, collected in ptrs. */
+static cp_status plot_run(const plot_args *a, plot_inputs *in, cp_error *err)
+{
+    cp_status st = cp_cli_analyze(&in->cs, in->sel, in->n_sel, CP_SIM_HISTORY, &in->runs, err);
+    for (size_t k = 0; k < a->n_with && st == CP_OK; k++) {
+        plot_with *w = &in->with[k];
+        st = cp_cli_analyze(&w->cs, w->sel, w->n_sel, CP_SIM_HISTORY, &w->runs, err);
+    }
+    if (st != CP_OK)
+        return st;
+    for (size_t k = 0; k < in->runs.n; k++)
+        in->ptrs[in->na++] = &in->runs.an[k];
+    for (size_t w = 0; w < a->n_with; w++)
+        for (size_t k = 0; k < in->with[w].runs.n; k++)
+            in->ptrs[in->na++] = &in->with[w].runs.an[k];
+    if (a->opt.verbose) {
+        cp_cli_verbose(&in->runs);
+        for (size_t w = 0; w < a->n_with; w++)
+            cp_cli_verbose(&in->with[w].runs);
+    }
+    return CP_OK;
+}
+
+/* The figure of the runs and the data, as the options ask. */
+static cp_status plot_build(const plot_args *a, const plot_setup *s, const plot_inputs *in,
+                            cp_figure **fig, cp_error *err)
+{
+    cp_figure_opts o;
+    cp_figure_opts_default(&o);
+    o.us_units = s->us;
+    o.overlay_linear = a->linear;
+    o.caption = a->caption;
+    o.style = &s->style;
+    o.title = a->fo.title;
+    o.xlabel = a->fo.xlabel;
+    o.ylabel = a->fo.ylabel;
+    o.have_xlim = a->fo.have_xlim;
+    o.have_ylim = a->fo.have_ylim;
+    memcpy(o.xlim, a->fo.xlim, sizeof o.xlim);
+    memcpy(o.ylim, a->fo.ylim, sizeof o.ylim);
+    o.data = in->data;
+    o.n_data = a->n_data;
+    return cp_figure_build(s->kind, in->ptrs, in->na, &o, fig, err);
+}
+
+/* The figure to its file (written atomically) or to standard output. */
+static cp_status plot_write(const cp_figure *fig, const plot_args *a, const plot_setup *s,
+                            cp_error *err)
+{
+    if (s->to_stdout)
+        return write_stdout(fig, s->fmt, s->w_pt, s->h_pt, &s->copts, err);
+    return cp_cairo_write_opts(fig, a->out, s->w_pt, s->h_pt, &s->copts, err);
+}
+
+/* --strict: the number of issues of the runs drawn. */
+static size_t plot_issues(const plot_args *a, const plot_inputs *in)
+{
+    size_t issues = 0;
+    for (size_t k = 0; k < in->na; k++)
+        issues += cp_cli_strict_issues(in->ptrs[k], k < in->runs.n ? a->opt.case_path : NULL);
+    return issues;
+}
+
+static void plot_inputs_free(const plot_args *a, plot_inputs *in)
+{
+    cp_cli_runs_free(&in->runs);
+    for (size_t k = 0; k < MAX_WITH; k++) {
+        cp_cli_runs_free(&in->with[k].runs);
+        if (in->with[k].loaded)
+            cp_caseset_free(&in->with[k].cs);
+        free(in->with[k].sel);
+    }
+    for (size_t k = 0; k < a->n_data; k++)
+        cp_csvtrace_free(&in->traces[k]);
+    free(in->sel);
+    cp_caseset_free(&in->cs);
+}
+
+/* --manifest: the list of the one file written. */
+static int plot_manifest(const char *out, const char *manifest)
+{
+    cp_cli_manifest m;
+    cp_cli_manifest_init(&m);
+    cp_cli_manifest_add(&m, out);
+    int rc = cp_cli_manifest_write(&m, manifest);
+    cp_cli_manifest_free(&m);
+    return rc;
+}
+
 int cp_cmd_plot(int argc, char **argv)
 {
     if (cp_cli_is_mc_figure(argc, argv))
@@ -255,194 +478,35 @@ int cp_cmd_plot(int argc, char **argv)
         return CP_EXIT_OK;
     if (rc != 0)
         return rc;
-    cp_cli_case opt = pa.opt;
-    cp_cli_fig fo = pa.fo;
-    const char *kind_name = pa.kind_name, *out = pa.out, *units = pa.units;
-    const char *caption = pa.caption, *manifest = pa.manifest, *data_unit = pa.data_unit;
-    const char *const *withs = pa.withs, *const *datas = pa.datas;
-    size_t n_with = pa.n_with, n_data = pa.n_data;
-    int linear = pa.linear, strict = pa.strict;
+    plot_setup s;
+    if ((rc = plot_resolve(&pa, &s)) != CP_EXIT_OK)
+        return rc;
+
+    plot_inputs in;
+    memset(&in, 0, sizeof in);
+    rc = cp_cli_load(&pa.opt, NULL, &in.cs, &in.sel, &in.n_sel);
+    if (rc != CP_EXIT_OK)
+        return rc;
     cp_error err;
-    cp_figure_kind kind;
-    if (!kind_name)
-        return cp_cli_usage("plot", "--figure is required (force, accel, velocity, crush, "
-                                    "hysteresis, summary, overlay or spectrum)");
-    if (cp_figure_kind_parse(kind_name, &kind, &err) != CP_OK)
-        return cp_cli_usage("plot", "%s", err.msg);
-    if (!out)
-        return cp_cli_usage("plot", "-o FILE is required (.png, .pdf, .svg, .eps or .ps)");
-    cp_cairo_format fmt;
-    int to_stdout = 0;
-    if ((rc = plot_format(&pa, &fmt, &to_stdout)) != CP_EXIT_OK)
-        return rc;
-    cp_style style;
-    cp_cairo_opts copts;
-    rc = cp_cli_fig_resolve(&fo, "plot", &style, &copts);
-    if (rc != CP_EXIT_OK)
-        return rc;
-    double w_pt, h_pt;
-    cp_figure_default_size(kind, &w_pt, &h_pt);
-    if ((rc = cp_cli_fig_size(&fo, "plot", &w_pt, &h_pt)) != CP_EXIT_OK)
-        return rc;
-    if (cp_cairo_check_size(fmt, w_pt, h_pt, copts.dpi, &err) != CP_OK)
-        return cp_cli_usage("plot", "%s", err.msg);
-    int us;
-    if (strcmp(units, "si") == 0)
-        us = 0;
-    else if (strcmp(units, "us") == 0)
-        us = 1;
-    else
-        return cp_cli_usage("plot", "--units: expected si or us, found '%s'", units);
-    if (!to_stdout && check_out_dir(out) != 0)
-        return CP_EXIT_USAGE;
-
-    cp_caseset cs;
-    size_t *sel, n_sel;
-    rc = cp_cli_load(&opt, NULL, &cs, &sel, &n_sel);
-    if (rc != CP_EXIT_OK)
-        return rc;
-    plot_with with[MAX_WITH];
-    memset(with, 0, sizeof with);
-    size_t *wsel[MAX_WITH] = {0}, wn[MAX_WITH] = {0};
-    size_t total = n_sel;
-    cp_csvtrace traces[CP_FIGURE_MAX_DATA];
-    memset(traces, 0, sizeof traces);
-    cp_figure_data data[CP_FIGURE_MAX_DATA];
-    char labels[CP_FIGURE_MAX_DATA][CP_CSVTRACE_NAME_MAX + 80];
-    cp_cli_runs runs = {0};
-    cp_figure *fig = NULL;
-    const cp_analysis *ptrs[CP_FIGURE_MAX_ANALYSES];
-    cp_status st = CP_OK;
     cp_error_clear(&err);
-
-    /* --with: other case files, loaded and checked before anything runs */
-    for (size_t k = 0; k < n_with && st == CP_OK; k++) {
-        char path[CP_PATH_MAX];
-        const char *scen;
-        split_suffix(withs[k], path, sizeof path, &scen);
-        if ((st = cp_caseset_load(&with[k].cs, path, NULL, 0, &err)) != CP_OK)
-            break;
-        with[k].loaded = 1;
-        cp_cli_case wo = {0};
-        if (scen) {
-            wo.scenarios[0] = scen;
-            wo.n_scenarios = 1;
-        }
-        wsel[k] = calloc(with[k].cs.n, sizeof *wsel[k]);
-        if (!wsel[k])
-            st = cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
-        else
-            st = cp_cli_select(&wo, NULL, &with[k].cs, wsel[k], &wn[k], &err);
-        total += wn[k];
-    }
-    if (st == CP_OK && total > CP_FIGURE_MAX_ANALYSES)
-        st = cp_error_set(&err, CP_ERR_INPUT,
-                          "plot: %zu runs selected; a figure takes at most %d (choose them with "
-                          "--scenario a,b,c)",
-                          total, CP_FIGURE_MAX_ANALYSES);
-    /* --data: the user's columns, in SI */
-    for (size_t k = 0; k < n_data && st == CP_OK; k++) {
-        char path[CP_PATH_MAX];
-        const char *col;
-        split_suffix(datas[k], path, sizeof path, &col);
-        if (!col) {
-            st = cp_error_set(&err, CP_ERR_INPUT,
-                              "--data %s: expected FILE.csv:COLUMN (a column name or number)",
-                              datas[k]);
-            break;
-        }
-        cp_csvtrace_opts to;
-        cp_csvtrace_opts_default(&to);
-        to.g = cs.cases[sel[0]].g;
-        to.default_unit = data_unit;
-        if ((st = cp_csvtrace_load(path, &to, &traces[k], &err)) != CP_OK)
-            break;
-        const cp_csvtrace_col *c = cp_csvtrace_find(&traces[k], col, &err);
-        if (!c) {
-            st = CP_ERR_INPUT;
-            break;
-        }
-        if (c->dim != CP_DIM_FORCE && c->dim != CP_DIM_ACCEL && c->dim != CP_DIM_SPEED &&
-            c->dim != CP_DIM_LENGTH) {
-            st = cp_error_set(&err, CP_ERR_INPUT,
-                              "%s: column '%s' has %s; a figure draws a force, an "
-                              "acceleration, a speed or a crush (give its unit in the header, "
-                              "\"%s [g]\", or --data-unit)",
-                              path, c->name, c->unit[0] ? cp_units_dim_str(c->dim) : "no unit",
-                              c->name);
-            break;
-        }
-        char stem[256];
-        if (n_data > 1)
-            snprintf(labels[k], sizeof labels[k], "%s (%s)", c->name,
-                     cp_cli_stem(path, stem, sizeof stem));
-        else
-            snprintf(labels[k], sizeof labels[k], "%s", c->name);
-        data[k] = (cp_figure_data){labels[k], c->dim, traces[k].t, c->v, traces[k].n};
-    }
-
+    cp_figure *fig = NULL;
+    size_t issues = 0;
+    cp_status st = plot_load_withs(&pa, &in, &err);
+    for (size_t k = 0; k < pa.n_data && st == CP_OK; k++)
+        st = plot_load_data(&pa, &in, k, &err);
     if (st == CP_OK)
-        st = cp_cli_analyze(&cs, sel, n_sel, CP_SIM_HISTORY, &runs, &err);
-    for (size_t k = 0; k < n_with && st == CP_OK; k++)
-        st = cp_cli_analyze(&with[k].cs, wsel[k], wn[k], CP_SIM_HISTORY, &with[k].runs, &err);
-    size_t na = 0, issues = 0;
-    if (st == CP_OK) {
-        for (size_t k = 0; k < runs.n; k++)
-            ptrs[na++] = &runs.an[k];
-        for (size_t w = 0; w < n_with; w++)
-            for (size_t k = 0; k < with[w].runs.n; k++)
-                ptrs[na++] = &with[w].runs.an[k];
-        if (opt.verbose) {
-            cp_cli_verbose(&runs);
-            for (size_t w = 0; w < n_with; w++)
-                cp_cli_verbose(&with[w].runs);
-        }
-        cp_figure_opts o;
-        cp_figure_opts_default(&o);
-        o.us_units = us;
-        o.overlay_linear = linear;
-        o.caption = caption;
-        o.style = &style;
-        o.title = fo.title;
-        o.xlabel = fo.xlabel;
-        o.ylabel = fo.ylabel;
-        o.have_xlim = fo.have_xlim;
-        o.have_ylim = fo.have_ylim;
-        memcpy(o.xlim, fo.xlim, sizeof o.xlim);
-        memcpy(o.ylim, fo.ylim, sizeof o.ylim);
-        o.data = data;
-        o.n_data = n_data;
-        st = cp_figure_build(kind, ptrs, na, &o, &fig, &err);
-    }
-    if (st == CP_OK && to_stdout)
-        st = write_stdout(fig, fmt, w_pt, h_pt, &copts, &err);
-    else if (st == CP_OK)
-        st = cp_cairo_write_opts(fig, out, w_pt, h_pt, &copts, &err);
-    if (st == CP_OK && strict)
-        for (size_t k = 0; k < na; k++)
-            issues += cp_cli_strict_issues(ptrs[k], k < runs.n ? opt.case_path : NULL);
+        st = plot_run(&pa, &in, &err);
+    if (st == CP_OK)
+        st = plot_build(&pa, &s, &in, &fig, &err);
+    if (st == CP_OK)
+        st = plot_write(fig, &pa, &s, &err);
+    if (st == CP_OK && pa.strict)
+        issues = plot_issues(&pa, &in);
     cp_figure_free(fig);
-    cp_cli_runs_free(&runs);
-    for (size_t k = 0; k < MAX_WITH; k++) {
-        cp_cli_runs_free(&with[k].runs);
-        if (with[k].loaded)
-            cp_caseset_free(&with[k].cs);
-        free(wsel[k]);
-    }
-    for (size_t k = 0; k < n_data; k++)
-        cp_csvtrace_free(&traces[k]);
-    free(sel);
-    cp_caseset_free(&cs);
+    plot_inputs_free(&pa, &in);
     if (st != CP_OK)
         return cp_cli_fail(&err);
-    if (manifest) {
-        cp_cli_manifest m;
-        cp_cli_manifest_init(&m);
-        cp_cli_manifest_add(&m, out);
-        rc = cp_cli_manifest_write(&m, manifest);
-        cp_cli_manifest_free(&m);
-        if (rc != CP_EXIT_OK)
-            return rc;
-    }
+    if (pa.manifest && (rc = plot_manifest(pa.out, pa.manifest)) != CP_EXIT_OK)
+        return rc;
     return issues ? CP_EXIT_FAILURE : CP_EXIT_OK;
 }
