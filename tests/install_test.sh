@@ -63,8 +63,10 @@ check "example PNG written" test -s "$work/static.png"
 # the installed program, from elsewhere, with no option: its own data
 check "installed program writes a report" \
     sh -c "cd '$work' && env -u CRASHPULSE_DATA_DIR '$u/bin/crashpulse' report -o r.pdf"
-check "the report used the installed template" \
-    sh -c "pdftotext '$work/r.pdf' - | grep -q '$u/share/crashpulse/templates/report-full.tmpl'"
+check "the installed program finds its own data directory" \
+    sh -c "cd '$work' && env -u CRASHPULSE_DATA_DIR '$u/bin/crashpulse' --version | grep -qx 'data directory: $u/share/crashpulse'"
+check "the report names the template by its place in the data directory" \
+    sh -c "pdftotext '$work/r.pdf' - | grep -q 'templates/report-full.tmpl (crashpulse data directory)'"
 check "--data-dir is honoured" \
     sh -c "cd '$work' && '$u/bin/crashpulse' --data-dir '$u/share/crashpulse' report -o r2.pdf"
 check "man page renders without warnings" \

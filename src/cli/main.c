@@ -145,7 +145,8 @@ static int dispatch(int argc, char **argv)
         return CP_EXIT_USAGE;
     }
     if (strcmp(argv[1], "--version") == 0 || strcmp(argv[1], "version") == 0) {
-        printf("crashpulse %s (git %s)\n", CP_VERSION, CP_GIT_REV);
+        printf("crashpulse %s (git %s)\ndata directory: %s\n", CP_VERSION, CP_GIT_REV,
+               cp_data_dir());
         return CP_EXIT_OK;
     }
     if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
