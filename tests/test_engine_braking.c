@@ -321,6 +321,15 @@ static void creep_ends_at_rest_speed(void **state)
         while (i + 1 < h->n && h->t[i + 1] < r.dt)
             i++;
         assert_true(h->v1[i] >= speeds[k] * (1.0 - 1e-6));
+        /* the friction that takes the creeping car to rest is in its
+         * friction impulse and work: momentum and energy balance exactly */
+        double m1 = c.struck.mass, m2 = c.striking.mass;
+        double scale = m2 * c.striking.speed;
+        assert_true(fabs(m1 * r.dv1 - (r.impulse - r.pf1)) <= 1e-9 * scale);
+        assert_true(fabs(m2 * r.dv2 - (-r.impulse - r.pf2)) <= 1e-9 * scale);
+        double ke0 = 0.5 * m2 * c.striking.speed * c.striking.speed;
+        assert_true(fabs(r.ke_lost - (r.contact_dissipated + r.friction_work +
+                                      r.elastic_stored)) <= 1e-6 * ke0);
         /* a lower threshold cuts the creep later */
         assert_true(r.dt > prev_dt);
         prev_dt = r.dt;

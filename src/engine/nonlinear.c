@@ -788,8 +788,15 @@ static cp_status handle_roots(run_state *rs, double t, double *y, const int *roo
         /* sim.rest_speed: the creeping vehicle is taken to be at rest, and
          * with the other one held the collision ends here (after the checks
          * above: held with the bumpers still compressed, the spring alone
-         * would exceed f m g again, which is the creep being cut off). */
-        y[creep == 0 ? CP_Y_V1 : CP_Y_V2] = 0.0;
+         * would exceed f m g again, which is the creep being cut off). The
+         * tire friction that takes it from its speed v to rest is counted
+         * as such, m v of impulse and m v^2 / 2 of work, so that momentum
+         * and energy still balance exactly. */
+        int vi = creep == 0 ? CP_Y_V1 : CP_Y_V2;
+        double mc = creep == 0 ? rs->c->struck.mass : rs->c->striking.mass;
+        rs->pf[creep] += mc * y[vi];
+        rs->wf += 0.5 * mc * y[vi] * y[vi];
+        y[vi] = 0.0;
         im->veh[creep] = CP_VEH_STUCK;
         add_event(r, CP_EV_CREEP_STOP, creep + 1, t);
     }

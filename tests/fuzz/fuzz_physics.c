@@ -4,10 +4,9 @@
  * hold for any valid case (MODEL.md):
  *
  *   - every result is finite and 0 <= e <= 1;
- *   - momentum: m1 dv1 = P - pf1 and m2 dv2 = -P - pf2 to rounding, and
- *     within m_i sim.rest_speed after a creep stop (the rule takes a car
- *     sliding slower than rest_speed to be at rest, and the impulse of that
- *     last step to rest is in no impulse the run reports);
+ *   - momentum: m1 dv1 = P - pf1 and m2 dv2 = -P - pf2 to rounding, a
+ *     creep stop included (the friction that takes a car from below
+ *     sim.rest_speed to rest is in its friction impulse);
  *   - energy: ke_lost = contact_dissipated + friction_work + elastic_stored
  *     up to the integration error;
  *   - impulse and momentum: the same balances for its own P and friction.
@@ -54,14 +53,10 @@ static void check_case(cp_solver *s, const cp_case *given)
                    isfinite(r->pf1) && isfinite(r->pf2) && isfinite(r->peak_force),
                "non-finite result");
     double p_scale = m1 * fabs(v1) + m2 * fabs(v2) + fabs(r->impulse) + 1e-12;
-    int creep = 0;
-    for (size_t i = 0; i < r->n_events; i++)
-        creep |= r->events[i].kind == CP_EV_CREEP_STOP;
-    double rest = creep ? c.sim.rest_speed * (1.0 + 1e-6) : 0.0;
-    FUZZ_CHECK(fabs(m1 * r->dv1 - (r->impulse - r->pf1)) <= 1e-6 * p_scale + m1 * rest,
+    FUZZ_CHECK(fabs(m1 * r->dv1 - (r->impulse - r->pf1)) <= 1e-6 * p_scale,
                "struck car's momentum: m1 dv1 = %.17g, P - pf1 = %.17g", m1 * r->dv1,
                r->impulse - r->pf1);
-    FUZZ_CHECK(fabs(m2 * r->dv2 - (-r->impulse - r->pf2)) <= 1e-6 * p_scale + m2 * rest,
+    FUZZ_CHECK(fabs(m2 * r->dv2 - (-r->impulse - r->pf2)) <= 1e-6 * p_scale,
                "striking car's momentum: m2 dv2 = %.17g, -P - pf2 = %.17g", m2 * r->dv2,
                -r->impulse - r->pf2);
     double ke0 = 0.5 * (m1 * v1 * v1 + m2 * v2 * v2);
