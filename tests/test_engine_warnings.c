@@ -117,6 +117,43 @@ static void fit_target_range(void **state)
     assert_int_equal(cp_fit_target_warning(0.186, 0.9, buf, sizeof buf), 1);
 }
 
+/* Pulse shape D (b = 0.25, Table 2) with both cars braked at 0.35: after
+ * separation the cars stop and the bumpers meet again, a renewed contact
+ * that costs the integrator many steps. With a step budget that covers the
+ * contact and little more, the run keeps the contact's results, ends its
+ * histories where the budget ran out and says so. The reference is the
+ * same case followed only to just past its end of contact. */
+static void motion_cut_after_contact_keeps_results(void **state)
+{
+    cp_case c;
+    cp_case_default(&c);
+    c.contact.b = 0.25;
+    c.contact.k = 81.7e3;
+    c.contact.cd = 95.8e3;
+    c.struck.brake = 0.35;
+    c.striking.brake = 0.35;
+    c.sim.t_end = 0.15; /* contact ends near 0.13 s */
+    cp_analysis ref;
+    analyze_ok(*state, &c, CP_SIM_HISTORY, &ref);
+    assert_true(ref.nonlinear.t_cut == 0.0);
+    assert_true(ref.nonlinear.dt < 0.15);
+    c.sim.t_end = 1.0;
+    c.sim.max_steps = ref.nonlinear.steps + 100;
+    cp_analysis a;
+    analyze_ok(*state, &c, CP_SIM_HISTORY, &a);
+    const cp_run *r = &a.nonlinear, *q = &ref.nonlinear;
+    assert_true(r->t_cut > r->dt && r->t_cut < 1.0);
+    assert_non_null(find_warning(&a, "the motion could be followed only to t ="));
+    assert_non_null(find_warning(&a, "more than sim.max_steps"));
+    assert_true(r->hist.n > 0 && r->hist.t[r->hist.n - 1] <= r->t_cut);
+    const double got[] = {r->dt, r->e, r->dv1, r->dv2, r->dv1_peak, r->impulse, r->pf1, r->pf2};
+    const double want[] = {q->dt, q->e, q->dv1, q->dv2, q->dv1_peak, q->impulse, q->pf1, q->pf2};
+    for (size_t i = 0; i < sizeof got / sizeof got[0]; i++)
+        assert_true(fabs(got[i] - want[i]) <= 1e-9 * fmax(1.0, fabs(want[i])));
+    cp_analysis_free(&a);
+    cp_analysis_free(&ref);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -125,6 +162,7 @@ int main(void)
         cmocka_unit_test(implausible_mass_and_speed),
         cmocka_unit_test(contact_past_end_is_followed),
         cmocka_unit_test(fit_target_range),
+        cmocka_unit_test(motion_cut_after_contact_keeps_results),
     };
     return cmocka_run_group_tests_name("engine_warnings", tests, cp_test_solver_setup,
                                        cp_test_solver_teardown);

@@ -101,6 +101,12 @@ typedef struct cp_run {
 
     int second_impact;        /* nonzero if contact resumed after separation */
     double t_second_impact;
+    /* 0, or the time after the end of contact past which the motion could
+     * not be followed (the integrator's step limit, say, in a renewed
+     * contact of two cars coming to rest): the results above stand, the
+     * histories end there, and cut_why gives the integrator's reason. */
+    double t_cut;
+    char cut_why[256];
 
     size_t n_events;
     cp_event events[CP_MAX_EVENTS];

@@ -151,6 +151,12 @@ static void collect_warnings(cp_analysis *a)
              "The bumpers met again at t = %.3f s after separating (a second impact); the "
              "results are those of the first contact.",
              r->t_second_impact);
+    if (r->t_cut > 0.0)
+        warn(a,
+             "After the contact ended, the motion could be followed only to t = %.3f s, "
+             "where %s; the histories and figures stop there. The results of the contact "
+             "are not affected.",
+             r->t_cut, r->cut_why);
     for (size_t i = 0; i < r->n_events && i < CP_MAX_EVENTS; i++)
         if (r->events[i].kind == CP_EV_CREEP_STOP) {
             warn(a,

@@ -711,6 +711,30 @@ static void finalize(run_state *rs, double t, const double *y, cp_end_reason why
     rs->ended = 1;
 }
 
+/* Once the contact has ended its results stand: a failure while the motion
+ * is followed on (for the histories, to sim.end) ends the run there and is
+ * said in the run (t_cut, cut_why), rather than failing it. */
+static int cut_after_contact(run_state *rs, double t, cp_error *err)
+{
+    if (!rs->ended)
+        return 0;
+    cp_run *r = rs->out;
+    r->t_cut = t;
+    /* in words for the report: never the integrator library's own text */
+    if (strncmp(err->msg, "step limit", 10) == 0)
+        snprintf(r->cut_why, sizeof r->cut_why,
+                 "the integrator would have needed more than sim.max_steps = %ld steps",
+                 rs->c->sim.max_steps);
+    else if (strncmp(err->msg, "more than", 9) == 0)
+        snprintf(r->cut_why, sizeof r->cut_why,
+                 "the motion switched between sliding, rest and contact more than %d times",
+                 CP_MAX_RESTARTS);
+    else
+        snprintf(r->cut_why, sizeof r->cut_why, "the integrator failed");
+    cp_error_clear(err);
+    return 1;
+}
+
 static void reset_run(cp_run *r)
 {
     cp_history h = r->hist;
@@ -975,13 +999,19 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
         }
         int hit = 0;
         long budget = max_steps - steps_done - backend_steps(s);
-        if (budget <= 0)
-            return cp_error_set(err, CP_ERR_SOLVER,
-                                "step limit (sim.max_steps = %ld) reached at t = %.9g s",
-                                max_steps, t);
+        if (budget <= 0) {
+            st = cp_error_set(err, CP_ERR_SOLVER,
+                              "step limit (sim.max_steps = %ld) reached at t = %.9g s",
+                              max_steps, t);
+            if (cut_after_contact(&rs, t, err))
+                break;
+            return st;
+        }
         if ((st = backend_advance(s, tout, budget, rs.ended ? NULL : out, &t, y, roots, &hit,
                                   err))
             != CP_OK) {
+            if (cut_after_contact(&rs, t, err))
+                break;
             if (!rs.ended && im->contact)
                 say_still_in_contact(c, t, y, err);
             return st;
@@ -1014,11 +1044,15 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
             return st;
         if (!restart)
             continue;
-        if (++restarts > CP_MAX_RESTARTS)
-            return cp_error_set(err, CP_ERR_SOLVER,
-                                "more than %d events by t = %.9g s: the motion chatters "
-                                "between modes",
-                                CP_MAX_RESTARTS, t);
+        if (++restarts > CP_MAX_RESTARTS) {
+            st = cp_error_set(err, CP_ERR_SOLVER,
+                              "more than %d events by t = %.9g s: the motion chatters "
+                              "between modes",
+                              CP_MAX_RESTARTS, t);
+            if (cut_after_contact(&rs, t, err))
+                break;
+            return st;
+        }
         if (want_hist && t <= t_end) {
             if ((st = hist_push(h, t, ypre, &pt, err)) != CP_OK)
                 return st;
@@ -1035,8 +1069,11 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
         steps_done += backend_steps(s);
         if (rs.at_rest || (contact_only && rs.ended))
             break;
-        if ((st = backend_restart(s, t, y, h0, err)) != CP_OK)
+        if ((st = backend_restart(s, t, y, h0, err)) != CP_OK) {
+            if (cut_after_contact(&rs, t, err))
+                break;
             return st;
+        }
     }
     /* the steps since the last restart (counted already where the loop
      * ended at an event) */
