@@ -577,6 +577,38 @@ static void test_warnings_and_overrides(void **state)
     rmdir(dir);
 }
 
+/* A file with more scenarios than one load builds is refused before any
+ * is built, naming the limit; one of its scenarios can still be selected. */
+static void too_many_scenarios_to_build(void **state)
+{
+    (void)state;
+    const size_t n = CP_CASESET_MAX_BUILT; /* with the base case, one too many */
+    size_t cap = 256 + n * 48, len = 0;
+    char *text = malloc(cap);
+    assert_non_null(text);
+    len += (size_t)snprintf(text, cap,
+                            "[struck]\nmass = 1287 kg\nspeed = 0\n[striking]\nmass = 1637 kg\n"
+                            "speed = 1.08 m/s\n[contact]\nk = 73 kN/m\ncd = 96 kN*s/m^2\nd = 3\n");
+    for (size_t i = 0; i < n; i++)
+        len += (size_t)snprintf(text + len, cap - len, "[scenario s%zu]\nstriking.speed = %zu m/s\n",
+                                i, 1 + i % 3);
+    cp_caseset cs;
+    cp_error err;
+    assert_int_equal(cp_caseset_load_text(&cs, "many.ini", text, len, NULL, 0, "all", &err),
+                     CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "many.ini: 65536 scenarios and the base case"));
+    assert_non_null(strstr(err.msg, "at most 65536"));
+    assert_non_null(strstr(err.msg, "--scenario NAME"));
+    char last[32];
+    snprintf(last, sizeof last, "s%zu", n - 1);
+    assert_int_equal(cp_caseset_load_text(&cs, "many.ini", text, len, NULL, 0, last, &err), CP_OK);
+    assert_int_equal(cs.n, 2);
+    assert_string_equal(cs.cases[1].name, last);
+    assert_true(cs.cases[1].striking.speed == (double)(1 + (n - 1) % 3));
+    cp_caseset_free(&cs);
+    free(text);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -589,6 +621,7 @@ int main(void)
         cmocka_unit_test(test_missing_file),
         cmocka_unit_test(test_template),
         cmocka_unit_test(test_warnings_and_overrides),
+        cmocka_unit_test(too_many_scenarios_to_build),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -53,6 +53,11 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path,
  * A name that is no case: CP_ERR_INPUT listing the scenarios. Loading is
  * linear in the size of the file and the number of overrides. */
 #define CP_CASESET_BASE_ONLY ""
+/* The most cases one load builds (the base case and its scenarios): each
+ * takes some 17 KiB as a case and twice that once analysed, so that
+ * 65536 stay within about 3.5 GiB. A file with more is refused before any
+ * is built, unless one scenario is selected. */
+#define CP_CASESET_MAX_BUILT 65536
 cp_status cp_caseset_load_select(cp_caseset *out, const char *path,
                                  const char *const *sets, size_t n_sets, const char *select,
                                  cp_error *err);

@@ -1629,6 +1629,14 @@ static cp_status cio_load(cp_caseset *out, const char *path, const char *text, s
                               "or all)", src_name, select, names);
         }
     }
+    if (st == CP_OK && all && 1 + r.n_scen > CP_CASESET_MAX_BUILT)
+        st = cp_error_set(err, CP_ERR_INPUT,
+                          "%s: %zu scenarios and the base case; building all of them at once "
+                          "would take about %.1f GiB of memory, and at most %d are built at "
+                          "once: select one with --scenario NAME, or split the file",
+                          src_name, r.n_scen,
+                          (double)(1 + r.n_scen) * (double)sizeof(cp_case) / (1024.0 * 1024.0 * 1024.0),
+                          CP_CASESET_MAX_BUILT);
     if (st == CP_OK) {
         out->n = all ? 1 + r.n_scen : only == SIZE_MAX ? 1 : 2;
         out->cases = calloc(out->n, sizeof *out->cases);
