@@ -31,6 +31,7 @@
 #include <string.h>
 
 #include "crashpulse/run.h"
+#include "engine/illinois.h"
 
 /* Converged when |ln(dt/dt_t)| and |e - e_t| are both below this; a stall
  * below FIT_ACCEPT is the integrator's noise floor, not a failure. */
@@ -267,6 +268,19 @@ typedef struct root1 {
     cp_error edge;  /* why the bracket search stopped, if a run failed */
 } root1;
 
+/* One 1-D search's g as a cp_illinois_fn. */
+typedef struct fit_eval {
+    fit_ctx *x;
+    fit_fn f;
+    void *arg;
+} fit_eval;
+
+static cp_status fit_eval_fn(void *ctx, double y, double *g)
+{
+    fit_eval *fe = ctx;
+    return fe->f(fe->x, fe->arg, y, g);
+}
+
 /* Root of g(y) = 0 for g monotone with the sign of slope: expand a bracket
  * from y0 in steps growing by 1.5 (within |y - y0| <= span), then Illinois
  * regula falsi to |g| <= tol. A run failing during the expansion marks the
@@ -316,24 +330,21 @@ static cp_status root_find(fit_ctx *x, fit_fn f, void *arg, double y0, double st
         if ((ga > 0.0) != (gb > 0.0))
             break;
     }
-    for (int i = 0; i < 60; i++) {
-        double y = yb - gb * (yb - ya) / (gb - ga);
-        double gy;
-        if ((st = f(x, arg, y, &gy)) != CP_OK)
-            return st;
-        r->y = y;
-        r->g = gy;
-        if (fabs(gy) <= tol || fabs(yb - ya) <= 1e-14 * fmax(1.0, fabs(y)))
-            break;
-        if ((gy > 0.0) != (gb > 0.0)) {
-            ya = yb;
-            ga = gb;
-        } else {
-            ga *= 0.5; /* Illinois: halve the weight of the end kept */
-        }
-        yb = y;
-        gb = gy;
+    /* the last point run is the root (callers read their run's results) */
+    fit_eval fe = {x, f, arg};
+    cp_illinois_opts o = {1e-14 * fmax(1.0, fmax(fabs(ya), fabs(yb))), tol, 60};
+    cp_illinois_result ir;
+    switch (cp_illinois(fit_eval_fn, &fe, ya, ga, yb, gb, &o, &ir)) {
+    case CP_ILLINOIS_FN_FAILED:
+        return ir.fn_status;
+    case CP_ILLINOIS_NO_SIGN_CHANGE: /* only for a NaN, which is no root */
+        return CP_OK;
+    case CP_ILLINOIS_ROOT:
+    case CP_ILLINOIS_MAX_ITER: /* the best point reached */
+        break;
     }
+    r->y = ir.x;
+    r->g = ir.fx;
     r->found = 1;
     return CP_OK;
 }

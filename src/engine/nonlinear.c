@@ -34,6 +34,7 @@
 #include <sundials/sundials_context.h>
 
 #include "engine/fastvec.h"
+#include "engine/illinois.h"
 #include "engine/impact.h"
 #include "engine/rkg.h"
 
@@ -439,58 +440,58 @@ static cp_status ark_failure(cp_solver *s, int flag, double tret, cp_error *err)
     return CP_ERR_SOLVER;
 }
 
+/* dF/dt on the dense output of ARKODE's last step (cp_illinois_fn). */
+typedef struct peak_search {
+    cp_solver *s;
+    cp_error *err;
+} peak_search;
+
+static cp_status peak_rate(void *ctx, double t, double *g)
+{
+    peak_search *ps = ctx;
+    int flag = ERKStepGetDky(ps->s->ark, t, 0, ps->s->y);
+    if (flag != ARK_SUCCESS)
+        return ark_failure(ps->s, flag, t, ps->err);
+    *g = cp_impact_force_rate(&ps->s->im, t, NV_DATA_S(ps->s->y));
+    return CP_OK;
+}
+
+/* The force at an end of the final bracket goes to track_peaks: y0 (the
+ * state at t0) if the end never moved, else the dense output at t. */
+static cp_status peak_at(cp_solver *s, double t, double t0, const double *y0, cp_error *err)
+{
+    const double *y = y0;
+    if (t != t0) {
+        int flag = ERKStepGetDky(s->ark, t, 0, s->y);
+        if (flag != ARK_SUCCESS)
+            return ark_failure(s, flag, t, err);
+        y = NV_DATA_S(s->y);
+    }
+    cp_impact_point p;
+    cp_impact_eval(&s->im, t, y, &p);
+    track_peaks(s->pk_run, t, &p);
+    return CP_OK;
+}
+
 /* dF/dt fell from > 0 at ta to <= 0 at tb, both in ARKODE's last step:
  * bracket its zero, the force maximum, on the dense output to ARKODE's own
- * tolerance on a root's time. Secant steps on dF/dt itself (the peak
- * function's map flattens it) with the Illinois halving, each kept inside
- * the bracket by half the tolerance so that the bracket always shrinks, and
- * a bisection where dF/dt is not finite; done when the bracket is below the
- * tolerance (a few evaluations). Both final ends go to track_peaks
- * (the force there is the maximum to rounding; the larger one counts). */
+ * tolerance on a root's time by the Illinois method on dF/dt itself (the
+ * peak function's map flattens it); a few evaluations. Both final ends go
+ * to track_peaks (the force there is the maximum to rounding; the larger
+ * one counts), also when the search stopped early. */
 static cp_status ark_peak(cp_solver *s, double ta, const double *ya, double tb,
                           const double *yb, cp_error *err)
 {
-    double lo = ta, hi = tb;
-    double glo = cp_impact_force_rate(&s->im, ta, ya);
-    double ghi = cp_impact_force_rate(&s->im, tb, yb);
-    double ylo[CP_NSTATE], yhi[CP_NSTATE];
-    memcpy(ylo, ya, sizeof ylo);
-    memcpy(yhi, yb, sizeof yhi);
-    const double tol = 100.0 * DBL_EPSILON * (fabs(tb) + (tb - ta));
-    int kept = 0; /* +1: lo moved last time, -1: hi moved */
-    for (int it = 0; it < 200 && ghi != 0.0 && hi - lo > tol; it++) {
-        double tm = hi - ghi * ((hi - lo) / (ghi - glo));
-        if (!isfinite(glo) || !isfinite(ghi))
-            tm = 0.5 * (lo + hi);
-        double a = lo + 0.5 * tol, b = hi - 0.5 * tol;
-        tm = tm > a ? (tm < b ? tm : b) : a; /* (a NaN lands on a) */
-        int flag = ERKStepGetDky(s->ark, tm, 0, s->y);
-        if (flag != ARK_SUCCESS)
-            return ark_failure(s, flag, tm, err);
-        const double *ym = NV_DATA_S(s->y);
-        double gm = cp_impact_force_rate(&s->im, tm, ym);
-        if (gm > 0.0 || isnan(gm)) {
-            lo = tm;
-            glo = gm;
-            memcpy(ylo, ym, sizeof ylo);
-            if (kept > 0)
-                ghi *= 0.5;
-            kept = 1;
-        } else {
-            hi = tm;
-            ghi = gm;
-            memcpy(yhi, ym, sizeof yhi);
-            if (kept < 0)
-                glo *= 0.5;
-            kept = -1;
-        }
-    }
-    cp_impact_point p;
-    cp_impact_eval(&s->im, lo, ylo, &p);
-    track_peaks(s->pk_run, lo, &p);
-    cp_impact_eval(&s->im, hi, yhi, &p);
-    track_peaks(s->pk_run, hi, &p);
-    return CP_OK;
+    peak_search ps = {s, err};
+    cp_illinois_opts o = {100.0 * DBL_EPSILON * (fabs(tb) + (tb - ta)), 0.0, 200};
+    cp_illinois_result r;
+    if (cp_illinois(peak_rate, &ps, ta, cp_impact_force_rate(&s->im, ta, ya), tb,
+                    cp_impact_force_rate(&s->im, tb, yb), &o, &r) == CP_ILLINOIS_FN_FAILED)
+        return r.fn_status;
+    cp_status st = peak_at(s, r.lo, ta, ya, err);
+    if (st == CP_OK)
+        st = peak_at(s, r.hi, tb, yb, err);
+    return st;
 }
 
 /* Advance towards tout; *hit is set when a root stopped the integration.
