@@ -11,6 +11,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "crashpulse/grow.h"
+
 #ifndef CP_DATA_DIR
 #define CP_DATA_DIR "."
 #endif
@@ -313,18 +315,17 @@ cp_status cp_atomic_set_begin(cp_atomic_set *s, const char *path, cp_atomic **ou
                               cp_error *err)
 {
     *out = NULL;
-    if (s->n == s->cap) {
-        size_t nc = s->cap ? s->cap * 2 : 16;
-        cp_atomic **nf = realloc(s->files, nc * sizeof *nf);
-        if (!nf)
-            return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", path);
-        s->files = nf;
-        unsigned char *ne = realloc(s->existed, nc);
-        if (!ne)
-            return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", path);
-        s->existed = ne;
-        s->cap = nc;
-    }
+    /* files and existed share s->cap, which moves once both have grown */
+    size_t cap_files = s->cap, cap_existed = s->cap;
+    cp_atomic **nf = cp_grow(s->files, &cap_files, s->n + 1, sizeof *nf);
+    if (!nf)
+        return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", path);
+    s->files = nf;
+    unsigned char *ne = cp_grow(s->existed, &cap_existed, s->n + 1, sizeof *ne);
+    if (!ne)
+        return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", path);
+    s->existed = ne;
+    s->cap = cap_files;
     cp_atomic *a = malloc(sizeof *a);
     if (!a)
         return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", path);

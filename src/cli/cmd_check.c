@@ -252,14 +252,10 @@ static void diff_add(diffs *d, const char *fmt, ...)
     d->total++;
     if (d->n >= MAX_REPORTED)
         return;
-    if (d->n == d->cap) {
-        size_t c = d->cap ? 2 * d->cap : 16;
-        char **nl = realloc(d->lines, c * sizeof *nl);
-        if (!nl)
-            return;
-        d->lines = nl;
-        d->cap = c;
-    }
+    char **nl = cp_grow(d->lines, &d->cap, d->n + 1, sizeof *nl);
+    if (!nl)
+        return;
+    d->lines = nl;
     char buf[1024];
     va_list ap;
     va_start(ap, fmt);

@@ -33,6 +33,7 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 
+#include "crashpulse/grow.h"
 #include "engine/fastvec.h"
 #include "engine/illinois.h"
 #include "engine/impact.h"
@@ -574,17 +575,18 @@ static cp_status backend_advance(cp_solver *s, double tout, long max_steps, cp_r
 
 /* --- histories ----------------------------------------------------------- */
 
+/* The channels share h->cap: each grows from it, and h->cap moves only once
+ * all have, so a failure leaves every array valid and at least h->cap long. */
 static int hist_reserve(cp_history *h, size_t need)
 {
     if (need <= h->cap)
         return 0;
-    size_t cap = h->cap ? h->cap : 256;
-    while (cap < need)
-        cap *= 2;
     double **arr[] = {&h->t, &h->x1, &h->v1, &h->a1, &h->x2,
                       &h->v2, &h->a2, &h->delta, &h->ddelta, &h->force};
+    size_t cap = h->cap;
     for (size_t i = 0; i < sizeof arr / sizeof arr[0]; i++) {
-        double *p = realloc(*arr[i], cap * sizeof *p);
+        cap = h->cap;
+        double *p = cp_grow(*arr[i], &cap, need, sizeof *p);
         if (!p)
             return -1;
         *arr[i] = p;

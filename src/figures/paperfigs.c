@@ -19,6 +19,7 @@
 
 #include "crashpulse/cairo_out.h"
 #include "crashpulse/fileio.h"
+#include "crashpulse/grow.h"
 #include "crashpulse/model.h"
 
 /* --- the paper's figures --------------------------------------------------------- */
@@ -31,14 +32,10 @@ typedef struct path_list {
 
 static int path_list_add(path_list *l, const char *path)
 {
-    if (l->n == l->cap) {
-        size_t c = l->cap ? 2 * l->cap : 32;
-        char **np = realloc(l->p, c * sizeof *np);
-        if (!np)
-            return -1;
-        l->p = np;
-        l->cap = c;
-    }
+    char **np = cp_grow(l->p, &l->cap, l->n + 1, sizeof *np);
+    if (!np)
+        return -1;
+    l->p = np;
     size_t len = strlen(path) + 1;
     if (!(l->p[l->n] = malloc(len)))
         return -1;

@@ -1291,15 +1291,16 @@ static cp_status cio_note_override(cp_caseset *cs, size_t ci, cp_case *c, const 
 {
     if (!cs)
         return CP_OK;
-    /* The array holds the next power of two of n_overrides entries: it
-     * doubles when n reaches one, so that n overrides cost O(n). */
-    size_t n = cs->n_overrides;
-    if (n == 0 || (n & (n - 1)) == 0) {
-        cp_override *no = realloc(cs->overrides, (n ? 2 * n : 1) * sizeof *no);
-        if (!no)
-            return cp_error_set(err, CP_ERR_NOMEM, "out of memory recording the overrides");
-        cs->overrides = no;
-    }
+    /* cp_caseset keeps no capacity, so it is the one cp_grow gives for
+     * n_overrides entries: none for none, else 16 doubled until it holds
+     * them (so that n overrides cost O(n)). */
+    size_t cap = cs->n_overrides ? 16 : 0;
+    while (cap < cs->n_overrides)
+        cap *= 2;
+    cp_override *no = cp_grow(cs->overrides, &cap, cs->n_overrides + 1, sizeof *no);
+    if (!no)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory recording the overrides");
+    cs->overrides = no;
     cp_override *o = &cs->overrides[cs->n_overrides++];
     memset(o, 0, sizeof *o);
     o->case_index = ci;
@@ -1711,12 +1712,10 @@ static int cio_canon_append(char **buf, size_t *len, size_t *cap, const char *fm
             *len += (size_t)w;
             return 0;
         }
-        size_t nc = *cap * 2 + (size_t)w;
-        char *nb = realloc(*buf, nc);
+        char *nb = cp_grow(*buf, cap, *len + (size_t)w + 1, 1);
         if (!nb)
             return -1;
         *buf = nb;
-        *cap = nc;
     }
 }
 

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "crashpulse/fileio.h"
+#include "crashpulse/grow.h"
 
 #define CSV_GN 9.80665
 
@@ -189,16 +190,20 @@ int cp_csv_number(const char *text, int comma_ok, double *v)
     return cp_csv_number_span(text, strlen(text), comma_ok, v);
 }
 
+/* Room for one row more: the columns and the line numbers share *cap, which
+ * moves only once all have grown (a failure leaves each array valid). */
 static cp_status csv_grow(cp_csv_table *t, size_t *cap, cp_error *err)
 {
-    size_t nc = *cap ? 2 * *cap : 1024;
+    size_t nc = *cap;
     for (size_t i = 0; i < t->ncol; i++) {
-        double *v = realloc(t->col[i].v, nc * sizeof *v);
+        nc = *cap;
+        double *v = cp_grow(t->col[i].v, &nc, *cap + 1, sizeof *v);
         if (!v)
             return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", t->path);
         t->col[i].v = v;
     }
-    int *l = realloc(t->line, nc * sizeof *l);
+    nc = *cap;
+    int *l = cp_grow(t->line, &nc, *cap + 1, sizeof *l);
     if (!l)
         return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", t->path);
     t->line = l;

@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "crashpulse/fileio.h"
+#include "crashpulse/grow.h"
 
 void cp_csvtrace_opts_default(cp_csvtrace_opts *o)
 {
@@ -243,15 +244,18 @@ static cp_status fail(reader *r, const char *fmt, ...)
 
 /* --- the file ------------------------------------------------------------------ */
 
+/* Room for one sample more: the time and the columns share *cap, which
+ * moves only once all have grown (a failure leaves each array valid). */
 static cp_status grow(cp_csvtrace *t, size_t *cap)
 {
-    size_t nc = *cap ? 2 * *cap : 1024;
-    double *nt = realloc(t->t, nc * sizeof *nt);
+    size_t nc = *cap;
+    double *nt = cp_grow(t->t, &nc, *cap + 1, sizeof *nt);
     if (!nt)
         return CP_ERR_NOMEM;
     t->t = nt;
     for (size_t i = 0; i < t->ncols; i++) {
-        double *nv = realloc(t->cols[i].v, nc * sizeof *nv);
+        nc = *cap;
+        double *nv = cp_grow(t->cols[i].v, &nc, *cap + 1, sizeof *nv);
         if (!nv)
             return CP_ERR_NOMEM;
         t->cols[i].v = nv;

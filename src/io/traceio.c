@@ -28,6 +28,7 @@
 
 #include "crashpulse/csvcols.h"
 #include "crashpulse/fileio.h"
+#include "crashpulse/grow.h"
 
 #define TIO_EVEN_TOL 0.01 /* of a sample interval: an even time axis */
 
@@ -198,31 +199,46 @@ static int tio_scan(const char **p, double *v)
     return 1;
 }
 
+/* Room for one channel more in the parallel arrays, which share *cap: each
+ * grows from it, and *cap moves only once all have (a failure leaves every
+ * array valid, some perhaps larger than *cap says). */
 static cp_status tio_grow(cp_trace_source *s, size_t *cap, cp_error *err)
 {
-    size_t nc = *cap ? 2 * *cap : 64;
-    cp_trace_info *info = realloc(s->info, nc * sizeof *info);
-    if (info)
-        s->info = info;
-    int *line = realloc(s->line, nc * sizeof *line);
-    if (line)
-        s->line = line;
-    long *num = realloc(s->num, nc * sizeof *num);
-    if (num)
-        s->num = num;
-    long *nfp = realloc(s->nfp, nc * sizeof *nfp);
-    if (nfp)
-        s->nfp = nfp;
-    double *delt = realloc(s->delt, nc * sizeof *delt);
-    if (delt)
-        s->delt = delt;
-    double *xfac = realloc(s->xfac, nc * sizeof *xfac);
-    if (xfac)
-        s->xfac = xfac;
-    if (!info || !line || !num || !nfp || !delt || !xfac)
-        return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", s->path);
+    const size_t need = *cap + 1;
+    size_t nc = *cap;
+    cp_trace_info *info = cp_grow(s->info, &nc, need, sizeof *info);
+    if (!info)
+        goto nomem;
+    s->info = info;
+    nc = *cap;
+    int *line = cp_grow(s->line, &nc, need, sizeof *line);
+    if (!line)
+        goto nomem;
+    s->line = line;
+    nc = *cap;
+    long *num = cp_grow(s->num, &nc, need, sizeof *num);
+    if (!num)
+        goto nomem;
+    s->num = num;
+    nc = *cap;
+    long *nfp = cp_grow(s->nfp, &nc, need, sizeof *nfp);
+    if (!nfp)
+        goto nomem;
+    s->nfp = nfp;
+    nc = *cap;
+    double *delt = cp_grow(s->delt, &nc, need, sizeof *delt);
+    if (!delt)
+        goto nomem;
+    s->delt = delt;
+    nc = *cap;
+    double *xfac = cp_grow(s->xfac, &nc, need, sizeof *xfac);
+    if (!xfac)
+        goto nomem;
+    s->xfac = xfac;
     *cap = nc;
     return CP_OK;
+nomem:
+    return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", s->path);
 }
 
 /* Units met while reading one description: a test lists hundreds of
@@ -755,16 +771,12 @@ static cp_status mme_read(const cp_trace_source *s, size_t k, int any, cp_trace 
                               file, lineno, q);
             break;
         }
-        if (n == cap) {
-            size_t nc = cap ? 2 * cap : 4096;
-            double *na = realloc(a, nc * sizeof *na);
-            if (!na) {
-                st = cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", file);
-                break;
-            }
-            a = na;
-            cap = nc;
+        double *na = cp_grow(a, &cap, n + 1, sizeof *na);
+        if (!na) {
+            st = cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", file);
+            break;
         }
+        a = na;
         a[n++] = v;
     }
     free(data);

@@ -34,6 +34,7 @@
 #include FT_FREETYPE_H
 
 #include "crashpulse/fileio.h"
+#include "crashpulse/grow.h"
 #include "crashpulse/style.h"
 #include "plot/png_write.h"
 #include "plot/svg_out.h"
@@ -391,19 +392,13 @@ static cairo_status_t write_cb(void *closure, const unsigned char *data, unsigne
     if (c->write_error)
         return CAIRO_STATUS_WRITE_ERROR;
     if (c->fmt == CP_CAIRO_EPS || c->fmt == CP_CAIRO_PS) {
-        if (c->svg_len + len > c->svg_cap) {
-            size_t cap = c->svg_cap ? c->svg_cap : 65536;
-            while (cap < c->svg_len + len)
-                cap *= 2;
-            unsigned char *nb = realloc(c->svg, cap);
-            if (!nb) {
-                c->write_error = 1;
-                c->write_errno = ENOMEM;
-                return CAIRO_STATUS_NO_MEMORY;
-            }
-            c->svg = nb;
-            c->svg_cap = cap;
+        unsigned char *nb = cp_grow(c->svg, &c->svg_cap, c->svg_len + len, 1);
+        if (!nb) {
+            c->write_error = 1;
+            c->write_errno = ENOMEM;
+            return CAIRO_STATUS_NO_MEMORY;
         }
+        c->svg = nb;
         memcpy(c->svg + c->svg_len, data, len);
         c->svg_len += len;
         return CAIRO_STATUS_SUCCESS;

@@ -31,6 +31,7 @@
 #include FT_OUTLINE_H
 
 #include "crashpulse/fileio.h"
+#include "crashpulse/grow.h"
 
 typedef struct sbuf {
     char *p;
@@ -40,18 +41,14 @@ typedef struct sbuf {
 
 static void sb_grow(sbuf *b, size_t more)
 {
-    if (b->oom || b->n + more + 1 <= b->cap)
+    if (b->oom)
         return;
-    size_t c = b->cap ? b->cap : 4096;
-    while (c < b->n + more + 1)
-        c *= 2;
-    char *np = realloc(b->p, c);
+    char *np = cp_grow(b->p, &b->cap, b->n + more + 1, 1);
     if (!np) {
         b->oom = 1;
         return;
     }
     b->p = np;
-    b->cap = c;
 }
 
 static void sb_add(sbuf *b, const char *s, size_t n)
@@ -286,16 +283,12 @@ static void need_glyph(cp_svgw *s, int fi, FT_Face f, unsigned gid)
     for (size_t i = 0; i < s->n_glyphs; i++)
         if (s->glyphs[i].face == fi && s->glyphs[i].gid == gid)
             return;
-    if (s->n_glyphs == s->cap_glyphs) {
-        size_t c = s->cap_glyphs ? 2 * s->cap_glyphs : 64;
-        glyph_key *ng = realloc(s->glyphs, c * sizeof *ng);
-        if (!ng) {
-            fail(s, CP_ERR_NOMEM, "out of memory for SVG glyphs");
-            return;
-        }
-        s->glyphs = ng;
-        s->cap_glyphs = c;
+    glyph_key *ng = cp_grow(s->glyphs, &s->cap_glyphs, s->n_glyphs + 1, sizeof *ng);
+    if (!ng) {
+        fail(s, CP_ERR_NOMEM, "out of memory for SVG glyphs");
+        return;
     }
+    s->glyphs = ng;
     s->glyphs[s->n_glyphs++] = (glyph_key){fi, gid};
     sb_printf(&s->defs, "<path id=\"g%d-%u\" d=\"", fi, gid);
     if (FT_Load_Glyph(f, gid, FT_LOAD_NO_SCALE | FT_LOAD_NO_HINTING | FT_LOAD_NO_BITMAP) == 0 &&
@@ -453,16 +446,12 @@ static void op_group_begin(void *impl, const char *id)
             break;
         snprintf(uniq, sizeof uniq, "%.140s-%d", id && *id ? id : "group", k);
     }
-    if (s->n_ids == s->cap_ids) {
-        size_t c = s->cap_ids ? 2 * s->cap_ids : 16;
-        char **ni = realloc(s->ids, c * sizeof *ni);
-        if (!ni) {
-            fail(s, CP_ERR_NOMEM, "out of memory for SVG ids");
-            return;
-        }
-        s->ids = ni;
-        s->cap_ids = c;
+    char **ni = cp_grow(s->ids, &s->cap_ids, s->n_ids + 1, sizeof *ni);
+    if (!ni) {
+        fail(s, CP_ERR_NOMEM, "out of memory for SVG ids");
+        return;
     }
+    s->ids = ni;
     size_t len = strlen(uniq) + 1;
     if (!(s->ids[s->n_ids] = malloc(len))) {
         fail(s, CP_ERR_NOMEM, "out of memory for SVG ids");

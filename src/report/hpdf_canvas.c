@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "crashpulse/fileio.h"
+#include "crashpulse/grow.h"
 
 enum { OP_MOVE, OP_LINE, OP_CLOSE, OP_RECT, OP_CIRCLE };
 
@@ -107,21 +108,6 @@ static void fail(cp_hpdf *d, cp_status st, const char *what)
 }
 
 static int ok(const cp_hpdf *d) { return d->status == CP_OK && d->page != NULL; }
-
-static int grow(void **arr, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap)
-        return 1;
-    size_t nc = *cap ? *cap * 2 : 16;
-    while (nc < need)
-        nc *= 2;
-    void *p = realloc(*arr, nc * elem);
-    if (!p)
-        return 0;
-    *arr = p;
-    *cap = nc;
-    return 1;
-}
 
 /* ---- coordinates --------------------------------------------------------- */
 
@@ -252,10 +238,12 @@ static void push_op(cp_hpdf *d, int op, double a, double b, double c, double e)
 {
     if (d->status != CP_OK)
         return;
-    if (!grow((void **)&d->path, &d->cap_path, d->n_path + 1, sizeof *d->path)) {
+    path_op *np = cp_grow(d->path, &d->cap_path, d->n_path + 1, sizeof *np);
+    if (!np) {
         fail(d, CP_ERR_NOMEM, "out of memory while building a PDF path");
         return;
     }
+    d->path = np;
     d->path[d->n_path++] = (path_op){op, a, b, c, e};
 }
 
@@ -553,10 +541,12 @@ cp_status cp_hpdf_add_page(cp_hpdf *d, double w, double h)
         fail(d, CP_ERR_INTERNAL, "page size out of range");
         return d->status;
     }
-    if (!grow((void **)&d->pages, &d->cap_pages, d->n_pages + 1, sizeof *d->pages)) {
+    HPDF_Page *np = cp_grow(d->pages, &d->cap_pages, d->n_pages + 1, sizeof *np);
+    if (!np) {
         fail(d, CP_ERR_NOMEM, "out of memory adding a PDF page");
         return d->status;
     }
+    d->pages = np;
     d->doing = "adding a page";
     HPDF_Page p = HPDF_AddPage(d->pdf);
     if (!p) {
@@ -605,11 +595,12 @@ int cp_hpdf_bookmark(cp_hpdf *d, int parent, const char *title, double y)
         fail(d, CP_ERR_INTERNAL, "bookmark parent does not exist");
         return -1;
     }
-    if (!grow((void **)&d->outlines, &d->cap_outlines, d->n_outlines + 1,
-              sizeof *d->outlines)) {
+    HPDF_Outline *no = cp_grow(d->outlines, &d->cap_outlines, d->n_outlines + 1, sizeof *no);
+    if (!no) {
         fail(d, CP_ERR_NOMEM, "out of memory adding a bookmark");
         return -1;
     }
+    d->outlines = no;
     d->doing = "adding a bookmark";
     HPDF_Outline o = HPDF_CreateOutline(d->pdf, parent >= 0 ? d->outlines[parent] : NULL,
                                         title ? title : "", HPDF_GetEncoder(d->pdf, "UTF-8"));
@@ -711,16 +702,12 @@ static void put(text_buf *b, const char *fmt, ...)
             b->n += (size_t)k;
             return;
         }
-        size_t nc = b->cap ? b->cap * 2 : 4096;
-        while (nc < b->n + (size_t)k + 1)
-            nc *= 2;
-        char *np = realloc(b->p, nc);
+        char *np = cp_grow(b->p, &b->cap, b->n + (size_t)k + 1, 1);
         if (!np) {
             b->oom = 1;
             return;
         }
         b->p = np;
-        b->cap = nc;
     }
 }
 

@@ -60,7 +60,7 @@ typedef struct builder {
     kept_figure *kept;
     size_t n_kept, cap_kept;
     size_t *page_scenario; /* scenario current when each page was begun */
-    size_t n_page_scenario;
+    size_t n_page_scenario, cap_page_scenario;
     int keep_figures;
     cp_status st;
     cp_error *err;
@@ -1250,7 +1250,7 @@ static void track_pages(builder *b)
     size_t pages = cp_hpdf_page_count(b->doc);
     if (pages <= b->n_page_scenario)
         return;
-    size_t *np = realloc(b->page_scenario, pages * sizeof *np);
+    size_t *np = cp_grow(b->page_scenario, &b->cap_page_scenario, pages, sizeof *np);
     if (!np) {
         b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory");
         return;
@@ -1322,17 +1322,13 @@ static cp_status build(builder *b, unsigned char **pdf, size_t *len)
                 free(all);
                 return st;
             }
-            if (tot + tl > cap) {
-                size_t nc = (tot + tl) * 2;
-                unsigned char *na = realloc(all, nc);
-                if (!na) {
-                    free(txt);
-                    free(all);
-                    return cp_error_set(b->err, CP_ERR_NOMEM, "out of memory");
-                }
-                all = na;
-                cap = nc;
+            unsigned char *na = cp_grow(all, &cap, tot + tl, 1);
+            if (!na) {
+                free(txt);
+                free(all);
+                return cp_error_set(b->err, CP_ERR_NOMEM, "out of memory");
             }
+            all = na;
             memcpy(all + tot, txt, tl);
             tot += tl;
             free(txt);
@@ -1418,7 +1414,7 @@ static cp_status build(builder *b, unsigned char **pdf, size_t *len)
     b->doc = NULL;
     free(b->page_scenario);
     b->page_scenario = NULL;
-    b->n_page_scenario = 0;
+    b->n_page_scenario = b->cap_page_scenario = 0;
     return b->st;
 }
 

@@ -57,7 +57,7 @@ typedef struct parser {
     cp_report_template *t;
     cp_tmpl_section *sec;  /* current section, NULL before the first */
     char *para;            /* paragraph being collected */
-    size_t para_len;
+    size_t para_len, para_cap;
     int para_line;
     cp_error *err;
 } parser;
@@ -83,14 +83,10 @@ static cp_status nomem(parser *p)
 static cp_tmpl_item *new_item(parser *p, cp_tmpl_item_kind kind, int line)
 {
     cp_tmpl_section *s = p->sec;
-    if (s->n_items == s->cap_items) {
-        size_t nc = s->cap_items ? s->cap_items * 2 : 16;
-        cp_tmpl_item *ni = realloc(s->items, nc * sizeof *ni);
-        if (!ni)
-            return NULL;
-        s->items = ni;
-        s->cap_items = nc;
-    }
+    cp_tmpl_item *ni = cp_grow(s->items, &s->cap_items, s->n_items + 1, sizeof *ni);
+    if (!ni)
+        return NULL;
+    s->items = ni;
     cp_tmpl_item *it = &s->items[s->n_items++];
     memset(it, 0, sizeof *it);
     it->kind = kind;
@@ -120,7 +116,7 @@ static cp_status end_paragraph(parser *p)
     }
     it->text = p->para;
     p->para = NULL;
-    p->para_len = 0;
+    p->para_len = p->para_cap = 0;
     p->line = line;
     return CP_OK;
 }
@@ -139,7 +135,7 @@ static cp_status add_text_line(parser *p, const char *text)
     if (hard)
         n--;
     size_t need = p->para_len + n + 3; /* separator, text, line break, NUL */
-    char *np = realloc(p->para, need);
+    char *np = cp_grow(p->para, &p->para_cap, need, 1);
     if (!np)
         return nomem(p);
     if (!p->para) {
@@ -548,7 +544,7 @@ cp_status cp_tmpl_parse(const char *text, const char *name, cp_report_template *
     }
     snprintf(t->path, sizeof t->path, "%s", name);
     cp_prov_sha256_hex((const unsigned char *)text, strlen(text), t->sha256);
-    parser p = {name, 0, t, NULL, NULL, 0, 0, err};
+    parser p = {name, 0, t, NULL, NULL, 0, 0, 0, err};
     cp_status st = CP_OK;
     const char *s = text;
     char line[4096];
