@@ -18,6 +18,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "crashpulse/pulse.h"
@@ -211,6 +212,22 @@ static void spectrum_half_sine(void **state)
     free(amp);
 }
 
+/* A sample count whose bytes do not fit a size_t is refused, never a
+ * short allocation (counts come from files). */
+static void sample_count_that_overflows(void **state)
+{
+    (void)state;
+    cp_trace t;
+    memset(&t, 0, sizeof t);
+    cp_error err;
+    assert_int_equal(cp_trace_alloc(&t, SIZE_MAX / 4, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "do not fit"));
+    assert_null(t.a);
+    assert_int_equal(cp_trace_alloc(&t, 3, &err), CP_OK);
+    assert_int_equal(t.n, 3);
+    cp_trace_free(&t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -218,6 +235,7 @@ int main(void)
         cmocka_unit_test(detection_and_truncation),
         cmocka_unit_test(two_vehicles),
         cmocka_unit_test(spectrum_half_sine),
+        cmocka_unit_test(sample_count_that_overflows),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,6 +1,7 @@
 /* trace.c — the measured channel's plain data (trace.h). */
 #include "crashpulse/trace.h"
 
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -13,6 +14,8 @@ cp_status cp_trace_alloc(cp_trace *t, size_t n, cp_error *err)
 {
     if (n == 0)
         return cp_error_set(err, CP_ERR_INPUT, "a trace needs at least one sample");
+    if (n > SIZE_MAX / sizeof *t->a)
+        return cp_error_set(err, CP_ERR_INPUT, "%zu samples do not fit in memory", n);
     double *a = realloc(t->a, n * sizeof *a);
     if (!a)
         return cp_error_set(err, CP_ERR_NOMEM, "out of memory for %zu samples", n);
