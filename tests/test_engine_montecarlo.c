@@ -518,6 +518,220 @@ static void target_mode_and_failures(void **state)
     cp_mc_samples_free(&s);
 }
 
+
+/* The braked scenario of templates/brach2003-uncertainty.ini: the struck
+ * car braked (f1 = 0.35), k and cd fitted to drawn dt and e. */
+static cp_unc_spec braked_targets(cp_case *c, long samples)
+{
+    *c = hc_case();
+    c->contact.d = 3.0;
+    c->struck.brake = 0.35;
+    cp_unc_spec u;
+    memset(&u, 0, sizeof u);
+    u.samples = samples;
+    u.seed = 20031;
+    u.n = 2;
+    u.target_mode = 1;
+    u.in[0].key = CP_UNC_TARGET_DT;
+    u.in[0].dist = (cp_dist){.kind = CP_DIST_NORMAL, .p = {0.133, 0.031}, .truncated = 1,
+                             .lo = 0.08, .hi = 0.3};
+    u.in[1].key = CP_UNC_TARGET_E;
+    u.in[1].dist = (cp_dist){.kind = CP_DIST_UNIFORM, .p = {0.2, 0.6}};
+    cp_error err;
+    for (size_t i = 0; i < u.n; i++)
+        assert_int_equal(cp_dist_prepare(&u.in[i].dist, &err), CP_OK);
+    return u;
+}
+
+/* Whether vehicle v of run r was held at rest when its first contact
+ * ended, from the run's events: the last of its stop, creep stop,
+ * break-away and reversal events up to dt (held0: held from the start,
+ * a braked car at rest at first contact). */
+static int held_at_end(const cp_run *r, int v, int held0)
+{
+    int held = held0;
+    for (size_t k = 0; k < r->n_events; k++) {
+        const cp_event *e = &r->events[k];
+        if (e->vehicle != v || e->t > r->dt)
+            continue;
+        if (e->kind == CP_EV_STOP || e->kind == CP_EV_CREEP_STOP)
+            held = 1;
+        else if (e->kind == CP_EV_BREAKAWAY || e->kind == CP_EV_REVERSE)
+            held = 0;
+    }
+    return held;
+}
+
+/* Each sample says whether its bumpers met again, as the full run of the
+ * same collision (followed to sim.end, independently of the early stop)
+ * does, and how its first contact ended; the summary counts them. */
+static void second_impacts_as_the_full_run(void **state)
+{
+    cp_solver *solver = *state;
+    cp_case c;
+    cp_unc_spec u = braked_targets(&c, 160);
+    cp_error err;
+    cp_mc_samples s;
+    assert_int_equal(cp_mc_samples_alloc(&s, 2, 0, (size_t)u.samples, 0, &err), CP_OK);
+    cp_mc_opts o;
+    cp_mc_opts_default(&o);
+    o.threads = 2;
+    assert_int_equal(cp_mc_run(&c, &u, &o, &s, &err), CP_OK);
+    size_t second = 0, rest = 0, ok = 0;
+    cp_run r;
+    cp_run_init(&r);
+    for (size_t i = 0; i < s.count; i++) {
+        if (s.fail[i] != CP_MC_OK) {
+            assert_int_equal(s.info[i], 0);
+            continue;
+        }
+        ok++;
+        cp_case w = c;
+        w.contact.k = s.out[i * CP_MC_NOUT + CP_MC_K];
+        w.contact.cd = s.out[i * CP_MC_NOUT + CP_MC_CD];
+        cp_test_simulate_ok(solver, &w, 0, &r);
+        assert_rel(r.dt, s.out[i * CP_MC_NOUT + CP_MC_DT], 1e-12);
+        assert_int_equal((s.info[i] & CP_MC_INFO_SECOND) != 0, r.second_impact != 0);
+        assert_int_equal(s.info[i] & CP_MC_INFO_END_MASK, r.end_reason);
+        assert_int_equal(s.info[i] & CP_MC_INFO_SECOND_UNKNOWN, 0);
+        int held = held_at_end(&r, 1, w.struck.speed == 0.0);
+        assert_int_equal((s.info[i] & CP_MC_INFO_REST1) != 0, held);
+        assert_false(s.info[i] & CP_MC_INFO_REST2); /* the striking car is not braked */
+        second += r.second_impact != 0;
+        rest += held;
+    }
+    cp_run_free(&r);
+    /* the scenario has both kinds in numbers: the test says something */
+    assert_true(second > 10 && second < ok - 10);
+    assert_true(rest > 10);
+    cp_mc_summary *sum = NULL;
+    assert_int_equal(cp_mc_summarize(&s, &sum, &err), CP_OK);
+    assert_int_equal(sum->n_ok, ok);
+    assert_int_equal(sum->n_second, second);
+    assert_int_equal(sum->at_rest[0], rest);
+    assert_int_equal(sum->n_rest, rest);
+    assert_int_equal(sum->at_rest[1], 0);
+    assert_int_equal(sum->ended[CP_END_FORCE] + sum->ended[CP_END_CRUSH] +
+                         sum->ended[CP_END_REST], ok);
+    /* the two kinds of dt: a contact that held the struck car at rest
+     * lasts longer than any that separated with both cars moving */
+    assert_true(sum->dt_rest[0] > sum->dt_moving[1]);
+    assert_true(sum->e_rest[1] < sum->e_moving[0]);
+    cp_mc_summary_free(sum);
+    cp_mc_samples_free(&s);
+}
+
+/* Kinematics after separation, in closed form: with the struck car braked
+ * and the striking car rolling freely, the struck car stops and the
+ * striking car, if it still moves forward (V2 > 0), reaches it again; if
+ * it does not (V2 <= 0), the gap only grows. Without braking both roll on
+ * at V1 > V2 and never meet again. */
+static void second_impacts_by_kinematics(void **state)
+{
+    (void)state;
+    cp_case c = hc_case();
+    c.contact.d = 3.0;
+    c.struck.brake = 0.1;
+    c.sim.t_end = 100.0; /* a slow striking car takes long to close the gap */
+    /* heavier striking cars go on forward after the contact, lighter ones
+     * roll back */
+    cp_unc_spec u = one_input(CP_UNC_STRIKING_MASS, (cp_dist){.kind = CP_DIST_UNIFORM,
+                                                               .p = {300.0, 3000.0}});
+    u.samples = 300;
+    cp_error err;
+    cp_mc_samples s;
+    assert_int_equal(cp_mc_samples_alloc(&s, 1, 0, (size_t)u.samples, 0, &err), CP_OK);
+    cp_mc_opts o;
+    cp_mc_opts_default(&o);
+    assert_int_equal(cp_mc_run(&c, &u, &o, &s, &err), CP_OK);
+    size_t forward = 0, back = 0;
+    for (size_t i = 0; i < s.count; i++) {
+        assert_int_equal(s.fail[i], CP_MC_OK);
+        double V2 = c.striking.speed + s.out[i * CP_MC_NOUT + CP_MC_DV2];
+        if ((s.info[i] & CP_MC_INFO_END_MASK) == CP_END_REST)
+            continue; /* never separated */
+        /* a striking car crawling at under 1 mm/s may need longer than
+         * sim.end to close a gap of centimetres */
+        if (V2 > 1e-3) {
+            forward++;
+            assert_true(s.info[i] & CP_MC_INFO_SECOND);
+        } else if (V2 <= 0.0) {
+            back++;
+            assert_false(s.info[i] & CP_MC_INFO_SECOND);
+        }
+    }
+    assert_true(forward > 20 && back > 20);
+    cp_mc_samples_free(&s);
+
+    c.struck.brake = 0.0;
+    assert_int_equal(cp_mc_samples_alloc(&s, 1, 0, (size_t)u.samples, 0, &err), CP_OK);
+    assert_int_equal(cp_mc_run(&c, &u, &o, &s, &err), CP_OK);
+    cp_mc_summary *sum = NULL;
+    assert_int_equal(cp_mc_summarize(&s, &sum, &err), CP_OK);
+    assert_int_equal(sum->n_ok, s.count);
+    assert_int_equal(sum->n_second, 0);
+    assert_int_equal(sum->ended[CP_END_REST], 0);
+    cp_mc_summary_free(sum);
+    cp_mc_samples_free(&s);
+}
+
+/* Joining sample ranges whose sizes overflow a size_t is an error, never a
+ * short allocation (the counts can come from shard files). */
+static void join_refuses_sizes_that_overflow(void **state)
+{
+    (void)state;
+    cp_error err;
+    cp_mc_samples a, b;
+    assert_int_equal(cp_mc_samples_alloc(&a, 2, 0, 4, 0, &err), CP_OK);
+    memset(&b, 0, sizeof b); /* a range claiming a count no memory holds */
+    b.n_in = 2;
+    b.first = 4;
+    b.count = SIZE_MAX / 16;
+    assert_int_equal(cp_mc_samples_join(&a, &b, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "more than memory can be asked for"));
+    assert_int_equal(a.count, 4); /* a is left whole */
+    b.count = SIZE_MAX - 2;
+    assert_int_equal(cp_mc_samples_join(&a, &b, &err), CP_ERR_INPUT);
+    assert_int_equal(a.count, 4);
+    cp_mc_samples_free(&a);
+}
+
+/* Tornado order: widest swing first; an input with no result at one end
+ * ranks by the side that ran (|end - base|), one with none at all last. */
+static void tornado_order_with_failed_ends(void **state)
+{
+    (void)state;
+    cp_mc_tornado t;
+    memset(&t, 0, sizeof t);
+    t.n_in = 4;
+    const int o = CP_MC_DV1_PEAK;
+    t.base[o] = 1.0;
+    t.lo[0][o] = 0.95; /* swing 0.1 */
+    t.hi[0][o] = 1.05;
+    t.lo_fail[1] = CP_MC_FAIL_INPUT; /* one side: 1.5 - 1.0 = 0.5 */
+    t.hi[1][o] = 1.5;
+    t.lo_fail[2] = t.hi_fail[2] = CP_MC_FAIL_SOLVER; /* nothing: last */
+    t.lo[3][o] = 0.8; /* swing 0.3 */
+    t.hi[3][o] = 1.1;
+    assert_near(cp_mc_tornado_swing(&t, 0, o), 0.1, 1e-15);
+    assert_near(cp_mc_tornado_swing(&t, 1, o), 0.5, 1e-15);
+    assert_true(cp_mc_tornado_swing(&t, 2, o) < 0.0);
+    size_t order[4];
+    cp_mc_tornado_order(&t, o, order);
+    assert_int_equal(order[0], 1);
+    assert_int_equal(order[1], 3);
+    assert_int_equal(order[2], 0);
+    assert_int_equal(order[3], 2);
+    /* without the base run a one-sided swing has no reference: last too,
+     * in input order */
+    t.base_fail = CP_MC_FAIL_SOLVER;
+    cp_mc_tornado_order(&t, o, order);
+    assert_int_equal(order[0], 3);
+    assert_int_equal(order[1], 0);
+    assert_int_equal(order[2], 1);
+    assert_int_equal(order[3], 2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -530,6 +744,10 @@ int main(void)
         cmocka_unit_test(same_samples_any_threads_and_split),
         cmocka_unit_test(sobol_of_an_additive_model),
         cmocka_unit_test(target_mode_and_failures),
+        cmocka_unit_test(second_impacts_as_the_full_run),
+        cmocka_unit_test(second_impacts_by_kinematics),
+        cmocka_unit_test(join_refuses_sizes_that_overflow),
+        cmocka_unit_test(tornado_order_with_failed_ends),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    return cmocka_run_group_tests(tests, cp_test_solver_setup, cp_test_solver_teardown);
 }

@@ -34,6 +34,13 @@ cp_status cp_mc_output_json(FILE *f, const cp_mc_result *const *r, size_t n, cp_
  * (SI), the outputs (SI; empty for a failed sample). */
 cp_status cp_mc_output_csv(FILE *f, const cp_mc_result *const *r, size_t n, cp_error *err);
 
+/* Input i of r in the units the tables and the report show it in: si
+ * scaled to them, their name into unit (UTF-8). Stiffness in kN/m, damping
+ * in kN·s/m² (with other exponents, or exponents that are uncertain
+ * themselves, kN/m^a and kN·s^b/m^(b+c)), a weight in kN, every other
+ * quantity in its SI unit. */
+double cp_mc_input_shown(const cp_mc_result *r, size_t i, double si, char *unit, size_t n);
+
 /* ---- shards ------------------------------------------------------------------- */
 
 /* What makes shards of one run: shards merge only when all of these agree. */

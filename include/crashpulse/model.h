@@ -24,7 +24,15 @@ typedef struct cp_solver cp_solver;
 
 enum {
     CP_SIM_HISTORY = 1u << 0, /* record sampled time histories */
-    CP_SIM_CONTACT_ONLY = 1u << 1 /* stop at the end of contact (fits, bench) */
+    CP_SIM_CONTACT_ONLY = 1u << 1, /* stop at the end of contact (fits, bench) */
+    /* No histories; after the end of contact follow the motion only as far
+     * as needed to tell whether the bumpers meet again (run.h,
+     * second_impact): until they do, until they no longer can (both at
+     * rest, or the closed-form motion of the separated cars keeps them
+     * apart up to sim.end), or until sim.end. The results are those of a
+     * full run; the events stop there. Overrides CP_SIM_HISTORY and
+     * CP_SIM_CONTACT_ONLY (Monte Carlo samples). */
+    CP_SIM_SECOND_IMPACT = 1u << 2
 };
 
 /* Create a solver; *out is owned by the caller, free with cp_solver_free. */

@@ -77,6 +77,21 @@ const char *cp_mc_fail_name(int f);
 /* A phrase for a reader: "drawn inputs outside the model's range ..." (static). */
 const char *cp_mc_fail_text(int f);
 
+/* How a successful sample's collision ended, bits of cp_mc_samples.info:
+ * the end of its first contact (cp_end_reason: force, crush, or both cars
+ * at rest in contact), which cars were at rest (held by their brakes) when
+ * it ended, and whether the bumpers met again after separating. A sample
+ * with a second impact keeps the results of its first contact, as a single
+ * run does; SECOND_UNKNOWN marks one whose motion after the contact could
+ * not be followed far enough to tell (the integrator's step limit, say). */
+enum {
+    CP_MC_INFO_END_MASK = 3u,       /* cp_end_reason: 1 force, 2 crush, 3 rest */
+    CP_MC_INFO_SECOND = 4u,         /* a second impact after separation */
+    CP_MC_INFO_SECOND_UNKNOWN = 8u, /* not followed far enough to tell */
+    CP_MC_INFO_REST1 = 16u,         /* struck car at rest at the end of contact */
+    CP_MC_INFO_REST2 = 32u          /* striking car at rest at the end of contact */
+};
+
 /* Samples first .. first + count - 1 of a run. The arrays are owned. */
 typedef struct cp_mc_samples {
     size_t n_in;          /* inputs per sample (cp_unc_spec.n) */
@@ -86,6 +101,7 @@ typedef struct cp_mc_samples {
     double *in;           /* count x n_in, drawn inputs (SI) */
     double *out;          /* count x CP_MC_NOUT; NAN where the sample failed */
     unsigned char *fail;  /* count, cp_mc_fail */
+    unsigned char *info;  /* count, CP_MC_INFO_* bits (0 where the sample failed) */
     /* Sobol only: count x (n_in + 1) x CP_MC_NOUT, the outputs of the
      * sample's B row, then of A with column i from B for each i; sob_fail
      * is nonzero when any of those runs failed. */
@@ -110,13 +126,16 @@ typedef struct cp_mc_opts {
 
 void cp_mc_opts_default(cp_mc_opts *o); /* 1 thread, no progress */
 
-/* The outputs of case c with inputs x (u's order) put in: one contact-only
- * run, after a fit of k, cd in target mode (made without braking: the
- * targets describe the bumpers in an unbraked impact, as the tests of the
- * paper's Figs 2 and 3 do; the run then has the case's braking). Returns the failure reason
- * (CP_MC_OK with out[] filled; NAN outputs otherwise). */
+/* The outputs of case c with inputs x (u's order) put in: one run to the
+ * end of contact and then only as far as needed to tell whether the
+ * bumpers meet again (model.h, CP_SIM_SECOND_IMPACT), after a fit of k, cd
+ * in target mode (made without braking: the targets describe the bumpers
+ * in an unbraked impact, as the tests of the paper's Figs 2 and 3 do; the
+ * run then has the case's braking). Returns the failure reason (CP_MC_OK
+ * with out[] filled; NAN outputs otherwise); *info (may be NULL) receives
+ * the CP_MC_INFO_* bits (0 for a failure). */
 cp_mc_fail cp_mc_eval(cp_solver *s, const cp_case *c, const cp_unc_spec *u, const double *x,
-                      double out[CP_MC_NOUT]);
+                      double out[CP_MC_NOUT], unsigned char *info);
 
 /* Run the samples s->first .. s->first + s->count - 1 of case c with
  * o->threads threads (s allocated with cp_mc_samples_alloc for u->n
@@ -134,10 +153,21 @@ typedef struct cp_mc_tornado {
     unsigned char base_fail;
     double lo[CP_UNC_MAX_INPUTS][CP_MC_NOUT], hi[CP_UNC_MAX_INPUTS][CP_MC_NOUT];
     unsigned char lo_fail[CP_UNC_MAX_INPUTS], hi_fail[CP_UNC_MAX_INPUTS];
+    /* CP_MC_INFO_* of each run */
+    unsigned char base_info, lo_info[CP_UNC_MAX_INPUTS], hi_info[CP_UNC_MAX_INPUTS];
 } cp_mc_tornado;
 
 cp_status cp_mc_tornado_run(const cp_case *c, const cp_unc_spec *u, cp_mc_tornado *t,
                             cp_error *err);
+
+/* The swing of input i in output o: |high - low| where both runs have a
+ * result; where only one end has, the one side that ran, |end - base| (a
+ * lower bound of the swing); -1 where neither end (or the base run, for
+ * one side) has a result. */
+double cp_mc_tornado_swing(const cp_mc_tornado *t, size_t i, int o);
+/* The inputs in tornado order for output o into order[0..t->n_in-1]:
+ * widest swing first (cp_mc_tornado_swing), ties in input order. */
+void cp_mc_tornado_order(const cp_mc_tornado *t, int o, size_t *order);
 
 #define CP_MC_NPCT 7
 /* 1, 5, 25, 50, 75, 95, 99 */
@@ -152,6 +182,18 @@ typedef struct cp_mc_stat {
 typedef struct cp_mc_summary {
     size_t total, n_ok;
     size_t failed[CP_MC_FAIL_COUNT]; /* [CP_MC_OK] unused (0) */
+    /* Of the successful samples: how the first contact ended (by
+     * cp_end_reason; [0] unused), how many had the struck [0] or the
+     * striking car [1] at rest at its end, how many had either, how many
+     * had a second impact, and how many could not be followed far enough
+     * to tell. */
+    size_t ended[4];
+    size_t at_rest[2], n_rest;
+    size_t n_second, n_second_unknown;
+    /* Ranges of dt and e over the n_rest samples with a car at rest at the
+     * end of contact (its dt includes the time held, its e is near 0) and
+     * over the others; NAN where there are none. */
+    double dt_rest[2], e_rest[2], dt_moving[2], e_moving[2];
     size_t n_in;
     cp_mc_stat out[CP_MC_NOUT];
     cp_mc_stat in[CP_UNC_MAX_INPUTS]; /* of the successful samples' inputs */
@@ -164,6 +206,17 @@ typedef struct cp_mc_summary {
     double sobol[CP_UNC_MAX_INPUTS][CP_MC_NOUT]; /* first-order indices */
 } cp_mc_summary;
 
+/* Plain sentences on how the successful samples' collisions ended, for
+ * tables and reports (UTF-8, no line breaks; "" when there is nothing to
+ * say): CP_MC_TEXT_SECOND, how many had a second impact (also when none)
+ * and that they keep their first contact's results; CP_MC_TEXT_REST, how
+ * many ended their contact with a car held at rest by its brakes, and why
+ * their dt and e are of another kind. t_end is the case's sim.end (the
+ * motion is followed up to it). Returns buf. */
+enum { CP_MC_TEXT_SECOND, CP_MC_TEXT_REST };
+char *cp_mc_ending_text(const cp_mc_summary *sum, int which, double t_end, char *buf,
+                        size_t n);
+
 /* Summarise s (which should hold every sample of the run). *out malloc'd,
  * free with cp_mc_summary_free. */
 cp_status cp_mc_summarize(const cp_mc_samples *s, cp_mc_summary **out, cp_error *err);
@@ -175,6 +228,8 @@ typedef struct cp_mc_result {
     char name[CP_NAME_MAX];
     char title[CP_TITLE_MAX];
     double g;                /* the case's, for accelerations in g */
+    double t_end;            /* the case's sim.end: how far each sample's motion is followed */
+    double exp_a, exp_b, exp_c; /* the case's contact exponents, for the units of k and cd */
     cp_unc_spec spec;        /* samples, seed, the inputs as given */
     int sobol;               /* the Saltelli runs were made */
     cp_mc_samples samples;   /* the samples held (all of them once complete) */

@@ -270,3 +270,128 @@ int cp_impact_vehicle_due(const cp_impact *im, int i, double t, const double *y)
         return fabs(force_at(im, t, y)) > im->fmax[i];
     return 0;
 }
+
+/* Free motion of vehicle i out of contact: speed v now, a constant
+ * deceleration a towards rest (signed as v; 0: none) until ts (HUGE_VAL:
+ * never), then at rest. */
+typedef struct free_veh {
+    double v, a, ts;
+} free_veh;
+
+static free_veh free_motion(const cp_impact *im, int i, double v)
+{
+    free_veh f = {v, 0.0, HUGE_VAL};
+    if (im->veh[i] == CP_VEH_STUCK) {
+        f.v = 0.0;
+        f.ts = 0.0;
+    } else if (im->veh[i] == CP_VEH_SLIDE && im->drag[i] > 0.0) {
+        f.a = im->sgn[i] * im->drag[i];
+        f.ts = fmax(0.0, v * im->sgn[i]) / im->drag[i];
+    }
+    return f;
+}
+
+static double free_speed(const free_veh *f, double tau)
+{
+    return tau < f->ts ? f->v - f->a * tau : 0.0;
+}
+
+static double free_dist(const free_veh *f, double tau)
+{
+    double s = tau < f->ts ? tau : f->ts;
+    return f->v * s - 0.5 * f->a * s * s;
+}
+
+static double free_accel(const free_veh *f, double tau)
+{
+    return tau < f->ts ? -f->a : 0.0;
+}
+
+/* Smallest s in (0, len] with d0 + d1 s + d2 s^2 / 2 = 0, or -1. */
+static double first_root(double d0, double d1, double d2, double len)
+{
+    double best = -1.0;
+    if (d2 == 0.0) {
+        if (d1 != 0.0) {
+            double s = -d0 / d1;
+            if (s > 0.0 && s <= len)
+                best = s;
+        }
+        return best;
+    }
+    double a = 0.5 * d2, disc = d1 * d1 - 4.0 * a * d0;
+    if (disc < 0.0)
+        return -1.0;
+    double q = -0.5 * (d1 + copysign(sqrt(disc), d1));
+    double r[2] = {q / a, q != 0.0 ? d0 / q : -1.0};
+    for (int k = 0; k < 2; k++)
+        if (r[k] > 0.0 && r[k] <= len && (best < 0.0 || r[k] < best))
+            best = r[k];
+    return best;
+}
+
+/* Below this the crush is taken to be 0: the rounding of positions of a
+ * metre or so, far below any crush the law acts on. */
+#define CP_FREE_CRUSH_EPS 1e-9
+
+double cp_impact_recontact_check(const cp_impact *im, double t, const double *y,
+                                 double t_end)
+{
+    double H = t_end - t;
+    if (!(H > 0.0))
+        return -1.0;
+    free_veh f[2] = {free_motion(im, 0, y[CP_Y_V1]), free_motion(im, 1, y[CP_Y_V2])};
+    double d0 = y[CP_Y_X2] - y[CP_Y_X1];
+    /* the pieces of constant acceleration: breaks at the stops */
+    double br[4];
+    int nb = 0;
+    br[nb++] = 0.0;
+    double s1 = fmin(f[0].ts, f[1].ts), s2 = fmax(f[0].ts, f[1].ts);
+    if (s1 > 0.0 && s1 < H)
+        br[nb++] = s1;
+    if (s2 > 0.0 && s2 < H && s2 > s1)
+        br[nb++] = s2;
+    br[nb++] = H;
+    if (d0 > CP_FREE_CRUSH_EPS) {
+        /* Still overlapping, where the law may push again: F / d^m =
+         * c_d(t) sgn(d') |d'|^b d^(c-m) + k d^(a-m), m = min(a, c), is 0 at
+         * separation. With c <= a it is c_d |d'|^b - k d^(a-c) while d' < 0,
+         * and it cannot rise back to 0 while c_d(t) does not fall (d >= 0)
+         * and the bumpers part ever faster or as fast (d'' <= 0) as the
+         * crush shrinks: then only a later approach could bring them
+         * together again, which the maxima below decide. Otherwise ask
+         * again where the crush reaches 0. */
+        double t0 = -1.0;
+        int falls = 1; /* d' < 0 and not rising up to t0 */
+        for (int k = 0; k + 1 < nb && t0 < 0.0; k++) {
+            double p = br[k], q = br[k + 1];
+            double dp = d0 + free_dist(&f[1], p) - free_dist(&f[0], p);
+            double vp = free_speed(&f[1], p) - free_speed(&f[0], p);
+            double ap = free_accel(&f[1], p) - free_accel(&f[0], p);
+            falls = falls && vp < 0.0 && ap <= 0.0;
+            double s = first_root(dp, vp, ap, q - p);
+            if (s > 0.0)
+                t0 = p + s;
+        }
+        const cp_law *law = &im->law;
+        int parts = falls && law->c <= law->a && law->b >= 0.0 &&
+                    (law->d >= 0.0 || im->tau_p <= 0.0);
+        if (!parts)
+            return t0 > 0.0 ? t + t0 : t_end;
+    }
+    /* apart (or touching): the local maxima of d after t, where d' turns
+     * from + to -, and the end if d still rises there */
+    for (int k = 0; k + 1 < nb; k++) {
+        double p = br[k], q = br[k + 1];
+        double vp = free_speed(&f[1], p) - free_speed(&f[0], p);
+        double vq = free_speed(&f[1], q) - free_speed(&f[0], q);
+        double tau = -1.0;
+        if (vp > 0.0 && vq <= 0.0)
+            tau = p + (q - p) * vp / (vp - vq); /* d' is linear on the piece */
+        else if (vq > 0.0 && k + 2 == nb)
+            tau = q;
+        if (tau > 0.0 && d0 + free_dist(&f[1], tau) - free_dist(&f[0], tau) > 0.0)
+            return t_end;
+    }
+    return -1.0;
+}

@@ -112,4 +112,18 @@ int cp_impact_creeper(const cp_impact *im);
 /* Nonzero if vehicle i is held at rest. */
 int cp_impact_at_rest(const cp_impact *im, int i);
 
+/* After separation (not in contact), from the state y at t: can the
+ * bumpers still meet again before t_end? Out of contact the motion is
+ * known in closed form: each car rolls on at its speed (no braking),
+ * slides to rest at its constant drag f g, or stays at rest, so the crush
+ * d(t) is piecewise quadratic. Returns a negative number when no
+ * re-contact can happen before t_end: every local maximum of d after t is
+ * at or below 0, and, where the bumpers still overlap (d > 0 after the
+ * force returned to 0), the law cannot push again while they part (c <= a,
+ * c_d(t) not falling, d' < 0 and not rising). Otherwise the time (<= t_end)
+ * at which to ask again: while they overlap the time d would reach 0, else
+ * t_end (they close in again; the integrator finds where). */
+double cp_impact_recontact_check(const cp_impact *im, double t, const double *y,
+                                 double t_end);
+
 #endif

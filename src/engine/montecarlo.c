@@ -18,6 +18,7 @@
 #include <time.h>
 
 #include "crashpulse/fit.h"
+#include "crashpulse/numfmt.h"
 #include "crashpulse/run.h"
 
 #define MC_CHUNK 64
@@ -83,11 +84,12 @@ cp_status cp_mc_samples_alloc(cp_mc_samples *s, size_t n_in, uint64_t first, siz
     s->in = malloc(c * (n_in ? n_in : 1) * sizeof *s->in);
     s->out = malloc(c * CP_MC_NOUT * sizeof *s->out);
     s->fail = calloc(c, 1);
+    s->info = calloc(c, 1);
     if (sobol) {
         s->sob = malloc(c * (n_in + 1) * CP_MC_NOUT * sizeof *s->sob);
         s->sob_fail = calloc(c, 1);
     }
-    if (!s->in || !s->out || !s->fail || (sobol && (!s->sob || !s->sob_fail))) {
+    if (!s->in || !s->out || !s->fail || !s->info || (sobol && (!s->sob || !s->sob_fail))) {
         cp_mc_samples_free(s);
         return cp_error_set(err, CP_ERR_NOMEM, "out of memory for %zu samples", count);
     }
@@ -101,14 +103,25 @@ void cp_mc_samples_free(cp_mc_samples *s)
     free(s->in);
     free(s->out);
     free(s->fail);
+    free(s->info);
     free(s->sob);
     free(s->sob_fail);
     memset(s, 0, sizeof *s);
 }
 
-static void *mc_grow(void *p, size_t n, size_t size, int *bad)
+/* p resized to n x per elements of size bytes; p kept and *bad set to 1
+ * when that fails, to 2 when the byte count would not fit a size_t. */
+static void *mc_grow(void *p, size_t n, size_t per, size_t size, int *bad)
 {
-    void *q = realloc(p, (n ? n : 1) * size);
+    if (n == 0)
+        n = 1;
+    if (per == 0)
+        per = 1;
+    if (n > SIZE_MAX / per || n * per > SIZE_MAX / size) {
+        *bad = 2;
+        return p;
+    }
+    void *q = realloc(p, n * per * size);
     if (!q)
         *bad = 1;
     return q ? q : p;
@@ -118,20 +131,37 @@ cp_status cp_mc_samples_join(cp_mc_samples *a, const cp_mc_samples *b, cp_error 
 {
     if (a->n_in != b->n_in || a->sobol != b->sobol || b->first != a->first + a->count)
         return cp_error_set(err, CP_ERR_INPUT, "sample ranges do not join");
+    if (a->n_in > CP_UNC_MAX_INPUTS || b->count > SIZE_MAX - a->count)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "%zu + %zu samples of %zu inputs are more than memory can be "
+                            "asked for", a->count, b->count, a->n_in);
     size_t n = a->count + b->count, ni = a->n_in, ns = (a->n_in + 1) * CP_MC_NOUT;
+    /* every array is sized before any is touched, so that a count too large
+     * for memory is an error and never a short allocation */
     int bad = 0;
-    a->in = mc_grow(a->in, n * (ni ? ni : 1), sizeof *a->in, &bad);
-    a->out = mc_grow(a->out, n * CP_MC_NOUT, sizeof *a->out, &bad);
-    a->fail = mc_grow(a->fail, n, 1, &bad);
-    if (a->sobol) {
-        a->sob = mc_grow(a->sob, n * ns, sizeof *a->sob, &bad);
-        a->sob_fail = mc_grow(a->sob_fail, n, 1, &bad);
-    }
+    a->in = mc_grow(a->in, n, ni, sizeof *a->in, &bad);
+    if (!bad)
+        a->out = mc_grow(a->out, n, CP_MC_NOUT, sizeof *a->out, &bad);
+    if (!bad)
+        a->fail = mc_grow(a->fail, n, 1, 1, &bad);
+    if (!bad)
+        a->info = mc_grow(a->info, n, 1, 1, &bad);
+    if (!bad && a->sobol)
+        a->sob = mc_grow(a->sob, n, ns, sizeof *a->sob, &bad);
+    if (!bad && a->sobol)
+        a->sob_fail = mc_grow(a->sob_fail, n, 1, 1, &bad);
+    if (bad == 2)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "%zu + %zu samples of %zu inputs%s are more than memory can be "
+                            "asked for", a->count, b->count, ni, a->sobol ? " with Sobol runs" : "");
     if (bad)
-        return cp_error_set(err, CP_ERR_NOMEM, "out of memory joining samples");
+        return cp_error_set(err, CP_ERR_NOMEM,
+                            "out of memory joining %zu + %zu samples of %zu inputs", a->count,
+                            b->count, ni);
     memcpy(a->in + a->count * ni, b->in, b->count * ni * sizeof *a->in);
     memcpy(a->out + a->count * CP_MC_NOUT, b->out, b->count * CP_MC_NOUT * sizeof *a->out);
     memcpy(a->fail + a->count, b->fail, b->count);
+    memcpy(a->info + a->count, b->info, b->count);
     if (a->sobol) {
         memcpy(a->sob + a->count * ns, b->sob, b->count * ns * sizeof *a->sob);
         memcpy(a->sob_fail + a->count, b->sob_fail, b->count);
@@ -159,11 +189,28 @@ static void mc_nan(double out[CP_MC_NOUT])
         out[o] = (double)NAN;
 }
 
-/* Sample with inputs x on the work case w (changed: its uncertain fields,
- * and k, cd in target mode), run r reused. */
-static cp_mc_fail mc_eval_work(cp_solver *s, cp_case *w, cp_run *r, const cp_unc_spec *u,
-                               const double *x, double out[CP_MC_NOUT])
+/* The CP_MC_INFO_* bits of a run made with CP_SIM_SECOND_IMPACT. */
+static unsigned char mc_info_of(const cp_run *r)
 {
+    unsigned v = (unsigned)r->end_reason & CP_MC_INFO_END_MASK;
+    /* a car that stops is held with its speed set to exactly 0 */
+    if (r->V1 == 0.0)
+        v |= CP_MC_INFO_REST1;
+    if (r->V2 == 0.0)
+        v |= CP_MC_INFO_REST2;
+    if (r->second_impact)
+        v |= CP_MC_INFO_SECOND;
+    else if (r->t_cut > 0.0)
+        v |= CP_MC_INFO_SECOND_UNKNOWN; /* cut before a re-contact could be ruled out */
+    return (unsigned char)v;
+}
+
+/* Sample with inputs x on the work case w (changed: its uncertain fields,
+ * and k, cd in target mode), run r reused; *info its CP_MC_INFO_* bits. */
+static cp_mc_fail mc_eval_work(cp_solver *s, cp_case *w, cp_run *r, const cp_unc_spec *u,
+                               const double *x, double out[CP_MC_NOUT], unsigned char *info)
+{
+    *info = 0;
     double dt_t = (double)NAN, e_t = (double)NAN;
     cp_unc_apply(u, x, w, &dt_t, &e_t);
     cp_status st;
@@ -184,7 +231,9 @@ static cp_mc_fail mc_eval_work(cp_solver *s, cp_case *w, cp_run *r, const cp_unc
         w->contact.k = fit.k;
         w->contact.cd = fit.cd;
     }
-    if ((st = cp_simulate(s, w, CP_SIM_CONTACT_ONLY, r, NULL)) != CP_OK) {
+    /* to the end of contact, and on only as far as a second impact could
+     * still come (MODEL.md: never ignored silently) */
+    if ((st = cp_simulate(s, w, CP_SIM_SECOND_IMPACT, r, NULL)) != CP_OK) {
         mc_nan(out);
         return mc_fail_of(st);
     }
@@ -206,12 +255,16 @@ static cp_mc_fail mc_eval_work(cp_solver *s, cp_case *w, cp_run *r, const cp_unc
             mc_nan(out);
             return CP_MC_FAIL_OTHER;
         }
+    *info = mc_info_of(r);
     return CP_MC_OK;
 }
 
 cp_mc_fail cp_mc_eval(cp_solver *s, const cp_case *c, const cp_unc_spec *u, const double *x,
-                      double out[CP_MC_NOUT])
+                      double out[CP_MC_NOUT], unsigned char *info)
 {
+    unsigned char inf = 0;
+    if (info)
+        *info = 0;
     cp_case *w = malloc(sizeof *w);
     if (!w) {
         mc_nan(out);
@@ -220,7 +273,9 @@ cp_mc_fail cp_mc_eval(cp_solver *s, const cp_case *c, const cp_unc_spec *u, cons
     *w = *c;
     cp_run r;
     cp_run_init(&r);
-    cp_mc_fail f = mc_eval_work(s, w, &r, u, x, out);
+    cp_mc_fail f = mc_eval_work(s, w, &r, u, x, out, &inf);
+    if (info)
+        *info = inf;
     cp_run_free(&r);
     free(w);
     return f;
@@ -262,17 +317,19 @@ static void mc_one(mc_job *j, cp_solver *solver, cp_case *w, cp_run *r, size_t i
     double x[CP_UNC_MAX_INPUTS], xb[CP_UNC_MAX_INPUTS], xab[CP_UNC_MAX_INPUTS];
     cp_unc_draw(u, idx, 0, x);
     memcpy(s->in + i * ni, x, ni * sizeof *x);
-    s->fail[i] = (unsigned char)mc_eval_work(solver, w, r, u, x, s->out + i * CP_MC_NOUT);
+    s->fail[i] = (unsigned char)mc_eval_work(solver, w, r, u, x, s->out + i * CP_MC_NOUT,
+                                             &s->info[i]);
     if (!s->sobol)
         return;
     double *sob = s->sob + i * (ni + 1) * CP_MC_NOUT;
+    unsigned char inf;
     cp_unc_draw(u, idx, (uint32_t)ni, xb);
     int bad = s->fail[i] != CP_MC_OK;
-    bad |= mc_eval_work(solver, w, r, u, xb, sob) != CP_MC_OK;
+    bad |= mc_eval_work(solver, w, r, u, xb, sob, &inf) != CP_MC_OK;
     for (size_t k = 0; k < ni; k++) {
         memcpy(xab, x, ni * sizeof *x);
         xab[k] = xb[k];
-        bad |= mc_eval_work(solver, w, r, u, xab, sob + (k + 1) * CP_MC_NOUT) != CP_MC_OK;
+        bad |= mc_eval_work(solver, w, r, u, xab, sob + (k + 1) * CP_MC_NOUT, &inf) != CP_MC_OK;
     }
     s->sob_fail[i] = (unsigned char)bad;
 }
@@ -395,16 +452,44 @@ cp_status cp_mc_tornado_run(const cp_case *c, const cp_unc_spec *u, cp_mc_tornad
     if (st != CP_OK)
         return st;
     double x[CP_UNC_MAX_INPUTS];
-    t->base_fail = (unsigned char)cp_mc_eval(s, c, u, t->in_base, t->base);
+    t->base_fail = (unsigned char)cp_mc_eval(s, c, u, t->in_base, t->base, &t->base_info);
     for (size_t i = 0; i < u->n; i++) {
         memcpy(x, t->in_base, u->n * sizeof *x);
         x[i] = t->in_lo[i];
-        t->lo_fail[i] = (unsigned char)cp_mc_eval(s, c, u, x, t->lo[i]);
+        t->lo_fail[i] = (unsigned char)cp_mc_eval(s, c, u, x, t->lo[i], &t->lo_info[i]);
         x[i] = t->in_hi[i];
-        t->hi_fail[i] = (unsigned char)cp_mc_eval(s, c, u, x, t->hi[i]);
+        t->hi_fail[i] = (unsigned char)cp_mc_eval(s, c, u, x, t->hi[i], &t->hi_info[i]);
     }
     cp_solver_free(s);
     return CP_OK;
+}
+
+double cp_mc_tornado_swing(const cp_mc_tornado *t, size_t i, int o)
+{
+    int lo = !t->lo_fail[i], hi = !t->hi_fail[i];
+    if (lo && hi)
+        return fabs(t->hi[i][o] - t->lo[i][o]);
+    if ((lo || hi) && !t->base_fail)
+        return fabs((lo ? t->lo[i][o] : t->hi[i][o]) - t->base[o]);
+    return -1.0;
+}
+
+void cp_mc_tornado_order(const cp_mc_tornado *t, int o, size_t *order)
+{
+    double swing[CP_UNC_MAX_INPUTS];
+    size_t n = t->n_in < CP_UNC_MAX_INPUTS ? t->n_in : CP_UNC_MAX_INPUTS;
+    for (size_t i = 0; i < n; i++) {
+        order[i] = i;
+        swing[i] = cp_mc_tornado_swing(t, i, o);
+        if (!(swing[i] >= 0.0))
+            swing[i] = -1.0; /* NAN too */
+    }
+    for (size_t i = 1; i < n; i++) /* insertion sort: widest first, stable */
+        for (size_t j = i; j > 0 && swing[order[j]] > swing[order[j - 1]]; j--) {
+            size_t x = order[j];
+            order[j] = order[j - 1];
+            order[j - 1] = x;
+        }
 }
 
 /* ---- summary ------------------------------------------------------------------ */
@@ -493,13 +578,36 @@ cp_status cp_mc_summarize(const cp_mc_samples *s, cp_mc_summary **out, cp_error 
     size_t n = s->count, ni = s->n_in;
     sum->total = n;
     sum->n_in = ni;
+    double *rg[4] = {sum->dt_rest, sum->e_rest, sum->dt_moving, sum->e_moving};
+    for (int k = 0; k < 4; k++) {
+        rg[k][0] = HUGE_VAL;
+        rg[k][1] = -HUGE_VAL;
+    }
     for (size_t i = 0; i < n; i++) {
         int f = s->fail[i] < CP_MC_FAIL_COUNT ? s->fail[i] : CP_MC_FAIL_OTHER;
-        if (f == CP_MC_OK)
-            sum->n_ok++;
-        else
+        if (f != CP_MC_OK) {
             sum->failed[f]++;
+            continue;
+        }
+        sum->n_ok++;
+        unsigned inf = s->info[i];
+        sum->ended[inf & CP_MC_INFO_END_MASK]++;
+        sum->at_rest[0] += (inf & CP_MC_INFO_REST1) != 0;
+        sum->at_rest[1] += (inf & CP_MC_INFO_REST2) != 0;
+        int rest = (inf & (CP_MC_INFO_REST1 | CP_MC_INFO_REST2)) != 0;
+        sum->n_rest += (size_t)rest;
+        sum->n_second += (inf & CP_MC_INFO_SECOND) != 0;
+        sum->n_second_unknown += (inf & CP_MC_INFO_SECOND_UNKNOWN) != 0;
+        double v[2] = {s->out[i * CP_MC_NOUT + CP_MC_DT], s->out[i * CP_MC_NOUT + CP_MC_E]};
+        for (int k = 0; k < 2; k++) {
+            double *g = rg[(rest ? 0 : 2) + k];
+            g[0] = fmin(g[0], v[k]);
+            g[1] = fmax(g[1], v[k]);
+        }
     }
+    for (int k = 0; k < 4; k++)
+        if (!(rg[k][0] <= rg[k][1]))
+            rg[k][0] = rg[k][1] = (double)NAN;
     size_t m = sum->n_ok;
     double *v = malloc((m ? m : 1) * sizeof *v);
     double *w = malloc((m ? m : 1) * sizeof *w);
@@ -576,6 +684,91 @@ cp_status cp_mc_summarize(const cp_mc_samples *s, cp_mc_summary **out, cp_error 
     return CP_OK;
 }
 
+/* v with three significant digits ("0.0874", "0.41", "12.3"). */
+static const char *mc_sig3(double v, char *buf, size_t n)
+{
+    return cp_format_fixed(v, cp_format_sig_decimals(v, 3, 6), 0, "?", buf, n);
+}
+
+/* "95 of 160 samples (59.4 %)" */
+static void mc_share(size_t k, size_t n, char *buf, size_t len)
+{
+    char p[48];
+    cp_format_fixed(n ? 100.0 * (double)k / (double)n : 0.0, 1, 0, "?", p, sizeof p);
+    snprintf(buf, len, "%zu of %zu successful sample%s (%s %%)", k, n, n == 1 ? "" : "s", p);
+}
+
+char *cp_mc_ending_text(const cp_mc_summary *sum, int which, double t_end, char *buf,
+                        size_t n)
+{
+    char sh[96], te[48];
+    buf[0] = '\0';
+    if (!sum || sum->n_ok == 0)
+        return buf;
+    cp_format_fixed(t_end, cp_format_sig_decimals(t_end, 3, 6), CP_NUM_TRIM_ZEROS, "?", te,
+                    sizeof te);
+    if (which == CP_MC_TEXT_SECOND) {
+        char unk[300] = "";
+        if (sum->n_second_unknown) {
+            char su[96];
+            mc_share(sum->n_second_unknown, sum->n_ok, su, sizeof su);
+            snprintf(unk, sizeof unk,
+                     " In %s the motion after the contact could not be followed far enough "
+                     "to tell (the integrator stopped), so a second impact there is not ruled "
+                     "out.", su);
+        }
+        if (sum->n_second == 0) {
+            snprintf(buf, n,
+                     "No sample had a second impact: after separating, each was followed "
+                     "until the bumpers could no longer meet, or to sim.end = %s s.%s",
+                     te, unk);
+            return buf;
+        }
+        mc_share(sum->n_second, sum->n_ok, sh, sizeof sh);
+        snprintf(buf, n,
+                 "Second impact: in %s the bumpers met again after separating (within "
+                 "sim.end = %s s). Those samples keep the results of their first contact, "
+                 "as a single run reports them; what the second impact adds to the speed "
+                 "changes is in no statistic here.%s",
+                 sh, te, unk);
+        return buf;
+    }
+    if (which != CP_MC_TEXT_REST || sum->n_rest == 0)
+        return buf;
+    mc_share(sum->n_rest, sum->n_ok, sh, sizeof sh);
+    char whob[128];
+    if (sum->at_rest[0] && sum->at_rest[1])
+        snprintf(whob, sizeof whob, "a car (the struck car in %zu, the striking car in %zu)",
+                 sum->at_rest[0], sum->at_rest[1]);
+    else
+        snprintf(whob, sizeof whob, "%s", sum->at_rest[0] ? "the struck car" : "the striking car");
+    char a[48], b[48], c[48], d[48];
+    int len = snprintf(buf, n,
+                       "At rest at the end of contact: in %s the brakes had brought %s to rest "
+                       "while the bumpers were still in contact%s. Their contact duration "
+                       "(%s to %s s) includes the time held at rest and their restitution "
+                       "(%s to %s) is near 0",
+                       sh, whob,
+                       sum->ended[CP_END_REST]
+                           ? " (both cars at rest in contact, where e is 0 by definition, in "
+                             "some of them)"
+                           : "",
+                       mc_sig3(sum->dt_rest[0], a, sizeof a), mc_sig3(sum->dt_rest[1], b, sizeof b),
+                       mc_sig3(sum->e_rest[0], c, sizeof c), mc_sig3(sum->e_rest[1], d, sizeof d));
+    if (len < 0 || (size_t)len >= n)
+        return buf;
+    if (sum->n_rest < sum->n_ok)
+        snprintf(buf + len, n - (size_t)len,
+                 ", unlike the contact duration (%s to %s s) and restitution (%s to %s) of "
+                 "the samples that separated with both cars moving. The percentiles of Δt "
+                 "and e mix the two kinds.",
+                 mc_sig3(sum->dt_moving[0], a, sizeof a), mc_sig3(sum->dt_moving[1], b, sizeof b),
+                 mc_sig3(sum->e_moving[0], c, sizeof c), mc_sig3(sum->e_moving[1], d, sizeof d));
+    else
+        snprintf(buf + len, n - (size_t)len, ", for every sample.");
+    return buf;
+}
+
 cp_status cp_mc_sorted_output(const cp_mc_samples *s, int o, double **vals, size_t *n,
                               cp_error *err)
 {
@@ -609,6 +802,10 @@ cp_status cp_mc_result_run(const cp_case *c, const cp_unc_spec *u, int sobol, ui
     snprintf(out->name, sizeof out->name, "%s", c->name);
     snprintf(out->title, sizeof out->title, "%s", c->title);
     out->g = c->g;
+    out->t_end = c->sim.t_end;
+    out->exp_a = c->contact.a;
+    out->exp_b = c->contact.b;
+    out->exp_c = c->contact.c;
     out->spec = *u;
     out->sobol = sobol;
     cp_status st = cp_mc_samples_alloc(&out->samples, u->n, first, count, sobol, err);

@@ -937,8 +937,9 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
     if (st != CP_OK)
         return st;
     reset_run(out);
-    const int want_hist = (flags & CP_SIM_HISTORY) != 0;
-    const int contact_only = (flags & CP_SIM_CONTACT_ONLY) != 0;
+    const int second_only = (flags & CP_SIM_SECOND_IMPACT) != 0;
+    const int want_hist = !second_only && (flags & CP_SIM_HISTORY) != 0;
+    const int contact_only = !second_only && (flags & CP_SIM_CONTACT_ONLY) != 0;
     const double t_end = c->sim.t_end, sample = c->sim.sample;
     const long max_steps = cp_sim_step_limit(c);
 
@@ -969,8 +970,9 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
     long steps_done = 0;
     int restarts = 0;
     int roots[CP_NROOT];
+    int stopped_at_event = 0; /* the loop ended at an event, its steps counted */
     for (;;) {
-        double t_goal;
+        double t_goal, t_ask = HUGE_VAL;
         if (!rs.ended)
             t_goal = t_end > CP_T_HARD_LIMIT ? t_end : CP_T_HARD_LIMIT;
         else if (contact_only || rs.at_rest)
@@ -979,7 +981,15 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
             t_goal = t_end;
         if (t >= t_goal)
             break;
-        double tout = t_goal;
+        if (second_only && rs.ended && !im->contact) {
+            /* separated: go on only while the bumpers can still meet */
+            t_ask = cp_impact_recontact_check(im, t, y, t_end);
+            if (t_ask < 0.0)
+                break;
+            if (!(t_ask > t))
+                t_ask = t_end;
+        }
+        double tout = t_goal < t_ask ? t_goal : t_ask;
         int to_sample = 0;
         if (want_hist) {
             double ts = (double)k_next * sample;
@@ -1070,8 +1080,10 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
         }
         double h0 = backend_last_step(s);
         steps_done += backend_steps(s);
-        if (rs.at_rest || (contact_only && rs.ended))
+        if (rs.at_rest || (contact_only && rs.ended) || (second_only && out->second_impact)) {
+            stopped_at_event = 1;
             break;
+        }
         if ((st = backend_restart(s, t, y, h0, err)) != CP_OK) {
             if (cut_after_contact(&rs, t, err))
                 break;
@@ -1080,7 +1092,7 @@ cp_status cp_simulate(cp_solver *s, const cp_case *c, unsigned flags, cp_run *ou
     }
     /* the steps since the last restart (counted already where the loop
      * ended at an event) */
-    steps_done += rs.at_rest || (contact_only && rs.ended) ? 0 : backend_steps(s);
+    steps_done += stopped_at_event ? 0 : backend_steps(s);
     out->steps = steps_done;
     if (!rs.ended)
         return cp_error_set(err, CP_ERR_SOLVER, "the contact did not end");

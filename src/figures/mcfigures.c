@@ -4,11 +4,15 @@
  *
  * The plot layer draws lines, so the histogram is its outline (a step
  * line) and a tornado bar is a thick horizontal segment (butt caps end it
- * exactly at its value). The tornado's inputs are named beside their bars;
- * its y axis carries no ticks, since position there is only order.
+ * exactly at its value). The tornado's inputs are named above their bars;
+ * its y axis carries no ticks, since position there is only order. The
+ * run with every input at its median is marked by short dashed lines
+ * across the bars only, so that it never runs through a name, and the
+ * legend lies below the axes, where it covers no bar.
  */
 #include "crashpulse/mcfigures.h"
 
+#include "crashpulse/mcoutput.h"
 #include "crashpulse/uncparse.h"
 #include "crashpulse/units.h"
 #include <math.h>
@@ -246,6 +250,17 @@ static cp_status mf_cdf(const cp_mc_result *r, int o, cp_panel *p, cp_error *err
     return st;
 }
 
+/* Why a tornado run has no result, in a few words. */
+static const char *mf_fail_short(int f)
+{
+    switch (f) {
+    case CP_MC_FAIL_INPUT: return "outside the model's range";
+    case CP_MC_FAIL_UNREACHABLE: return "the fit targets cannot be reached";
+    case CP_MC_FAIL_SOLVER: return "the integrator failed";
+    default: return "the run failed";
+    }
+}
+
 static cp_status mf_tornado(const cp_mc_result *r, int o, cp_panel *p, char *cap, size_t ncap,
                             const char *prefix, cp_error *err)
 {
@@ -255,17 +270,10 @@ static cp_status mf_tornado(const cp_mc_result *r, int o, cp_panel *p, char *cap
                             "the tornado chart needs the run with every input at its median, "
                             "which failed (%s)", cp_mc_fail_text(t->base_fail));
     size_t order[CP_UNC_MAX_INPUTS], ni = t->n_in;
-    double swing[CP_UNC_MAX_INPUTS];
-    for (size_t i = 0; i < ni; i++) {
-        order[i] = i;
-        swing[i] = t->lo_fail[i] || t->hi_fail[i] ? -1.0 : fabs(t->hi[i][o] - t->lo[i][o]);
-    }
-    for (size_t i = 1; i < ni; i++)
-        for (size_t j = i; j > 0 && swing[order[j]] > swing[order[j - 1]]; j--) {
-            size_t x = order[j];
-            order[j] = order[j - 1];
-            order[j - 1] = x;
-        }
+    cp_mc_tornado_order(t, o, order);
+    int any_failed = 0;
+    for (size_t i = 0; i < ni; i++)
+        any_failed |= t->lo_fail[i] || t->hi_fail[i];
     double base = mf_shown(r, o, t->base[o]);
     double lo = base, hi = base;
     for (size_t i = 0; i < ni; i++) {
@@ -286,6 +294,26 @@ static cp_status mf_tornado(const cp_mc_result *r, int o, cp_panel *p, char *cap
     double span = hi - lo;
     cp_status st = cp_panel_set_xlim(p, lo - 0.08 * span, hi + 0.08 * span, err);
     double bar = ni <= 4 ? 16.0 : ni <= 8 ? 11.0 : 7.0;
+    /* Half the length of the median marks across the bars, in y units: a
+     * little more than half a bar. The axes are some 180 pt high at the
+     * default size and span ni + 0.3 units, so a bar of `bar` points is
+     * about bar / 180 (ni + 0.3) units high. Kept below the names, which
+     * stand 0.3 above their bar's middle. */
+    double half = 0.7 * bar / 180.0 * ((double)ni + 0.3);
+    if (half > 0.25)
+        half = 0.25;
+    /* the legend names the bars of the first input that has both (its
+     * entries in the order 5th, 95th, median), else of the first with any */
+    size_t lk = 0;
+    while (lk < ni && (t->lo_fail[order[lk]] || t->hi_fail[order[lk]]))
+        lk++;
+    if (lk == ni)
+        lk = 0;
+    int want[2] = {1, 1}; /* the 5th and 95th percentile entries still to place */
+    char bn[48], bu[64], medlab[128];
+    mf_num(base, bn, sizeof bn);
+    mf_unit(bu, sizeof bu, bn, o);
+    snprintf(medlab, sizeof medlab, "all inputs at their medians (%s)", bu);
     for (size_t k = 0; st == CP_OK && k < ni; k++) {
         size_t i = order[k];
         double yv = (double)(ni - k);
@@ -294,43 +322,61 @@ static cp_status mf_tornado(const cp_mc_result *r, int o, cp_panel *p, char *cap
             int failed = side ? t->hi_fail[i] : t->lo_fail[i];
             if (failed)
                 continue;
+            int label = k >= lk && want[side];
+            want[side] &= !label;
             xs[0] = base;
             xs[1] = mf_shown(r, o, side ? t->hi[i][o] : t->lo[i][o]);
             cp_series_style sty = cp_series_style_default((size_t)side);
             sty.width = bar;
             st = cp_panel_add_series(p, xs, ys, 2,
-                                     k == 0 ? (side ? "input at its 95th percentile"
-                                                    : "input at its 5th percentile")
-                                            : NULL,
+                                     label ? (side ? "input at its 95th percentile"
+                                                   : "input at its 5th percentile")
+                                           : NULL,
                                      &sty, err);
         }
-        char txt[160], a[48], b[48];
-        mf_num(t->in_lo[i], a, sizeof a);
-        mf_num(t->in_hi[i], b, sizeof b);
-        const char *u = cp_units_si_name(cp_unc_key_dim(r->spec.in[i].key));
+        char txt[320], a[48], b[48], unit[48], why[160] = "";
+        double vlo = cp_mc_input_shown(r, i, t->in_lo[i], unit, sizeof unit);
+        double vhi = cp_mc_input_shown(r, i, t->in_hi[i], unit, sizeof unit);
+        mf_num(vlo, a, sizeof a);
+        mf_num(vhi, b, sizeof b);
+        if (t->lo_fail[i] && t->hi_fail[i])
+            snprintf(why, sizeof why, " (no result at either end: %s)",
+                     mf_fail_short(t->lo_fail[i]));
+        else if (t->lo_fail[i] || t->hi_fail[i])
+            snprintf(why, sizeof why, " (no result at %s%s%s: %s)", t->lo_fail[i] ? a : b,
+                     unit[0] ? " " : "", unit,
+                     mf_fail_short(t->lo_fail[i] ? t->lo_fail[i] : t->hi_fail[i]));
         snprintf(txt, sizeof txt, "%s, %s to %s%s%s%s", cp_unc_key_name(r->spec.in[i].key), a, b,
-                 u[0] ? " " : "", u, t->lo_fail[i] || t->hi_fail[i] ? ": a run failed" : "");
+                 unit[0] ? " " : "", unit, why);
         if (st == CP_OK)
             st = cp_panel_add_text(p, lo - 0.06 * span, yv + 0.3, txt, err);
+        /* the median run, across this bar only */
+        double mx[2] = {base, base}, my[2] = {yv - half, yv + half};
+        cp_series_style ms = cp_series_style_default(0);
+        ms.color = (cp_color){0.25, 0.25, 0.25, 1.0};
+        ms.width = 1.0;
+        ms.line = CP_LINE_DASHED;
+        if (st == CP_OK)
+            st = cp_panel_add_series(p, mx, my, 2, k == lk ? medlab : NULL, &ms, err);
     }
     if (st == CP_OK)
-        st = cp_panel_set_ylim(p, 0.35, (double)ni + 0.85, err);
+        st = cp_panel_set_ylim(p, 0.45, (double)ni + 0.75, err);
     if (st == CP_OK) /* a step past the range: no y ticks, the bars are named instead */
         st = cp_panel_set_ystep(p, 1000.0, err);
     if (st == CP_OK)
-        st = cp_panel_add_vline(p, base, "all at medians", err);
-    if (st == CP_OK)
         st = cp_panel_set_labels(p, mf_outs[o].label, "");
     cp_panel_set_grid(p, 0);
-    cp_panel_set_legend(p, CP_LEGEND_LOWER_RIGHT);
-    char bn[48], bu[64];
-    mf_num(base, bn, sizeof bn);
-    mf_unit(bu, sizeof bu, bn, o);
+    cp_panel_set_legend(p, CP_LEGEND_OUTSIDE);
     snprintf(cap, ncap,
              "%sSensitivity of %s: each uncertain input moved alone to its 5th and 95th "
              "percentile (the values beside its name), the others at their medians, where "
-             "it is %s. Inputs ordered by the width of their swing.",
-             prefix ? prefix : "", mf_outs[o].name, bu);
+             "it is %s (dashed). Inputs ordered by the width of their swing, widest at the "
+             "top%s.",
+             prefix ? prefix : "", mf_outs[o].name, bu,
+             any_failed ? "; where the run at one end gave no result (named beside the input), "
+                          "the swing is the one side that ran, from the median to the other "
+                          "end, and an input with no result at either end comes last"
+                        : "");
     return st;
 }
 

@@ -101,9 +101,39 @@ static double mo_shown(const cp_mc_result *r, int o, double si)
     return mo_outs[o].scale == 0.0 ? si / r->g : si * mo_outs[o].scale;
 }
 
-static const char *mo_in_unit(cp_unc_key k)
+/* whether input key k of r is uncertain (not fixed) */
+static int mo_uncertain(const cp_mc_result *r, cp_unc_key k)
 {
-    return cp_units_si_name(cp_unc_key_dim(k));
+    for (size_t i = 0; i < r->spec.n; i++)
+        if (r->spec.in[i].key == k && r->spec.in[i].dist.kind != CP_DIST_FIXED)
+            return 1;
+    return 0;
+}
+
+double cp_mc_input_shown(const cp_mc_result *r, size_t i, double si, char *unit, size_t n)
+{
+    cp_dim d = cp_unc_key_dim(r->spec.in[i].key);
+    switch (d) {
+    case CP_DIM_STIFFNESS:
+        if (r->exp_a == 1.0 && !mo_uncertain(r, CP_UNC_CONTACT_A))
+            snprintf(unit, n, "kN/m");
+        else
+            snprintf(unit, n, "kN/m^a");
+        return si * 1e-3;
+    case CP_DIM_DAMPING:
+        if (r->exp_b == 1.0 && r->exp_c == 1.0 && !mo_uncertain(r, CP_UNC_CONTACT_B) &&
+            !mo_uncertain(r, CP_UNC_CONTACT_C))
+            snprintf(unit, n, "kN·s/m²");
+        else
+            snprintf(unit, n, "kN·s^b/m^(b+c)");
+        return si * 1e-3;
+    case CP_DIM_FORCE:
+        snprintf(unit, n, "kN");
+        return si * 1e-3;
+    default:
+        snprintf(unit, n, "%s", cp_units_si_name(d));
+        return si;
+    }
 }
 
 static void mo_failures(FILE *f, const cp_mc_result *r)
@@ -121,6 +151,41 @@ static void mo_failures(FILE *f, const cp_mc_result *r)
             fprintf(f, "    %s: %zu (%s)\n", cp_mc_fail_name(k), s->failed[k], cp_mc_fail_text(k));
 }
 
+/* text wrapped at 100 characters, each line indented by two spaces */
+static void mo_para(FILE *f, const char *text)
+{
+    const size_t width = 98;
+    const char *p = text;
+    while (*p) {
+        const char *line = p, *brk = NULL;
+        size_t w = 0;
+        for (const char *q = p; *q; q++) {
+            if (*q == ' ')
+                brk = q;
+            w += ((unsigned char)*q & 0xC0) != 0x80;
+            if (w > width && brk)
+                break;
+            if (!q[1])
+                brk = q + 1;
+        }
+        if (!brk)
+            brk = line + strlen(line);
+        fprintf(f, "  %.*s\n", (int)(brk - line), line);
+        p = *brk ? brk + 1 : brk;
+    }
+}
+
+/* How the collisions ended: second impacts and cars at rest in contact. */
+static void mo_endings(FILE *f, const cp_mc_result *r)
+{
+    char text[1200];
+    if (r->summary->n_ok == 0)
+        return;
+    mo_para(f, cp_mc_ending_text(r->summary, CP_MC_TEXT_SECOND, r->t_end, text, sizeof text));
+    if (*cp_mc_ending_text(r->summary, CP_MC_TEXT_REST, r->t_end, text, sizeof text))
+        mo_para(f, text);
+}
+
 /* Tornado of output o, inputs sorted by the width of their swing. */
 static void mo_tornado(FILE *f, const cp_mc_result *r, int o)
 {
@@ -133,30 +198,22 @@ static void mo_tornado(FILE *f, const cp_mc_result *r, int o)
             t->base_fail ? "failed" : b0, t->base_fail || !mo_outs[o].unit[0] ? "" : " ",
             t->base_fail ? "" : mo_outs[o].unit);
     size_t order[CP_UNC_MAX_INPUTS];
-    double swing[CP_UNC_MAX_INPUTS];
-    for (size_t i = 0; i < t->n_in; i++) {
-        order[i] = i;
-        swing[i] = t->lo_fail[i] || t->hi_fail[i] ? -1.0 : fabs(t->hi[i][o] - t->lo[i][o]);
-    }
-    for (size_t i = 1; i < t->n_in; i++) /* insertion sort: widest first, stable */
-        for (size_t j = i; j > 0 && swing[order[j]] > swing[order[j - 1]]; j--) {
-            size_t x = order[j];
-            order[j] = order[j - 1];
-            order[j - 1] = x;
-        }
+    cp_mc_tornado_order(t, o, order);
     fputs("    ", f);
     mo_pad(f, "input", 18, 0);
     mo_pad(f, "at p5", 12, 1);
     mo_pad(f, "at p95", 12, 1);
     mo_pad(f, "output low", 12, 1);
     mo_pad(f, "output high", 12, 1);
-    fputc('\n', f);
+    fputs("  input unit\n", f);
+    int one_sided = 0;
     for (size_t k = 0; k < t->n_in; k++) {
         size_t i = order[k];
+        char unit[48];
         fputs("    ", f);
         mo_pad(f, cp_unc_key_name(r->spec.in[i].key), 18, 0);
-        mo_num(b0, sizeof b0, t->in_lo[i]);
-        mo_num(b1, sizeof b1, t->in_hi[i]);
+        mo_num(b0, sizeof b0, cp_mc_input_shown(r, i, t->in_lo[i], unit, sizeof unit));
+        mo_num(b1, sizeof b1, cp_mc_input_shown(r, i, t->in_hi[i], unit, sizeof unit));
         if (t->lo_fail[i])
             snprintf(b2, sizeof b2, "failed");
         else
@@ -169,8 +226,13 @@ static void mo_tornado(FILE *f, const cp_mc_result *r, int o)
         mo_pad(f, b1, 12, 1);
         mo_pad(f, b2, 12, 1);
         mo_pad(f, b3, 12, 1);
-        fputc('\n', f);
+        fprintf(f, "  %s\n", unit);
+        one_sided |= t->lo_fail[i] || t->hi_fail[i];
     }
+    if (one_sided)
+        fputs("    Widest swing first; an input with no result at one end is ranked by the side "
+              "that ran (from the median run to its other end), one with none at either end "
+              "comes last.\n", f);
 }
 
 static const int mo_key_outs[] = {CP_MC_DV1_PEAK, CP_MC_PEAK_ACCEL1, CP_MC_DV2, CP_MC_DT, CP_MC_E};
@@ -216,6 +278,7 @@ static void mo_table_one(FILE *f, const cp_mc_result *r)
                 ? "target mode: each sample's k and c'd are fitted to its drawn Δt and e"
                 : "parameter mode: each sample runs the drawn inputs");
     mo_failures(f, r);
+    mo_endings(f, r);
 
     fputs("\n  ", f);
     mo_pad(f, "input", 18, 0);
@@ -229,11 +292,12 @@ static void mo_table_one(FILE *f, const cp_mc_result *r)
         mo_pad(f, cp_unc_key_name(r->spec.in[i].key), 18, 0);
         mo_pad(f, r->spec.in[i].text, 50, 0);
         double v[3] = {r->tornado.in_lo[i], r->tornado.in_base[i], r->tornado.in_hi[i]};
+        char unit[48];
         for (int k = 0; k < 3; k++) {
-            mo_num(b, sizeof b, v[k]);
+            mo_num(b, sizeof b, cp_mc_input_shown(r, i, v[k], unit, sizeof unit));
             mo_pad(f, b, 11, 1);
         }
-        fprintf(f, "  %s\n", mo_in_unit(r->spec.in[i].key));
+        fprintf(f, "  %s\n", unit);
     }
 
     fputs("\n  ", f);
@@ -329,6 +393,33 @@ static json_t *mj_scenario(mo_json *j, const cp_mc_result *r)
     for (int k = 1; k < CP_MC_FAIL_COUNT; k++)
         mj_set(j, fl, cp_mc_fail_name(k), json_integer((json_int_t)s->failed[k]));
     mj_set(j, o, "failed", fl);
+
+    /* how the collisions of the successful samples ended */
+    json_t *ce = json_object();
+    static const char *const end_names[4] = {NULL, "force", "crush", "rest"};
+    for (int k = 1; k < 4; k++)
+        mj_set(j, ce, end_names[k], json_integer((json_int_t)s->ended[k]));
+    mj_set(j, o, "contact_end", ce);
+    json_t *si = json_object();
+    mj_set(j, si, "count", json_integer((json_int_t)s->n_second));
+    mj_set(j, si, "share", mj_num(s->n_ok ? (double)s->n_second / (double)s->n_ok : (double)NAN));
+    mj_set(j, si, "undetermined", json_integer((json_int_t)s->n_second_unknown));
+    mj_set(j, si, "followed_to_s", mj_num(r->t_end));
+    mj_set(j, o, "second_impact", si);
+    json_t *ar = json_object();
+    mj_set(j, ar, "struck", json_integer((json_int_t)s->at_rest[0]));
+    mj_set(j, ar, "striking", json_integer((json_int_t)s->at_rest[1]));
+    mj_set(j, ar, "either", json_integer((json_int_t)s->n_rest));
+    mj_set(j, ar, "share", mj_num(s->n_ok ? (double)s->n_rest / (double)s->n_ok : (double)NAN));
+    const double *rg[4] = {s->dt_rest, s->e_rest, s->dt_moving, s->e_moving};
+    static const char *const rg_names[4] = {"dt_at_rest", "e_at_rest", "dt_moving", "e_moving"};
+    for (int k = 0; k < 4; k++) {
+        json_t *mm = json_object();
+        mj_set(j, mm, "min", mj_num(rg[k][0]));
+        mj_set(j, mm, "max", mj_num(rg[k][1]));
+        mj_set(j, ar, rg_names[k], mm);
+    }
+    mj_set(j, o, "at_rest_at_end_of_contact", ar);
 
     json_t *ins = json_array();
     for (size_t i = 0; i < r->spec.n; i++) {
@@ -496,7 +587,7 @@ cp_status cp_mc_output_csv(FILE *f, const cp_mc_result *const *r, size_t n, cp_e
     }
     for (int o = 0; o < CP_MC_NOUT; o++)
         fprintf(f, ",%s", mo_outs[o].csv);
-    fputc('\n', f);
+    fputs(",contact_end,struck_at_rest,striking_at_rest,second_impact\n", f);
     for (size_t s = 0; s < n; s++) {
         const cp_mc_samples *sm = &r[s]->samples;
         int where[CP_UNC_KEY_COUNT];
@@ -520,7 +611,19 @@ cp_status cp_mc_output_csv(FILE *f, const cp_mc_result *const *r, size_t n, cp_e
                 if (sm->fail[i] == CP_MC_OK)
                     mo_csv_num(f, sm->out[i * CP_MC_NOUT + (size_t)o]);
             }
-            fputc('\n', f);
+            /* how it ended: empty for a failed sample, and second_impact
+             * empty where it could not be told */
+            if (sm->fail[i] == CP_MC_OK) {
+                static const char *const ends[4] = {"", "force", "crush", "rest"};
+                unsigned inf = sm->info[i];
+                fprintf(f, ",%s,%d,%d,", ends[inf & CP_MC_INFO_END_MASK],
+                        (inf & CP_MC_INFO_REST1) != 0, (inf & CP_MC_INFO_REST2) != 0);
+                if (!(inf & CP_MC_INFO_SECOND_UNKNOWN))
+                    fputc(inf & CP_MC_INFO_SECOND ? '1' : '0', f);
+                fputc('\n', f);
+            } else {
+                fputs(",,,,\n", f);
+            }
         }
         if (ferror(f))
             break;

@@ -3,7 +3,7 @@
  *
  * A shard file is a few text lines followed by a binary payload:
  *
- *     crashpulse-mc-shard 1
+ *     crashpulse-mc-shard 2
  *     crashpulse VERSION
  *     run SHA256           identity of the run (cp_mc_run_id)
  *     shard I N            0-based index of N
@@ -12,8 +12,9 @@
  *     <payload>
  *
  * The payload holds, per scenario, its name, title, g, spec (inputs with
- * their distributions), tornado runs and the samples of the shard's range,
- * numbers as IEEE 754 doubles written little-endian byte by byte, so the
+ * their distributions), tornado runs and the samples of the shard's range
+ * (each with its failure, how its collision ended and whether the bumpers
+ * met again: cp_mc_samples.info, new in format 2), numbers as IEEE 754 doubles written little-endian byte by byte, so the
  * merge restores every value bit for bit on any machine. The digest
  * catches a truncated or damaged file.
  */
@@ -32,7 +33,8 @@
 #define CP_VERSION "unknown"
 #endif
 
-#define SH_MAGIC "crashpulse-mc-shard 1"
+#define SH_MAGIC "crashpulse-mc-shard 2"
+#define SH_MAGIC_PREFIX "crashpulse-mc-shard "
 
 void cp_mc_shard_range(size_t total, unsigned index, unsigned count, size_t *first, size_t *n)
 {
@@ -104,6 +106,10 @@ static void sw_result(sh_writer *w, const cp_mc_result *r)
     sw_str(w, r->name);
     sw_str(w, r->title);
     sw_f64(w, r->g);
+    sw_f64(w, r->t_end);
+    sw_f64(w, r->exp_a);
+    sw_f64(w, r->exp_b);
+    sw_f64(w, r->exp_c);
     const cp_unc_spec *u = &r->spec;
     sw_u64(w, (uint64_t)u->samples);
     sw_u64(w, u->seed);
@@ -133,6 +139,7 @@ static void sw_result(sh_writer *w, const cp_mc_result *r)
     for (int o = 0; o < CP_MC_NOUT; o++)
         sw_f64(w, t->base[o]);
     sw_u8(w, t->base_fail);
+    sw_u8(w, t->base_info);
     for (size_t i = 0; i < u->n; i++) {
         for (int o = 0; o < CP_MC_NOUT; o++) {
             sw_f64(w, t->lo[i][o]);
@@ -140,6 +147,8 @@ static void sw_result(sh_writer *w, const cp_mc_result *r)
         }
         sw_u8(w, t->lo_fail[i]);
         sw_u8(w, t->hi_fail[i]);
+        sw_u8(w, t->lo_info[i]);
+        sw_u8(w, t->hi_info[i]);
     }
     const cp_mc_samples *s = &r->samples;
     sw_u64(w, s->first);
@@ -147,6 +156,7 @@ static void sw_result(sh_writer *w, const cp_mc_result *r)
     size_t ns = (s->n_in + 1) * CP_MC_NOUT;
     for (size_t i = 0; i < s->count && !w->bad; i++) {
         sw_u8(w, s->fail[i]);
+        sw_u8(w, s->info[i]);
         for (size_t k = 0; k < s->n_in; k++)
             sw_f64(w, s->in[i * s->n_in + k]);
         for (int o = 0; o < CP_MC_NOUT; o++)
@@ -283,6 +293,10 @@ static cp_status sr_result(sh_reader *rd, cp_mc_result *r, cp_error *err)
     sr_str(rd, r->name, sizeof r->name);
     sr_str(rd, r->title, sizeof r->title);
     r->g = sr_f64(rd);
+    r->t_end = sr_f64(rd);
+    r->exp_a = sr_f64(rd);
+    r->exp_b = sr_f64(rd);
+    r->exp_c = sr_f64(rd);
     cp_unc_spec *u = &r->spec;
     u->samples = (long)sr_u64(rd);
     u->seed = sr_u64(rd);
@@ -322,6 +336,7 @@ static cp_status sr_result(sh_reader *rd, cp_mc_result *r, cp_error *err)
     for (int o = 0; o < CP_MC_NOUT; o++)
         t->base[o] = sr_f64(rd);
     t->base_fail = (unsigned char)sr_u8(rd);
+    t->base_info = (unsigned char)sr_u8(rd);
     for (size_t i = 0; i < u->n; i++) {
         for (int o = 0; o < CP_MC_NOUT; o++) {
             t->lo[i][o] = sr_f64(rd);
@@ -329,11 +344,13 @@ static cp_status sr_result(sh_reader *rd, cp_mc_result *r, cp_error *err)
         }
         t->lo_fail[i] = (unsigned char)sr_u8(rd);
         t->hi_fail[i] = (unsigned char)sr_u8(rd);
+        t->lo_info[i] = (unsigned char)sr_u8(rd);
+        t->hi_info[i] = (unsigned char)sr_u8(rd);
     }
     uint64_t first = sr_u64(rd), count = sr_u64(rd);
     if (rd->bad || first > (uint64_t)u->samples || count > (uint64_t)u->samples - first)
         return CP_ERR_INPUT;
-    size_t per = 1 + u->n * 8 + CP_MC_NOUT * 8 +
+    size_t per = 2 + u->n * 8 + CP_MC_NOUT * 8 +
                  (r->sobol ? 1 + (u->n + 1) * CP_MC_NOUT * 8 : 0);
     if ((size_t)(rd->end - rd->p) / per < count)
         return CP_ERR_INPUT;
@@ -345,6 +362,9 @@ static cp_status sr_result(sh_reader *rd, cp_mc_result *r, cp_error *err)
     for (size_t i = 0; i < s->count; i++) {
         s->fail[i] = (unsigned char)sr_u8(rd);
         if (s->fail[i] >= CP_MC_FAIL_COUNT)
+            rd->bad = 1;
+        s->info[i] = (unsigned char)sr_u8(rd);
+        if (s->info[i] > 63u || (s->fail[i] != CP_MC_OK && s->info[i] != 0))
             rd->bad = 1;
         for (size_t k = 0; k < s->n_in; k++)
             s->in[i * s->n_in + k] = sr_f64(rd);
@@ -402,6 +422,12 @@ static cp_status sh_read(const char *path, sh_file *out, cp_error *err)
     unsigned idx = 0, cnt = 0;
     size_t nsc = 0, plen = 0;
     int ok = sh_line(&p, end, line, sizeof line) && strcmp(line, SH_MAGIC) == 0;
+    if (!ok && strncmp(data, SH_MAGIC_PREFIX, strlen(SH_MAGIC_PREFIX)) == 0) {
+        free(data);
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "%s: a shard file of another format (this crashpulse reads '%s'): "
+                            "run every shard again with this version", path, SH_MAGIC);
+    }
     if (!ok) {
         free(data);
         return cp_error_set(err, CP_ERR_INPUT,

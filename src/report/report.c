@@ -22,6 +22,7 @@
 #include "crashpulse/fileio.h"
 #include "crashpulse/hpdf_canvas.h"
 #include "crashpulse/mcfigures.h"
+#include "crashpulse/mcoutput.h"
 #include "crashpulse/plot.h"
 #include "crashpulse/units.h"
 #include "report/fields.h"
@@ -1063,7 +1064,7 @@ static void item_uncertainty(builder *b)
     char text[2400], fails[900] = "";
     size_t nf = s->total - s->n_ok;
     if (nf == 0) {
-        snprintf(fails, sizeof fails, "Every sample ran to the end of contact.");
+        snprintf(fails, sizeof fails, "Every sample ran to the end of its contact.");
     } else {
         int o = snprintf(fails, sizeof fails,
                          "%zu of the %zu samples failed and are left out of every statistic:",
@@ -1080,7 +1081,9 @@ static void item_uncertainty(builder *b)
     snprintf(text, sizeof text,
              "The inputs of Table %d are uncertain. %ld samples were drawn from their "
              "distributions (random streams seeded with %llu, so that the run can be repeated "
-             "exactly%s%s), and each was run as a complete nonlinear collision%s. %s The "
+             "exactly%s%s), and each was run as a nonlinear collision to the end of its "
+             "contact%s, then followed on only as far as needed to tell whether the bumpers "
+             "met again. %s The "
              "percentiles of Table %d are exact order statistics of the successful samples, "
              "interpolated linearly between neighbouring ranks; Table %d ranks the inputs by "
              "their Spearman rank correlation with the results.",
@@ -1092,16 +1095,27 @@ static void item_uncertainty(builder *b)
                  : "",
              fails, b->n_table + 2, b->n_table + 3);
     cp_layout_paragraph(&b->lay, text, CP_FONT_REGULAR, BODY_SIZE);
+    /* how the samples' collisions ended: second impacts, and cars held at
+     * rest in contact, whose dt and e are of another kind */
+    {
+        char end[1200];
+        if (s->n_ok) {
+            cp_layout_gap(&b->lay, 2);
+            note(b, cp_mc_ending_text(s, CP_MC_TEXT_SECOND, r->t_end, end, sizeof end));
+            if (*cp_mc_ending_text(s, CP_MC_TEXT_REST, r->t_end, end, sizeof end))
+                note(b, end);
+        }
+    }
     cp_layout_gap(&b->lay, 4);
 
     char cap[300], a[48], m[48], z[48];
-    snprintf(cap, sizeof cap, "Uncertain inputs of scenario \"%s\" (SI).", r->name);
+    snprintf(cap, sizeof cap, "Uncertain inputs of scenario \"%s\".", r->name);
     table_caption(b, cap);
     cp_table t;
     cp_table_init(&t, 5, TABLE_SIZE);
-    t.width[0] = 0.2;
-    t.width[1] = 0.44;
-    t.width[2] = t.width[3] = t.width[4] = 0.12;
+    t.width[0] = 0.17;
+    t.width[1] = 0.38;
+    t.width[2] = t.width[3] = t.width[4] = 0.15;
     t.align[1] = CP_ALIGN_LEFT;
     {
         const char *h[5] = {"Input", "Distribution (as given)", "5th pct.", "median", "95th pct."};
@@ -1109,10 +1123,19 @@ static void item_uncertainty(builder *b)
             b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
     }
     for (size_t i = 0; i < r->spec.n && !failed(b); i++) {
-        const char *row[5] = {cp_unc_key_name(r->spec.in[i].key), r->spec.in[i].text,
-                              sig3(a, sizeof a, r->tornado.in_lo[i]),
-                              sig3(m, sizeof m, r->tornado.in_base[i]),
-                              sig3(z, sizeof z, r->tornado.in_hi[i])};
+        /* in the units of the rest of the report (kN/m, kN·s/m²), unit in
+         * each cell */
+        char unit[48], num[3][48];
+        double lo_v = cp_mc_input_shown(r, i, r->tornado.in_lo[i], unit, sizeof unit);
+        double md_v = cp_mc_input_shown(r, i, r->tornado.in_base[i], unit, sizeof unit);
+        double hi_v = cp_mc_input_shown(r, i, r->tornado.in_hi[i], unit, sizeof unit);
+        sig3(num[0], sizeof num[0], lo_v);
+        sig3(num[1], sizeof num[1], md_v);
+        sig3(num[2], sizeof num[2], hi_v);
+        snprintf(a, sizeof a, "%s%s%s", num[0], unit[0] ? " " : "", unit);
+        snprintf(m, sizeof m, "%s%s%s", num[1], unit[0] ? " " : "", unit);
+        snprintf(z, sizeof z, "%s%s%s", num[2], unit[0] ? " " : "", unit);
+        const char *row[5] = {cp_unc_key_name(r->spec.in[i].key), r->spec.in[i].text, a, m, z};
         if (cp_table_add(&t, CP_ROW_BODY, row) != CP_OK)
             b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
     }
