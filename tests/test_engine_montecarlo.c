@@ -732,6 +732,66 @@ static void tornado_order_with_failed_ends(void **state)
     assert_int_equal(order[3], 2);
 }
 
+/* Target mode without braking: each sample's k and cd are fitted to its
+ * drawn dt and e, so Δv1 = m2 (1 + e) v2 / (m1 + m2) depends on targets.e
+ * alone and the contact duration on targets.dt alone: their first- and
+ * total-order indices are exactly 1 and 0. Δv1 has a mean some 12 times
+ * its sd, where an estimator that does not centre the outputs is far off.
+ * Each estimate must lie within 4 of its own standard errors of the truth
+ * (plus 1e-4 for an index of 0: the fit meets its targets to about 1e-6,
+ * so an output depends on the other target by that much), and the
+ * standard errors must be small enough for that to mean something. */
+static void sobol_indices_in_target_mode(void **state)
+{
+    (void)state;
+    cp_case c = hc_case();
+    c.contact.d = 3.0;
+    cp_unc_spec u;
+    memset(&u, 0, sizeof u);
+    u.samples = 2000;
+    u.seed = 20031;
+    u.n = 2;
+    u.target_mode = 1;
+    u.in[0].key = CP_UNC_TARGET_DT;
+    u.in[0].dist = (cp_dist){.kind = CP_DIST_NORMAL, .p = {0.133, 0.031}, .truncated = 1,
+                             .lo = 0.08, .hi = 0.3};
+    u.in[1].key = CP_UNC_TARGET_E;
+    u.in[1].dist = (cp_dist){.kind = CP_DIST_UNIFORM, .p = {0.2, 0.6}};
+    cp_error err;
+    for (size_t i = 0; i < u.n; i++)
+        assert_int_equal(cp_dist_prepare(&u.in[i].dist, &err), CP_OK);
+    cp_mc_samples s;
+    assert_int_equal(cp_mc_samples_alloc(&s, 2, 0, (size_t)u.samples, 1, &err), CP_OK);
+    cp_mc_opts o;
+    cp_mc_opts_default(&o);
+    o.threads = 2;
+    assert_int_equal(cp_mc_run(&c, &u, &o, &s, &err), CP_OK);
+    cp_mc_summary *sum = NULL;
+    assert_int_equal(cp_mc_summarize(&s, &sum, &err), CP_OK);
+    assert_true(sum->have_sobol && sum->sobol_n > 1900);
+    const cp_mc_stat *dv1 = &sum->out[CP_MC_DV1];
+    assert_true(dv1->mean > 10.0 * dv1->sd); /* the hard case */
+    /* truth[input][k]: 0 targets.dt, 1 targets.e; k 0 dv1, 1 dt */
+    const int outs[2] = {CP_MC_DV1, CP_MC_DT};
+    const double truth[2][2] = {{0.0, 1.0}, {1.0, 0.0}};
+    for (int k = 0; k < 2; k++)
+        for (int i = 0; i < 2; i++) {
+            int out = outs[k];
+            double allow = truth[i][k] == 0.0 ? 1e-4 : 0.0;
+            double s1 = sum->sobol[i][out], se1 = sum->sobol_se[i][out];
+            double st = sum->sobol_total[i][out], set = sum->sobol_total_se[i][out];
+            assert_true(isfinite(se1) && se1 < 0.05 && isfinite(set) && set < 0.05);
+            if (!(fabs(s1 - truth[i][k]) <= 4.0 * se1 + allow) ||
+                !(fabs(st - truth[i][k]) <= 4.0 * set + allow))
+                print_error("input %d output %d: S = %g +- %g, ST = %g +- %g, truth %g\n", i,
+                            out, s1, se1, st, set, truth[i][k]);
+            assert_true(fabs(s1 - truth[i][k]) <= 4.0 * se1 + allow);
+            assert_true(fabs(st - truth[i][k]) <= 4.0 * set + allow);
+        }
+    cp_mc_summary_free(sum);
+    cp_mc_samples_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -743,6 +803,7 @@ int main(void)
         cmocka_unit_test(hunt_crossley_percentiles),
         cmocka_unit_test(same_samples_any_threads_and_split),
         cmocka_unit_test(sobol_of_an_additive_model),
+        cmocka_unit_test(sobol_indices_in_target_mode),
         cmocka_unit_test(target_mode_and_failures),
         cmocka_unit_test(second_impacts_as_the_full_run),
         cmocka_unit_test(second_impacts_by_kinematics),

@@ -201,9 +201,25 @@ typedef struct cp_mc_summary {
      * successful samples (ties take their mean rank); NAN where either
      * does not vary. */
     double spearman[CP_UNC_MAX_INPUTS][CP_MC_NOUT];
+    /* Sobol indices over the sobol_n samples whose d + 2 runs all
+     * succeeded, with every output centred by its mean over the A and B
+     * rows f0 and V their variance (Saltelli et al. 2010, Comput. Phys.
+     * Commun. 181, 259):
+     *   first order  S_i  = mean[(f(B) - f0) (f(A_B^i) - f(A))] / V
+     *   total order  ST_i = mean[(f(A) - f(A_B^i))^2] / (2 V)   (Jansen)
+     * Each is a ratio of two sample means over independent rows, so its
+     * standard error follows from the delta method: sd of the rows'
+     * X - S Y over sqrt(n) mean(Y), with X the numerator's and Y =
+     * ((f(A) - f0)^2 + (f(B) - f0)^2) / 2 the variance's row terms. The
+     * estimates are not clamped: a value below 0 or above 1 is sampling
+     * error, which its standard error shows. NAN where the output does
+     * not vary. */
     int have_sobol;
-    size_t sobol_n; /* samples whose d + 2 runs all succeeded */
-    double sobol[CP_UNC_MAX_INPUTS][CP_MC_NOUT]; /* first-order indices */
+    size_t sobol_n;
+    double sobol[CP_UNC_MAX_INPUTS][CP_MC_NOUT];       /* first-order indices */
+    double sobol_se[CP_UNC_MAX_INPUTS][CP_MC_NOUT];    /* their standard errors */
+    double sobol_total[CP_UNC_MAX_INPUTS][CP_MC_NOUT]; /* total-order indices */
+    double sobol_total_se[CP_UNC_MAX_INPUTS][CP_MC_NOUT];
 } cp_mc_summary;
 
 /* Plain sentences on how the successful samples' collisions ended, for

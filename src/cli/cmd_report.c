@@ -42,6 +42,8 @@ static void help(void)
            "  --seed S           its random seed (else the case's); recorded likewise\n"
            "  --threads N        threads for it (default: the machine's cores; the\n"
            "                     numbers do not depend on it)\n"
+           "  --sobol            also Sobol indices with their 95 %% intervals in the\n"
+           "                     uncertainty section (inputs + 2 runs a sample); recorded too\n"
            "Without an analyst the report prints [analyst name] and says it is a draft.\n"
            "The title page lists the command line and every --set with the value it\n"
            "replaced, and the SHA-256 of the inputs as run beside the case file's.\n\n"
@@ -95,7 +97,7 @@ static cp_status mc_settings_note(const cp_caseset *cs, const size_t *sel, size_
                                   const cp_cli_mc_opts *mo, char *note, size_t n, cp_error *err)
 {
     note[0] = '\0';
-    if (!mo->samples_set && !mo->seed_set)
+    if (!mo->samples_set && !mo->seed_set && !mo->sobol)
         return CP_OK;
     cp_cli_mc_opts from_case;
     cp_cli_mc_opts_default(&from_case);
@@ -110,13 +112,15 @@ static cp_status mc_settings_note(const cp_caseset *cs, const size_t *sel, size_
         if (mo->samples_set)
             w = snprintf(note, n, "--samples %ld (replaced %ld)", mo->samples, spec.samples);
         if (mo->seed_set && w >= 0 && (size_t)w < n)
-            snprintf(note + w, n - (size_t)w, "%s--seed %llu (replaced %llu)", w ? "; " : "",
-                     mo->seed, (unsigned long long)spec.seed);
+            w += snprintf(note + w, n - (size_t)w, "%s--seed %llu (replaced %llu)",
+                          w ? "; " : "", mo->seed, (unsigned long long)spec.seed);
+        if (mo->sobol && w >= 0 && (size_t)w < n)
+            snprintf(note + w, n - (size_t)w, "%s--sobol (Sobol indices)", w ? "; " : "");
         return CP_OK;
     }
     return cp_error_set(err, CP_ERR_INPUT,
                         "%s: no scenario of the report has [uncertainty] distributions, so "
-                        "there is nothing for --samples or --seed to change",
+                        "there is nothing for --samples, --seed or --sobol to change",
                         cs->source);
 }
 
@@ -127,10 +131,16 @@ static int report_one(int argc, char **argv)
     const char *analyst = NULL, *credentials = NULL, *firm = NULL, *case_number = NULL;
     const char *units = "si", *style_name = NULL;
     const char *samples = NULL, *seed = NULL, *threads = NULL;
+    int sobol = 0;
     for (int i = 1; i < argc;) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             help();
             return CP_EXIT_OK;
+        }
+        if (strcmp(argv[i], "--sobol") == 0) {
+            sobol = 1;
+            i++;
+            continue;
         }
         int r = option_value(argc, argv, &i, "--template", &tmpl_path);
         if (r == 0)
@@ -182,6 +192,7 @@ static int report_one(int argc, char **argv)
     int mrc = cp_cli_mc_opts_set("report", samples, seed, threads, &mo);
     if (mrc != CP_EXIT_OK)
         return mrc;
+    mo.sobol = sobol;
 
     cp_style style;
     if (style_name) {

@@ -564,6 +564,74 @@ static void mc_stat(const double *v, double *w, size_t n, cp_mc_stat *st)
         st->p[k] = gsl_stats_quantile_from_sorted_data(w, 1, n, cp_mc_percentiles[k] / 100.0);
 }
 
+/* mean[x] / mean[y] and its delta-method standard error over n rows:
+ * sd(x - r y) / (sqrt(n) mean[y]). */
+typedef struct mc_ratio {
+    double sx, sy;            /* sums of x and y */
+    double sxx, sxy, syy;     /* sums of products */
+} mc_ratio;
+
+static void mc_ratio_add(mc_ratio *a, double x, double y)
+{
+    a->sx += x;
+    a->sy += y;
+    a->sxx += x * x;
+    a->sxy += x * y;
+    a->syy += y * y;
+}
+
+static void mc_ratio_get(const mc_ratio *a, size_t n, double *r, double *se)
+{
+    *r = *se = (double)NAN;
+    if (n < 2 || !(a->sy > 0.0))
+        return;
+    double N = (double)n, mx = a->sx / N, my = a->sy / N;
+    double q = mx / my;
+    /* var(x - q y) from the sums, about its mean mx - q my */
+    double m = mx - q * my;
+    double v = (a->sxx - 2.0 * q * a->sxy + q * q * a->syy) / N - m * m;
+    v = v > 0.0 ? v * N / (N - 1.0) : 0.0;
+    *r = q;
+    *se = sqrt(v / N) / my;
+}
+
+/* First- and total-order Sobol indices with their standard errors
+ * (cp_mc_summary). Two passes over the rows: the means f0, then the sums.
+ * The sums of products are of centred values, so they stay well
+ * conditioned whatever the outputs' mean. */
+static void mc_sobol(const cp_mc_samples *s, cp_mc_summary *sum)
+{
+    size_t n = s->count, ni = s->n_in, ns = (ni + 1) * CP_MC_NOUT;
+    sum->have_sobol = 1;
+    sum->sobol_n = 0;
+    for (size_t i = 0; i < n; i++)
+        sum->sobol_n += s->fail[i] == CP_MC_OK && !s->sob_fail[i];
+    size_t N = sum->sobol_n;
+    for (int o = 0; o < CP_MC_NOUT; o++) {
+        double f0 = 0.0;
+        for (size_t i = 0; i < n; i++)
+            if (s->fail[i] == CP_MC_OK && !s->sob_fail[i])
+                f0 += s->out[i * CP_MC_NOUT + (size_t)o] + s->sob[i * ns + (size_t)o];
+        f0 = N ? f0 / (2.0 * (double)N) : (double)NAN;
+        for (size_t k = 0; k < ni; k++) {
+            mc_ratio first = {0}, total = {0};
+            for (size_t i = 0; i < n; i++) {
+                if (s->fail[i] != CP_MC_OK || s->sob_fail[i])
+                    continue;
+                const double *row = s->sob + i * ns;
+                double fa = s->out[i * CP_MC_NOUT + (size_t)o] - f0;
+                double fb = row[o] - f0;
+                double fab = row[(k + 1) * CP_MC_NOUT + (size_t)o] - f0;
+                double y = 0.5 * (fa * fa + fb * fb);
+                mc_ratio_add(&first, fb * (fab - fa), y);
+                mc_ratio_add(&total, 0.5 * (fa - fab) * (fa - fab), y);
+            }
+            mc_ratio_get(&first, N, &sum->sobol[k][o], &sum->sobol_se[k][o]);
+            mc_ratio_get(&total, N, &sum->sobol_total[k][o], &sum->sobol_total_se[k][o]);
+        }
+    }
+}
+
 void cp_mc_summary_free(cp_mc_summary *sum)
 {
     free(sum);
@@ -645,41 +713,8 @@ cp_status cp_mc_summarize(const cp_mc_samples *s, cp_mc_summary **out, cp_error 
     free(rin);
     free(rout);
 
-    if (s->sobol) {
-        /* Saltelli et al. (2010), Comput. Phys. Commun. 181, 259, Table 2 (b):
-         * S_i = mean_j[f(B)_j (f(A_B^i)_j - f(A)_j)] / V, V the variance of
-         * f over the rows of A and B together. */
-        sum->have_sobol = 1;
-        size_t ns = (ni + 1) * CP_MC_NOUT;
-        for (size_t i = 0; i < n; i++)
-            if (s->fail[i] == CP_MC_OK && !s->sob_fail[i])
-                sum->sobol_n++;
-        size_t N = sum->sobol_n;
-        for (int o = 0; o < CP_MC_NOUT; o++) {
-            double mean = 0.0, var = 0.0;
-            for (size_t i = 0; i < n; i++)
-                if (s->fail[i] == CP_MC_OK && !s->sob_fail[i])
-                    mean += s->out[i * CP_MC_NOUT + (size_t)o] + s->sob[i * ns + (size_t)o];
-            mean = N ? mean / (2.0 * (double)N) : (double)NAN;
-            for (size_t i = 0; i < n; i++)
-                if (s->fail[i] == CP_MC_OK && !s->sob_fail[i]) {
-                    double a = s->out[i * CP_MC_NOUT + (size_t)o] - mean;
-                    double b = s->sob[i * ns + (size_t)o] - mean;
-                    var += a * a + b * b;
-                }
-            var = N > 1 ? var / (2.0 * (double)N - 1.0) : (double)NAN;
-            for (size_t k = 0; k < ni; k++) {
-                double acc = 0.0;
-                for (size_t i = 0; i < n; i++)
-                    if (s->fail[i] == CP_MC_OK && !s->sob_fail[i]) {
-                        const double *row = s->sob + i * ns;
-                        double fa = s->out[i * CP_MC_NOUT + (size_t)o];
-                        acc += row[o] * (row[(k + 1) * CP_MC_NOUT + (size_t)o] - fa);
-                    }
-                sum->sobol[k][o] = N > 1 && var > 0.0 ? acc / (double)N / var : (double)NAN;
-            }
-        }
-    }
+    if (s->sobol)
+        mc_sobol(s, sum);
     *out = sum;
     return CP_OK;
 }

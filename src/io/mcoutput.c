@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "crashpulse/numfmt.h"
 #include "crashpulse/uncparse.h"
 #include "crashpulse/units.h"
 
@@ -267,6 +268,43 @@ static void mo_input_table(FILE *f, const cp_mc_result *r,
     }
 }
 
+/* "0.990±0.052": an index and the half-width of its 95 % interval */
+static void mo_index(char *b, size_t n, double v, double se)
+{
+    if (!isfinite(v)) {
+        snprintf(b, n, "%s", MO_DASH);
+        return;
+    }
+    char x[48], h[48];
+    cp_format_fixed(v, 3, 0, MO_DASH, x, sizeof x);
+    if (isfinite(se))
+        snprintf(b, n, "%s±%s", x, cp_format_fixed(1.96 * se, 3, 0, MO_DASH, h, sizeof h));
+    else
+        snprintf(b, n, "%s", x);
+}
+
+/* Sobol indices m with their standard errors e, one row per input. */
+static void mo_sobol_table(FILE *f, const cp_mc_result *r, const double (*m)[CP_MC_NOUT],
+                           const double (*e)[CP_MC_NOUT])
+{
+    static const char *const kh[MO_NKEY] = {"Δv1 peak", "peak acc.1", "Δv2", "Δt", "e"};
+    char b[96];
+    fputs("  ", f);
+    mo_pad(f, "input", 18, 0);
+    for (size_t k = 0; k < MO_NKEY; k++)
+        mo_pad(f, kh[k], 14, 1);
+    fputc('\n', f);
+    for (size_t i = 0; i < r->spec.n; i++) {
+        fputs("  ", f);
+        mo_pad(f, cp_unc_key_name(r->spec.in[i].key), 18, 0);
+        for (size_t k = 0; k < MO_NKEY; k++) {
+            mo_index(b, sizeof b, m[i][mo_key_outs[k]], e[i][mo_key_outs[k]]);
+            mo_pad(f, b, 14, 1);
+        }
+        fputc('\n', f);
+    }
+}
+
 static void mo_table_one(FILE *f, const cp_mc_result *r)
 {
     const cp_mc_summary *s = r->summary;
@@ -332,9 +370,17 @@ static void mo_table_one(FILE *f, const cp_mc_result *r)
     fputs("\n  Spearman rank correlation of each input with the outputs\n", f);
     mo_input_table(f, r, s->spearman);
     if (s->have_sobol) {
-        fprintf(f, "\n  First-order Sobol indices (Saltelli estimator, %zu samples of %zu runs "
-                   "each)\n", s->sobol_n, r->spec.n + 2);
-        mo_input_table(f, r, s->sobol);
+        fprintf(f, "\n  First-order Sobol indices S_i, each with the half-width of its 95 %% "
+                   "confidence interval (1.96 standard errors)\n  (Saltelli 2010 estimator, "
+                   "outputs centred by their mean; %zu samples of %zu runs each)\n",
+                s->sobol_n, r->spec.n + 2);
+        mo_sobol_table(f, r, s->sobol, s->sobol_se);
+        fputs("\n  Total-order Sobol indices ST_i (Jansen estimator), with the half-width of "
+              "their 95 % intervals\n", f);
+        mo_sobol_table(f, r, s->sobol_total, s->sobol_total_se);
+        fputs("  An index is the share of an output's variance due to the input alone (S_i) or "
+              "with its\n  interactions (ST_i). Estimates are not clamped to [0, 1]: a value "
+              "outside it is sampling\n  error, as its interval shows.\n", f);
     }
     mo_tornado(f, r, CP_MC_DV1_PEAK);
     mo_tornado(f, r, CP_MC_PEAK_ACCEL1);
@@ -485,15 +531,25 @@ static json_t *mj_scenario(mo_json *j, const cp_mc_result *r)
     if (s->have_sobol) {
         json_t *sb = json_object();
         mj_set(j, sb, "samples", json_integer((json_int_t)s->sobol_n));
-        json_t *fo = json_object();
-        for (size_t i = 0; i < r->spec.n; i++) {
-            json_t *row = json_object();
-            for (int k = 0; k < CP_MC_NOUT; k++)
-                if (cp_mc_out_shown(r, k))
-                    mj_set(j, row, cp_mc_out_name(k), mj_num(s->sobol[i][k]));
-            mj_set(j, fo, cp_unc_key_name(r->spec.in[i].key), row);
+        mj_set(j, sb, "method",
+               json_string("first order: Saltelli et al. (2010) with outputs centred by their "
+                           "mean; total order: Jansen (1999); standard errors by the delta "
+                           "method; not clamped"));
+        const double (*const tabs[4])[CP_MC_NOUT] = {s->sobol, s->sobol_se, s->sobol_total,
+                                                    s->sobol_total_se};
+        static const char *const names[4] = {"first_order", "first_order_se", "total_order",
+                                             "total_order_se"};
+        for (int q = 0; q < 4; q++) {
+            json_t *fo = json_object();
+            for (size_t i = 0; i < r->spec.n; i++) {
+                json_t *row = json_object();
+                for (int k = 0; k < CP_MC_NOUT; k++)
+                    if (cp_mc_out_shown(r, k))
+                        mj_set(j, row, cp_mc_out_name(k), mj_num(tabs[q][i][k]));
+                mj_set(j, fo, cp_unc_key_name(r->spec.in[i].key), row);
+            }
+            mj_set(j, sb, names[q], fo);
         }
-        mj_set(j, sb, "first_order", fo);
         mj_set(j, o, "sobol", sb);
     } else {
         mj_set(j, o, "sobol", json_null());

@@ -1049,6 +1049,71 @@ static void mc_figure(builder *b, const cp_mc_result *r, cp_mc_figure_kind kind,
     keep_figure(b, fig, name, W, H);
 }
 
+/* "0.99 ± 0.07": an index and the half-width of its 95 % interval */
+static const char *mc_index_cell(char *buf, size_t n, double v, double se)
+{
+    char x[48], h[48];
+    if (!isfinite(v))
+        return DASH;
+    plain(x, sizeof x, fabs(v) < 0.0005 ? 0.0 : v, 3);
+    if (!isfinite(se)) {
+        snprintf(buf, n, "%s", x);
+        return buf;
+    }
+    snprintf(buf, n, "%s ± %s", x, plain(h, sizeof h, 1.96 * se, 3));
+    return buf;
+}
+
+/* The Sobol indices (--sobol) with their 95 % intervals: first and total
+ * order of each input for the key results. */
+static void mc_sobol_tables(builder *b, const cp_mc_result *r)
+{
+    const cp_mc_summary *s = r->summary;
+    static const int cols[4] = {CP_MC_DV1_PEAK, CP_MC_PEAK_ACCEL1, CP_MC_DT, CP_MC_E};
+    char cap[600];
+    for (int kind = 0; kind < 2 && !failed(b); kind++) {
+        if (kind == 0)
+            snprintf(cap, sizeof cap,
+                     "First-order Sobol indices of scenario \"%s\": the share of each "
+                     "result's variance due to the input alone, with the half-width of its 95 %% "
+                     "confidence interval (Saltelli 2010 estimator with the results centred by "
+                     "their mean, standard errors by the delta method; %zu samples of %zu runs "
+                     "each). Not clamped to [0, 1]: a value outside it is sampling error.",
+                     r->name, s->sobol_n, r->spec.n + 2);
+        else
+            snprintf(cap, sizeof cap,
+                     "Total-order Sobol indices of scenario \"%s\": the share due to the input "
+                     "with all its interactions (Jansen estimator), with the half-width of its "
+                     "95 %% confidence interval.",
+                     r->name);
+        table_caption(b, cap);
+        cp_table t;
+        cp_table_init(&t, 5, TABLE_SIZE);
+        t.width[0] = 0.24;
+        for (int k = 1; k < 5; k++)
+            t.width[k] = 0.19;
+        {
+            const char *h[5] = {"Input", "Δv₁ peak", "peak accel., struck", "Δt", "e"};
+            if (cp_table_add(&t, CP_ROW_HEADER, h) != CP_OK)
+                b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+        }
+        for (size_t i = 0; i < r->spec.n && !failed(b); i++) {
+            char v[4][96];
+            const char *row[5] = {cp_unc_key_name(r->spec.in[i].key)};
+            for (int k = 0; k < 4; k++)
+                row[k + 1] = kind == 0 ? mc_index_cell(v[k], sizeof v[k], s->sobol[i][cols[k]],
+                                                       s->sobol_se[i][cols[k]])
+                                       : mc_index_cell(v[k], sizeof v[k],
+                                                       s->sobol_total[i][cols[k]],
+                                                       s->sobol_total_se[i][cols[k]]);
+            if (cp_table_add(&t, CP_ROW_BODY, row) != CP_OK)
+                b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
+        }
+        put_table(b, &t);
+        cp_layout_gap(&b->lay, 8);
+    }
+}
+
 static void item_uncertainty(builder *b)
 {
     if (!b->o->mc || b->o->mc[b->scenario].spec.n == 0)
@@ -1221,6 +1286,8 @@ static void item_uncertainty(builder *b)
     }
     put_table(b, &t);
     cp_layout_gap(&b->lay, 8);
+    if (s->have_sobol)
+        mc_sobol_tables(b, r);
 
     mc_figure(b, r, CP_MC_FIG_HISTOGRAM, CP_MC_DV1_PEAK);
     mc_figure(b, r, CP_MC_FIG_CDF, CP_MC_DV1_PEAK);
