@@ -314,6 +314,16 @@ static void report_records_its_settings(void **state)
     assert_non_null(strstr(text, "60 samples were drawn"));
     assert_non_null(strstr(text, "seeded with 5,"));
     free(text);
+    /* --sobol: the indices with their intervals, and the setting recorded */
+    ok("SOURCE_DATE_EPOCH=1700000000 $BIN report case.ini --scenario base --samples 60 --sobol "
+       "-o rs.pdf");
+    text = sh("pdftotext rs.pdf - | tr -s ' \n' '  '", &st);
+    assert_int_equal(st, 0);
+    assert_non_null(strstr(text, "--samples 60 (replaced 403); --sobol (Sobol indices)"));
+    assert_non_null(strstr(text, "First-order Sobol indices of scenario \"base\""));
+    assert_non_null(strstr(text, "Total-order Sobol indices"));
+    assert_non_null(strstr(text, " ± "));
+    free(text);
     write_file("plain.ini", "[struck]\nmass = 1287 kg\nspeed = 0\n[striking]\nmass = 1637 kg\n"
                             "speed = 1.08 m/s\n[contact]\nk = 73 kN/m\ncd = 96 kN*s/m^2\nd = 3\n");
     refused("$BIN report plain.ini --seed 3 -o p.pdf 2>&1", "no scenario of the report has", "p.pdf");
@@ -327,6 +337,87 @@ static void report_records_its_settings(void **state)
     refused(line, "no uncertainty section", "p.pdf");
 }
 
+/* Every output is begun before a sample runs: a --figures path that is a
+ * file fails at once (a run of two million samples would take far longer
+ * than the time allowed) and leaves no result; the result and the figures
+ * are committed together, so a figure that cannot be written leaves
+ * neither (montecarlo and merge alike). */
+static void outputs_checked_first_and_committed_together(void **state)
+{
+    (void)state;
+    write_file("plainfile", "x\n");
+    refused("timeout 30 $BIN montecarlo case.ini --samples 2000000 -o r1.txt --figures plainfile "
+            "2>&1", "plainfile: exists and is not a directory", "r1.txt");
+    refused("timeout 30 $BIN montecarlo case.ini --samples 2000000 -o r1.txt --figures "
+            "plainfile/sub 2>&1", "exists and is not a directory", "r1.txt");
+    /* a figure's path taken by a directory: found only when the figures are
+     * written, after the run; the result is not left behind */
+    ok("mkdir -p blocked/base-cdf-peak_accel1.png");
+    refused("$BIN montecarlo case.ini -o r2.txt --figures blocked 2>&1", "is a directory",
+            "r2.txt");
+    assert_false(exists("blocked/base-histogram-dv1_peak.png"));
+    assert_false(exists("blocked/base-tornado-dv1_peak.png"));
+    /* directories made for the figures go again when the run fails */
+    refused("$BIN montecarlo case.ini -o nodir/r3.txt --figures made/deep 2>&1", "nodir",
+            NULL);
+    assert_false(exists("made"));
+    /* merge */
+    ok("$BIN montecarlo case.ini --shard 0/2 -o g0.shard && "
+       "$BIN montecarlo case.ini --shard 1/2 -o g1.shard");
+    refused("$BIN merge g0.shard g1.shard -o m1.txt --figures plainfile 2>&1",
+            "exists and is not a directory", "m1.txt");
+    refused("$BIN merge g0.shard g1.shard -o m2.txt --figures blocked 2>&1", "is a directory",
+            "m2.txt");
+    refused("$BIN merge g0.shard nosuch.shard -o m3.txt --figures made2 2>&1", "nosuch.shard",
+            "m3.txt");
+    assert_false(exists("made2"));
+    ok("$BIN merge g0.shard g1.shard -o m4.txt --figures okfigs 2>/dev/null");
+    assert_true(exists("m4.txt") && exists("okfigs/base-tornado-dv1_peak.png"));
+}
+
+/* The struck car braked lightly or hard, the striking car lighter or
+ * heavier: some samples' bumpers meet again after separating. The table,
+ * JSON and CSV count the same samples. */
+static void second_impacts_in_every_format(void **state)
+{
+    (void)state;
+    write_file("si.ini", "[struck]\nmass = 1287 kg\nspeed = 0\n"
+                         "[striking]\nmass = 1637 kg\nspeed = 1.08 m/s\n"
+                         "[contact]\nk = 73 kN/m\ncd = 96 kN*s/m^2\nd = 3\n"
+                         "[uncertainty]\nsamples = 300\nseed = 3\n"
+                         "struck.brake = uniform(0.05, 0.4)\n"
+                         "striking.mass = uniform(1200 kg, 3000 kg)\n");
+    ok("$BIN montecarlo si.ini --no-figures --format csv -o si.csv && "
+       "$BIN montecarlo si.ini --no-figures --format json -o si.json && "
+       "$BIN montecarlo si.ini --no-figures -o si.txt");
+    int st;
+    /* the CSV's second_impact column is the last one */
+    char *csv = sh("awk -F, 'NR > 1 && $NF == 1' si.csv | wc -l", &st);
+    assert_int_equal(st, 0);
+    long n = strtol(csv, NULL, 10);
+    free(csv);
+    char *rows = sh("awk -F, 'NR > 1 && $3 == \"ok\"' si.csv | wc -l", &st);
+    long ok_rows = strtol(rows, NULL, 10);
+    free(rows);
+    assert_true(n > 0 && n < ok_rows); /* the case has both kinds */
+    char *head = sh("head -1 si.csv", &st);
+    assert_non_null(strstr(head, ",contact_end,struck_at_rest,striking_at_rest,second_impact\n"));
+    free(head);
+    char want[200];
+    char *json = sh("cat si.json", &st);
+    snprintf(want, sizeof want, "\"second_impact\": {\n        \"count\": %ld,", n);
+    if (!strstr(json, want))
+        print_error("want %s in\n%s\n", want, json);
+    assert_non_null(strstr(json, want));
+    free(json);
+    char *txt = sh("tr -s ' \n' '  ' < si.txt", &st);
+    snprintf(want, sizeof want, "Second impact: in %ld of %ld successful samples", n, ok_rows);
+    if (!strstr(txt, want))
+        print_error("want %s in\n%s\n", want, txt);
+    assert_non_null(strstr(txt, want));
+    free(txt);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -336,6 +427,8 @@ int main(void)
         cmocka_unit_test(bad_sections),
         cmocka_unit_test(figures_and_quiet_logs),
         cmocka_unit_test(report_records_its_settings),
+        cmocka_unit_test(outputs_checked_first_and_committed_together),
+        cmocka_unit_test(second_impacts_in_every_format),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -234,9 +234,29 @@ cp_status cp_cli_mc_run(const cp_caseset *cs, const size_t *sel, size_t n_sel,
     return CP_OK;
 }
 
-/* The PNG figures of results r[0..n-1] into dir, all or nothing. */
-static cp_status write_figures(const cp_mc_result *r, size_t n, const char *dir, double dpi,
-                               size_t *written, cp_error *err)
+/* The figures' directory, before any sample runs: made (with its missing
+ * parents: *made of them, for cp_remove_made_dirs) and checked to be a
+ * writable directory, so that a bad --figures costs no run and leaves
+ * nothing. */
+static cp_status prepare_figdir(const char *dir, size_t *made, cp_error *err)
+{
+    cp_status st = cp_make_dirs(dir, made, err);
+    if (st != CP_OK)
+        return st;
+    if (access(dir, W_OK | X_OK) != 0) {
+        int e = errno;
+        cp_remove_made_dirs(dir, *made);
+        *made = 0;
+        return cp_error_set(err, CP_ERR_IO, "--figures %s: cannot write into the directory: %s",
+                            dir, strerror(e));
+    }
+    return CP_OK;
+}
+
+/* The PNG figures of results r[0..n-1] into dir (prepared), staged in set:
+ * they appear only when the set is committed, together with the result. */
+static cp_status stage_figures(const cp_mc_result *r, size_t n, const char *dir, double dpi,
+                               cp_atomic_set *set, size_t *written, cp_error *err)
 {
     static const struct {
         cp_mc_figure_kind kind;
@@ -247,13 +267,7 @@ static cp_status write_figures(const cp_mc_result *r, size_t n, const char *dir,
         {CP_MC_FIG_TORNADO, CP_MC_DV1_PEAK},
     };
     *written = 0;
-    size_t made = 0;
-    cp_status st = cp_make_dirs(dir, &made, err);
-    if (st != CP_OK)
-        return st;
-    cp_atomic_set set;
-    cp_atomic_set_init(&set);
-    size_t nf = 0;
+    cp_status st = CP_OK;
     for (size_t k = 0; k < n && st == CP_OK; k++) {
         if (r[k].spec.n == 0)
             continue;
@@ -270,21 +284,35 @@ static cp_status write_figures(const cp_mc_result *r, size_t n, const char *dir,
             snprintf(path, sizeof path, "%s/%s-%s-%s.png", dir, r[k].name,
                      cp_mc_figure_kind_name(figs[i].kind), cp_mc_out_name(figs[i].out));
             if (st == CP_OK)
-                st = cp_cairo_write_staged(fig, path, 6.4 * 72, 4.8 * 72, dpi, &set, err);
+                st = cp_cairo_write_staged(fig, path, 6.4 * 72, 4.8 * 72, dpi, set, err);
             cp_figure_free(fig);
-            nf += st == CP_OK;
+            *written += st == CP_OK;
         }
     }
-    if (st == CP_OK) {
-        st = cp_atomic_set_commit(&set, err);
-    } else {
-        cp_atomic_set_abort(&set);
-    }
+    return st;
+}
+
+/* The end of montecarlo and merge: the result (already in the set's file,
+ * or on standard output) and the figures committed together, all or
+ * nothing; on failure the set is aborted and the directories made for the
+ * figures removed. */
+static cp_status finish_all(cp_atomic_set *set, int to_stdout, const char *figdir,
+                            size_t made, size_t nfig, int quiet, cp_status st, cp_error *err)
+{
+    if (st == CP_OK && to_stdout && (fflush(stdout) != 0 || ferror(stdout)))
+        st = cp_error_set(err, CP_ERR_IO, "cannot write to standard output");
+    if (st == CP_OK)
+        st = cp_atomic_set_commit(set, err);
+    else
+        cp_atomic_set_abort(set);
     if (st != CP_OK) {
-        cp_remove_made_dirs(dir, made);
+        if (figdir)
+            cp_remove_made_dirs(figdir, made);
         return st;
     }
-    *written = nf;
+    if (figdir && !quiet)
+        fprintf(stderr, "crashpulse: wrote %zu figure%s to %s/\n", nfig, nfig == 1 ? "" : "s",
+                figdir);
     return CP_OK;
 }
 
@@ -411,22 +439,6 @@ static cp_status write_results(FILE *f, int fmt, const cp_mc_result *r, size_t n
     return st;
 }
 
-/* Write the results (or a shard) to out (NULL: stdout) through a temporary
- * file begun before the runs (a). */
-static cp_status finish_output(cp_atomic *a, int have_file, cp_status st, cp_error *err)
-{
-    if (!have_file) {
-        if (st == CP_OK && (fflush(stdout) != 0 || ferror(stdout)))
-            st = cp_error_set(err, CP_ERR_IO, "cannot write to standard output");
-        return st;
-    }
-    if (st != CP_OK) {
-        cp_atomic_abort(a);
-        return st;
-    }
-    return cp_atomic_commit(a, err);
-}
-
 static int parse_dpi(const char *cmd, const char *text, double *dpi)
 {
     if (!text)
@@ -538,15 +550,21 @@ int cp_cmd_montecarlo(int argc, char **argv)
     if (st == CP_OK && with == 0)
         st = cp_error_set(&err, CP_ERR_INPUT, "%s: no scenario has [uncertainty] distributions",
                           cs.source);
-    /* the output is begun now, so that an unwritable path costs no samples */
-    cp_atomic a;
+    /* every output is begun now (the file, the figures' directory), so
+     * that a bad path costs no samples; the result and the figures are
+     * committed together at the end, all or nothing */
+    cp_atomic_set set;
+    cp_atomic_set_init(&set);
+    cp_atomic *a = NULL;
+    size_t made = 0;
+    if (st == CP_OK && figures)
+        st = prepare_figdir(figdir, &made, &err);
     if (st == CP_OK && out)
-        st = cp_atomic_begin(&a, out, &err);
-    int have_file = st == CP_OK && out;
+        st = cp_atomic_set_begin(&set, out, &a, &err);
     cp_mc_result *res = NULL;
     if (st == CP_OK)
         st = cp_cli_mc_run(&cs, sel, n_sel, specs, &mo, &res, &err);
-    FILE *f = have_file ? a.fp : stdout;
+    FILE *f = a ? a->fp : stdout;
     if (st == CP_OK && mo.sharded) {
         cp_mc_shard_id id;
         const cp_case **cases = calloc(n_sel, sizeof *cases);
@@ -572,15 +590,10 @@ int cp_cmd_montecarlo(int argc, char **argv)
     } else if (st == CP_OK) {
         st = write_results(f, fmt, res, n_sel, &err);
     }
-    if (have_file || st == CP_OK)
-        st = finish_output(&a, have_file, st, &err);
     size_t nfig = 0;
-    if (st == CP_OK && figures) {
-        st = write_figures(res, n_sel, figdir, dpi, &nfig, &err);
-        if (st == CP_OK && !mo.quiet)
-            fprintf(stderr, "crashpulse: wrote %zu figure%s to %s/\n", nfig, nfig == 1 ? "" : "s",
-                    figdir);
-    }
+    if (st == CP_OK && figures)
+        st = stage_figures(res, n_sel, figdir, dpi, &set, &nfig, &err);
+    st = finish_all(&set, !out, figures ? figdir : NULL, made, nfig, mo.quiet, st, &err);
     rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
     cp_cli_mc_free(res, n_sel);
     free(specs);
@@ -651,22 +664,23 @@ int cp_cmd_merge(int argc, char **argv)
     cp_error_clear(&err);
     cp_mc_result *res = NULL;
     size_t n = 0;
-    cp_status st = cp_mc_shards_merge(paths, np, &res, &n, &err);
-    cp_atomic a;
+    /* the outputs first (the figures' directory, the file), then the
+     * shards are read; result and figures are committed together */
+    cp_atomic_set set;
+    cp_atomic_set_init(&set);
+    cp_atomic *a = NULL;
+    size_t made = 0;
+    cp_status st = figures ? prepare_figdir(figdir, &made, &err) : CP_OK;
     if (st == CP_OK && out)
-        st = cp_atomic_begin(&a, out, &err);
-    int have_file = st == CP_OK && out;
+        st = cp_atomic_set_begin(&set, out, &a, &err);
     if (st == CP_OK)
-        st = write_results(have_file ? a.fp : stdout, fmt, res, n, &err);
-    if (have_file || st == CP_OK)
-        st = finish_output(&a, have_file, st, &err);
+        st = cp_mc_shards_merge(paths, np, &res, &n, &err);
+    if (st == CP_OK)
+        st = write_results(a ? a->fp : stdout, fmt, res, n, &err);
     size_t nfig = 0;
-    if (st == CP_OK && figures) {
-        st = write_figures(res, n, figdir, dpi, &nfig, &err);
-        if (st == CP_OK && !quiet)
-            fprintf(stderr, "crashpulse: wrote %zu figure%s to %s/\n", nfig, nfig == 1 ? "" : "s",
-                    figdir);
-    }
+    if (st == CP_OK && figures)
+        st = stage_figures(res, n, figdir, dpi, &set, &nfig, &err);
+    st = finish_all(&set, !out, figures ? figdir : NULL, made, nfig, quiet, st, &err);
     rc = st == CP_OK ? CP_EXIT_OK : cp_cli_fail(&err);
     cp_cli_mc_free(res, n);
     free(paths);
