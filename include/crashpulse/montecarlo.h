@@ -1,11 +1,13 @@
 /*
  * crashpulse/montecarlo.h — Monte Carlo over a case's uncertain inputs
- * (uncertainty.h): every sample is one contact-only nonlinear run (in
- * target mode first a fit of k, cd to the sample's drawn dt and e), run on
- * POSIX threads, and the summary of the samples: mean, sd and percentiles
- * of each output, failures by reason, Spearman rank correlations of inputs
- * with outputs, optionally first-order Sobol indices (Saltelli), and the
- * one-at-a-time tornado runs.
+ * (uncertainty.h): every sample is one nonlinear run to the end of contact,
+ * then followed only as far as needed to tell whether the bumpers meet
+ * again (in target mode first a fit of k, cd to the sample's drawn dt and
+ * e), run on POSIX threads, and the summary of the samples: mean, sd and
+ * percentiles of each output, failures by reason, second impacts and cars
+ * held at rest at the end of contact, Spearman rank correlations of inputs
+ * with outputs, optionally first- and total-order Sobol indices with their
+ * standard errors, and the one-at-a-time tornado runs.
  *
  *     cp_mc_samples s;
  *     cp_mc_samples_alloc(&s, u.n, 0, u.samples, 0, &err);   // all samples
@@ -23,7 +25,7 @@
  * and the p-th percentile is interpolated linearly between the order
  * statistics around rank (n - 1) p / 100 (Hyndman and Fan's type 7, the
  * default of R and NumPy; gsl_stats_quantile_from_sorted_data). Memory:
- * (inputs + 13 outputs) doubles and 1 byte per sample, plus one sorted
+ * (inputs + 13 outputs) doubles and 2 bytes per sample, plus one sorted
  * column and the input ranks while summarising: about 150 MB for 10^6
  * samples of 4 inputs (the Sobol option adds (inputs + 1) x 13 doubles per
  * sample).
