@@ -197,12 +197,14 @@ static void sizes_fit(void **state)
                            "overlay"};
     char args[512], name[64];
     for (int k = 0; k < 7; k++) {
-        /* the summary stacks three panels: 3.0 in wide, 1.5 times as tall */
+        /* the summary stacks three panels: 3.0 in wide, 1.5 times as tall;
+         * the overlay of the paper's Fig 13, four runs (eight need more
+         * room: crowded_refused_names_size) */
         snprintf(name, sizeof name, "small-%s.png", kinds[k]);
         snprintf(args, sizeof args,
                  "plot " CASE " --scenario %s --figure %s --size %s --font-size 7 -o %s",
-                 k == 6 ? "all" : "struck-braked", kinds[k], k == 5 ? "3.0x3.3" : "3.0x2.2",
-                 name);
+                 k == 6 ? "shape-A,shape-B,shape-C,shape-D" : "struck-braked", kinds[k],
+                 k == 5 ? "3.0x3.3" : "3.0x2.2", name);
         cp_ok(args);
         assert_margins_clear(name);
         snprintf(name, sizeof name, "large-%s.png", kinds[k]);
@@ -224,6 +226,41 @@ static void sizes_fit(void **state)
     assert_non_null(strstr(o, "too small"));
     free(o);
     assert_false(exists("sum-flat.png"));
+}
+
+/* Eight runs at 3.0 x 2.2 in with 7 pt text would leave the data a sliver
+ * under their legend and caption; the summary of eight runs does not fit
+ * 3.0 x 3.3 in (README.md: that is the size of one run's). Each is refused
+ * (exit 2, no file), naming a size; at that size it is written, nothing
+ * cut. */
+static void crowded_refused_names_size(void **state)
+{
+    (void)state;
+    const char *what[][3] = {{"force", "3.0x2.2", "crowded-force"},
+                             {"overlay", "3.0x2.2", "crowded-overlay"},
+                             {"summary", "3.0x3.3", "crowded-summary"}};
+    for (int k = 0; k < 3; k++) {
+        char args[512], name[64];
+        int st;
+        snprintf(name, sizeof name, "%s.png", what[k][2]);
+        snprintf(args, sizeof args,
+                 "plot " CASE " --scenario all --figure %s --size %s --font-size 7 -o %s",
+                 what[k][0], what[k][1], name);
+        char *o = cp(args, &st);
+        assert_int_equal(st, 2);
+        assert_false(exists(name));
+        const char *at_least = strstr(o, "needs at least ");
+        double w = 0, h = 0;
+        if (!at_least || sscanf(at_least, "needs at least %lf x %lf in", &w, &h) != 2)
+            fail_msg("crashpulse %s: no size named: %s", args, o);
+        free(o);
+        assert_true(h > 2.2);
+        snprintf(args, sizeof args,
+                 "plot " CASE " --scenario all --figure %s --size %.2fx%.2f --font-size 7 -o %s",
+                 what[k][0], w, h, name);
+        cp_ok(args);
+        assert_margins_clear(name);
+    }
 }
 
 static void too_small_refused(void **state)
@@ -463,6 +500,7 @@ int main(void)
         cmocka_unit_test(paper_figure_every_format),
         cmocka_unit_test(sizes_fit),
         cmocka_unit_test(too_small_refused),
+        cmocka_unit_test(crowded_refused_names_size),
         cmocka_unit_test(print_overlay_eight),
         cmocka_unit_test(choose_runs),
         cmocka_unit_test(user_data),

@@ -19,8 +19,11 @@
  * Several analyses overlay on one figure: the first solid, the others
  * dashed, dotted, dash-dotted (as the paper's Fig 14: braking dashed
  * against no braking solid); colours tell the vehicles apart, or the
- * analyses where a figure shows one curve each. The figure copies what it
- * needs: the analyses may be freed once cp_figure_build returns.
+ * analyses where a figure shows one curve each. One analysis has its
+ * events (tₚ, Δt) as labelled lines; with several, each one's legend entry
+ * gives its Δt ("struck-braked, Δt = 0.441 s") and there are no event
+ * lines. The figure copies what it needs: the analyses may be freed once
+ * cp_figure_build returns.
  *
  * An analysis with a measured test (analysis.h, measured) has it drawn in
  * the force, acceleration, velocity and summary figures as light lines

@@ -61,7 +61,7 @@ typedef enum cp_marker {
 } cp_marker;
 
 typedef enum cp_legend_loc {
-    CP_LEGEND_BEST = 0, /* the candidate position covering the least data */
+    CP_LEGEND_BEST = 0, /* a place inside clear of the data, else below the axes */
     CP_LEGEND_NONE,
     CP_LEGEND_UPPER_RIGHT,
     CP_LEGEND_UPPER_LEFT,
@@ -125,15 +125,26 @@ size_t cp_figure_panel_count(const cp_figure *fig);
  * out of range. */
 cp_panel *cp_figure_panel(cp_figure *fig, size_t i);
 
+/* The plot areas of a figure take at least this share of its rectangle:
+ * a layout whose legend, caption and labels leave the data less is
+ * refused (cp_figure_render). */
+#define CP_PLOT_MIN_AREA_SHARE 0.30
+
 /* Draw the whole figure into the rectangle (x, y, w, h) of cv, in points.
  * Reads fig only. The layout is measured from the text (constrained
  * layout): margins from the tick labels, axis labels and titles, the title
- * and caption wrapped to the width, the legend inside the axes where it
- * covers few data and below them otherwise; event and peak labels that
- * would collide with others are left out. CP_ERR_INPUT, saying what does
- * not fit, when the rectangle is too small for the text (nothing is ever
- * clipped) or the grid cannot hold the panels. Errors of the canvas itself are
- * reported by the backend when it finishes (canvas.h). */
+ * and caption wrapped to the width, plot areas of equal size. No text is
+ * drawn over the data: the legend (unless its corner is named), event
+ * labels and peak labels go where they touch no series line, marker, zero
+ * line, event line or other text, the legend below the axes when no place
+ * inside is clear; an event line whose label finds no place is left out
+ * with it (the caption names its label), a peak label without a place is
+ * left out. CP_ERR_INPUT, saying what does not fit and the smallest page
+ * found on which the figure fits ("it needs at least W x H in"), when the
+ * rectangle is too small for the text (nothing is ever clipped), the plot
+ * areas would take less than CP_PLOT_MIN_AREA_SHARE of it, or the grid
+ * cannot hold the panels. Errors of the canvas itself are reported by the
+ * backend when it finishes (canvas.h). */
 cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double y,
                            double w, double h, cp_error *err);
 

@@ -17,7 +17,7 @@
  *            down to 7 pt on small pages), caption under the plot;
  *   paper    single-column journal figures: 8 pt text, 1 pt lines, thin
  *            axes, no caption (the journal sets it), legend where it
- *            covers the fewest data;
+ *            covers no data;
  *   print    black and white: black and grey lines, each series with its
  *            own dash pattern and marker, so that 8 series stay apart
  *            when printed without colour;

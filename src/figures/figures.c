@@ -157,9 +157,18 @@ static void vehicle_looks(const cp_figure_opts *o, size_t i, size_t n, size_t np
     s2->width *= 0.55;
 }
 
-/* Legend entries without data that say which line is which car. */
-static cp_status vehicle_key(cp_panel *p, const cp_figure_opts *o, cp_error *err)
+/* Legend entries without data that say which line is which car: with
+ * more than two runs (each run its own look) the struck car's line thick
+ * and the striking car's thin; with up to two (colour by car) each car's
+ * colour and marker. */
+static cp_status vehicle_key(cp_panel *p, const cp_figure_opts *o, size_t n, cp_error *err)
 {
+    if (n <= 2) {
+        cp_series_style k1 = look(o, 0, 0), k2 = look(o, 1, 0);
+        k1.line = k2.line = CP_LINE_SOLID;
+        TRY(cp_panel_add_series(p, NULL, NULL, 0, "struck car (1)", &k1, err));
+        return cp_panel_add_series(p, NULL, NULL, 0, "striking car (2)", &k2, err);
+    }
     cp_series_style k = look(o, 0, 0);
     k.color = (cp_color){0, 0, 0, 1};
     k.line = CP_LINE_SOLID;
@@ -169,6 +178,16 @@ static cp_status vehicle_key(cp_panel *p, const cp_figure_opts *o, cp_error *err
     if (st == CP_OK)
         st = cp_panel_add_series(p, NULL, NULL, 0, "striking car (2), thin", &k, err);
     return st;
+}
+
+/* The look that stands for run i of two where the colours tell the cars
+ * apart: black in the run's dash, no marker. */
+static cp_series_style run_key_look(const cp_figure_opts *o, size_t i)
+{
+    cp_series_style k = look(o, i, 0);
+    k.color = (cp_color){0, 0, 0, 1};
+    k.marker = CP_MARKER_NONE;
+    return k;
 }
 
 /* Add points (x[i] * xs, y[i] * ys) for i < n, thinned (cp_figure_thin). */
@@ -209,6 +228,19 @@ static const char *name_of(const cp_analysis *a)
 static const char *title_of(const cp_analysis *a)
 {
     return a->input.title[0] ? a->input.title : name_of(a);
+}
+
+/* A run's legend entry: its name, and with dt its contact duration (with
+ * several runs on one figure each run's Δt is said here, where a reader
+ * finds it beside the run's line, not by an event line that could be any
+ * run's). */
+static void run_label(char *buf, size_t n, const cp_analysis *a, int dt)
+{
+    char b[32];
+    if (dt && a->nonlinear.dt > 0.0)
+        snprintf(buf, n, "%s, Δt = %s s", name_of(a), cp_fig_num(a->nonlinear.dt, 3, b, sizeof b));
+    else
+        snprintf(buf, n, "%s", name_of(a));
 }
 
 /* Append printf text to a growing caption. */
@@ -285,24 +317,25 @@ static double pulse_xmax(const cp_analysis *const *a, size_t n)
     return x > 0.0 && x < tend ? x : tend;
 }
 
+/* The events of a single run as labelled lines: tₚ (with with_tp) and Δt.
+ * With several runs there are none: each run's Δt is in its legend entry
+ * (run_label). */
 static cp_status event_lines(cp_panel *p, const cp_analysis *const *a, size_t n, int with_tp,
                              cp_error *err)
 {
     char b[32], lab[64];
-    for (size_t i = 0; i < n; i++) {
-        const cp_run *r = &a[i]->nonlinear;
-        if (with_tp && n == 1 && r->t_p > 0.0) {
-            snprintf(lab, sizeof lab, "tₚ = %s s", cp_fig_num(r->t_p, 3, b, sizeof b));
-            if (cp_panel_add_vline(p, r->t_p, lab, err) != CP_OK)
-                return err ? err->status : CP_ERR_NOMEM;
-        }
-        if (r->dt > 0.0) {
-            /* more than two runs: the lines without their labels (which
-             * would not say whose Δt they are) */
-            snprintf(lab, sizeof lab, "Δt = %s s", cp_fig_num(r->dt, 3, b, sizeof b));
-            if (cp_panel_add_vline(p, r->dt, n > 2 ? NULL : lab, err) != CP_OK)
-                return err ? err->status : CP_ERR_NOMEM;
-        }
+    if (n != 1)
+        return CP_OK;
+    const cp_run *r = &a[0]->nonlinear;
+    if (with_tp && r->t_p > 0.0) {
+        snprintf(lab, sizeof lab, "tₚ = %s s", cp_fig_num(r->t_p, 3, b, sizeof b));
+        if (cp_panel_add_vline(p, r->t_p, lab, err) != CP_OK)
+            return err ? err->status : CP_ERR_NOMEM;
+    }
+    if (r->dt > 0.0) {
+        snprintf(lab, sizeof lab, "Δt = %s s", cp_fig_num(r->dt, 3, b, sizeof b));
+        if (cp_panel_add_vline(p, r->dt, lab, err) != CP_OK)
+            return err ? err->status : CP_ERR_NOMEM;
     }
     return CP_OK;
 }
@@ -385,8 +418,18 @@ static double *measured_force(const cp_measured *m, const cp_case *c, const cp_p
 /* --- panels -------------------------------------------------------------------- */
 
 
+/* What the legend of a two-car panel (accelerations, velocities) says:
+ * the runs and the cars; the cars only (the summary: its force panel names
+ * the runs); nothing (the summary's accelerations, above the velocities
+ * that say it). */
+typedef enum car_key { KEY_FULL, KEY_CARS, KEY_NONE } car_key;
+
+/* The force of every run. In the summary (summary != 0) one run's line
+ * goes without a legend entry (the title says it; a measured test still
+ * gets both), and two runs are drawn black in their dashes, as the
+ * cars' panels below draw them. */
 static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
-                             const cp_figure_opts *o, int events, cp_error *err)
+                             const cp_figure_opts *o, int events, int summary, cp_error *err)
 {
     TRY(cp_panel_set_labels(p, "Time t (s)", "Contact force F (kN)"));
     TRY(cp_panel_set_short_labels(p, "t (s)", "F (kN)", "lbf"));
@@ -411,9 +454,13 @@ static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
     }
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
-        cp_series_style st = look(o, i, h->n);
-        TRY(add_scaled(p, h->t, 1.0, h->force, 1e-3, h->n,
-                       n == 1 ? "nonlinear (Eq 6, 7)" : name_of(a[i]), &st, err));
+        cp_series_style st = summary && n == 2 ? run_key_look(o, i) : look(o, i, h->n);
+        char lab[CP_NAME_MAX + 48];
+        run_label(lab, sizeof lab, a[i], events);
+        if (n == 1)
+            snprintf(lab, sizeof lab, "nonlinear (Eq 6, 7)");
+        int unnamed = summary && n == 1 && !a[0]->measured;
+        TRY(add_scaled(p, h->t, 1.0, h->force, 1e-3, h->n, unnamed ? NULL : lab, &st, err));
         TRY(cp_panel_set_series_id(p, name_of(a[i]), err));
     }
     if (o->overlay_linear) {
@@ -441,30 +488,64 @@ static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
     return CP_OK;
 }
 
-/* The struck and striking car's curves y1, y2 (times ys) of run a of n,
- * labelled for the legend (with more than two runs: the run's name on the
- * struck car's curve only, the cars told apart by vehicle_key). */
-static cp_status vehicle_curves(cp_panel *p, const cp_analysis *a, size_t n, const double *y1,
+/* The struck and striking car's curves y1, y2 (times ys) of run a, with
+ * legend entries lab1, lab2 (NULL: none). */
+static cp_status vehicle_curves(cp_panel *p, const cp_analysis *a, const double *y1,
                                 const double *y2, double ys, const cp_series_style *s1,
-                                const cp_series_style *s2, cp_error *err)
+                                const cp_series_style *s2, const char *lab1, const char *lab2,
+                                cp_error *err)
 {
     const cp_history *h = &a->nonlinear.hist;
-    char lab[CP_NAME_MAX + 32], id[CP_NAME_MAX + 16];
-    if (n > 2)
-        snprintf(lab, sizeof lab, "%s", name_of(a));
-    else
-        snprintf(lab, sizeof lab, n == 1 ? "struck car (1)" : "struck car, %s", name_of(a));
-    TRY(add_scaled(p, h->t, 1.0, y1, ys, h->n, lab, s1, err));
+    char id[CP_NAME_MAX + 16];
+    TRY(add_scaled(p, h->t, 1.0, y1, ys, h->n, lab1, s1, err));
     snprintf(id, sizeof id, "%s-struck", name_of(a));
     TRY(cp_panel_set_series_id(p, id, err));
-    snprintf(lab, sizeof lab, n == 1 ? "striking car (2)" : "striking car, %s", name_of(a));
-    TRY(add_scaled(p, h->t, 1.0, y2, ys, h->n, n > 2 ? NULL : lab, s2, err));
+    TRY(add_scaled(p, h->t, 1.0, y2, ys, h->n, lab2, s2, err));
     snprintf(id, sizeof id, "%s-striking", name_of(a));
     return cp_panel_set_series_id(p, id, err);
 }
 
+/* Both cars' curves of every run (y1, y2 of each history, times 1/g or
+ * 1) and the legend key says: one run, each car its entry; two runs
+ * (colour by car, dash by run), an entry per run in black in its dash and
+ * one per car in its colour; more runs (each its look), the run on its
+ * struck car's line and the cars thick and thin. events: the runs' entries
+ * give their Δt. */
+static cp_status two_car_curves(cp_panel *p, const cp_analysis *const *a, size_t n,
+                                const cp_figure_opts *o, int accel, int events, car_key key,
+                                cp_error *err)
+{
+    for (size_t i = 0; i < n; i++) {
+        const cp_history *h = &a[i]->nonlinear.hist;
+        cp_series_style s1, s2;
+        vehicle_looks(o, i, n, h->n, &s1, &s2);
+        char lab[CP_NAME_MAX + 48];
+        run_label(lab, sizeof lab, a[i], events);
+        const char *l1 = NULL, *l2 = NULL;
+        if (n == 1 && key != KEY_NONE) {
+            l1 = "struck car (1)";
+            l2 = "striking car (2)";
+        } else if (n > 2 && key == KEY_FULL) {
+            l1 = lab;
+        }
+        double ys = accel ? 1.0 / a[i]->input.g : 1.0;
+        TRY(vehicle_curves(p, a[i], accel ? h->a1 : h->v1, accel ? h->a2 : h->v2, ys, &s1, &s2,
+                           l1, l2, err));
+    }
+    if (n == 2 && key == KEY_FULL)
+        for (size_t i = 0; i < n; i++) {
+            char lab[CP_NAME_MAX + 48];
+            run_label(lab, sizeof lab, a[i], events);
+            cp_series_style k = run_key_look(o, i);
+            TRY(cp_panel_add_series(p, NULL, NULL, 0, lab, &k, err));
+        }
+    if (n > 1 && key != KEY_NONE)
+        TRY(vehicle_key(p, o, n, err));
+    return CP_OK;
+}
+
 static cp_status accel_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
-                             const cp_figure_opts *o, int events, cp_error *err)
+                             const cp_figure_opts *o, int events, car_key key, cp_error *err)
 {
     double g = a[0]->input.g;
     TRY(cp_panel_set_labels(p, "Time t (s)", "Acceleration (g)"));
@@ -489,13 +570,12 @@ static cp_status accel_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
             TRY(add_measured(p, q, NULL, 1.0 / gi, 0.0, xmax, tlab, &st, err));
         }
     }
+    TRY(two_car_curves(p, a, n, o, 1, events, key, err));
     for (size_t i = 0; i < n; i++) {
         const cp_run *r = &a[i]->nonlinear;
-        const cp_history *h = &r->hist;
         double gi = a[i]->input.g;
         cp_series_style s1, s2;
-        vehicle_looks(o, i, n, h->n, &s1, &s2);
-        TRY(vehicle_curves(p, a[i], n, h->a1, h->a2, 1.0 / gi, &s1, &s2, err));
+        vehicle_looks(o, i, n, r->hist.n, &s1, &s2);
         int label_peaks = n <= 2;
         char lab[64], b[32];
         snprintf(lab, sizeof lab, "%s g", cp_fig_num(r->peak_accel1 / gi, 2, b, sizeof b));
@@ -505,15 +585,13 @@ static cp_status accel_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
         TRY(cp_panel_add_point(p, r->t_peak_accel2, r->peak_accel2 / gi, s2.color,
                                label_peaks ? lab : NULL, err));
     }
-    if (n > 2)
-        TRY(vehicle_key(p, o, err));
     if (events)
         TRY(event_lines(p, a, n, 0, err));
     return CP_OK;
 }
 
 static cp_status velocity_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
-                                const cp_figure_opts *o, int events, cp_error *err)
+                                const cp_figure_opts *o, int events, car_key key, cp_error *err)
 {
     TRY(cp_panel_set_labels(p, "Time t (s)", "Velocity (m/s)"));
     TRY(cp_panel_set_short_labels(p, "t (s)", "v (m/s)", "mph"));
@@ -536,14 +614,7 @@ static cp_status velocity_panel(cp_panel *p, const cp_analysis *const *a, size_t
             TRY(add_measured(p, q, q->v, 1.0, v0, xmax, tlab, &st, err));
         }
     }
-    for (size_t i = 0; i < n; i++) {
-        const cp_history *h = &a[i]->nonlinear.hist;
-        cp_series_style s1, s2;
-        vehicle_looks(o, i, n, h->n, &s1, &s2);
-        TRY(vehicle_curves(p, a[i], n, h->v1, h->v2, 1.0, &s1, &s2, err));
-    }
-    if (n > 2)
-        TRY(vehicle_key(p, o, err));
+    TRY(two_car_curves(p, a, n, o, 0, events, key, err));
     if (events)
         TRY(event_lines(p, a, n, 0, err));
     return CP_OK;
@@ -559,8 +630,9 @@ static cp_status crush_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
     for (size_t i = 0; i < n; i++) {
         const cp_history *h = &a[i]->nonlinear.hist;
         cp_series_style st = look(o, i, h->n);
-        TRY(add_scaled(p, h->t, 1.0, h->delta, 1e3, h->n, n == 1 ? NULL : name_of(a[i]), &st,
-                       err));
+        char lab[CP_NAME_MAX + 48];
+        run_label(lab, sizeof lab, a[i], 1);
+        TRY(add_scaled(p, h->t, 1.0, h->delta, 1e3, h->n, n == 1 ? NULL : lab, &st, err));
         TRY(cp_panel_set_series_id(p, name_of(a[i]), err));
     }
     return event_lines(p, a, n, 1, err);
@@ -706,15 +778,15 @@ static cp_status build(cp_figure *fig, cp_figure_kind kind, const cp_analysis *c
     TRY(cp_figure_add_panel(fig, &p, err));
     switch (kind) {
     case CP_FIGURE_FORCE:
-        TRY(force_panel(p, a, n, o, 1, err));
+        TRY(force_panel(p, a, n, o, 1, 0, err));
         TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
         break;
     case CP_FIGURE_ACCEL:
-        TRY(accel_panel(p, a, n, o, 1, err));
+        TRY(accel_panel(p, a, n, o, 1, KEY_FULL, err));
         TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
         break;
     case CP_FIGURE_VELOCITY:
-        TRY(velocity_panel(p, a, n, o, 1, err));
+        TRY(velocity_panel(p, a, n, o, 1, KEY_FULL, err));
         TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
         break;
     case CP_FIGURE_CRUSH:
@@ -727,9 +799,11 @@ static cp_status build(cp_figure *fig, cp_figure_kind kind, const cp_analysis *c
         TRY(cp_figure_add_panel(fig, &p2, err));
         TRY(cp_figure_add_panel(fig, &p3, err));
         cp_figure_share_x(fig, 1);
-        TRY(force_panel(p, a, n, o, 1, err));
-        TRY(accel_panel(p2, a, n, o, 0, err));
-        TRY(velocity_panel(p3, a, n, o, 0, err));
+        /* one key for the three panels: the runs (and their Δt) on the
+         * force, the cars on the velocities at the bottom */
+        TRY(force_panel(p, a, n, o, 1, 1, err));
+        TRY(accel_panel(p2, a, n, o, 0, KEY_NONE, err));
+        TRY(velocity_panel(p3, a, n, o, 0, KEY_CARS, err));
         TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
         break;
     }
@@ -810,8 +884,8 @@ static cp_status apply_overrides(cp_figure *fig, const cp_figure_opts *o, cp_err
 }
 
 /* No line break around "=" or between a number and its unit: the spaces
- * of " = " and of " s" (seconds) become no-break spaces (U+00A0), which
- * the caption's wrapping does not break at. */
+ * of " = ", of " s" (seconds) and before "kN" become no-break spaces
+ * (U+00A0), which the caption's wrapping does not break at. */
 static void keep_together(char *cap, size_t n)
 {
     size_t len = strlen(cap);
@@ -826,7 +900,10 @@ static void keep_together(char *cap, size_t n)
         int sec = cap[i] == ' ' && i > 0 && cap[i - 1] >= '0' && cap[i - 1] <= '9' &&
                   i + 1 < len && cap[i + 1] == 's' &&
                   (i + 2 == len || strchr(",.;) ", cap[i + 2]));
-        if (eq || eq_after || sec) {
+        /* "73 kN/m", "96 kN·s/m²": a number and its unit */
+        int kn = cap[i] == ' ' && i > 0 && cap[i - 1] >= '0' && cap[i - 1] <= '9' &&
+                 strncmp(cap + i + 1, "kN", 2) == 0;
+        if (eq || eq_after || sec || kn) {
             out[o++] = '\xc2';
             out[o++] = '\xa0';
         } else {
@@ -862,13 +939,22 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
         }
         cat(cap, n, ".");
     } else {
-        /* the legend tells the runs apart; the caption gives their numbers */
+        /* the legend tells the runs apart; the caption gives their numbers
+         * (Δt is in the legend where the figure shows the pulse in time) */
         char b1[32], b2[32], b3[32], b4[32];
-        cat(cap, n, "Δt, e, f₁, f₂ of each run: ");
+        int dt_in_legend = kind == CP_FIGURE_FORCE || kind == CP_FIGURE_ACCEL ||
+                           kind == CP_FIGURE_VELOCITY || kind == CP_FIGURE_CRUSH ||
+                           kind == CP_FIGURE_SUMMARY;
+        cat(cap, n, dt_in_legend ? "e, f₁, f₂ of each run (Δt in the legend): "
+                                 : "Δt, e, f₁, f₂ of each run: ");
         for (size_t i = 0; i < na; i++) {
             const cp_run *r = &a[i]->nonlinear;
-            cat(cap, n, "%s%s %s s, %s, %s, %s", i ? "; " : "", name_of(a[i]),
-                cp_fig_num(r->dt, 3, b1, sizeof b1), cp_fig_num(r->e, 3, b2, sizeof b2),
+            /* no-break spaces (U+00A0) within a run's numbers: lines
+             * break between runs */
+            cat(cap, n, "%s%s\u00a0", i ? "; " : "", name_of(a[i]));
+            if (!dt_in_legend)
+                cat(cap, n, "%s\u00a0s,\u00a0", cp_fig_num(r->dt, 3, b1, sizeof b1));
+            cat(cap, n, "%s,\u00a0%s,\u00a0%s", cp_fig_num(r->e, 3, b2, sizeof b2),
                 cp_fig_num(a[i]->input.struck.brake, 2, b3, sizeof b3),
                 cp_fig_num(a[i]->input.striking.brake, 2, b4, sizeof b4));
         }

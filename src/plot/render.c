@@ -5,13 +5,24 @@
  * and the caption at the bottom, each wrapped to the width, the panels in a
  * grid between. Each panel's margins are measured from its actual tick
  * labels, axis labels, title and a legend placed below the axes, then made
- * equal along a column (left, right) and a row (top, bottom) so the plot
- * areas line up. Ticks depend on the plot size and the margins on the
- * ticks, so the layout is done twice; the second pass's ticks are drawn. A
- * legend left to "best" goes inside the axes when it is small beside them
- * and covers few data there, else below them (one more layout). Whatever
- * cannot be placed without clipping is an error naming it; event and peak
- * labels that would overlap others are left out instead.
+ * equal along a column (left, right) and a row (top, bottom), and the
+ * plot areas are all the same size. Ticks depend on the plot size and the
+ * margins on the ticks, so the layout is done twice; the second pass's
+ * ticks are drawn. A legend left to "best" goes inside the axes when it is
+ * small beside them and a place there is clear of the data, else below
+ * them (one more layout).
+ *
+ * Placement (place_panel) works on a map of the plot area in cells of
+ * about 1 pt marking where series lines, markers and the zero line are
+ * drawn (occ): the legend, then the event labels, then the peak labels go
+ * to the first candidate place that meets no marked cell, no event line
+ * and no text placed before. An event line whose label finds no place is
+ * left out with it and its label added to the caption (a new layout);
+ * a peak label without a place is left out.
+ *
+ * Whatever cannot be laid out so (text clipped, axes too flat for their
+ * tick labels, plot areas under CP_PLOT_MIN_AREA_SHARE of the page) is an
+ * error naming it and the smallest larger page found that fits.
  *
  * Sizes follow the style (style.h): text from its base size (ticks 0.9x,
  * legend and caption 0.85x, figure title 1.15x), pads and tick lengths in
@@ -20,7 +31,7 @@
  * Style follows matplotlib's defaults: four spines of 0.8 pt, outward ticks
  * of 3.5 pt on the bottom and left, tick labels 3.5 pt from the ticks, light
  * grid lines behind the data, a legend with a translucent white box in the
- * corner that covers the fewest data.
+ * first corner clear of the data.
  */
 #include <math.h>
 #include <stdint.h>
@@ -72,7 +83,19 @@ typedef struct panel_lay {
     cp_legend_loc loc;  /* effective legend position */
     const char *xlab, *ylab, *y2lab; /* the labels drawn: long, or short where needed */
     legend_geom lg;
+    /* what place_panel decided, which the drawing follows */
+    rect lbox;                       /* the legend's box */
+    rect *lab;                       /* per annotation: its label's box */
+    unsigned char *lab_st;           /* per annotation: LAB_* */
+    const unsigned char *force_drop; /* per annotation: event lines to leave out, or NULL */
 } panel_lay;
+
+/* What became of an annotation's label. */
+enum { LAB_NONE = 0, LAB_DRAWN, LAB_DROPPED /* an event line left out with its label */ };
+
+/* Peak markers: a dot on a white ring. */
+#define PEAK_RING 3.6
+#define PEAK_DOT 2.6
 
 static const cp_color black = {0, 0, 0, 1};
 
@@ -533,197 +556,113 @@ static int overlaps(const rect *a, const rect *b)
            b->y < a->y + a->h;
 }
 
-/* Boxes of annotation labels already placed in a panel (for the legend). */
-#define MAX_BOXES 64
-typedef struct boxes {
-    rect r[MAX_BOXES];
-    size_t n;
-    /* event labels placed but not yet drawn: index of the annotation of
-     * each box (SIZE_MAX for others), so a legend that must cover one can
-     * leave it out */
-    size_t annot[MAX_BOXES];
-} boxes;
+/* --- where the data are ------------------------------------------------------- */
 
-static void boxes_add(boxes *b, rect r)
+/* Cells of about 1 pt over a plot area, marking every cell a series line
+ * or marker (or a peak marker) touches as drawn, widened by half its width
+ * and OCC_PAD; a summed-area table over them answers "does this box touch
+ * the data?" in constant time. Conservative: a box that meets no marked
+ * cell is clear of every curve. */
+typedef struct occ {
+    double x, y, cell;
+    int cols, rows;
+    unsigned char *bits;
+    uint32_t *sat; /* (cols + 1) x (rows + 1) */
+} occ;
+
+#define OCC_PAD 0.5
+#define OCC_MAX_CELLS 4e6
+
+static void occ_free(occ *o)
 {
-    if (b->n < MAX_BOXES) {
-        b->annot[b->n] = SIZE_MAX;
-        b->r[b->n++] = r;
+    free(o->bits);
+    free(o->sat);
+    o->bits = NULL;
+    o->sat = NULL;
+}
+
+/* The cells (clamped to the grid) of the box x0..x1, y0..y1; 0 when it
+ * misses the grid. */
+static int occ_cells(const occ *o, double x0, double y0, double x1, double y1, int *c0, int *r0,
+                     int *c1, int *r1)
+{
+    double a = floor((x0 - o->x) / o->cell), b = floor((x1 - o->x) / o->cell);
+    double c = floor((y0 - o->y) / o->cell), d = floor((y1 - o->y) / o->cell);
+    if (!(b >= 0.0 && d >= 0.0 && a < o->cols && c < o->rows))
+        return 0;
+    *c0 = a < 0.0 ? 0 : (int)a;
+    *c1 = b >= o->cols ? o->cols - 1 : (int)b;
+    *r0 = c < 0.0 ? 0 : (int)c;
+    *r1 = d >= o->rows ? o->rows - 1 : (int)d;
+    return 1;
+}
+
+static void occ_mark(occ *o, double x0, double y0, double x1, double y1)
+{
+    int c0, r0, c1, r1;
+    if (!occ_cells(o, x0, y0, x1, y1, &c0, &r0, &c1, &r1))
+        return;
+    for (int r = r0; r <= r1; r++)
+        memset(o->bits + (size_t)r * (size_t)o->cols + (size_t)c0, 1, (size_t)(c1 - c0 + 1));
+}
+
+/* A line from (x0, y0) to (x1, y1) widened by pad on each side, in pieces
+ * no longer than a cell. */
+static void occ_segment(occ *o, double x0, double y0, double x1, double y1, double pad)
+{
+    double len = hypot(x1 - x0, y1 - y0);
+    int n = (int)ceil(len / o->cell);
+    if (n < 1)
+        n = 1;
+    for (int i = 0; i < n; i++) {
+        double a = (double)i / n, b = (double)(i + 1) / n;
+        double ax = x0 + a * (x1 - x0), ay = y0 + a * (y1 - y0);
+        double bx = x0 + b * (x1 - x0), by = y0 + b * (y1 - y0);
+        occ_mark(o, fmin(ax, bx) - pad, fmin(ay, by) - pad, fmax(ax, bx) + pad,
+                 fmax(ay, by) + pad);
     }
 }
 
-static double badness(const panel_lay *pl, const rect *r, const boxes *placed);
-
-/* A vline label at r would cross another event line or a placed label. */
-static int label_blocked(const panel_lay *pl, const rect *r, const boxes *placed, size_t self)
+/* Number of marked cells a box meets (0: it is clear of the data). */
+static uint32_t occ_count(const occ *o, const rect *r)
 {
-    for (size_t j = 0; j < placed->n; j++)
-        if (overlaps(r, &placed->r[j]))
-            return 1;
-    for (size_t j = 0; j < pl->p->n_annots; j++) {
-        const cp_annot *o = &pl->p->annots[j];
-        if (j == self || o->kind != CP_ANNOT_VLINE)
-            continue;
-        double x = map_x(pl, o->x);
-        if (x >= r->x - 1.0 && x <= r->x + r->w + 1.0)
-            return 1;
-    }
-    return 0;
+    int c0, r0, c1, r1;
+    if (!o->sat || !occ_cells(o, r->x, r->y, r->x + r->w, r->y + r->h, &c0, &r0, &c1, &r1))
+        return 0;
+    size_t W = (size_t)o->cols + 1, a = (size_t)r0 * W, b = (size_t)(r1 + 1) * W;
+    size_t lc = (size_t)c0, rc = (size_t)(c1 + 1);
+    return o->sat[b + rc] - o->sat[a + rc] - o->sat[b + lc] + o->sat[a + lc];
 }
 
-/* Where the label of event line i at x goes: right of the line, else left
- * of it, else a row lower (as long as the label stays in the top third),
- * never across another event line or label. 0 when none of those is free. */
-static int event_label_place(const panel_lay *pl, const boxes *placed, size_t i, double x,
-                             double w, double asc, double desc, rect *out)
-{
-    const rect *A = &pl->area;
-    for (int row = 0; row < 8; row++) {
-        rect right = {x + 3.0, A->y + 3.0 + row * (asc + desc + 1.0), w, asc + desc};
-        rect left = right;
-        left.x = x - 3.0 - w;
-        if (right.y + right.h > A->y + A->h / 3.0 && row > 0)
-            break;
-        int ok_r = right.x + w <= A->x + A->w - 2.0 && !label_blocked(pl, &right, placed, i);
-        int ok_l = left.x >= A->x + 2.0 && !label_blocked(pl, &left, placed, i);
-        if (ok_r || ok_l) {
-            *out = ok_r ? right : left;
-            return 1;
-        }
-    }
-    return 0;
-}
+/* Half the size of the box a marker of `size` covers (the diamond and the
+ * plus reach furthest, with their strokes). */
+static double marker_half(double size) { return 0.75 * size; }
 
-/* Event line i at x, dashed across the axes. Its label is only placed
- * here; draw_event_labels draws it once the legend has its place. Where
- * the label has no free place it is left out and the line stays. */
-static void draw_event_line(cp_canvas *cv, const panel_lay *pl, const fonts *f, boxes *placed,
-                            size_t i, double x, double asc, double desc)
-{
-    const cp_annot *a = &pl->p->annots[i];
-    const rect *A = &pl->area;
-    double dash[2] = {4.0, 2.5};
-    if (x < A->x - 0.01 || x > A->x + A->w + 0.01)
-        return;
-    cp_canvas_set_color(cv, cp_style_color(f->style, a->color));
-    cp_canvas_set_line_width(cv, f->axes_w);
-    cp_canvas_set_dash(cv, dash, 2, 0.0);
-    cp_canvas_move_to(cv, x, A->y);
-    cp_canvas_line_to(cv, x, A->y + A->h);
-    cp_canvas_stroke(cv);
-    cp_canvas_set_dash(cv, NULL, 0, 0.0);
-    if (!a->text)
-        return;
-    double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
-    rect r = {0, 0, 0, 0};
-    if (!event_label_place(pl, placed, i, x, w, asc, desc, &r) || placed->n >= MAX_BOXES)
-        return;
-    placed->annot[placed->n] = i;
-    placed->r[placed->n++] = r;
-}
-
-/* r leaves a 1 pt inset of the axes. */
-static int outside_axes(const rect *A, const rect *r)
-{
-    return r->x < A->x + 1.0 || r->x + r->w > A->x + A->w - 1.0 || r->y < A->y + 1.0 ||
-           r->y + r->h > A->y + A->h - 1.0;
-}
-
-/* Where the label (w x th) of a peak marker at (x, y) goes: beside the
- * marker where it covers the least data. 0 when even that place is over
- * another label or outside the axes: the label is then left out. */
-static int peak_label_place(const panel_lay *pl, const boxes *placed, double x, double y,
-                            double w, double th, rect *out)
-{
-    const rect *A = &pl->area;
-    rect cand[6] = {{x + 4.0, y - 4.0 - th, w, th}, {x + 4.0, y + 4.0, w, th},
-                    {x - 4.0 - w, y - 4.0 - th, w, th}, {x - 4.0 - w, y + 4.0, w, th},
-                    {x + 6.0, y - 0.5 * th, w, th}, {x - 6.0 - w, y - 0.5 * th, w, th}};
-    rect r = cand[0];
-    double best = HUGE_VAL;
-    for (int k = 0; k < 6; k++) {
-        const rect *q = &cand[k];
-        double b = badness(pl, q, placed);
-        if (outside_axes(A, q))
-            b += 1000.0;
-        if (b < best) {
-            best = b;
-            r = *q;
-        }
-    }
-    int clash = outside_axes(A, &r);
-    for (size_t j = 0; j < placed->n && !clash; j++)
-        clash = overlaps(&r, &placed->r[j]);
-    *out = r;
-    return !clash;
-}
-
-/* A peak marker (a dot on a white ring) and its label. */
-static void draw_peak(cp_canvas *cv, const panel_lay *pl, const fonts *f, boxes *placed,
-                      const cp_annot *a, double x, double asc, double desc)
-{
-    const rect *A = &pl->area;
-    double y = map_y(pl, a->y);
-    if (x < A->x - 0.01 || x > A->x + A->w + 0.01 || y < A->y - 0.01 || y > A->y + A->h + 0.01)
-        return;
-    cp_color white = {1, 1, 1, 1};
-    cp_canvas_set_color(cv, white);
-    cp_canvas_circle(cv, x, y, 3.6);
-    cp_canvas_fill(cv);
-    cp_canvas_set_color(cv, cp_style_color(f->style, a->color));
-    cp_canvas_circle(cv, x, y, 2.6);
-    cp_canvas_fill(cv);
-    boxes_add(placed, (rect){x - 3, y - 3, 6, 6});
-    if (!a->text)
-        return;
-    double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
-    rect r;
-    if (!peak_label_place(pl, placed, x, y, w, asc + desc, &r))
-        return;
-    cp_canvas_set_color(cv, black);
-    cp_canvas_text(cv, r.x, r.y + asc, a->text, CP_FONT_REGULAR, f->legend, 0.0);
-    boxes_add(placed, r);
-}
-
-/* A free text at its data point. */
-static void draw_note(cp_canvas *cv, const panel_lay *pl, const fonts *f, boxes *placed,
-                      const cp_annot *a, double x, double asc, double desc)
-{
-    double y = map_y(pl, a->y);
-    double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
-    cp_canvas_set_color(cv, a->color);
-    cp_canvas_text(cv, x, y, a->text, CP_FONT_REGULAR, f->legend, 0.0);
-    boxes_add(placed, (rect){x, y - asc, w, asc + desc});
-}
-
-/* The event lines (vlines: 1), or the other annotations (vlines: 0). */
-static void draw_annotations(cp_canvas *cv, const panel_lay *pl, const fonts *f, boxes *placed,
-                             int vlines)
+/* Where the series of the panel, their markers, its peak markers and its
+ * zero line are drawn. */
+static cp_status occ_build(const panel_lay *pl, occ *o, cp_error *err)
 {
     const cp_panel *p = pl->p;
-    double asc, desc;
-    text_h(cv, CP_FONT_REGULAR, f->legend, &asc, &desc);
-    for (size_t i = 0; i < p->n_annots; i++) {
-        const cp_annot *a = &p->annots[i];
-        double x = map_x(pl, a->x);
-        if ((a->kind == CP_ANNOT_VLINE) != (vlines != 0))
-            continue; /* the other pass */
-        if (a->kind == CP_ANNOT_VLINE)
-            draw_event_line(cv, pl, f, placed, i, x, asc, desc);
-        else if (a->kind == CP_ANNOT_POINT)
-            draw_peak(cv, pl, f, placed, a, x, asc, desc);
-        else
-            draw_note(cv, pl, f, placed, a, x, asc, desc);
+    const rect *A = &pl->area;
+    memset(o, 0, sizeof *o);
+    double aw = fmax(A->w, 0.0), ah = fmax(A->h, 0.0); /* a squeezed layout: refused later */
+    o->cell = 1.0;
+    while ((aw / o->cell + 2.0) * (ah / o->cell + 2.0) > OCC_MAX_CELLS)
+        o->cell *= 2.0;
+    o->x = A->x;
+    o->y = A->y;
+    o->cols = (int)ceil(aw / o->cell) + 1;
+    o->rows = (int)ceil(ah / o->cell) + 1;
+    size_t nc = (size_t)o->cols * (size_t)o->rows;
+    o->bits = calloc(nc, 1);
+    o->sat = calloc(((size_t)o->cols + 1) * ((size_t)o->rows + 1), sizeof *o->sat);
+    if (!o->bits || !o->sat) {
+        occ_free(o);
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
     }
-}
-
-/* Number of series segments and annotation boxes the rectangle r covers. */
-static double badness(const panel_lay *pl, const rect *r, const boxes *placed)
-{
-    const cp_panel *p = pl->p;
-    double bad = 0.0;
     for (size_t i = 0; i < p->n_series; i++) {
         const cp_series *s = &p->series[i];
+        double pad = 0.5 * s->st.width + OCC_PAD;
         int have = 0;
         double px = 0, py = 0;
         for (size_t k = 0; k < s->n; k++) {
@@ -734,24 +673,107 @@ static double badness(const panel_lay *pl, const rect *r, const boxes *placed)
             double x = map_x(pl, s->x[k]), y = map_y(pl, s->y[k]);
             if (have) {
                 double x0 = px, y0 = py, x1 = x, y1 = y;
-                if (clip_segment(r, &x0, &y0, &x1, &y1))
-                    bad += 1.0;
+                if (clip_segment(A, &x0, &y0, &x1, &y1))
+                    occ_segment(o, x0, y0, x1, y1, pad);
             }
             px = x;
             py = y;
             have = 1;
         }
-    }
-    for (size_t i = 0; i < p->n_annots; i++)
-        if (p->annots[i].kind == CP_ANNOT_VLINE) {
-            double x = map_x(pl, p->annots[i].x);
-            if (x >= r->x && x <= r->x + r->w)
-                bad += 3.0;
+        if (s->st.marker != CP_MARKER_NONE) {
+            size_t every = s->st.marker_every ? s->st.marker_every : 1;
+            double h = marker_half(s->st.marker_size) + OCC_PAD;
+            for (size_t k = s->st.marker_start; k < s->n; k += every) {
+                if (!isfinite(s->x[k]) || !isfinite(s->y[k]))
+                    continue;
+                double x = map_x(pl, s->x[k]), y = map_y(pl, s->y[k]);
+                occ_mark(o, x - h, y - h, x + h, y + h);
+            }
         }
+    }
+    for (size_t i = 0; i < p->n_annots; i++) {
+        const cp_annot *a = &p->annots[i];
+        if (a->kind != CP_ANNOT_POINT)
+            continue;
+        double x = map_x(pl, a->x), y = map_y(pl, a->y), h = PEAK_RING + OCC_PAD;
+        occ_mark(o, x - h, y - h, x + h, y + h);
+    }
+    if (pl->yt.lo < 0.0 && pl->yt.hi > 0.0) {
+        /* the zero line (draw_zero_line) */
+        double y0 = map_y(pl, 0.0), h = 0.3 + OCC_PAD;
+        occ_mark(o, A->x, y0 - h, A->x + A->w, y0 + h);
+    }
+    size_t W = (size_t)o->cols + 1;
+    for (int r = 0; r < o->rows; r++) {
+        uint32_t run = 0;
+        for (int c = 0; c < o->cols; c++) {
+            run += o->bits[(size_t)r * (size_t)o->cols + (size_t)c];
+            size_t above = (size_t)r * W + (size_t)(c + 1);
+            o->sat[above + W] = o->sat[above] + run;
+        }
+    }
+    return CP_OK;
+}
+
+/* --- placing the legend and the labels ---------------------------------------- */
+
+/* Boxes of texts placed in a panel so far (notes, the legend, labels). */
+#define MAX_BOXES 256
+typedef struct boxes {
+    rect r[MAX_BOXES];
+    size_t n;
+} boxes;
+
+static void boxes_add(boxes *b, rect r)
+{
+    if (b->n < MAX_BOXES)
+        b->r[b->n++] = r;
+}
+
+/* r leaves a 1 pt inset of the axes. */
+static int outside_axes(const rect *A, const rect *r)
+{
+    return r->x < A->x + 1.0 || r->x + r->w > A->x + A->w - 1.0 || r->y < A->y + 1.0 ||
+           r->y + r->h > A->y + A->h - 1.0;
+}
+
+/* Event line i is drawn: a vertical line inside the axes not left out. */
+static int vline_drawn(const panel_lay *pl, size_t i, double *x)
+{
+    const cp_annot *a = &pl->p->annots[i];
+    if (a->kind != CP_ANNOT_VLINE || (pl->lab_st && pl->lab_st[i] == LAB_DROPPED))
+        return 0;
+    double xv = map_x(pl, a->x);
+    if (xv < pl->area.x - 0.01 || xv > pl->area.x + pl->area.w + 0.01)
+        return 0;
+    *x = xv;
+    return 1;
+}
+
+/* Number of event lines (but self) drawn across r. */
+static int vlines_across(const panel_lay *pl, const fonts *f, const rect *r, size_t self)
+{
+    int n = 0;
+    double pad = 0.5 * f->axes_w + OCC_PAD;
+    for (size_t j = 0; j < pl->p->n_annots; j++) {
+        double x;
+        if (j != self && vline_drawn(pl, j, &x) && x >= r->x - pad && x <= r->x + r->w + pad)
+            n++;
+    }
+    return n;
+}
+
+/* r is free for a label: inside the axes, clear of the data, of every
+ * text placed and of the other event lines. */
+static int spot_free(const panel_lay *pl, const fonts *f, const occ *o, const boxes *placed,
+                     const rect *r, size_t self)
+{
+    if (outside_axes(&pl->area, r) || occ_count(o, r) != 0)
+        return 0;
     for (size_t j = 0; j < placed->n; j++)
         if (overlaps(r, &placed->r[j]))
-            bad += 10.0;
-    return bad;
+            return 0;
+    return vlines_across(pl, f, r, self) == 0;
 }
 
 /* Candidate corners of an inside legend of size (w, h), matplotlib's
@@ -779,52 +801,284 @@ static int legend_candidates(const panel_lay *pl, const fonts *f, double w, doub
     return w <= A->w - 2.0 * inset && h <= A->h - 2.0 * inset;
 }
 
-/* Where the legend goes: below the axes, or the inside candidate that
- * covers the fewest data, event lines and labels already placed. */
-static rect legend_place(const panel_lay *pl, const fonts *f, const boxes *placed)
+/* Where an inside legend of w x h goes. A named corner is used as named.
+ * "best": matplotlib's candidates in its order, else any place on a grid
+ * of a quarter of the legend text size, nearest a corner; among the places
+ * clear of the data the one crossing the fewest event lines (a candidate
+ * before a grid place). Returns 1 when the box is clear of the data; 0,
+ * with the candidate covering the fewest data, when no place is. */
+static int legend_spot(const panel_lay *pl, const fonts *f, const occ *o, double w, double h,
+                       rect *out)
 {
-    const legend_geom *g = &pl->lg;
-    rect box = {0, 0, g->w, g->h};
     const rect *A = &pl->area;
-    if (g->mode == 2) {
-        /* below the x axis and its label, centred on the axes, kept in the cell */
-        box.x = A->x + 0.5 * (A->w - box.w);
-        box.x = fmin(box.x, pl->cell.x + pl->cell.w - box.w);
-        box.x = fmax(box.x, pl->cell.x);
-        box.y = A->y + A->h + pl->bottom_base - OUTER_PAD + 0.6 * f->legend;
-        return box;
-    }
     double cand[8][2];
     int first, last;
-    legend_candidates(pl, f, box.w, box.h, cand, &first, &last);
+    int fits = legend_candidates(pl, f, w, h, cand, &first, &last);
+    *out = (rect){cand[first][0], cand[first][1], w, h};
+    if (!fits)
+        return 0;
+    if (pl->loc != CP_LEGEND_BEST)
+        return occ_count(o, out) == 0;
     double best = HUGE_VAL;
+    uint32_t least = UINT32_MAX;
+    rect fallback = *out;
     for (int c = first; c < last; c++) {
-        rect r = {cand[c][0], cand[c][1], box.w, box.h};
-        double b = badness(pl, &r, placed);
-        if (b < best) {
-            best = b;
-            box.x = r.x;
-            box.y = r.y;
+        rect r = {cand[c][0], cand[c][1], w, h};
+        uint32_t k = occ_count(o, &r);
+        if (k < least) {
+            least = k;
+            fallback = r;
+        }
+        double cost = 1e6 * vlines_across(pl, f, &r, SIZE_MAX) + 1e-3 * c;
+        if (k == 0 && cost < best) {
+            best = cost;
+            *out = r;
         }
     }
+    if (best < 1.0)
+        return 1; /* a candidate clear of data and lines */
+    /* at most some 400 x 400 places, whatever the page */
+    double inset = 0.5 * f->legend;
+    double step = fmax(fmax(o->cell, 0.25 * f->legend), fmax(A->w, A->h) / 400.0);
+    for (double y = A->y + inset; y <= A->y + A->h - inset - h + 1e-9; y += step)
+        for (double x = A->x + inset; x <= A->x + A->w - inset - w + 1e-9; x += step) {
+            rect r = {x, y, w, h};
+            if (occ_count(o, &r) != 0)
+                continue;
+            double dx = fmin(x - A->x, A->x + A->w - x - w);
+            double dy = fmin(y - A->y, A->y + A->h - y - h);
+            double cost = 1e6 * vlines_across(pl, f, &r, SIZE_MAX) + 1.0 + dx + dy;
+            if (cost < best) {
+                best = cost;
+                *out = r;
+            }
+        }
+    if (isfinite(best))
+        return 1;
+    *out = fallback;
+    return 0;
+}
+
+/* Where the legend goes below the axes: under the x axis and its label,
+ * centred on the axes, kept in the cell. */
+static rect legend_below(const panel_lay *pl, const fonts *f)
+{
+    const rect *A = &pl->area;
+    rect box = {0, 0, pl->lg.w, pl->lg.h};
+    box.x = A->x + 0.5 * (A->w - box.w);
+    box.x = fmin(box.x, pl->cell.x + pl->cell.w - box.w);
+    box.x = fmax(box.x, pl->cell.x);
+    box.y = A->y + A->h + pl->bottom_base - OUTER_PAD + 0.6 * f->legend;
     return box;
 }
 
-/* The event labels placed in the first pass, but for those under an
- * inside legend at lbox (legend 1): left out rather than covered. */
-static void draw_event_labels(cp_canvas *cv, const panel_lay *pl, const fonts *f,
-                              const boxes *placed, const rect *lbox)
+/* Where the label (w x th) of event line i at x goes: the first place
+ * clear of the data, the legend, other labels and other event lines, from
+ * the top of the axes down, right of the line in the upper half, else left
+ * of it there, else on either side lower down. 0 when there is none. */
+static int event_label_spot(const panel_lay *pl, const fonts *f, const occ *o,
+                            const boxes *placed, size_t i, double x, double w, double th,
+                            rect *out)
 {
+    const rect *A = &pl->area;
+    double step = 0.25 * th, top = A->y + 3.0, half = A->y + 0.5 * A->h, end = A->y + A->h - 2.0;
+    for (int pass = 0; pass < 3; pass++)
+        for (double y = pass < 2 ? top : half; y + th <= (pass < 2 ? fmin(half, end) : end);
+             y += step)
+            for (int side = 0; side < 2; side++) {
+                if ((pass == 0 && side == 1) || (pass == 1 && side == 0))
+                    continue;
+                rect r = {side == 0 ? x + 3.0 : x - 3.0 - w, y, w, th};
+                if (spot_free(pl, f, o, placed, &r, i)) {
+                    *out = r;
+                    return 1;
+                }
+            }
+    return 0;
+}
+
+/* Distance from (x, y) to the nearest point of r. */
+static double dist_to(const rect *r, double x, double y)
+{
+    double dx = x < r->x ? r->x - x : x > r->x + r->w ? x - r->x - r->w : 0.0;
+    double dy = y < r->y ? r->y - y : y > r->y + r->h ? y - r->y - r->h : 0.0;
+    return hypot(dx, dy);
+}
+
+/* A label at r for peak `self` at (x, y) reads as that peak's: every other
+ * peak marker is clearly further from it. */
+static int nearest_peak(const panel_lay *pl, const rect *r, size_t self, double x, double y)
+{
+    double own = dist_to(r, x, y);
+    for (size_t j = 0; j < pl->p->n_annots; j++) {
+        const cp_annot *a = &pl->p->annots[j];
+        if (j == self || a->kind != CP_ANNOT_POINT)
+            continue;
+        if (dist_to(r, map_x(pl, a->x), map_y(pl, a->y)) < 1.5 * own + 2.0)
+            return 0;
+    }
+    return 1;
+}
+
+/* Where the label (w x th) of peak marker i at (x, y) goes: beside the
+ * marker, above or below it, a little further out each round, the first
+ * place clear of everything and nearer to its marker than to any other.
+ * 0 when there is none: the label is left out (the marker stays). */
+static int peak_label_spot(const panel_lay *pl, const fonts *f, const occ *o,
+                           const boxes *placed, size_t i, double x, double y, double w,
+                           double th, rect *out)
+{
+    const double d0 = PEAK_RING + OCC_PAD + 1.5;
+    for (int round = 0; round < 3; round++) {
+        double d = d0 + 3.0 * round;
+        rect cand[8] = {{x + d, y - d - th, w, th},   {x + d, y + d, w, th},
+                        {x - d - w, y - d - th, w, th}, {x - d - w, y + d, w, th},
+                        {x + d + 2.0, y - 0.5 * th, w, th}, {x - d - 2.0 - w, y - 0.5 * th, w, th},
+                        {x - 0.5 * w, y - d - th, w, th}, {x - 0.5 * w, y + d, w, th}};
+        for (int k = 0; k < 8; k++)
+            if (spot_free(pl, f, o, placed, &cand[k], SIZE_MAX) &&
+                nearest_peak(pl, &cand[k], i, x, y)) {
+                *out = cand[k];
+                return 1;
+            }
+    }
+    return 0;
+}
+
+/* Decide where everything of the panel's plot area goes, once its layout
+ * is final: notes at their points, then the legend, the event labels and
+ * the peak labels, each clear of the data and of what came before. An
+ * event line whose label finds no free place is left out with it (a line
+ * without its label would not say what it marks), and so is one in
+ * pl->force_drop. */
+static cp_status place_panel(cp_canvas *cv, panel_lay *pl, const fonts *f, cp_error *err)
+{
+    const cp_panel *p = pl->p;
+    size_t na = p->n_annots;
+    free(pl->lab);
+    free(pl->lab_st);
+    pl->lab = calloc(na ? na : 1, sizeof *pl->lab);
+    pl->lab_st = calloc(na ? na : 1, 1);
+    if (!pl->lab || !pl->lab_st)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
+    occ o;
+    cp_status st = occ_build(pl, &o, err);
+    if (st != CP_OK)
+        return st;
     double asc, desc;
     text_h(cv, CP_FONT_REGULAR, f->legend, &asc, &desc);
-    for (size_t j = 0; j < placed->n; j++) {
-        if (placed->annot[j] == SIZE_MAX)
+    boxes *placed = malloc(sizeof *placed);
+    if (!placed) {
+        occ_free(&o);
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
+    }
+    placed->n = 0;
+    for (size_t i = 0; i < na; i++)
+        if (p->annots[i].kind == CP_ANNOT_VLINE && pl->force_drop && pl->force_drop[i])
+            pl->lab_st[i] = LAB_DROPPED;
+    for (size_t i = 0; i < na; i++) {
+        const cp_annot *a = &p->annots[i];
+        if (a->kind != CP_ANNOT_TEXT || !a->text)
             continue;
-        if (lbox && overlaps(&placed->r[j], lbox))
+        double x = map_x(pl, a->x), y = map_y(pl, a->y);
+        double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
+        pl->lab[i] = (rect){x, y - asc, w, asc + desc};
+        pl->lab_st[i] = LAB_DRAWN;
+        boxes_add(placed, pl->lab[i]);
+    }
+    if (pl->lg.mode == 1 && pl->lg.n > 0) {
+        legend_spot(pl, f, &o, pl->lg.w, pl->lg.h, &pl->lbox);
+        boxes_add(placed, pl->lbox);
+    } else if (pl->lg.mode == 2 && pl->lg.n > 0) {
+        pl->lbox = legend_below(pl, f);
+    }
+    for (size_t i = 0; i < na; i++) {
+        const cp_annot *a = &p->annots[i];
+        double x;
+        if (a->kind != CP_ANNOT_VLINE || !a->text || !vline_drawn(pl, i, &x))
             continue;
-        const cp_annot *a = &pl->p->annots[placed->annot[j]];
+        double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
+        rect r;
+        if (event_label_spot(pl, f, &o, placed, i, x, w, asc + desc, &r)) {
+            pl->lab[i] = r;
+            pl->lab_st[i] = LAB_DRAWN;
+            boxes_add(placed, r);
+        } else {
+            pl->lab_st[i] = LAB_DROPPED;
+        }
+    }
+    for (size_t i = 0; i < na; i++) {
+        const cp_annot *a = &p->annots[i];
+        if (a->kind != CP_ANNOT_POINT || !a->text)
+            continue;
+        double x = map_x(pl, a->x), y = map_y(pl, a->y);
+        double w = cp_canvas_text_width(cv, a->text, CP_FONT_REGULAR, f->legend);
+        rect r;
+        if (peak_label_spot(pl, f, &o, placed, i, x, y, w, asc + desc, &r)) {
+            pl->lab[i] = r;
+            pl->lab_st[i] = LAB_DRAWN;
+            boxes_add(placed, r);
+        }
+    }
+    free(placed);
+    occ_free(&o);
+    return CP_OK;
+}
+
+/* --- drawing the annotations -------------------------------------------------- */
+
+/* The event lines the placement kept, dashed across the axes. */
+static void draw_event_lines(cp_canvas *cv, const panel_lay *pl, const fonts *f)
+{
+    const rect *A = &pl->area;
+    double dash[2] = {4.0, 2.5};
+    for (size_t i = 0; i < pl->p->n_annots; i++) {
+        double x;
+        if (!vline_drawn(pl, i, &x))
+            continue;
+        cp_canvas_set_color(cv, cp_style_color(f->style, pl->p->annots[i].color));
+        cp_canvas_set_line_width(cv, f->axes_w);
+        cp_canvas_set_dash(cv, dash, 2, 0.0);
+        cp_canvas_move_to(cv, x, A->y);
+        cp_canvas_line_to(cv, x, A->y + A->h);
+        cp_canvas_stroke(cv);
+    }
+    cp_canvas_set_dash(cv, NULL, 0, 0.0);
+}
+
+/* The peak markers (a dot on a white ring), then every label placed:
+ * notes, event labels and peak labels. */
+static void draw_marks_and_labels(cp_canvas *cv, const panel_lay *pl, const fonts *f)
+{
+    const cp_panel *p = pl->p;
+    const rect *A = &pl->area;
+    double asc, desc;
+    text_h(cv, CP_FONT_REGULAR, f->legend, &asc, &desc);
+    for (size_t i = 0; i < p->n_annots; i++) {
+        const cp_annot *a = &p->annots[i];
+        if (a->kind != CP_ANNOT_POINT)
+            continue;
+        double x = map_x(pl, a->x), y = map_y(pl, a->y);
+        if (x < A->x - 0.01 || x > A->x + A->w + 0.01 || y < A->y - 0.01 ||
+            y > A->y + A->h + 0.01)
+            continue;
+        cp_color white = {1, 1, 1, 1};
+        cp_canvas_set_color(cv, white);
+        cp_canvas_circle(cv, x, y, PEAK_RING);
+        cp_canvas_fill(cv);
         cp_canvas_set_color(cv, cp_style_color(f->style, a->color));
-        cp_canvas_text(cv, placed->r[j].x, placed->r[j].y + asc, a->text, CP_FONT_REGULAR,
+        cp_canvas_circle(cv, x, y, PEAK_DOT);
+        cp_canvas_fill(cv);
+    }
+    for (size_t i = 0; i < p->n_annots; i++) {
+        const cp_annot *a = &p->annots[i];
+        if (pl->lab_st[i] != LAB_DRAWN)
+            continue;
+        cp_color c = a->kind == CP_ANNOT_POINT ? black
+                     : a->kind == CP_ANNOT_VLINE ? cp_style_color(f->style, a->color)
+                                                 : a->color;
+        cp_canvas_set_color(cv, c);
+        cp_canvas_text(cv, pl->lab[i].x, pl->lab[i].y + asc, a->text, CP_FONT_REGULAR,
                        f->legend, 0.0);
     }
 }
@@ -980,25 +1234,6 @@ static void draw_data(cp_canvas *cv, const panel_lay *pl, size_t pi, const fonts
         cp_canvas_group_end(cv);
     }
     cp_canvas_clip_pop(cv);
-}
-
-/* The event lines and their labels, then the legend's place (clear of
- * them), then the peak markers and labels (clear of the legend). Returns
- * the legend's box, drawn last. */
-static rect draw_annots_around_legend(cp_canvas *cv, const panel_lay *pl, const fonts *f)
-{
-    boxes placed;
-    placed.n = 0;
-    draw_annotations(cv, pl, f, &placed, 1);
-    rect legend_box = {0, 0, 0, 0};
-    int inside = pl->lg.mode == 1 && pl->lg.n > 0;
-    if (pl->lg.mode != 0 && pl->lg.n > 0)
-        legend_box = legend_place(pl, f, &placed);
-    draw_event_labels(cv, pl, f, &placed, inside ? &legend_box : NULL);
-    if (inside)
-        boxes_add(&placed, legend_box);
-    draw_annotations(cv, pl, f, &placed, 0);
-    return legend_box;
 }
 
 /* The frame and the major ticks: bottom, left, and right for a second y axis. */
@@ -1160,8 +1395,8 @@ static void draw_axis_labels(cp_canvas *cv, const panel_lay *pl, const fonts *f,
     }
 }
 
-/* A panel, back to front: grid, data, annotations, frame and ticks, texts,
- * legend. */
+/* A panel, back to front: grid, data, event lines, peak markers and the
+ * labels placed (place_panel), frame and ticks, texts, legend. */
 static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const fonts *f)
 {
     panel_text t;
@@ -1170,13 +1405,14 @@ static void draw_panel(cp_canvas *cv, const panel_lay *pl, size_t pi, const font
     draw_grid(cv, pl, f);
     draw_zero_line(cv, pl);
     draw_data(cv, pl, pi, f);
-    rect legend_box = draw_annots_around_legend(cv, pl, f);
+    draw_event_lines(cv, pl, f);
+    draw_marks_and_labels(cv, pl, f);
     draw_frame(cv, pl, f);
     draw_minor_ticks(cv, pl, f);
     draw_tick_labels(cv, pl, f, &t);
     draw_scale_factors(cv, pl, f, &t);
     draw_axis_labels(cv, pl, f, &t);
-    draw_legend(cv, pl, f, legend_box);
+    draw_legend(cv, pl, f, pl->lbox);
 }
 
 /* --- the figure ---------------------------------------------------------------- */
@@ -1201,7 +1437,25 @@ typedef struct grid_geom {
     double *mleft, *mright, *mtop, *mbottom;
 } grid_geom;
 
-/* Ticks and margins of every panel (two passes), then the plot areas. */
+/* The plot size every panel gets: the grid's extent less every row's
+ * (column's) margins and the gaps, shared equally, so that the plot areas
+ * are the same size whatever their margins (a panel showing the x tick
+ * labels and a legend below is not flattened by them). */
+static void equal_plot_size(const grid_geom *g, double *pw, double *ph)
+{
+    double sw = 0.0, sh = 0.0;
+    for (size_t c = 0; c < g->cols; c++)
+        sw += g->mleft[c] + g->mright[c];
+    for (size_t r = 0; r < g->rows; r++)
+        sh += g->mtop[r] + g->mbottom[r];
+    double gw = g->cw * (double)g->cols, gh = g->ch * (double)g->rows;
+    *pw = (gw - sw) / (double)g->cols;
+    *ph = (gh - sh) / (double)g->rows;
+}
+
+/* Ticks and margins of every panel (two passes), then the cells and plot
+ * areas: equal plot areas, each cell its area and its row's and column's
+ * margins. */
 static void lay_out(cp_canvas *cv, panel_lay *lay, size_t np, const fonts *f, grid_geom *g)
 {
     size_t rows = g->rows, cols = g->cols;
@@ -1213,11 +1467,11 @@ static void lay_out(cp_canvas *cv, panel_lay *lay, size_t np, const fonts *f, gr
         g->mtop[r] = 0.8 * f->label;
         g->mbottom[r] = 3.4 * f->label;
     }
+    double pw = 0.0, ph = 0.0;
     for (int pass = 0; pass < 2; pass++) {
+        equal_plot_size(g, &pw, &ph);
         for (size_t i = 0; i < np; i++) {
             panel_lay *pl = &lay[i];
-            size_t r = i / cols, c = i % cols;
-            double pw = g->cw - g->mleft[c] - g->mright[c], ph = g->ch - g->mtop[r] - g->mbottom[r];
             if (pl->lg.mode == 2)
                 legend_measure(cv, pl->p, f, 1, g->cw - 2.0 * OUTER_PAD, &pl->lg);
             make_ticks(cv, pl, f, fmax(pw, 10.0), fmax(ph, 10.0));
@@ -1235,28 +1489,25 @@ static void lay_out(cp_canvas *cv, panel_lay *lay, size_t np, const fonts *f, gr
             g->mbottom[r] = fmax(g->mbottom[r], lay[i].bottom);
         }
     }
+    equal_plot_size(g, &pw, &ph);
     for (size_t i = 0; i < np; i++) {
         panel_lay *pl = &lay[i];
         size_t r = i / cols, c = i % cols;
+        double cx = g->x, cy = g->y;
+        for (size_t k = 0; k < c; k++)
+            cx += g->mleft[k] + pw + g->mright[k] + g->hgap;
+        for (size_t k = 0; k < r; k++)
+            cy += g->mtop[k] + ph + g->mbottom[k] + g->vgap;
+        pl->cell = (rect){cx, cy, g->mleft[c] + pw + g->mright[c], g->mtop[r] + ph + g->mbottom[r]};
         pl->left = g->mleft[c];
         pl->right = g->mright[c];
-        pl->area = (rect){pl->cell.x + g->mleft[c], pl->cell.y + g->mtop[r],
-                          g->cw - g->mleft[c] - g->mright[c], g->ch - g->mtop[r] - g->mbottom[r]};
+        pl->area = (rect){cx + g->mleft[c], cy + g->mtop[r], pw, ph};
     }
 }
 
-/* Number of drawn segments of every series of a panel. */
-static double segment_count(const cp_panel *p)
-{
-    double n = 0.0;
-    for (size_t i = 0; i < p->n_series; i++)
-        n += p->series[i].n > 1 ? (double)(p->series[i].n - 1) : 0.0;
-    return n;
-}
-
 /* A legend left to "best" stays inside when it takes at most a third of
- * the plot area and its best corner covers at most 8 % of the data
- * segments; returns 1 when it goes below the axes instead. */
+ * the plot area and a place there is clear of the data (legend_spot);
+ * returns 1 when it goes below the axes instead. */
 static int legend_goes_below(cp_canvas *cv, panel_lay *pl, const fonts *f)
 {
     legend_geom in;
@@ -1269,14 +1520,13 @@ static int legend_goes_below(cp_canvas *cv, panel_lay *pl, const fonts *f)
         return 1;
     if (in.w * in.h > pl->area.w * pl->area.h / 3.0)
         return 1;
-    boxes none;
-    none.n = 0;
-    double best = HUGE_VAL;
-    for (int c = first; c < last; c++) {
-        rect r = {cand[c][0], cand[c][1], in.w, in.h};
-        best = fmin(best, badness(pl, &r, &none));
-    }
-    return best > 0.08 * segment_count(pl->p) + 3.0;
+    occ o;
+    if (occ_build(pl, &o, NULL) != CP_OK)
+        return 0; /* out of memory: found again when the panel is placed */
+    rect r;
+    int clear = legend_spot(pl, f, &o, in.w, in.h, &r);
+    occ_free(&o);
+    return !clear;
 }
 
 /* The first text of the panel that does not fit its cell, or NULL. */
@@ -1289,6 +1539,22 @@ static const char *panel_overflow(cp_canvas *cv, panel_lay *pl, const fonts *f,
         snprintf(buf, n, "the plot area keeps %.0f x %.0f pt after the labels%s", A->w, A->h,
                  pl->lg.mode == 2 ? " and the legend below it" : "");
         return buf;
+    }
+    /* tick labels apart: a panel too flat for even three of them */
+    double tick_th = text_h(cv, CP_FONT_REGULAR, f->tick, NULL, NULL);
+    const cp_ticks *yts[2] = {&pl->yt, p->y2_factor != 0.0 ? &pl->y2t : NULL};
+    for (int k = 0; k < 2; k++) {
+        const cp_ticks *t = yts[k];
+        if (!t || t->n < 2 || !(t->hi > t->lo))
+            continue;
+        double span = k == 0 ? t->hi - t->lo : fabs(pl->yt.hi - pl->yt.lo) * fabs(p->y2_factor);
+        double gap = A->h * t->step / span;
+        if (gap < tick_th) {
+            snprintf(buf, n,
+                     "the %sy tick labels, %.1f pt high, are %.1f pt apart on axes %.0f pt high",
+                     k ? "right " : "", tick_th, gap, A->h);
+            return buf;
+        }
     }
     double lw, ytop, ybot;
     ylabel_span(pl, &ytop, &ybot);
@@ -1425,7 +1691,7 @@ static cp_status title_band(cp_canvas *cv, const cp_figure *fig, const fonts *f,
     return CP_OK;
 }
 
-static cp_status caption_band(cp_canvas *cv, const cp_figure *fig, const fonts *f, double w,
+static cp_status caption_band(cp_canvas *cv, const char *caption, const fonts *f, double w,
                               double h, bands *bd, cp_error *err)
 {
     double k = f->k;
@@ -1433,7 +1699,7 @@ static cp_status caption_band(cp_canvas *cv, const cp_figure *fig, const fonts *
     bd->casc = bd->cdesc = 0.0;
     bd->nlines = 0;
     bd->cap_row = 1.25 * f->caption;
-    bd->caption = fig->style.caption ? fig->caption : NULL;
+    bd->caption = caption;
     if (!bd->caption)
         return CP_OK;
     int fits = 1;
@@ -1537,12 +1803,12 @@ static void share_x_ranges(panel_lay *lay, size_t np, size_t cols)
     }
 }
 
-/* The layout, with each "best" legend where it crowds its axes least. */
+/* The layout, with each "best" legend inside the axes where a place there
+ * is clear of the data, else below them. */
 static void lay_out_legends(cp_canvas *cv, panel_lay *lay, size_t np, const fonts *f,
                             grid_geom *g)
 {
     lay_out(cv, lay, np, f, g);
-    /* "best" legends that would crowd the axes go below them: lay out again */
     int moved = 0;
     for (size_t i = 0; i < np; i++)
         if (lay[i].loc == CP_LEGEND_BEST && lay[i].lg.mode == 1 &&
@@ -1550,28 +1816,13 @@ static void lay_out_legends(cp_canvas *cv, panel_lay *lay, size_t np, const font
             legend_measure(cv, lay[i].p, f, 1, g->cw - 2.0 * OUTER_PAD, &lay[i].lg);
             moved = 1;
         }
-    if (!moved)
-        return;
-    lay_out(cv, lay, np, f, g);
-    /* a legend below that squeezes its axes flat goes back inside
-     * where it fits there: crowded data beat no data */
-    int back = 0;
-    for (size_t i = 0; i < np; i++) {
-        if (lay[i].loc != CP_LEGEND_BEST || lay[i].lg.mode != 2 ||
-            lay[i].area.h >= 5.0 * f->tick)
-            continue;
-        legend_geom in;
-        legend_measure(cv, lay[i].p, f, 0, 0.0, &in);
-        lay[i].lg = in;
-        back = 1;
-    }
-    /* one that fits neither way is refused below (panel_overflow) */
-    if (back)
+    /* one that then leaves no room for the data is refused (check_fit) */
+    if (moved)
         lay_out(cv, lay, np, f, g);
 }
 
-/* Every panel's text fits its cell: else an error naming the first that
- * does not. */
+/* Every panel's text fits its cell and the plot areas keep their share of
+ * the page: else CP_ERR_INPUT, err saying what does not fit. */
 static cp_status check_fit(cp_canvas *cv, panel_lay *lay, size_t np, const fonts *f, double w,
                            double h, cp_error *err)
 {
@@ -1580,11 +1831,192 @@ static cp_status check_fit(cp_canvas *cv, panel_lay *lay, size_t np, const fonts
         if (panel_overflow(cv, &lay[i], f, why, sizeof why))
             return cp_error_set(err, CP_ERR_INPUT,
                                 "figure of %.0f x %.0f pt (%.2f x %.2f in) with %.1f pt text is "
-                                "too small: %s%s; give a larger size or a smaller font size",
+                                "too small: %s%s",
                                 w, h, w / 72.0, h / 72.0, f->base, np > 1 ? "in a panel, " : "",
                                 why);
     }
+    double area = 0.0;
+    for (size_t i = 0; i < np; i++)
+        area += lay[i].area.w * lay[i].area.h;
+    if (area < CP_PLOT_MIN_AREA_SHARE * w * h)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "figure of %.0f x %.0f pt (%.2f x %.2f in) with %.1f pt text is too "
+                            "small: the legend, caption and labels leave the data %.0f %% of "
+                            "the page (at least %.0f %%)",
+                            w, h, w / 72.0, h / 72.0, f->base, 100.0 * area / (w * h),
+                            100.0 * CP_PLOT_MIN_AREA_SHARE);
     return CP_OK;
+}
+
+/* A figure laid out on a rectangle: text sizes, title and caption bands,
+ * the grid and each panel with everything placed. */
+typedef struct fig_layout {
+    fonts fs;
+    bands bd;
+    grid_geom g;
+    panel_lay *lay;
+    size_t np;
+} fig_layout;
+
+static void fig_layout_free(fig_layout *L)
+{
+    for (size_t i = 0; L->lay && i < L->np; i++) {
+        free(L->lay[i].lab);
+        free(L->lay[i].lab_st);
+    }
+    free(L->lay);
+    L->lay = NULL;
+    grid_free(&L->g);
+}
+
+/* Lay fig out on (x, y, w, h) with the caption text given (NULL: none),
+ * leaving out the event lines drops[panel][annotation] says. CP_ERR_INPUT
+ * when it does not fit. L is to be freed (fig_layout_free) either way. */
+static cp_status lay_out_once(const cp_figure *fig, cp_canvas *cv, double x, double y,
+                              double w, double h, size_t rows, size_t cols,
+                              const char *caption, unsigned char *const *drops, fig_layout *L,
+                              cp_error *err)
+{
+    memset(L, 0, sizeof *L);
+    L->np = fig->n_panels;
+    fonts_init(&L->fs, fig, w, h);
+    cp_status st = title_band(cv, fig, &L->fs, w, h, &L->bd, err);
+    if (st == CP_OK)
+        st = caption_band(cv, caption, &L->fs, w, h, &L->bd, err);
+    if (st != CP_OK)
+        return st;
+    L->lay = calloc(L->np, sizeof *L->lay);
+    if (!L->lay)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
+    grid_init(&L->g, fig, &L->fs, rows, cols, x, y, w, h, &L->bd);
+    panels_init(cv, fig, &L->fs, L->lay, &L->g);
+    if (fig->share_x)
+        share_x_ranges(L->lay, L->np, cols);
+    if ((st = grid_alloc_margins(&L->g, err)) != CP_OK)
+        return st;
+    lay_out_legends(cv, L->lay, L->np, &L->fs, &L->g);
+    if ((st = check_fit(cv, L->lay, L->np, &L->fs, w, h, err)) != CP_OK)
+        return st;
+    for (size_t i = 0; i < L->np && st == CP_OK; i++) {
+        L->lay[i].force_drop = drops ? drops[i] : NULL;
+        st = place_panel(cv, &L->lay[i], &L->fs, err);
+    }
+    return st;
+}
+
+/* The caption with the values of the event lines left out appended. */
+static char *caption_with_drops(const cp_figure *fig, unsigned char *const *drops)
+{
+    size_t len = strlen(fig->caption) + 64;
+    for (size_t i = 0; i < fig->n_panels; i++)
+        for (size_t k = 0; k < fig->panels[i]->n_annots; k++)
+            if (drops[i][k])
+                len += strlen(fig->panels[i]->annots[k].text) + 2;
+    char *c = malloc(len);
+    if (!c)
+        return NULL;
+    size_t o = (size_t)snprintf(c, len, "%s", fig->caption);
+    int first = 1;
+    for (size_t i = 0; i < fig->n_panels; i++)
+        for (size_t k = 0; k < fig->panels[i]->n_annots; k++)
+            if (drops[i][k]) {
+                o += (size_t)snprintf(c + o, len - o, "%s%s",
+                                      first ? (o ? " Not marked for want of room: "
+                                                 : "Not marked for want of room: ")
+                                            : ", ",
+                                      fig->panels[i]->annots[k].text);
+                first = 0;
+            }
+    if (!first)
+        snprintf(c + o, len - o, ".");
+    return c;
+}
+
+/* The whole layout. An event line whose label finds no place is left out
+ * with it; when the figure shows a caption, the labels' text is added to
+ * it ("Not marked for want of room: tₚ = 0.128 s.") and the figure laid out
+ * again with those lines left out, until no other label is lost. *caption
+ * receives the caption drawn (owned, may be NULL). */
+static cp_status lay_out_figure(const cp_figure *fig, cp_canvas *cv, double x, double y,
+                                double w, double h, size_t rows, size_t cols, fig_layout *L,
+                                char **caption, cp_error *err)
+{
+    size_t np = fig->n_panels;
+    *caption = NULL;
+    const char *base = fig->style.caption ? fig->caption : NULL;
+    unsigned char **drops = calloc(np, sizeof *drops);
+    cp_status st = drops ? CP_OK
+                         : cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
+    for (size_t i = 0; i < np && st == CP_OK; i++) {
+        size_t na = fig->panels[i]->n_annots;
+        if (!(drops[i] = calloc(na ? na : 1, 1)))
+            st = cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
+    }
+    memset(L, 0, sizeof *L);
+    for (int round = 0; st == CP_OK; round++) {
+        st = lay_out_once(fig, cv, x, y, w, h, rows, cols, *caption ? *caption : base,
+                          base ? drops : NULL, L, err);
+        if (st != CP_OK || !base)
+            break;
+        int more = 0;
+        for (size_t i = 0; i < np; i++)
+            for (size_t k = 0; k < L->lay[i].p->n_annots; k++)
+                if (L->lay[i].lab_st[k] == LAB_DROPPED && !drops[i][k]) {
+                    drops[i][k] = 1;
+                    more = 1;
+                }
+        if (!more)
+            break;
+        /* each round leaves out one more line at least: it ends */
+        fig_layout_free(L);
+        free(*caption);
+        if (!(*caption = caption_with_drops(fig, drops)))
+            st = cp_error_set(err, CP_ERR_NOMEM, "out of memory for a caption");
+    }
+    for (size_t i = 0; drops && i < np; i++)
+        free(drops[i]);
+    free(drops);
+    return st;
+}
+
+/* The smallest page, from w x h up, on which fig fits: the same width
+ * and the height in steps of 0.1 in up to three times as tall, else both
+ * sides scaled by 1.1 to 3 (the width up to 0.01 in, the height to 0.1 in).
+ * 0 when none does. */
+static int size_that_fits(const cp_figure *fig, cp_canvas *cv, size_t rows, size_t cols,
+                          double w, double h, double *fw, double *fh)
+{
+    double tenth = 7.2, hundredth = 0.72;
+    for (int pass = 0; pass < 2; pass++)
+        for (int k = 1; k <= 40; k++) {
+            double tw, th;
+            if (pass == 0) {
+                tw = w;
+                th = (floor(h / tenth + 1e-9) + k) * tenth;
+                if (th > 3.0 * h)
+                    break;
+            } else {
+                double s = 1.0 + 0.1 * k;
+                if (s > 3.0)
+                    break;
+                tw = ceil(w * s / hundredth - 1e-9) * hundredth;
+                th = ceil(h * s / tenth - 1e-9) * tenth;
+            }
+            fig_layout L;
+            char *cap = NULL;
+            cp_error e;
+            cp_status st = lay_out_figure(fig, cv, 0.0, 0.0, tw, th, rows, cols, &L, &cap, &e);
+            fig_layout_free(&L);
+            free(cap);
+            if (st == CP_OK) {
+                *fw = tw;
+                *fh = th;
+                return 1;
+            }
+            if (st != CP_ERR_INPUT)
+                return 0;
+        }
+    return 0;
 }
 
 /* The figure title, its lines centred in the top band. */
@@ -1641,40 +2073,40 @@ cp_status cp_figure_render(const cp_figure *fig, cp_canvas *cv, double x, double
     cp_status st = check_request(fig, cv, x, y, w, h, &rows, &cols, err);
     if (st != CP_OK)
         return st;
-    size_t np = fig->n_panels;
-    fonts fs;
-    fonts_init(&fs, fig, w, h);
-    if (!fig->style.transparent) {
-        cp_canvas_set_color(cv, fig->style.background);
-        cp_canvas_rectangle(cv, x, y, w, h);
-        cp_canvas_fill(cv);
-    }
-    bands bd;
-    if ((st = title_band(cv, fig, &fs, w, h, &bd, err)) != CP_OK ||
-        (st = caption_band(cv, fig, &fs, w, h, &bd, err)) != CP_OK)
-        return st;
-
-    panel_lay *lay = calloc(np, sizeof *lay);
-    if (!lay)
-        return cp_error_set(err, CP_ERR_NOMEM, "out of memory laying out a figure");
-    grid_geom g;
-    grid_init(&g, fig, &fs, rows, cols, x, y, w, h, &bd);
-    panels_init(cv, fig, &fs, lay, &g);
-    if (fig->share_x)
-        share_x_ranges(lay, np, cols);
-    st = grid_alloc_margins(&g, err);
-    if (st == CP_OK) {
-        lay_out_legends(cv, lay, np, &fs, &g);
-        st = check_fit(cv, lay, np, &fs, w, h, err);
+    fig_layout L;
+    char *caption = NULL;
+    st = lay_out_figure(fig, cv, x, y, w, h, rows, cols, &L, &caption, err);
+    if (st == CP_ERR_INPUT) {
+        /* too small: say what size would do */
+        double fw = 0.0, fh = 0.0;
+        fig_layout_free(&L);
+        free(caption);
+        caption = NULL;
+        size_that_fits(fig, cv, rows, cols, w, h, &fw, &fh);
+        size_t n = strlen(err ? err->msg : "");
+        if (err && fw > 0.0)
+            snprintf(err->msg + n, sizeof err->msg - n,
+                     "; it needs at least %.2f x %.2f in at this text size (or give a smaller "
+                     "font size)",
+                     fw / 72.0, fh / 72.0);
+        else if (err)
+            snprintf(err->msg + n, sizeof err->msg - n,
+                     "; give a larger size or a smaller font size");
+        return CP_ERR_INPUT;
     }
     if (st == CP_OK) {
-        for (size_t i = 0; i < np; i++)
-            draw_panel(cv, &lay[i], i, &fs);
-        st = draw_title(cv, fig, &fs, &bd, x, y, w, err);
+        if (!fig->style.transparent) {
+            cp_canvas_set_color(cv, fig->style.background);
+            cp_canvas_rectangle(cv, x, y, w, h);
+            cp_canvas_fill(cv);
+        }
+        for (size_t i = 0; i < L.np; i++)
+            draw_panel(cv, &L.lay[i], i, &L.fs);
+        st = draw_title(cv, fig, &L.fs, &L.bd, x, y, w, err);
     }
     if (st == CP_OK)
-        st = draw_caption(cv, &fs, &bd, x, y, w, h, err);
-    grid_free(&g);
-    free(lay);
+        st = draw_caption(cv, &L.fs, &L.bd, x, y, w, h, err);
+    fig_layout_free(&L);
+    free(caption);
     return st;
 }
