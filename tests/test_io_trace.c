@@ -28,6 +28,14 @@
 #include "crashpulse/tracefit.h"
 
 #define GN 9.80665
+/* The fit's judgement limits as the README states them ("Fitting the
+ * model to a measured pulse"); the header's constants must agree. */
+#define DOC_RMS_MAX 0.10
+#define DOC_PEAK_MAX 0.20
+#define DOC_DURATION_MAX 0.20
+#define DOC_DV_MAX 0.10
+#define DOC_DT_MAX 0.20
+#define DOC_E_MAX 0.10
 #define T_S 1e-4   /* 10 kHz */
 #define N_PRE 500  /* 0.05 s before contact */
 #define N_ALL 4500 /* to 0.4 s */
@@ -202,6 +210,13 @@ static void trace_case(cp_case *c, const char *trace, const char *ch1, const cha
 static void three_formats_agree(void **state)
 {
     (void)state;
+    /* the header's judgement limits are the README's */
+    assert_near(CP_TF_RMS_MAX, DOC_RMS_MAX, 0);
+    assert_near(CP_TF_PEAK_MAX, DOC_PEAK_MAX, 0);
+    assert_near(CP_TF_DURATION_MAX, DOC_DURATION_MAX, 0);
+    assert_near(CP_TF_DV_MAX, DOC_DV_MAX, 0);
+    assert_near(CP_TF_DT_MAX, DOC_DT_MAX, 0);
+    assert_near(CP_TF_E_MAX, DOC_E_MAX, 0);
     const char *src[3][3] = {{path("syn.EV5"), "1", "2"},
                              {path("mme"), "10VEHCCG0000ACXP", "002"},
                              {path("syn.csv"), "struck_ax", "striking_ax"}};
@@ -278,12 +293,130 @@ static void fit_recovers_the_law(void **state)
         assert_near(fit.e, e_true, 0.01);
         /* what is left is the noise and ringing: well under 0.02 g */
         assert_true(fit.residual_rms_g < 0.02);
+        /* judged good by the documented rule: the residual against the
+         * measured peak (taken here from the samples), the fitted model's
+         * Δt and e against the test's, all far inside their limits */
+        double pk = 0;
+        for (int k = 0; k < 2; k++) {
+            const cp_pulse *q = k ? &m.p2 : &m.p1;
+            for (size_t i = 0; i < q->n; i++)
+                if (cp_pulse_time(q, i) >= 0 && fabs(q->a[i]) > pk)
+                    pk = fabs(q->a[i]);
+        }
+        assert_true(fit.residual_rms_g * GN / pk < DOC_RMS_MAX);
+        assert_true(fabs(fit.dt - m.pair.dt) / m.pair.dt < DOC_DT_MAX);
+        assert_true(fabs(fit.e - m.pair.e) < DOC_E_MAX);
+        assert_int_equal(fit.poor, 0);
+        assert_int_equal(fit.weak, 0);
+        if (fit.n_warnings)
+            print_error("%s\n", fit.warnings[0]);
+        assert_int_equal(fit.n_warnings, 0);
         if (f == 0)
             k0 = fit.value[CP_TF_K];
         else
             assert_rel(fit.value[CP_TF_K], k0, 1e-6); /* the same data, the same fit */
         cp_measured_free(&m);
     }
+    cp_solver_free(s);
+}
+
+/* The exponents freed: a trace made from the model with a = 1.3, b = 0.8,
+ * d = 2 (and k, c'_d in the units those exponents give), unfiltered (so
+ * that the data are the model's exactly but for the noise) with white
+ * noise of 0.005 g, fitted from a start 15-25 % off. The estimates are
+ * then unbiased to first order, and each lies within 4 of the fit's own
+ * standard errors of the truth (a 6e-5 chance per parameter of failing
+ * for Gaussian errors). */
+static void fit_frees_exponents(void **state)
+{
+    (void)state;
+    const double kt = 400e3, cdt = 60e3, at = 1.3, bt = 0.8, dt_ = 2.0;
+    cp_case c;
+    cp_case_default(&c);
+    c.contact.k = kt;
+    c.contact.cd = cdt;
+    c.contact.a = at;
+    c.contact.b = bt;
+    c.contact.d = dt_;
+    c.sim.sample = T_S;
+    c.sim.t_end = 0.36;
+    cp_solver *s;
+    assert_int_equal(cp_solver_new(&s, NULL), CP_OK);
+    cp_run r;
+    cp_run_init(&r);
+    assert_int_equal(cp_simulate(s, &c, CP_SIM_HISTORY, &r, NULL), CP_OK);
+    FILE *f = fopen(path("exp.csv"), "wb");
+    assert_non_null(f);
+    fprintf(f, "time [s],a1 [m/s^2],a2 [m/s^2]\n");
+    unsigned seed = 99;
+    size_t j = 0;
+    const cp_history *h = &r.hist;
+    for (int i = 0; i < 3600; i++) {
+        double t = i * T_S, m1, m2;
+        while (j + 2 < h->n && h->t[j + 1] < t)
+            j++;
+        double u = (t - h->t[j]) / (h->t[j + 1] - h->t[j]);
+        u = u < 0 ? 0 : u > 1 ? 1 : u;
+        m1 = h->a1[j] + u * (h->a1[j + 1] - h->a1[j]);
+        m2 = h->a2[j] + u * (h->a2[j + 1] - h->a2[j]);
+        double nz[2];
+        for (int k = 0; k < 2; k++) {
+            double sum = 0;
+            for (int q = 0; q < 3; q++) {
+                seed = seed * 1103515245u + 12345u;
+                sum += (double)(seed >> 16 & 0x7fff) / 32768.0 - 0.5;
+            }
+            nz[k] = 0.01 * GN * sum;
+        }
+        fprintf(f, "%.6f,%.17g,%.17g\n", t, m1 + nz[0], m2 + nz[1]);
+    }
+    fclose(f);
+    cp_run_free(&r);
+    cp_case fc = c;
+    fc.contact.k = 1.2 * kt;
+    fc.contact.cd = 0.8 * cdt;
+    fc.contact.a = 1.15;
+    fc.contact.b = 1.0;
+    fc.contact.d = 2.5;
+    snprintf(fc.experiment.trace, sizeof fc.experiment.trace, "%s", path("exp.csv"));
+    snprintf(fc.experiment.struck_channel, sizeof fc.experiment.struck_channel, "a1");
+    snprintf(fc.experiment.striking_channel, sizeof fc.experiment.striking_channel, "a2");
+    fc.experiment.cfc.set = 1;
+    fc.experiment.cfc.value = 0; /* the model's own samples: nothing to filter */
+    fc.experiment.t0.set = 1;
+    fc.experiment.t0.value = 0;
+    cp_measured m;
+    cp_measured_init(&m);
+    cp_error err;
+    cp_status st = cp_measured_load(&fc, &m, &err);
+    if (st != CP_OK)
+        print_error("%s\n", err.msg);
+    assert_int_equal(st, CP_OK);
+    cp_tracefit_opts o;
+    cp_tracefit_opts_default(&o);
+    assert_int_equal(cp_tracefit_parse_free("k,cd,a,b,d", &o.free, NULL), CP_OK);
+    cp_tracefit fit;
+    st = cp_tracefit_solve(s, &fc, &m, &o, &fit, &err);
+    if (st != CP_OK)
+        print_error("%s\n", err.msg);
+    assert_int_equal(st, CP_OK);
+    const int idx[5] = {CP_TF_K, CP_TF_CD, CP_TF_A, CP_TF_B, CP_TF_D};
+    const double truth[5] = {kt, cdt, at, bt, dt_};
+    for (int k = 0; k < 5; k++) {
+        double v = fit.value[idx[k]], se = fit.stderr_[idx[k]];
+        if (!(se > 0) || fabs(v - truth[k]) > 4 * se)
+            print_error("%s = %.9g, true %.9g, standard error %.3g\n",
+                        cp_tracefit_param_name(idx[k]), v, truth[k], se);
+        assert_true(se > 0);
+        assert_true(fabs(v - truth[k]) <= 4 * se);
+    }
+    /* c stays as the case has it */
+    assert_near(fit.value[CP_TF_C], 1.0, 0.0);
+    /* the noise is what is left: sigma 0.005 g (three uniforms of 0.01 g) */
+    assert_near(fit.residual_rms_g, 0.01 * sqrt(3.0 / 12.0), 0.0005);
+    assert_int_equal(fit.poor, 0);
+    assert_int_equal(fit.weak, 0);
+    cp_measured_free(&m);
     cp_solver_free(s);
 }
 
@@ -346,6 +479,113 @@ static void real_nhtsa_test(void **state)
     cp_trace_close(src);
 }
 
+/* The real NHTSA test against the model: a car into a fixed barrier at
+ * 57 km/h, far outside what the model was made for. The barrier is marked
+ * rigid, so the test's Δt and e come from the car alone; the least-squares
+ * law is the model's best and is judged poor by the documented rule, with
+ * the residual recomputed here from a simulation of the fitted law. */
+static void nhtsa_fit_is_poor(void **state)
+{
+    (void)state;
+    cp_case c;
+    cp_case_default(&c);
+    c.struck.mass = 30000;
+    c.struck.speed = 0;
+    c.striking.mass = 1719;
+    c.striking.speed = 57.09 / 3.6;
+    c.contact.k = 800e3;
+    c.contact.cd = 40e3;
+    c.contact.d = 0;
+    snprintf(c.experiment.trace, sizeof c.experiment.trace, "%s/data/nhtsa-10146/v10146.EV5",
+             cp_test_dir());
+    snprintf(c.experiment.striking_channel, sizeof c.experiment.striking_channel, "93");
+    c.experiment.struck_barrier = 1;
+    assert_int_equal(cp_case_validate(&c, NULL), CP_OK);
+    cp_measured m;
+    cp_measured_init(&m);
+    cp_error err;
+    assert_int_equal(cp_measured_load(&c, &m, &err), CP_OK);
+    /* against the barrier: contact ends after the car has stopped and its
+     * deceleration is back to zero; it rebounds (README: a few m/s, 2 % to
+     * 30 % of the impact speed), and e is that rebound over the impact speed */
+    assert_true(m.have_pair && m.pair.barrier == 1 && m.pair.ended);
+    double v20 = c.striking.speed;
+    assert_true(m.pair.t_closed < m.pair.dt && m.pair.dt < 0.2);
+    assert_true(m.pair.e > 0.02 && m.pair.e < 0.30);
+    assert_rel(m.pair.e, -(v20 + cp_pulse_dv_at(&m.p2, m.pair.dt)) / v20, 1e-9);
+    assert_true(isnan(m.pair.balance));
+    cp_solver *s;
+    assert_int_equal(cp_solver_new(&s, NULL), CP_OK);
+    cp_tracefit fit;
+    assert_int_equal(cp_tracefit_solve(s, &c, &m, NULL, &fit, &err), CP_OK);
+    /* the residual, recomputed: the fitted law's striking-car acceleration
+     * at each measured sample of the window, linear between history samples */
+    cp_case fc = c;
+    fc.contact.k = fit.value[CP_TF_K];
+    fc.contact.cd = fit.value[CP_TF_CD];
+    fc.sim.sample = 1e-4;
+    fc.sim.t_end = fit.t_window + 1e-3;
+    cp_run r;
+    cp_run_init(&r);
+    assert_int_equal(cp_simulate(s, &fc, CP_SIM_HISTORY, &r, NULL), CP_OK);
+    const cp_history *h = &r.hist;
+    double ss = 0, pk = 0;
+    size_t n = 0, j = 0;
+    for (size_t i = 0; i < m.p2.n; i++) {
+        double t = cp_pulse_time(&m.p2, i);
+        if (t < 0 || t > fit.t_window)
+            continue;
+        while (j + 2 < h->n && h->t[j + 1] < t)
+            j++;
+        double u = (t - h->t[j]) / (h->t[j + 1] - h->t[j]);
+        u = u < 0 ? 0 : u > 1 ? 1 : u;
+        double am = h->a2[j] + u * (h->a2[j + 1] - h->a2[j]);
+        ss += pow((am - m.p2.a[i]) / GN, 2);
+        n++;
+        pk = fmax(pk, fabs(m.p2.a[i]));
+    }
+    double rms = sqrt(ss / (double)n);
+    assert_int_equal(n, fit.n_residuals);
+    assert_rel(fit.residual_rms_g, rms, 1e-4); /* the integrator's steps differ a little */
+    /* the documented rule: RMS over a tenth of the peak is poor, and e is
+     * off by more than 0.10 */
+    assert_true(rms * GN / pk > DOC_RMS_MAX);
+    assert_true(fabs(r.e - m.pair.e) > DOC_E_MAX);
+    assert_int_equal(fit.poor, 1);
+    assert_true(fit.n_warnings >= 1);
+    assert_non_null(strstr(fit.warnings[0], "The model does not reproduce this test"));
+    assert_non_null(strstr(fit.warnings[0], "not a description of the test"));
+    assert_non_null(strstr(fit.warnings[0], "residual RMS"));
+    assert_true(fit.dt_test_contact);
+    assert_rel(fit.dt_test, m.pair.dt, 1e-12);
+    assert_rel(fit.e_test, m.pair.e, 1e-12);
+    cp_run_free(&r);
+    /* with the exponents freed too, from the two-parameter law (as the
+     * template has it): b and d end up undetermined or at the edge of their
+     * range, each flagged as the rule says */
+    c.contact.k = fit.value[CP_TF_K];
+    c.contact.cd = fit.value[CP_TF_CD];
+    cp_tracefit_opts o;
+    cp_tracefit_opts_default(&o);
+    assert_int_equal(cp_tracefit_parse_free("k,cd,a,b,d", &o.free, NULL), CP_OK);
+    assert_int_equal(cp_tracefit_solve(s, &c, &m, &o, &fit, &err), CP_OK);
+    const double lo[6] = {0, 0, 0.1, 0, 0, 0}, hi[6] = {1e12, 1e15, 5, 5, 5, 10};
+    unsigned want = 0;
+    for (int i = 0; i < 6; i++) {
+        if (!(o.free & (1u << i)))
+            continue;
+        double v = fit.value[i], se = fit.stderr_[i];
+        double edge = i <= CP_TF_CD ? 2 * se : fmax(2 * se, 0.01 * (hi[i] - lo[i]));
+        if (se > fabs(v) || fabs(v - lo[i]) <= edge || fabs(v - hi[i]) <= edge)
+            want |= 1u << i;
+    }
+    assert_int_equal(fit.weak, want);
+    assert_true(fit.weak & (1u << CP_TF_B));
+    assert_true(fit.weak & (1u << CP_TF_D));
+    cp_measured_free(&m);
+    cp_solver_free(s);
+}
+
 static void real_iso_mme_header(void **state)
 {
     (void)state;
@@ -358,9 +598,41 @@ static void real_iso_mme_header(void **state)
     assert_int_equal(cp_trace_count(src), 79); /* "Number of channels :79" */
     assert_string_equal(cp_trace_info_at(src, 6)->id, "M0MBARCG0000ACXP");
     assert_string_equal(cp_trace_info_at(src, 6)->quantity, "acceleration");
-    /* test.001 holds a moment (Nm): refused as an acceleration, read as is */
+    /* test.chn line 3 lists channel 001 as M0MBARLEMIUPACXP, but test.001's
+     * own header (its line 1) says 24NECKUP00P2MOZP, a neck moment in Nm:
+     * the list shows what the file says, with a warning naming both, and
+     * the channel is refused either way (as an acceleration or as is) */
+    const cp_trace_info *c1 = cp_trace_info_at(src, 0);
+    assert_string_equal(c1->id, "M0MBARLEMIUPACXP");
+    assert_string_equal(c1->unit, "Nm");          /* test.001: "Unit :Nm" */
+    assert_string_equal(c1->quantity, "moment");  /* its code's MO, "Dimension :MO" */
+    assert_int_equal(c1->n, 6000);                /* "Number of samples :6000" */
+    assert_non_null(strstr(c1->warning, "test.001:1: Channel code is 24NECKUP00P2MOZP"));
+    assert_non_null(strstr(c1->warning, "test.chn:3 lists channel 001 as M0MBARLEMIUPACXP"));
+    assert_string_equal(cp_trace_info_at(src, 6)->warning, ""); /* no file to disagree */
     cp_trace t;
     cp_trace_init(&t);
+    assert_int_equal(cp_trace_read(src, "1", &t, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "moment in Nm"));
+    assert_non_null(strstr(err.msg, "test.001:1: Channel code is 24NECKUP00P2MOZP"));
+    assert_non_null(strstr(err.msg, "test.chn:3 lists channel 001 as M0MBARLEMIUPACXP"));
+    assert_int_equal(cp_trace_read_any(src, "001", &t, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "disagree"));
+    /* a channel listed whose file the example does not ship */
+    assert_int_equal(cp_trace_read(src, "7", &t, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "missing"));
+    cp_trace_close(src);
+    /* the same channel file under a list that names it by its own code
+     * reads as it is: its header's counts, interval, start and unit */
+    char cmd[2400];
+    snprintf(cmd, sizeof cmd, "mkdir -p '%s/iso-ok' && cp '%s/data/iso-mme-example/test.001' "
+                              "'%s/iso-ok/ok.001'",
+             dir, cp_test_dir(), dir);
+    assert_int_equal(system(cmd), 0);
+    write_file(path("iso-ok/ok.chn"), "Number of channels :1\n"
+                                      "Name of channel 001 :24NECKUP00P2MOZP\n");
+    assert_int_equal(cp_trace_open(path("iso-ok/ok.chn"), &src, &err), CP_OK);
+    assert_string_equal(cp_trace_info_at(src, 0)->warning, "");
     assert_int_equal(cp_trace_read(src, "1", &t, &err), CP_ERR_INPUT);
     assert_non_null(strstr(err.msg, "moment in Nm"));
     assert_int_equal(cp_trace_read_any(src, "001", &t, &err), CP_OK);
@@ -370,9 +642,6 @@ static void real_iso_mme_header(void **state)
     assert_rel(t.a[0], -6.774550e-4, 1e-12);
     assert_string_equal(t.unit, "Nm");
     cp_trace_free(&t);
-    /* a channel listed whose file the example does not ship */
-    assert_int_equal(cp_trace_read(src, "7", &t, &err), CP_ERR_INPUT);
-    assert_non_null(strstr(err.msg, "missing"));
     cp_trace_close(src);
 }
 
@@ -419,6 +688,26 @@ static void bad_files(void **state)
     expect_bad(path("nm.csv"), "a", "nm.csv:4: time does not increase");
     write_file(path("un.csv"), "time [s],a [g]\n0,0\n0.001,1\n0.002,2\n0.0035,0\n0.004,0\n");
     expect_bad(path("un.csv"), "a", "un.csv:5: uneven time");
+    /* a gap: the line it is on and the step expected (the usual 1 ms), not a
+     * mean interval */
+    write_file(path("c5.csv"), "time [s],a [g]\n0,0\n0.001,1\n0.003,2\n0.004,0\n");
+    expect_bad(path("c5.csv"), "a", "c5.csv:4: uneven time: 0.003 s is 0.002 s after the line "
+                                    "before (0.001 s at line 3); expected a step of 0.001 s");
+    /* the odd step first: named where it is */
+    write_file(path("c6.csv"), "time [s],a [g]\n0,0\n0.002,1\n0.003,2\n0.004,0\n");
+    expect_bad(path("c6.csv"), "a", "c6.csv:3: uneven time: 0.002 s is 0.002 s after");
+    /* a slow drift, every step within 1 % of the usual, the sum not */
+    {
+        char buf[8192] = "time [s],a [g]\n";
+        double tt = 0;
+        for (int i = 0; i < 300; i++) {
+            size_t l = strlen(buf);
+            snprintf(buf + l, sizeof buf - l, "%.9f,0\n", tt);
+            tt += i < 150 ? 0.001 * 1.009 : 0.001;
+        }
+        write_file(path("drift.csv"), buf);
+        expect_bad(path("drift.csv"), "a", "uneven time: the steps drift");
+    }
     write_file(path("nan.csv"), "# comment\ntime [s],a [g]\n0,0\n0.001,nan\n");
     expect_bad(path("nan.csv"), "a", "nan.csv:4: column 2 (a): expected a finite number");
     expect_bad(path("un.csv"), "b", "no channel 'b'");
@@ -428,6 +717,12 @@ static void bad_files(void **state)
     expect_bad(path("force.csv"), "F", "has a force in kN; expected an acceleration");
     write_file(path("notime.csv"), "t [g],a [g]\n0,0\n0.001,1\n");
     expect_bad(path("notime.csv"), "a", "notime.csv:1: the first column must be the time");
+    /* a "# filtered:" line crashpulse cannot read */
+    write_file(path("desc.csv"), "# filtered: gently\ntime [s],a [g]\n0,0\n0.001,1\n");
+    expect_bad(path("desc.csv"), "a", "desc.csv:1: expected \"# filtered: SAE J211 CFC N\"");
+    write_file(path("desc2.csv"), "# filtered: SAE J211 CFC 60; bias: maybe\ntime [s],a [g]\n"
+                                  "0,0\n0.001,1\n");
+    expect_bad(path("desc2.csv"), "a", "desc2.csv:1: expected");
     /* binary */
     FILE *f = fopen(path("bin.csv"), "wb");
     assert_non_null(f);
@@ -441,6 +736,65 @@ static void bad_files(void **state)
     expect_bad(path("iso.chn"), "1", "truncated: Number of samples is 4");
     write_file(path("iso2.chn"), "Number of channels :2\nName of channel 001 :X\n");
     expect_bad(path("iso2.chn"), "1", "iso2.chn:1: Number of channels is 2");
+}
+
+/* A CSV that says how its samples were treated ("# filtered: ...", as
+ * `trace --format csv` writes) is taken as it is: not filtered or
+ * de-biased again by default; another class asked for is refused. */
+static void csv_says_filtered(void **state)
+{
+    (void)state;
+    /* a ramp with a pre-trigger offset: filtering or a bias would change it */
+    char buf[65536] = "# crashpulse trace\n# filtered: SAE J211 CFC 60 (ends: reflect); "
+                      "bias: removed\ntime [s],a [m/s^2]\n";
+    for (int i = 0; i < 400; i++) {
+        size_t l = strlen(buf);
+        double tt = (i - 100) * 1e-4, a = i < 100 ? 0.5 : i < 250 ? 0.5 + (i - 100) : 0.5;
+        snprintf(buf + l, sizeof buf - l, "%.4f,%.17g\n", tt, a);
+    }
+    write_file(path("own.csv"), buf);
+    cp_trace_source *src;
+    cp_error err;
+    assert_int_equal(cp_trace_open(path("own.csv"), &src, &err), CP_OK);
+    cp_trace t;
+    cp_trace_init(&t);
+    assert_int_equal(cp_trace_read(src, "a", &t, &err), CP_OK);
+    assert_near(t.filtered_cfc, 60, 0);
+    assert_int_equal(t.bias_removed, 1);
+    assert_int_equal(t.described_line, 2);
+    cp_pulse_opts o;
+    cp_pulse_opts_default(&o);
+    cp_pulse p;
+    cp_pulse_init(&p);
+    assert_int_equal(cp_pulse_make(&t, &o, &p, &err), CP_OK);
+    assert_int_equal(p.prefiltered, 1);
+    assert_int_equal(p.prebiased, 1);
+    assert_int_equal(p.n_bias, 0);
+    assert_near(p.cfc, 60, 0);
+    for (size_t i = 0; i < t.n; i++)
+        assert_near(p.a[i], t.a[i], 0.0); /* the samples as written */
+    /* the same class asked for is what they are; another is refused */
+    o.cfc = 60, o.cfc_set = 1;
+    assert_int_equal(cp_pulse_make(&t, &o, &p, &err), CP_OK);
+    assert_near(p.a[200], t.a[200], 0.0);
+    o.cfc = 180;
+    assert_int_equal(cp_pulse_make(&t, &o, &p, &err), CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "own.csv:2: channel a: the file says its samples are "
+                                    "filtered already (SAE J211 CFC 60)"));
+    cp_pulse_free(&p);
+    cp_trace_free(&t);
+    cp_trace_close(src);
+    /* "# filtered: none": raw samples, filtered as usual */
+    buf[0] = '\0';
+    snprintf(buf, sizeof buf, "# filtered: none; bias: not removed\ntime [s],a [g]\n0,0\n"
+                              "0.001,1\n");
+    write_file(path("raw.csv"), buf);
+    assert_int_equal(cp_trace_open(path("raw.csv"), &src, &err), CP_OK);
+    assert_int_equal(cp_trace_read(src, "a", &t, &err), CP_OK);
+    assert_near(t.filtered_cfc, 0, 0);
+    assert_int_equal(t.bias_removed, 0);
+    cp_trace_free(&t);
+    cp_trace_close(src);
 }
 
 /* The general CSV reader: units to SI, decimal commas with ';'. */
@@ -530,10 +884,14 @@ static void case_keys(void **state)
     assert_int_equal(x->striking_invert, 0);
     cp_caseset_free(&cs);
     const char *bad[] = {"experiment.cfc=65", "experiment.struck.invert=maybe",
-                         "experiment.trace=", "experiment.fit=k,q"};
+                         "experiment.trace=", "experiment.fit=k,q",
+                         "experiment.struck.barrier=yes", "experiment.striking.barrier=yes"};
     const char *want[] = {"experiment.cfc", "expected yes or no", "without experiment.trace",
-                          "experiment.fit: unknown parameter 'q'"};
-    for (int k = 0; k < 4; k++) {
+                          "experiment.fit: unknown parameter 'q'",
+                          "experiment.struck.barrier: a rigid barrier does not move, so it is "
+                          "not measured",
+                          "experiment.striking.barrier: a rigid barrier does not move"};
+    for (int k = 0; k < 6; k++) {
         const char *sets[1] = {bad[k]};
         assert_int_equal(cp_caseset_load(&cs, path("case.ini"), sets, 1, &err), CP_ERR_INPUT);
         if (!strstr(err.msg, want[k]))
@@ -547,9 +905,12 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(three_formats_agree),
         cmocka_unit_test(fit_recovers_the_law),
+        cmocka_unit_test(fit_frees_exponents),
+        cmocka_unit_test(nhtsa_fit_is_poor),
         cmocka_unit_test(real_nhtsa_test),
         cmocka_unit_test(real_iso_mme_header),
         cmocka_unit_test(bad_files),
+        cmocka_unit_test(csv_says_filtered),
         cmocka_unit_test(csv_columns),
         cmocka_unit_test(numbers_as_strtod),
         cmocka_unit_test(case_keys),

@@ -30,6 +30,12 @@
 /* Largest contact.k (N/m^a) and contact.cd (N s^b/m^(b+c)) a case may have. */
 #define CP_CASE_K_MAX 1e12
 #define CP_CASE_CD_MAX 1e15
+/* The ranges of the exponents a, b, c, d a case may have. */
+#define CP_CASE_A_MIN 0.1
+#define CP_CASE_A_MAX 5.0
+#define CP_CASE_B_MAX 5.0
+#define CP_CASE_C_MAX 5.0
+#define CP_CASE_D_MAX 10.0
 
 /* g used when a case does not set one. */
 #define CP_G_STANDARD 9.80665
@@ -91,6 +97,10 @@ typedef struct cp_experiment {
     char trace[CP_TRACE_PATH_MAX];
     char struck_channel[CP_CHANNEL_MAX], striking_channel[CP_CHANNEL_MAX];
     int struck_invert, striking_invert; /* the sensor's x axis points backward */
+    /* The body is a rigid barrier fixed at rest, not measured: with the
+     * other car's channel, the test's Δt and e come from that car alone
+     * (pulse.h, cp_pulse_pair_make). */
+    int struck_barrier, striking_barrier;
     cp_opt cfc; /* filter class; unset: 60; 0 = unfiltered */
     cp_opt t0;  /* record time of first contact, s; unset: detected */
     /* Parameters of the contact law the report fits to the trace

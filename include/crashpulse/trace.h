@@ -32,6 +32,15 @@ typedef struct cp_trace {
     double t0;                        /* s, time of sample 0 in the record's own clock */
     double dt;                        /* s, sample interval (> 0) */
     double *a;                        /* n accelerations, m/s² */
+    /* What the source says was done to the samples before they were
+     * written (crashpulse's own CSV says so in its comment lines; other
+     * sources leave these 0): the class they were filtered with (0: raw),
+     * its variant (1: ISO 6487, else SAE J211), whether the bias was
+     * removed, and the line that says so. */
+    double filtered_cfc;
+    int filtered_iso;
+    int bias_removed;
+    int described_line;
 } cp_trace;
 
 void cp_trace_init(cp_trace *t);

@@ -22,6 +22,24 @@
  * solution, s² = RSS / (n - p), for k and c'_d carried from their
  * logarithms (σ_k = k σ_ln k). They describe the fit to this pulse, not
  * the spread between tests.
+ *
+ * Judgement (README "Fitting the model to a measured pulse"): the fitted
+ * model's own pulse, filtered and measured by the same definitions as the
+ * test's (pulse.h), is set against the test's. The model does not
+ * reproduce the test (poor = 1) when any of these is exceeded, for any car
+ * fitted:
+ *   residual RMS           > CP_TF_RMS_MAX of the largest measured |peak|;
+ *   peak acceleration      off by > CP_TF_PEAK_MAX of the measured;
+ *   pulse duration         off by > CP_TF_DURATION_MAX of the measured;
+ *   Δv at the pulse's end  off by > CP_TF_DV_MAX of the measured;
+ *   and where the test gives them (two cars, or one and a barrier):
+ *   contact Δt             off by > CP_TF_DT_MAX of the measured;
+ *   e                      off by > CP_TF_E_MAX (absolute).
+ * A freed parameter is not determined (weak bit) when its standard error
+ * exceeds its magnitude, and at the edge of its range when a bound of the
+ * case's range lies within CP_TF_BOUND_SIGMAS standard errors of it (or,
+ * for an exponent, within CP_TF_BOUND_FRAC of its range). Each finding is
+ * a plain sentence in warnings[].
  */
 #ifndef CRASHPULSE_TRACEFIT_H
 #define CRASHPULSE_TRACEFIT_H
@@ -34,6 +52,17 @@
 #include "crashpulse/status.h"
 
 #define CP_TRACEFIT_WINDOW 1.5
+
+#define CP_TF_RMS_MAX 0.10      /* residual RMS / largest measured |peak| */
+#define CP_TF_PEAK_MAX 0.20     /* peak acceleration, relative */
+#define CP_TF_DURATION_MAX 0.20 /* pulse duration (5 % of peak), relative */
+#define CP_TF_DV_MAX 0.10       /* Δv at the pulse's end, relative */
+#define CP_TF_DT_MAX 0.20       /* contact duration, relative */
+#define CP_TF_E_MAX 0.10        /* restitution, absolute */
+#define CP_TF_BOUND_SIGMAS 2.0  /* standard errors from a bound: at its edge */
+#define CP_TF_BOUND_FRAC 0.01   /* of the range from a bound: at its edge */
+#define CP_TF_MAX_WARN 8
+#define CP_TF_WARN_LEN 1200
 
 enum { CP_TF_K = 0, CP_TF_CD, CP_TF_A, CP_TF_B, CP_TF_C, CP_TF_D, CP_TF_NPARAM };
 
@@ -57,6 +86,20 @@ typedef struct cp_tracefit {
     int iterations, simulations;
     double dt, e;                /* the fitted model's run */
     double dt_test, e_test;      /* the measured ones (NAN where not known) */
+    int dt_test_contact;         /* dt_test is a contact duration (two cars, or a
+                                    barrier), else the pulse duration */
+    /* The judgement (above): per car (0 struck, 1 striking; NAN for one
+     * not fitted) the fitted model's pulse and the test's, by the same
+     * definitions on the same filter. */
+    double peak_model[2], peak_test[2];         /* m/s², signed */
+    double duration_model[2], duration_test[2]; /* s */
+    double dv_model[2], dv_test[2];             /* Δv at the pulse's end, m/s */
+    double rms_rel;              /* residual RMS / largest measured |peak| */
+    int poor;                    /* the model does not reproduce the test */
+    unsigned weak;               /* bit (1 << CP_TF_*): a freed parameter not
+                                    determined or at the edge of its range */
+    int n_warnings;
+    char warnings[CP_TF_MAX_WARN][CP_TF_WARN_LEN];
 } cp_tracefit;
 
 /* "k,cd,a" into bits; CP_ERR_INPUT naming an unknown parameter. */

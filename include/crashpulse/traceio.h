@@ -54,6 +54,11 @@ typedef struct cp_trace_info {
     char quantity[32];            /* "acceleration", "force", ... or "" if unknown */
     size_t n;                     /* samples; 0 where only the channel file says */
     double t0, dt;                /* s; 0 where only the channel file says */
+    /* ISO-MME: where the channel's own file is there, unit, quantity,
+     * samples, times and description are its header's; a plain sentence
+     * when that header disagrees with the channel list (another channel
+     * code), which makes cp_trace_read refuse the channel; else "". */
+    char warning[400];
 } cp_trace_info;
 
 typedef struct cp_trace_source cp_trace_source;
@@ -75,7 +80,10 @@ const cp_trace_info *cp_trace_info_at(const cp_trace_source *s, size_t i);
 
 /* Read one channel, named as its id (EV5: the channel number, "93" or
  * "093"; ISO-MME: the channel code or its number in the .chn, "1" or
- * "001"; CSV: the column name). *out (initialised) receives m/s². */
+ * "001"; CSV: the column name). *out (initialised) receives m/s².
+ * An ISO-MME channel file whose own "Channel code" is not the one the
+ * channel list gives for it is refused (CP_ERR_INPUT naming both codes,
+ * files and lines): which sensor its samples are from is not known. */
 cp_status cp_trace_read(const cp_trace_source *s, const char *channel, cp_trace *out,
                         cp_error *err);
 

@@ -29,7 +29,13 @@ static void help(void)
            "pulse (GSL gsl_multifit_nlinear).\n\n"
            "  --free LIST     parameters to fit (default k,cd); the others as the case gives\n"
            "  --vehicle V     whose acceleration: struck, striking or both (default: those\n"
-           "                  measured)\n");
+           "                  measured)\n\n"
+           "The fit is judged against the test (README \"Fitting the model to a measured\n"
+           "pulse\"): \"judgement: poor\" and a warning when the fitted model does not\n"
+           "reproduce it (residual RMS over 10 %% of the measured peak; peak, pulse\n"
+           "duration, Δt off by over 20 %%; Δv by over 10 %%; e by over 0.10), and a warning\n"
+           "for each freed parameter not determined by the test or at the edge of its\n"
+           "range. JSON: \"quality\", \"warnings\", \"undetermined\".\n");
 }
 
 int cp_cmd_fit(int argc, char **argv)

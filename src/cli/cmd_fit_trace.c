@@ -9,6 +9,21 @@
 #include "crashpulse/tracefit.h"
 #include "crashpulse/traceio.h"
 
+/* A JSON string (quotes, backslashes and control characters escaped). */
+static void json_string_print(const char *s)
+{
+    putchar('"');
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        if (*p == '"' || *p == '\\')
+            printf("\\%c", *p);
+        else if (*p < 0x20)
+            printf("\\u%04x", *p);
+        else
+            putchar(*p);
+    }
+    putchar('"');
+}
+
 /* `fit CASE --trace`: the case's measured test, the fit and its report. */
 /* A JSON number, or null for a value that is not finite (no "nan" in JSON). */
 static void jnum(const char *key, double v, const char *after)
@@ -77,7 +92,36 @@ int cp_cli_fit_trace(const cp_case *c, const char *free_list, const char *vehicl
         jnum("dt", fit.dt, ",\n");
         jnum("e", fit.e, ",\n");
         jnum("dt_test", fit.dt_test, ",\n");
-        jnum("e_test", fit.e_test, "\n}\n");
+        printf("  \"dt_test_kind\": \"%s\",\n", fit.dt_test_contact ? "contact" : "pulse");
+        jnum("e_test", fit.e_test, ",\n");
+        /* the judgement: the fitted model's pulse against the test's */
+        for (int k = 0; k < 2; k++) {
+            const char *v = k == 0 ? "struck" : "striking";
+            char key[48];
+            const struct { const char *name; double val; } q[] = {
+                {"peak_accel_model", fit.peak_model[k]}, {"peak_accel_test", fit.peak_test[k]},
+                {"duration_model", fit.duration_model[k]}, {"duration_test", fit.duration_test[k]},
+                {"dv_model", fit.dv_model[k]},           {"dv_test", fit.dv_test[k]},
+            };
+            if (!isfinite(fit.peak_test[k]))
+                continue;
+            for (size_t i = 0; i < sizeof q / sizeof q[0]; i++) {
+                snprintf(key, sizeof key, "%s_%s", q[i].name, v);
+                jnum(key, q[i].val, ",\n");
+            }
+        }
+        jnum("residual_rel", fit.rms_rel, ",\n");
+        printf("  \"quality\": \"%s\",\n", fit.poor ? "poor" : "good");
+        printf("  \"undetermined\": [");
+        for (int i = 0, k = 0; i < CP_TF_NPARAM; i++)
+            if (fit.weak & (1u << i))
+                printf("%s\"%s\"", k++ ? ", " : "", cp_tracefit_param_name(i));
+        printf("],\n  \"warnings\": [");
+        for (int i = 0; i < fit.n_warnings; i++) {
+            printf("%s\n    ", i ? "," : "");
+            json_string_print(fit.warnings[i]);
+        }
+        printf("%s]\n}\n", fit.n_warnings ? "\n  " : "");
     } else if (st == CP_OK) {
         printf("fit of the nonlinear model to the measured pulse (%s; %zu samples, 0 to %.4f s)\n",
                fit.vehicle == 1 ? "struck car" : fit.vehicle == 2 ? "striking car" : "both cars",
@@ -96,19 +140,44 @@ int cp_cli_fit_trace(const cp_case *c, const char *free_list, const char *vehicl
             else
                 printf("  (fixed)\n");
         }
-        printf("  residual RMS = %.4f g\n", fit.residual_rms_g);
-        printf("  Δt: model %.4f s, test %s", fit.dt, "");
-        if (isfinite(fit.dt_test))
-            printf("%.4f s%s\n", fit.dt_test,
-                   isfinite(fit.e_test) ? "" : " (pulse start to end, 5 % of its peak)");
+        printf("  residual RMS = %.4f g (%.1f %% of the measured peak)\n", fit.residual_rms_g,
+               100.0 * fit.rms_rel);
+        if (fit.dt_test_contact)
+            printf("  Δt (contact, force back to zero): model %.4f s, test %.4f s\n", fit.dt,
+                   fit.dt_test);
         else
-            printf("—\n");
+            printf("  Δt (contact, force back to zero): model %.4f s, test — (the contact's "
+                   "end needs both cars measured, or one against a barrier: "
+                   "experiment.struck.barrier)\n",
+                   fit.dt);
         printf("  e: model %.3f, test ", fit.e);
         if (isfinite(fit.e_test))
             printf("%.3f\n", fit.e_test);
         else
-            printf("— (needs both cars measured)\n");
+            printf("— (needs both cars measured, or one against a barrier)\n");
+        for (int k = 0; k < 2; k++) {
+            if (!isfinite(fit.peak_test[k]))
+                continue;
+            printf("  %s car's pulse, model against test (both filtered and measured alike):\n"
+                   "    peak %.2f g against %.2f g; duration (5 %% of peak) %.4f s against "
+                   "%.4f s; Δv at its end %.3f m/s against %.3f m/s\n",
+                   k == 0 ? "struck" : "striking", fit.peak_model[k] / 9.80665,
+                   fit.peak_test[k] / 9.80665, fit.duration_model[k], fit.duration_test[k],
+                   fit.dv_model[k], fit.dv_test[k]);
+        }
         printf("  %d iterations, %d simulations\n", fit.iterations, fit.simulations);
+        if (fit.poor)
+            printf("judgement: poor: the model does not reproduce this test\n");
+        else
+            printf("judgement: good: the fitted model reproduces this test within the limits "
+                   "(README \"Fitting the model to a measured pulse\")%s\n",
+                   fit.weak ? ", but some parameters are not determined (below)" : "");
+        for (int i = 0; i < fit.n_warnings; i++)
+            printf("warning: %s\n", fit.warnings[i]);
+        for (int i = 0; i < m.have1 * m.p1.n_warn; i++)
+            printf("warning: %s\n", m.p1.warn[i]);
+        for (int i = 0; i < m.have2 * m.p2.n_warn; i++)
+            printf("warning: %s\n", m.p2.warn[i]);
     }
     if (st == CP_OK && (fflush(stdout) != 0 || ferror(stdout)))
         st = cp_error_set(&err, CP_ERR_IO, "cannot write to standard output");

@@ -22,7 +22,8 @@ static void help(void)
 {
     printf(
         "usage: crashpulse trace SOURCE [--list] [--channel C]... [--struck C] [--striking C]\n"
-        "                        [--invert C]... [--cfc N] [--filter sae|iso6487]\n"
+        "                        [--barrier struck|striking] [--invert C]... [--cfc N]\n"
+        "                        [--filter sae|iso6487]\n"
         "                        [--ends reflect|hold|zero] [--t0 T] [--case CASE]\n"
         "                        [--set struck.mass=M] [--set striking.speed=V] ...\n"
         "                        [--format table|json|csv] [-o FILE]\n\n"
@@ -32,6 +33,8 @@ static void help(void)
         "  --channel C      a channel to analyse (number, ISO code or CSV column); repeat\n"
         "  --struck C       the struck car's channel (also analysed)\n"
         "  --striking C     the striking car's channel (also analysed)\n"
+        "  --barrier B      the struck (or striking) body is a rigid barrier fixed at rest,\n"
+        "                   not measured: Δt and e from the other car's channel alone\n"
         "  --invert C       the sensor of channel C points backward: change its sign\n"
         "  --cfc N          SAE J211 class 60 (default), 180, 600, 1000; 0 = unfiltered\n"
         "  --filter F       sae (default) or iso6487 (25/12 in place of 2.0775)\n"
@@ -44,8 +47,12 @@ static void help(void)
         "                   velocity changes, units in the header)\n"
         "  -o FILE          write to FILE (complete or not at all) instead of standard\n"
         "                   output\n\n"
-        "With --struck and --striking and both masses and speeds, also the contact\n"
-        "duration, restitution, impulse and momentum balance.\n"
+        "With --struck and --striking and both masses and speeds (or one of them and\n"
+        "--barrier with that car's mass and speed), also the contact duration,\n"
+        "restitution and impulse, and with two cars the momentum balance.\n"
+        "Start and end are found on a CFC 60 copy whatever --cfc says; an unfiltered or\n"
+        "lightly filtered output is flagged. A CSV that says \"# filtered: ...\" (as\n"
+        "--format csv writes) is not filtered or de-biased again.\n"
         "Exit status: 0 done, 1 failure inside, 2 bad input or file (nothing printed).\n");
 }
 
@@ -56,6 +63,7 @@ typedef struct tr_opts {
     const char *inv[TR_MAX_CH];
     size_t n_inv;
     const char *struck, *striking;
+    int barrier; /* 1 struck, 2 striking */
     int list;
     cp_pulse_opts po;
     int fmt; /* 0 table, 1 json, 2 csv */
@@ -142,6 +150,14 @@ static int tr_parse(tr_opts *o, int argc, char **argv)
             o->struck = v;
         } else if (!bad && (v = cp_cli_take("--striking", argc, argv, &i, &bad))) {
             o->striking = v;
+        } else if (!bad && (v = cp_cli_take("--barrier", argc, argv, &i, &bad))) {
+            if (strcmp(v, "struck") == 0)
+                o->barrier = 1;
+            else if (strcmp(v, "striking") == 0)
+                o->barrier = 2;
+            else
+                return cp_cli_usage("trace", "--barrier: expected struck or striking, found '%s'",
+                                    v);
         } else if (!bad && (v = cp_cli_take("--invert", argc, argv, &i, &bad))) {
             if (o->n_inv == TR_MAX_CH)
                 return cp_cli_usage("trace", "at most %d --invert", TR_MAX_CH);
@@ -185,6 +201,7 @@ static int tr_parse(tr_opts *o, int argc, char **argv)
             return cp_cli_usage("trace", "--cfc: expected 60, 180, 600, 1000 or 0, found '%s'",
                                 cfc);
         o->po.cfc = x;
+        o->po.cfc_set = 1;
     }
     if (filter && cp_j211_variant_parse(filter, &o->po.variant, &err) != CP_OK)
         return cp_cli_usage("trace", "--filter: %s", err.msg);
@@ -226,6 +243,25 @@ static int tr_parse(tr_opts *o, int argc, char **argv)
     }
     if (!o->list && !o->n_ch)
         return cp_cli_usage("trace", "name a channel with --channel (or --list the channels)");
+    if (o->barrier == 1 && (o->struck || !o->striking))
+        return cp_cli_usage("trace", "--barrier struck: expected --striking C (the car's channel) "
+                                     "and no --struck (a rigid barrier is not measured)");
+    if (o->barrier == 2 && (o->striking || !o->struck))
+        return cp_cli_usage("trace", "--barrier striking: expected --struck C (the car's channel) "
+                                     "and no --striking (a rigid barrier is not measured)");
+    if (o->barrier == 1) {
+        if (o->have_v1 && o->v1 != 0.0)
+            return cp_cli_usage("trace", "--barrier struck: a rigid barrier is at rest; found "
+                                         "struck.speed = %g m/s",
+                                o->v1);
+        o->v1 = 0.0, o->have_v1 = 1, o->have_m1 = 1;
+    } else if (o->barrier == 2) {
+        if (o->have_v2 && o->v2 != 0.0)
+            return cp_cli_usage("trace", "--barrier striking: a rigid barrier is at rest; found "
+                                         "striking.speed = %g m/s",
+                                o->v2);
+        o->v2 = 0.0, o->have_v2 = 1, o->have_m2 = 1;
+    }
     return 0;
 }
 
@@ -250,8 +286,14 @@ static void list_channels(FILE *f, const cp_trace_source *src)
             snprintf(n, sizeof n, "%zu", ci->n);
         if (ci->dt > 0)
             snprintf(dt, sizeof dt, "%g", ci->dt);
-        fprintf(f, "%-18s %-13s %-8s %8s %10s  %s\n", ci->id, ci->quantity[0] ? ci->quantity : "?",
-                ci->unit[0] ? ci->unit : "?", n, dt, ci->desc);
+        fprintf(f, "%-18s %-13s %-8s %8s %10s  %s%s\n", ci->id,
+                ci->quantity[0] ? ci->quantity : "?", ci->unit[0] ? ci->unit : "?", n, dt,
+                ci->desc, ci->warning[0] ? "  (see the warning below)" : "");
+    }
+    for (size_t i = 0; i < cp_trace_count(src); i++) {
+        const cp_trace_info *ci = cp_trace_info_at(src, i);
+        if (ci->warning[0])
+            fprintf(f, "warning: channel %s: %s\n", ci->id, ci->warning);
     }
 }
 
@@ -278,7 +320,11 @@ static void print_table(FILE *f, const cp_trace_source *src, const cp_pulse *p, 
     fprintf(f, "%s test %s%s%s\n", cp_trace_format_name(cp_trace_source_format(src)),
             cp_trace_source_path(src), cp_trace_source_title(src)[0] ? ": " : "",
             cp_trace_source_title(src));
-    if (p[0].cfc > 0)
+    if (p[0].prefiltered)
+        fprintf(f, "filter: %s CFC %g before the file was written (as its comment line says); "
+                   "not filtered again\n",
+                cp_j211_variant_name(p[0].variant), p[0].cfc);
+    else if (p[0].cfc > 0)
         fprintf(f, "filter: %s CFC %g, forward and backward (ends: %s)\n",
                 cp_j211_variant_name(p[0].variant), p[0].cfc, cp_filter_ends_name(p[0].ends));
     else
@@ -289,7 +335,9 @@ static void print_table(FILE *f, const cp_trace_source *src, const cp_pulse *p, 
         fprintf(f, "channel %s: %s; %s, %zu samples at %g s%s; ", p[k].channel,
                 p[k].desc[0] ? p[k].desc : "(no description)", p[k].unit, p[k].n, p[k].dt,
                 p[k].inverted ? "; sign inverted" : "");
-        if (p[k].n_bias)
+        if (p[k].prebiased)
+            fprintf(f, "bias removed before the file was written (as it says); not again\n");
+        else if (p[k].n_bias)
             fprintf(f, "bias %.4g g from %zu pre-trigger samples\n", p[k].bias / TR_G,
                     p[k].n_bias);
         else
@@ -309,18 +357,33 @@ static void print_table(FILE *f, const cp_trace_source *src, const cp_pulse *p, 
     row(f, "duration (s)", p, n, 1.0, 8, 4);
     row(f, "average accel (g)", p, n, 1.0 / TR_G, 9, 3);
     row(f, "peak / average", p, n, 1.0, 10, 2);
-    fprintf(f, "(start and end: where the acceleration crosses %g %% of its peak; "
-               "g = %g m/s²)\n",
-            100.0 * CP_PULSE_THRESHOLD, TR_G);
+    fprintf(f, "(peak: the output's largest |a|; start and end: where the CFC %g acceleration "
+               "crosses %g %% of its peak, dips below that shorter than %g ms counted in the "
+               "pulse; Δv: ∫a dt from first contact, Δv peak its largest magnitude up to the "
+               "end; average: (Δv(end) − Δv(start)) / duration; g = %g m/s²)\n",
+            CP_PULSE_DETECT_CFC, 100.0 * CP_PULSE_THRESHOLD, 1e3 * CP_PULSE_HOLD, TR_G);
+    for (size_t k = 0; k < n; k++)
+        for (int w = 0; w < p[k].n_warn; w++)
+            fprintf(f, "warning: %s\n", p[k].warn[w]);
     for (size_t k = 0; k < n; k++)
         if (p[k].truncated)
             fprintf(f, "warning: channel %s: the pulse lasts to the end of the record; its end "
                        "and Δv are those of the record\n",
                     p[k].channel);
-    if (pair) {
+    if (pair && pair->barrier == 1) {
+        fprintf(f, "\nthe striking car (channel %s; m2 = %g kg, v20 = %g m/s) against a rigid "
+                   "barrier at rest:\n",
+                names[1], pair->m2, pair->v20);
+    } else if (pair && pair->barrier == 2) {
+        fprintf(f, "\nthe struck car (channel %s; m1 = %g kg, v10 = %g m/s) against a rigid "
+                   "barrier at rest:\n",
+                names[0], pair->m1, pair->v10);
+    } else if (pair) {
         fprintf(f, "\ntwo vehicles (struck %s, striking %s; m1 = %g kg, m2 = %g kg, v10 = %g m/s, "
                    "v20 = %g m/s):\n",
                 names[0], names[1], pair->m1, pair->m2, pair->v10, pair->v20);
+    }
+    if (pair) {
         if (isfinite(pair->t_closed))
             fprintf(f, "  stopped closing at t = %.4f s\n", pair->t_closed);
         else
@@ -332,9 +395,14 @@ static void print_table(FILE *f, const cp_trace_source *src, const cp_pulse *p, 
                     pair->dt);
         fprintf(f, "  Δv1 = %.3f m/s, Δv2 = %.3f m/s, V1 = %.3f m/s, V2 = %.3f m/s, e = %.3f\n",
                 pair->dv1, pair->dv2, pair->V1, pair->V2, pair->e);
-        fprintf(f, "  impulse m1 Δv1 = %.1f N·s; momentum balance m1 Δv1 + m2 Δv2 = %.1f N·s "
-                   "(%.1f %% of the impulse)\n",
-                pair->impulse, pair->balance, 100.0 * pair->balance_rel);
+        if (pair->barrier)
+            fprintf(f, "  impulse %s = %.1f N·s (no momentum balance: the ground holds the "
+                       "barrier)\n",
+                    pair->barrier == 1 ? "−m2 Δv2" : "m1 Δv1", pair->impulse);
+        else
+            fprintf(f, "  impulse m1 Δv1 = %.1f N·s; momentum balance m1 Δv1 + m2 Δv2 = %.1f N·s "
+                       "(%.1f %% of the impulse)\n",
+                    pair->impulse, pair->balance, 100.0 * pair->balance_rel);
     }
 }
 
@@ -385,6 +453,14 @@ static int print_json(FILE *f, const cp_trace_source *src, const cp_pulse *p, si
         bad |= json_object_set_new(c, "avg_accel", jnum(q->avg_accel));
         bad |= json_object_set_new(c, "ratio", jnum(q->ratio));
         bad |= json_object_set_new(c, "truncated", json_boolean(q->truncated));
+        bad |= json_object_set_new(c, "prefiltered", json_boolean(q->prefiltered));
+        bad |= json_object_set_new(c, "detect_cfc", jnum(q->detect_cfc));
+        bad |= json_object_set_new(c, "peak_accel_cfc60", jnum(q->peak_ref));
+        bad |= json_object_set_new(c, "later_excursions", json_integer((json_int_t)q->n_later));
+        json_t *wl = json_array();
+        for (int w = 0; wl && w < q->n_warn; w++)
+            bad |= json_array_append_new(wl, json_string(q->warn[w]));
+        bad |= json_object_set_new(c, "warnings", wl ? wl : json_null());
         bad |= json_array_append_new(chs, c);
     }
     bad |= json_object_set_new(root, "channels", chs);
@@ -403,6 +479,10 @@ static int print_json(FILE *f, const cp_trace_source *src, const cp_pulse *p, si
         for (size_t i = 0; i < sizeof kv / sizeof kv[0]; i++)
             bad |= json_object_set_new(pj, kv[i].k, jnum(kv[i].v));
         bad |= json_object_set_new(pj, "ended", json_boolean(pair->ended));
+        bad |= json_object_set_new(pj, "barrier",
+                                   pair->barrier ? json_string(pair->barrier == 1 ? "struck"
+                                                                                 : "striking")
+                                                 : json_null());
         bad |= json_object_set_new(pj, "struck", json_string(names[0]));
         bad |= json_object_set_new(pj, "striking", json_string(names[1]));
     }
@@ -426,9 +506,21 @@ static int print_csv(FILE *f, const cp_pulse *p, size_t n, cp_error *err)
                          p[0].channel, p[k].channel);
             return -1;
         }
-    fprintf(f, "# crashpulse %s trace: filtered accelerations and their velocity changes, "
-               "time from first contact\n",
+    /* how the samples were treated, in the line the reader honours
+     * (README "Formats"): read back, they are not filtered or de-biased
+     * again */
+    int all_bias = 1;
+    for (size_t k = 0; k < n; k++)
+        all_bias &= p[k].n_bias > 0 || p[k].prebiased;
+    fprintf(f, "# crashpulse %s trace: accelerations and their velocity changes, time from "
+               "first contact\n",
             CP_VERSION);
+    if (p[0].cfc > 0)
+        fprintf(f, "# filtered: %s CFC %g (ends: %s); bias: %s\n",
+                p[0].variant == CP_J211_ISO6487 ? "ISO 6487" : "SAE J211", p[0].cfc,
+                cp_filter_ends_name(p[0].ends), all_bias ? "removed" : "not removed");
+    else
+        fprintf(f, "# filtered: none; bias: %s\n", all_bias ? "removed" : "not removed");
     fprintf(f, "time [s]");
     for (size_t k = 0; k < n; k++)
         fprintf(f, ",%s_a [m/s^2],%s_dv [m/s]", p[k].channel, p[k].channel);
@@ -521,12 +613,16 @@ int cp_cmd_trace(int argc, char **argv)
             if (o.striking && strcmp(o.ch[k], o.striking) == 0)
                 i2 = k;
         }
-        if (st == CP_OK && o.struck && o.striking) {
+        if (st == CP_OK && ((o.struck && o.striking) || o.barrier)) {
             if (!(o.have_m1 && o.have_m2 && o.have_v1 && o.have_v2))
-                fprintf(stderr, "crashpulse trace: note: two-vehicle metrics need both masses "
-                                "and speeds (--set struck.mass=... or --case CASE)\n");
-            else if ((st = cp_pulse_pair_make(&p[i1], &p[i2], o.m1, o.m2, o.v1, o.v2, &pair,
-                                              &err)) == CP_OK)
+                fprintf(stderr, "crashpulse trace: note: %s\n",
+                        o.barrier ? "the metrics against a barrier need the car's mass and "
+                                    "speed (--set striking.mass=... or --case CASE)"
+                                  : "two-vehicle metrics need both masses and speeds (--set "
+                                    "struck.mass=... or --case CASE)");
+            else if ((st = cp_pulse_pair_make(o.barrier == 1 ? NULL : &p[i1],
+                                              o.barrier == 2 ? NULL : &p[i2], o.m1, o.m2, o.v1,
+                                              o.v2, &pair, &err)) == CP_OK)
                 have_pair = 1;
         }
         if (st == CP_OK) {

@@ -305,11 +305,17 @@ void cp_analysis_attach_measured(cp_analysis *a, cp_measured *m, unsigned filled
                           "record: its end and speed change are those of the record, not of "
                           "the collision.",
                           who[v], p[v]->channel);
+    /* what would mislead in the pulses' metrics: an unfiltered or lightly
+     * filtered output, a later excursion left out of a pulse */
+    for (int v = 0; v < 2; v++)
+        for (int w = 0; p[v] && w < p[v]->n_warn; w++)
+            warn(a, "Measured %s car: %s.", who[v], p[v]->warn[w]);
     if (m->have_pair && !m->pair.ended)
         warn(a,
                       "In the measured test the contact does not end within the record, so "
                       "its duration and restitution are not known from it.");
-    if (m->have_pair && fabs(m->pair.balance_rel) > CP_MEASURED_BALANCE_WARN)
+    if (m->have_pair && !m->pair.barrier &&
+        fabs(m->pair.balance_rel) > CP_MEASURED_BALANCE_WARN)
         warn(a,
                       "The measured speed changes do not balance momentum: m1 Δv1 + m2 Δv2 is "
                       "%.0f %% of the impulse (expected near 0 without braking); the masses, "

@@ -49,14 +49,17 @@ void cp_case_default(cp_case *c)
 }
 
 /* [experiment] trace keys: channels only with a trace, a known class. */
-static cp_status check_experiment_trace(const cp_experiment *x, cp_error *err)
+static cp_status check_experiment_trace(const cp_case *c, cp_error *err)
 {
+    const cp_experiment *x = &c->experiment;
     if (!x->trace[0]) {
         const char *key = x->struck_channel[0]    ? "experiment.struck.channel"
                           : x->striking_channel[0] ? "experiment.striking.channel"
                           : x->cfc.set             ? "experiment.cfc"
                           : x->t0.set              ? "experiment.t0"
                           : x->fit[0]              ? "experiment.fit"
+                          : x->struck_barrier      ? "experiment.struck.barrier"
+                          : x->striking_barrier    ? "experiment.striking.barrier"
                                                    : NULL;
         if (key)
             return cp_error_set(err, CP_ERR_INPUT, "%s: given without experiment.trace", key);
@@ -71,6 +74,34 @@ static cp_status check_experiment_trace(const cp_experiment *x, cp_error *err)
                             "experiment.cfc: expected 60, 180, 600 or 1000 (0 for unfiltered), "
                             "found %g",
                             x->cfc.value);
+    if (x->struck_barrier && x->striking_barrier)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "experiment.struck.barrier, experiment.striking.barrier: expected "
+                            "at most one of the bodies to be a rigid barrier, found both");
+    for (int v = 0; v < 2; v++) {
+        const char *who = v == 0 ? "struck" : "striking";
+        int bar = v == 0 ? x->struck_barrier : x->striking_barrier;
+        const char *ch = v == 0 ? x->struck_channel : x->striking_channel;
+        const char *other = v == 0 ? x->striking_channel : x->struck_channel;
+        double speed = v == 0 ? c->struck.speed : c->striking.speed;
+        if (!bar)
+            continue;
+        if (ch[0])
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "experiment.%s.barrier: a rigid barrier does not move, so it is "
+                                "not measured; found experiment.%s.channel = %s",
+                                who, who, ch);
+        if (!other[0])
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "experiment.%s.barrier: expected the other car's channel "
+                                "(experiment.%s.channel)",
+                                who, v == 0 ? "striking" : "struck");
+        if (speed != 0.0)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "experiment.%s.barrier: a rigid barrier is at rest; expected "
+                                "%s.speed = 0, found %g m/s",
+                                who, who, speed);
+    }
     unsigned bits;
     if (x->fit[0] && cp_tracefit_parse_free(x->fit, &bits, err) != CP_OK)
         return cp_error_prefix(err, "experiment.fit: ");
@@ -124,10 +155,10 @@ cp_status cp_case_validate(const cp_case *c, cp_error *err)
     CHECK("striking.brake", c->striking.brake, 0.0, 0, 2.0, "a drag coefficient in [0, 2]");
     CHECK("contact.k", c->contact.k, 0.0, 1, CP_CASE_K_MAX, "a stiffness > 0");
     CHECK("contact.cd", c->contact.cd, 0.0, 0, CP_CASE_CD_MAX, "a damping coefficient >= 0");
-    CHECK("contact.a", c->contact.a, 0.1, 0, 5.0, "an exponent in [0.1, 5]");
-    CHECK("contact.b", c->contact.b, 0.0, 0, 5.0, "an exponent in [0, 5]");
-    CHECK("contact.c", c->contact.c, 0.0, 0, 5.0, "an exponent in [0, 5]");
-    CHECK("contact.d", c->contact.d, 0.0, 0, 10.0, "an exponent in [0, 10]");
+    CHECK("contact.a", c->contact.a, CP_CASE_A_MIN, 0, CP_CASE_A_MAX, "an exponent in [0.1, 5]");
+    CHECK("contact.b", c->contact.b, 0.0, 0, CP_CASE_B_MAX, "an exponent in [0, 5]");
+    CHECK("contact.c", c->contact.c, 0.0, 0, CP_CASE_C_MAX, "an exponent in [0, 5]");
+    CHECK("contact.d", c->contact.d, 0.0, 0, CP_CASE_D_MAX, "an exponent in [0, 10]");
     if (!(c->striking.speed - c->struck.speed > 0.0))
         return cp_error_set(err, CP_ERR_INPUT,
                             "striking.speed: expected the striking car (%.6g m/s) to be faster "
@@ -158,7 +189,7 @@ cp_status cp_case_validate(const cp_case *c, cp_error *err)
     for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
         if ((st = check_opt(err, opts[i].key, opts[i].o)) != CP_OK)
             return st;
-    if ((st = check_experiment_trace(&c->experiment, err)) != CP_OK)
+    if ((st = check_experiment_trace(c, err)) != CP_OK)
         return st;
     if (c->linear_dt.set)
         CHECK("linear.dt", c->linear_dt.value, 0.0, 1, 10.0, "a duration in (0, 10] s");

@@ -3,6 +3,7 @@
 #include "crashpulse/pulse.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,7 +26,8 @@ void cp_pulse_free(cp_pulse *p)
     free(p->a);
     free(p->raw);
     free(p->v);
-    p->a = p->raw = p->v = NULL;
+    free(p->det);
+    p->a = p->raw = p->v = p->det = NULL;
     p->n = 0;
 }
 
@@ -81,7 +83,35 @@ static size_t pretrigger_count(const cp_trace *tr)
     return k;
 }
 
-/* Bias, sign and filter: p->raw and p->a, in the record's clock. */
+/* Add a warning to p (silently dropped past CP_PULSE_MAX_WARN). */
+static void pulse_warn(cp_pulse *p, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+static void pulse_warn(cp_pulse *p, const char *fmt, ...)
+{
+    if (p->n_warn >= CP_PULSE_MAX_WARN)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(p->warn[p->n_warn++], CP_PULSE_WARN_LEN, fmt, ap);
+    va_end(ap);
+}
+
+/* The value of largest magnitude of y[0..n-1], signed. */
+static double peak_of(const double *y, size_t n)
+{
+    double m = 0.0;
+    for (size_t i = 0; i < n; i++)
+        if (fabs(y[i]) > fabs(m))
+            m = y[i];
+    return m;
+}
+
+/* Bias, sign and filter: p->raw, p->a and the detection copy p->det, in
+ * the record's clock. */
 static cp_status pulse_prepare(const cp_trace *tr, const cp_pulse_opts *o, cp_pulse *p,
                                cp_error *err)
 {
@@ -95,24 +125,46 @@ static cp_status pulse_prepare(const cp_trace *tr, const cp_pulse_opts *o, cp_pu
         return cp_error_set(err, CP_ERR_INPUT,
                             "filter class CFC %g: expected 60, 180, 600 or 1000 (0 for none)",
                             o->cfc);
+    /* samples the source says are filtered already are not filtered again:
+     * another class asked for is refused, since filtering them again would
+     * give neither that class nor theirs */
+    double cfc = o->cfc;
+    cp_j211_variant variant = o->variant;
+    int pre = tr->filtered_cfc > 0.0;
+    if (pre && o->cfc_set && o->cfc != 0.0 && o->cfc != tr->filtered_cfc)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "%s:%d: channel %s: the file says its samples are filtered already "
+                            "(%s CFC %g); filtering them again at CFC %g would give neither "
+                            "class: leave the class out (or give %g or 0) to take them as they "
+                            "are",
+                            tr->source, tr->described_line, tr->channel,
+                            tr->filtered_iso ? "ISO 6487" : "SAE J211", tr->filtered_cfc,
+                            o->cfc, tr->filtered_cfc);
+    if (pre) {
+        cfc = tr->filtered_cfc;
+        variant = tr->filtered_iso ? CP_J211_ISO6487 : CP_J211_SAE;
+    }
     snprintf(p->source, sizeof p->source, "%s", tr->source);
     snprintf(p->channel, sizeof p->channel, "%s", tr->channel);
     snprintf(p->desc, sizeof p->desc, "%s", tr->desc);
     snprintf(p->unit, sizeof p->unit, "%s", tr->unit);
     p->inverted = o->invert;
-    p->cfc = o->cfc;
-    p->variant = o->variant;
+    p->cfc = cfc;
+    p->variant = variant;
     p->ends = o->ends;
+    p->prefiltered = pre;
+    p->prebiased = tr->bias_removed != 0;
     p->n = tr->n;
     p->dt = tr->dt;
     p->a = malloc(tr->n * sizeof *p->a);
     p->raw = malloc(tr->n * sizeof *p->raw);
     p->v = malloc(tr->n * sizeof *p->v);
-    if (!p->a || !p->raw || !p->v)
+    p->det = malloc(tr->n * sizeof *p->det);
+    if (!p->a || !p->raw || !p->v || !p->det)
         return cp_error_set(err, CP_ERR_NOMEM, "out of memory for %zu samples", tr->n);
     size_t nb = pretrigger_count(tr);
     double bias = 0.0;
-    if (nb >= CP_PULSE_MIN_BIAS) {
+    if (nb >= CP_PULSE_MIN_BIAS && !p->prebiased) {
         for (size_t i = 0; i < nb; i++)
             bias += tr->a[i];
         bias /= (double)nb;
@@ -128,18 +180,40 @@ static cp_status pulse_prepare(const cp_trace *tr, const cp_pulse_opts *o, cp_pu
                                 tr->source, tr->channel, i);
         p->raw[i] = sg * (tr->a[i] - bias);
     }
-    if (o->cfc == 0.0) {
+    cp_status st = CP_OK;
+    if (pre || cfc == 0.0)
         memcpy(p->a, p->raw, tr->n * sizeof *p->a);
-        return CP_OK;
-    }
-    cp_status st = cp_j211_filter(p->raw, p->a, tr->n, tr->dt, o->cfc, o->variant, o->ends, err);
+    else
+        st = cp_j211_filter(p->raw, p->a, tr->n, tr->dt, cfc, variant, o->ends, err);
     if (st != CP_OK)
         return cp_error_prefix(err, "%s: channel %s: ", tr->source, tr->channel);
+    /* the detection copy: the output where it is filtered at the detection
+     * class, or carries nothing that class would remove (its peak within
+     * CP_PULSE_CLEAN of the copy's); else the copy */
+    p->detect_cfc = cfc;
+    p->peak_ref = (double)NAN;
+    if (cfc == CP_PULSE_DETECT_CFC) {
+        memcpy(p->det, p->a, tr->n * sizeof *p->det);
+        p->peak_ref = peak_of(p->a, tr->n);
+        return CP_OK;
+    }
+    cp_error derr;
+    if (cp_j211_filter(p->raw, p->det, tr->n, tr->dt, CP_PULSE_DETECT_CFC, CP_J211_SAE, o->ends,
+                       &derr) != CP_OK) {
+        memcpy(p->det, p->a, tr->n * sizeof *p->det);
+        return CP_OK; /* sampled too slowly for the class: the output itself */
+    }
+    p->peak_ref = peak_of(p->det, tr->n);
+    double pa = peak_of(p->a, tr->n);
+    if (fabs(pa - p->peak_ref) <= CP_PULSE_CLEAN * fabs(p->peak_ref))
+        memcpy(p->det, p->a, tr->n * sizeof *p->det);
+    else
+        p->detect_cfc = CP_PULSE_DETECT_CFC;
     return CP_OK;
 }
 
-/* Index of the sample of largest |a| at or after record time tmin. */
-static size_t pulse_peak_index(const cp_pulse *p, double rec_t0, double tmin)
+/* Index of the sample of largest |y| at or after record time tmin. */
+static size_t pulse_peak_index(const cp_pulse *p, const double *y, double rec_t0, double tmin)
 {
     size_t best = 0;
     double m = -1.0;
@@ -147,8 +221,8 @@ static size_t pulse_peak_index(const cp_pulse *p, double rec_t0, double tmin)
         double t = rec_t0 + (double)i * p->dt;
         if (t < tmin - 1e-9 * p->dt)
             continue;
-        if (fabs(p->a[i]) > m) {
-            m = fabs(p->a[i]);
+        if (fabs(y[i]) > m) {
+            m = fabs(y[i]);
             best = i;
         }
     }
@@ -165,16 +239,62 @@ static double cross(double y0, double y1, double level)
     return f < 0.0 ? 0.0 : f > 1.0 ? 1.0 : f;
 }
 
-/* Index-time (in samples, fractional) of the pulse start: the last rise
- * through thr (in direction s) before ipk. */
-static double start_index(const cp_pulse *p, size_t ipk, double s, double thr)
+/* Samples of CP_PULSE_HOLD at interval dt (at least 1). */
+static size_t hold_samples(double dt)
+{
+    double h = ceil(CP_PULSE_HOLD / dt - 1e-9);
+    return h < 1.0 ? 1 : h > 1e9 ? (size_t)1e9 : (size_t)h;
+}
+
+/* Index-time (in samples, fractional) of the pulse start on y: the latest
+ * rise through thr (in direction s) before ipk that follows at least nh
+ * samples below thr, or the record's start. */
+static double start_index(const double *y, size_t ipk, double s, double thr, size_t nh)
 {
     size_t i = ipk;
-    while (i > 0 && s * p->a[i - 1] >= thr)
-        i--;
-    if (i == 0)
-        return 0.0;
-    return (double)(i - 1) + cross(s * p->a[i - 1], s * p->a[i], thr);
+    for (;;) {
+        while (i > 0 && s * y[i - 1] >= thr)
+            i--;
+        if (i == 0)
+            return 0.0;
+        /* y[i-1] is below: is it a gap of nh samples (or one to the start)? */
+        size_t j = i - 1, below = 0;
+        while (below < nh && s * y[j] < thr) {
+            below++;
+            if (j == 0)
+                break;
+            j--;
+        }
+        if (below >= nh || s * y[j] < thr)
+            return (double)(i - 1) + cross(s * y[i - 1], s * y[i], thr);
+        i = j; /* a short dip: part of the pulse */
+    }
+}
+
+/* Index (fractional) of the pulse end on y after ipk: the earliest fall
+ * through thr followed by at least nh samples below it, or by the record's
+ * end; *truncated when it never falls. */
+static double end_index(const double *y, size_t n, size_t ipk, double s, double thr, size_t nh,
+                        int *truncated)
+{
+    size_t i = ipk;
+    *truncated = 0;
+    for (;;) {
+        while (i + 1 < n && s * y[i + 1] >= thr)
+            i++;
+        if (i + 1 >= n) {
+            *truncated = 1;
+            return (double)(n - 1);
+        }
+        size_t j = i + 1, below = 0;
+        while (j < n && below < nh && s * y[j] < thr) {
+            below++;
+            j++;
+        }
+        if (below >= nh || j >= n)
+            return (double)i + cross(s * y[i], s * y[i + 1], thr);
+        i = j; /* a short dip: part of the pulse */
+    }
 }
 
 cp_status cp_pulse_first_contact(const cp_trace *tr, const cp_pulse_opts *o, double *t0,
@@ -194,21 +314,64 @@ cp_status cp_pulse_first_contact(const cp_trace *tr, const cp_pulse_opts *o, dou
     cp_pulse_init(&p);
     cp_status st = pulse_prepare(tr, o, &p, err);
     if (st == CP_OK) {
-        size_t ipk = pulse_peak_index(&p, tr->t0, tr->t0);
-        double s = p.a[ipk] >= 0.0 ? 1.0 : -1.0;
-        double thr = CP_PULSE_THRESHOLD * fabs(p.a[ipk]);
-        double u = start_index(&p, ipk, s, thr);
+        const double *y = p.det;
+        size_t ipk = pulse_peak_index(&p, y, tr->t0, tr->t0);
+        double s = y[ipk] >= 0.0 ? 1.0 : -1.0;
+        double thr = CP_PULSE_THRESHOLD * fabs(y[ipk]);
+        double u = start_index(y, ipk, s, thr, hold_samples(p.dt));
         /* back from the start to where the rise began: the last sample at
          * or below zero in the pulse's direction */
         size_t i = (size_t)u;
-        while (i > 0 && s * p.a[i] > 0.0)
+        while (i > 0 && s * y[i] > 0.0)
             i--;
-        double f = i + 1 < p.n && s * p.a[i] <= 0.0 ? cross(s * p.a[i], s * p.a[i + 1], 0.0) : 0.0;
+        double f = i + 1 < p.n && s * y[i] <= 0.0 ? cross(s * y[i], s * y[i + 1], 0.0) : 0.0;
         *t0 = tr->t0 + ((double)i + f) * tr->dt;
         *source = 2;
     }
     cp_pulse_free(&p);
     return st;
+}
+
+/* The sentences of cp_pulse.warn for a made pulse. */
+static void pulse_warnings(cp_pulse *p)
+{
+    const double gn = 9.80665;
+    p->n_warn = 0;
+    if (!isfinite(p->peak_ref))
+        pulse_warn(p,
+                   "channel %s is sampled too slowly (%.6g s) for a CFC %g copy: its start and "
+                   "end are found on the %s samples themselves",
+                   p->channel, p->dt, CP_PULSE_DETECT_CFC, p->cfc > 0 ? "filtered" : "unfiltered");
+    else if (p->detect_cfc == CP_PULSE_DETECT_CFC && p->cfc != CP_PULSE_DETECT_CFC) {
+        char cls[48];
+        if (p->cfc > 0.0)
+            snprintf(cls, sizeof cls, "filtered only at CFC %g", p->cfc);
+        else
+            snprintf(cls, sizeof cls, "unfiltered");
+        char ratio[32] = "none";
+        if (isfinite(p->ratio))
+            snprintf(ratio, sizeof ratio, "%.2f", p->ratio);
+        pulse_warn(p,
+                   "channel %s is %s: its peak acceleration (%.1f g) and peak/average (%s) "
+                   "include ringing and noise that SAE J211-1 filters out of a vehicle's pulse "
+                   "(at CFC %g its peak is %.1f g); compare them with a model only at CFC %g. "
+                   "Its start and end are found on a CFC %g copy",
+                   p->channel, cls, p->peak_accel / gn, ratio, CP_PULSE_DETECT_CFC,
+                   p->peak_ref / gn, CP_PULSE_DETECT_CFC, CP_PULSE_DETECT_CFC);
+    }
+    char times[32] = "";
+    if (p->n_later > 1)
+        snprintf(times, sizeof times, ", %zu times", p->n_later);
+    if (p->n_later)
+        pulse_warn(p,
+                   "channel %s: after the pulse's end at %.4f s the acceleration rises above "
+                   "%g %% of its peak again%s (%s %.4f s, at most %.2f g); "
+                   "%s more than %g ms after the end and %s not counted in the pulse",
+                   p->channel, p->t_end, 100.0 * CP_PULSE_THRESHOLD,
+                   times,
+                   p->n_later == 1 ? "from" : "first at", p->t_later, p->later_peak / gn,
+                   p->n_later == 1 ? "it comes" : "they come", 1e3 * CP_PULSE_HOLD,
+                   p->n_later == 1 ? "is" : "are");
 }
 
 cp_status cp_pulse_make(const cp_trace *tr, const cp_pulse_opts *o, cp_pulse *p, cp_error *err)
@@ -239,32 +402,44 @@ cp_status cp_pulse_make(const cp_trace *tr, const cp_pulse_opts *o, cp_pulse *p,
     for (size_t i = 0; i < p->n; i++)
         p->v[i] -= v0;
 
-    size_t ipk = pulse_peak_index(p, p->t_first, 0.0);
+    size_t ipk = pulse_peak_index(p, p->a, p->t_first, 0.0);
     double pk = p->a[ipk];
-    if (!(fabs(pk) > 0.0))
+    size_t idk = pulse_peak_index(p, p->det, p->t_first, 0.0);
+    double pkd = p->det[idk];
+    if (!(fabs(pk) > 0.0) || !(fabs(pkd) > 0.0))
         return cp_error_set(err, CP_ERR_INPUT,
                             "%s: channel %s: no pulse: the acceleration is zero after first "
                             "contact",
                             tr->source, tr->channel);
-    double s = pk >= 0.0 ? 1.0 : -1.0, thr = CP_PULSE_THRESHOLD * fabs(pk);
     p->peak_accel = pk;
     p->t_peak_accel = cp_pulse_time(p, ipk);
-    double us = start_index(p, ipk, s, thr);
-    size_t ie = p->n - 1;
-    while (ie > ipk && s * p->a[ie] < thr)
-        ie--;
-    double ue;
-    if (ie == p->n - 1) {
-        p->truncated = 1;
-        ue = (double)ie;
-    } else {
-        ue = (double)ie + cross(s * p->a[ie], s * p->a[ie + 1], thr);
-    }
+    /* start and end on the detection copy */
+    double s = pkd >= 0.0 ? 1.0 : -1.0, thr = CP_PULSE_THRESHOLD * fabs(pkd);
+    size_t nh = hold_samples(p->dt);
+    double us = start_index(p->det, idk, s, thr, nh);
+    double ue = end_index(p->det, p->n, idk, s, thr, nh, &p->truncated);
     p->t_start = p->t_first + us * p->dt;
     p->t_end = p->t_first + ue * p->dt;
     if (p->t_start < 0.0)
         p->t_start = 0.0;
     p->duration = p->t_end - p->t_start;
+    /* excursions above the threshold after the end, left out of the pulse */
+    p->n_later = 0;
+    p->t_later = (double)NAN;
+    p->later_peak = 0.0;
+    if (!p->truncated) {
+        int above = 0;
+        for (size_t i = (size_t)ue + 1; i < p->n; i++) {
+            int up = s * p->det[i] >= thr;
+            if (up && !above) {
+                if (!p->n_later++)
+                    p->t_later = cp_pulse_time(p, i);
+            }
+            if (up && fabs(p->det[i]) > fabs(p->later_peak))
+                p->later_peak = p->det[i];
+            above = up;
+        }
+    }
     p->dv_end = cp_pulse_dv_at(p, p->t_end);
     p->dv_peak = p->dv_end;
     p->t_dv_peak = p->t_end;
@@ -281,6 +456,7 @@ cp_status cp_pulse_make(const cp_trace *tr, const cp_pulse_opts *o, cp_pulse *p,
                        ? (p->dv_end - cp_pulse_dv_at(p, p->t_start)) / p->duration
                        : 0.0;
     p->ratio = p->avg_accel != 0.0 ? p->peak_accel / p->avg_accel : (double)NAN;
+    pulse_warnings(p);
     return CP_OK;
 }
 
@@ -288,37 +464,53 @@ cp_status cp_pulse_pair_make(const cp_pulse *p1, const cp_pulse *p2, double m1, 
                              double v10, double v20, cp_pulse_pair *out, cp_error *err)
 {
     memset(out, 0, sizeof *out);
-    if (!(m1 > 0.0) || !(m2 > 0.0) || !isfinite(m1) || !isfinite(m2))
+    if (!p1 && !p2)
+        return cp_error_set(err, CP_ERR_INPUT, "two-vehicle metrics need a measured car");
+    /* a barrier's mass does not enter */
+    if ((p1 && (!(m1 > 0.0) || !isfinite(m1))) || (p2 && (!(m2 > 0.0) || !isfinite(m2))))
         return cp_error_set(err, CP_ERR_INPUT,
-                            "two-vehicle metrics need both masses (> 0), found %g and %g kg", m1,
-                            m2);
+                            "two-vehicle metrics need the mass (> 0) of each measured car, found "
+                            "%g and %g kg",
+                            m1, m2);
     if (!isfinite(v10) || !isfinite(v20) || !(v20 > v10))
         return cp_error_set(err, CP_ERR_INPUT,
                             "two-vehicle metrics need the striking car faster than the struck "
                             "car at impact, found %g and %g m/s",
                             v20, v10);
-    if (fabs(p1->dt - p2->dt) > 1e-9 * p1->dt)
+    if ((!p1 && v10 != 0.0) || (!p2 && v20 != 0.0))
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "a rigid barrier is at rest: the %s body's speed at impact is %g "
+                            "m/s, expected 0",
+                            !p1 ? "struck" : "striking", !p1 ? v10 : v20);
+    if (p1 && p2 && fabs(p1->dt - p2->dt) > 1e-9 * p1->dt)
         return cp_error_set(err, CP_ERR_INPUT,
                             "channels %s and %s are sampled at different intervals (%g and %g s)",
                             p1->channel, p2->channel, p1->dt, p2->dt);
+    out->barrier = !p1 ? 1 : !p2 ? 2 : 0;
     out->m1 = m1;
     out->m2 = m2;
     out->v10 = v10;
     out->v20 = v20;
     out->t_closed = (double)NAN;
-    /* the common record, on p1's samples */
-    double t_hi = fmin(cp_pulse_time(p1, p1->n - 1), cp_pulse_time(p2, p2->n - 1));
+    /* the common record, on the samples of the first measured pulse */
+    const cp_pulse *q = p1 ? p1 : p2;
+    double t_hi = cp_pulse_time(q, q->n - 1);
+    if (p1 && p2)
+        t_hi = fmin(t_hi, cp_pulse_time(p2, p2->n - 1));
     double wprev = v20 - v10, fprev = 0.0, tprev = 0.0;
     int closed = 0;
     out->dt = t_hi;
-    for (size_t i = 0; i < p1->n; i++) {
-        double t = cp_pulse_time(p1, i);
+    for (size_t i = 0; i < q->n; i++) {
+        double t = cp_pulse_time(q, i);
         if (t <= 0.0)
             continue;
         if (t > t_hi)
             break;
-        double w = (v20 + cp_pulse_dv_at(p2, t)) - (v10 + cp_pulse_dv_at(p1, t));
-        double f = 0.5 * (m1 * cp_pulse_accel_at(p1, t) - m2 * cp_pulse_accel_at(p2, t));
+        double d1 = p1 ? cp_pulse_dv_at(p1, t) : 0.0, d2 = p2 ? cp_pulse_dv_at(p2, t) : 0.0;
+        double a1 = p1 ? cp_pulse_accel_at(p1, t) : 0.0, a2 = p2 ? cp_pulse_accel_at(p2, t) : 0.0;
+        double w = (v20 + d2) - (v10 + d1);
+        /* the force on the cars: with a barrier, the measured car's own */
+        double f = !p1 ? -m2 * a2 : !p2 ? m1 * a1 : 0.5 * (m1 * a1 - m2 * a2);
         if (!closed && w <= 0.0) {
             closed = 1;
             out->t_closed = tprev + cross(wprev, w, 0.0) * (t - tprev);
@@ -331,13 +523,17 @@ cp_status cp_pulse_pair_make(const cp_pulse *p1, const cp_pulse *p2, double m1, 
         fprev = f;
         tprev = t;
     }
-    out->dv1 = cp_pulse_dv_at(p1, out->dt);
-    out->dv2 = cp_pulse_dv_at(p2, out->dt);
+    out->dv1 = p1 ? cp_pulse_dv_at(p1, out->dt) : 0.0;
+    out->dv2 = p2 ? cp_pulse_dv_at(p2, out->dt) : 0.0;
     out->V1 = v10 + out->dv1;
     out->V2 = v20 + out->dv2;
     out->e = -(out->V2 - out->V1) / (v20 - v10);
-    out->impulse = m1 * out->dv1;
-    out->balance = m1 * out->dv1 + m2 * out->dv2;
-    out->balance_rel = out->impulse != 0.0 ? out->balance / fabs(out->impulse) : (double)NAN;
+    out->impulse = p1 ? m1 * out->dv1 : -m2 * out->dv2;
+    if (p1 && p2) {
+        out->balance = m1 * out->dv1 + m2 * out->dv2;
+        out->balance_rel = out->impulse != 0.0 ? out->balance / fabs(out->impulse) : (double)NAN;
+    } else {
+        out->balance = out->balance_rel = (double)NAN;
+    }
     return CP_OK;
 }

@@ -12,6 +12,7 @@
 #include <gsl/gsl_multifit_nlinear.h>
 #include <gsl/gsl_vector.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -128,6 +129,216 @@ static int tf_f(const gsl_vector *v, void *data, gsl_vector *f)
         }
     }
     return GSL_SUCCESS;
+}
+
+/* A sentence into the fit's warnings. */
+static void tf_warn(cp_tracefit *out, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+static void tf_warn(cp_tracefit *out, const char *fmt, ...)
+{
+    if (out->n_warnings >= CP_TF_MAX_WARN)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(out->warnings[out->n_warnings++], CP_TF_WARN_LEN, fmt, ap);
+    va_end(ap);
+}
+
+/* Append to buf (size n) what printf would print. */
+static void tf_cat(char *buf, size_t n, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+static void tf_cat(char *buf, size_t n, const char *fmt, ...)
+{
+    size_t l = strlen(buf);
+    if (l + 1 >= n)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf + l, n - l, fmt, ap);
+    va_end(ap);
+}
+
+static double tf_rel(double model, double test)
+{
+    return test != 0.0 ? fabs(model - test) / fabs(test) : (double)INFINITY;
+}
+
+/* The fitted model's pulse of car k (0, 1) measured as the test's pulse q:
+ * its acceleration on q's sample grid from first contact, with q's
+ * filter and first contact at 0. */
+static cp_status tf_model_pulse(const cp_run *r, int k, const cp_pulse *q, cp_pulse *out,
+                                cp_error *err)
+{
+    const cp_history *h = &r->hist;
+    if (h->n < 2)
+        return cp_error_set(err, CP_ERR_INTERNAL, "fit --trace: the fitted run has no history");
+    double t_last = fmin(h->t[h->n - 1], cp_pulse_time(q, q->n - 1));
+    size_t n = (size_t)floor(t_last / q->dt + 1e-9) + 1;
+    if (n < 4)
+        n = 4;
+    cp_trace tr;
+    cp_trace_init(&tr);
+    cp_status st = cp_trace_alloc(&tr, n, err);
+    if (st != CP_OK)
+        return st;
+    snprintf(tr.source, sizeof tr.source, "the fitted model");
+    snprintf(tr.channel, sizeof tr.channel, "model");
+    tr.t0 = 0.0;
+    tr.dt = q->dt;
+    size_t hint = 0;
+    for (size_t i = 0; i < n; i++)
+        tr.a[i] = tf_model_accel(h, k + 1, (double)i * q->dt, &hint);
+    cp_pulse_opts o;
+    cp_pulse_opts_default(&o);
+    o.cfc = q->cfc;
+    o.variant = q->variant;
+    o.ends = q->ends;
+    o.t0_set = 1;
+    o.t0 = 0.0;
+    st = cp_pulse_make(&tr, &o, out, err);
+    cp_trace_free(&tr);
+    return st;
+}
+
+/* The judgement of tracefit.h. */
+static cp_status tf_judge(const tf_ctx *x, const cp_run *r, cp_tracefit *out,
+                          cp_error *err)
+{
+    const double gn = TF_GN;
+    char why[1100] = "";
+    double pmax = 0.0;
+    for (int k = 0; k < 2; k++) {
+        out->peak_model[k] = out->peak_test[k] = (double)NAN;
+        out->duration_model[k] = out->duration_test[k] = (double)NAN;
+        out->dv_model[k] = out->dv_test[k] = (double)NAN;
+    }
+    static const char *const who[2] = {"struck car", "striking car"};
+    int both = x->q[0] && x->q[1];
+    for (int k = 0; k < 2; k++) {
+        const cp_pulse *q = x->q[k];
+        if (!q)
+            continue;
+        out->peak_test[k] = q->peak_accel;
+        out->duration_test[k] = q->duration;
+        out->dv_test[k] = q->dv_end;
+        pmax = fmax(pmax, fabs(q->peak_accel));
+        cp_pulse mp;
+        cp_pulse_init(&mp);
+        cp_error merr;
+        cp_status st = tf_model_pulse(r, k, q, &mp, &merr);
+        if (st == CP_ERR_NOMEM) {
+            cp_pulse_free(&mp);
+            *err = merr;
+            return st;
+        }
+        if (st != CP_OK) {
+            /* a model pulse with nothing to measure (no acceleration of
+             * this car at all) reproduces nothing */
+            cp_pulse_free(&mp);
+            tf_cat(why, sizeof why, "%sthe fitted model's %s pulse cannot be measured (%s)",
+                   why[0] ? "; " : "", who[k], merr.msg);
+            continue;
+        }
+        out->peak_model[k] = mp.peak_accel;
+        out->duration_model[k] = mp.duration;
+        out->dv_model[k] = mp.dv_end;
+        cp_pulse_free(&mp);
+        const char *w = both ? who[k] : "";
+        const char *sp = both ? " " : "";
+        if (tf_rel(out->peak_model[k], out->peak_test[k]) > CP_TF_PEAK_MAX)
+            tf_cat(why, sizeof why, "%s%s%speak %.1f g against %.1f g measured, %.0f %% off "
+                                    "(limit %.0f %%)",
+                   why[0] ? "; " : "", w, sp, out->peak_model[k] / gn, out->peak_test[k] / gn,
+                   100.0 * tf_rel(out->peak_model[k], out->peak_test[k]),
+                   100.0 * CP_TF_PEAK_MAX);
+        if (tf_rel(out->duration_model[k], out->duration_test[k]) > CP_TF_DURATION_MAX)
+            tf_cat(why, sizeof why, "%s%s%spulse duration %.4f s against %.4f s, %.0f %% off "
+                                    "(limit %.0f %%)",
+                   why[0] ? "; " : "", w, sp, out->duration_model[k], out->duration_test[k],
+                   100.0 * tf_rel(out->duration_model[k], out->duration_test[k]),
+                   100.0 * CP_TF_DURATION_MAX);
+        if (tf_rel(out->dv_model[k], out->dv_test[k]) > CP_TF_DV_MAX)
+            tf_cat(why, sizeof why, "%s%s%sΔv %.2f m/s against %.2f m/s, %.0f %% off (limit "
+                                    "%.0f %%)",
+                   why[0] ? "; " : "", w, sp, out->dv_model[k], out->dv_test[k],
+                   100.0 * tf_rel(out->dv_model[k], out->dv_test[k]), 100.0 * CP_TF_DV_MAX);
+    }
+    out->rms_rel = pmax > 0.0 ? out->residual_rms_g * gn / pmax : (double)INFINITY;
+    if (out->rms_rel > CP_TF_RMS_MAX) {
+        char head[200];
+        snprintf(head, sizeof head, "residual RMS %.2f g, %.0f %% of the measured peak (limit %.0f %%)",
+                 out->residual_rms_g, 100.0 * out->rms_rel, 100.0 * CP_TF_RMS_MAX);
+        /* first in the list */
+        char rest[sizeof why];
+        snprintf(rest, sizeof rest, "%s", why);
+        snprintf(why, sizeof why, "%s%s%s", head, rest[0] ? "; " : "", rest);
+    }
+    if (out->dt_test_contact && tf_rel(out->dt, out->dt_test) > CP_TF_DT_MAX)
+        tf_cat(why, sizeof why, "%scontact duration %.4f s against %.4f s, %.0f %% off (limit "
+                                "%.0f %%)",
+               why[0] ? "; " : "", out->dt, out->dt_test, 100.0 * tf_rel(out->dt, out->dt_test),
+               100.0 * CP_TF_DT_MAX);
+    if (isfinite(out->e_test) && fabs(out->e - out->e_test) > CP_TF_E_MAX)
+        tf_cat(why, sizeof why, "%se %.3f against %.3f measured (limit ± %.2f)",
+               why[0] ? "; " : "",
+               out->e, out->e_test, CP_TF_E_MAX);
+    /* the names of the freed parameters, for the sentence */
+    char names[64] = "";
+    int nf = (int)x->p, k2 = 0;
+    for (size_t j = 0; j < x->p; j++) {
+        int i = x->idx[j];
+        tf_cat(names, sizeof names, "%s%s", k2 == 0 ? "" : k2 == nf - 1 ? " and " : ", ",
+               i == CP_TF_CD ? "c′d" : tf_names[i]);
+        k2++;
+    }
+    out->poor = why[0] != 0;
+    if (out->poor)
+        tf_warn(out,
+                "The model does not reproduce this test: %s. The fitted %s %s the closest the "
+                "model comes, not a description of the test.",
+                why, names, nf == 1 ? "is" : "are");
+    /* parameters not determined, or at the edge of their range */
+    static const double lo[CP_TF_NPARAM] = {0.0, 0.0, CP_CASE_A_MIN, 0.0, 0.0, 0.0};
+    static const double hi[CP_TF_NPARAM] = {CP_CASE_K_MAX, CP_CASE_CD_MAX, CP_CASE_A_MAX,
+                                            CP_CASE_B_MAX, CP_CASE_C_MAX, CP_CASE_D_MAX};
+    for (size_t j = 0; j < x->p; j++) {
+        int i = x->idx[j];
+        double v = out->value[i], sd = out->stderr_[i];
+        const char *nm = i == CP_TF_CD ? "c′d" : tf_names[i];
+        if (!(sd <= fabs(v))) {
+            out->weak |= 1u << i;
+            tf_warn(out,
+                    "%s = %.4g is not determined by this test: its standard error (%.2g) is "
+                    "larger than the value itself.",
+                    nm, v, sd);
+            continue;
+        }
+        /* k and c'd span decades: only their standard errors say what is near */
+        double edge = i <= CP_TF_CD
+                          ? CP_TF_BOUND_SIGMAS * sd
+                          : fmax(CP_TF_BOUND_SIGMAS * sd, CP_TF_BOUND_FRAC * (hi[i] - lo[i]));
+        for (int b = 0; b < 2; b++) {
+            double bound = b ? hi[i] : lo[i];
+            if (fabs(v - bound) <= edge) {
+                out->weak |= 1u << i;
+                tf_warn(out,
+                        "%s = %.4g is at the edge of its range [%g, %g] (within %g standard "
+                        "errors of %g): the fit pushes it as far as the model allows, so the "
+                        "value says more about the range than about the test.",
+                        nm, v, lo[i], hi[i], CP_TF_BOUND_SIGMAS, bound);
+                break;
+            }
+        }
+    }
+    return CP_OK;
 }
 
 cp_status cp_tracefit_solve(cp_solver *s, const cp_case *c, const cp_measured *m,
@@ -259,26 +470,38 @@ cp_status cp_tracefit_solve(cp_solver *s, const cp_case *c, const cp_measured *m
         out->iterations = (int)gsl_multifit_nlinear_niter(w);
         out->free = x.free;
         out->vehicle = veh;
-        /* the fitted model's own run */
+        /* the fitted model's own run, sampled as the test, over the test's
+         * record after first contact: its pulse is measured as the test's */
         cp_case fin = *c;
         fin.contact = out->contact;
+        fin.sim.sample = dts;
+        double t_rec = 0.0;
+        for (int k = 0; k < 2; k++)
+            if (x.q[k])
+                t_rec = fmax(t_rec, cp_pulse_time(x.q[k], x.q[k]->n - 1));
+        /* to the record's end, but no longer than the judgement needs (a
+         * few windows) nor than a history may hold */
+        fin.sim.t_end = fmax(fmin(t_rec, fmin(4.0 * tw, 1.5e6 * dts)), 2.0 * dts);
         x.sims++;
         cp_run r;
         cp_run_init(&r);
-        st = cp_simulate(s, &fin, CP_SIM_CONTACT_ONLY, &r, err);
+        st = cp_simulate(s, &fin, CP_SIM_HISTORY, &r, err);
         if (st == CP_OK) {
             out->dt = r.dt;
             out->e = r.e;
         } else {
             cp_error_prefix(err, "fit --trace: the fitted law: ");
         }
-        cp_run_free(&r);
         out->simulations = x.sims;
+        out->dt_test_contact = m->have_pair && m->pair.ended;
         out->dt_test = m->have_pair && m->pair.ended ? m->pair.dt
                        : veh == 1                    ? m->p1.duration
                        : veh == 2                    ? m->p2.duration
                                                      : (double)NAN;
         out->e_test = m->have_pair && m->pair.ended ? m->pair.e : (double)NAN;
+        if (st == CP_OK)
+            st = tf_judge(&x, &r, out, err);
+        cp_run_free(&r);
         if (st == CP_OK && !isfinite(out->residual_rms_g))
             st = cp_error_set(err, CP_ERR_UNREACHABLE, "fit --trace: the residual is not finite");
         if (st == CP_OK && out->residual_rms_g >= 0.5 * TF_PENALTY)

@@ -118,6 +118,8 @@ static const cio_key cio_keys[] = {
      SZ(experiment.striking_channel)},
     {"experiment", "struck.invert", CIO_BOOL, CP_DIM_NONE, OFF(experiment.struck_invert), 0},
     {"experiment", "striking.invert", CIO_BOOL, CP_DIM_NONE, OFF(experiment.striking_invert), 0},
+    {"experiment", "struck.barrier", CIO_BOOL, CP_DIM_NONE, OFF(experiment.struck_barrier), 0},
+    {"experiment", "striking.barrier", CIO_BOOL, CP_DIM_NONE, OFF(experiment.striking_barrier), 0},
     {"experiment", "cfc", CIO_OPT, CP_DIM_NONE, OFF(experiment.cfc), 0},
     {"experiment", "t0", CIO_OPT, CP_DIM_TIME, OFF(experiment.t0), 0},
     {"experiment", "fit", CIO_STR, CP_DIM_NONE, OFF(experiment.fit), SZ(experiment.fit)},

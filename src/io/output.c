@@ -9,6 +9,7 @@
  * number to null, since JSON has no NaN.
  */
 #include "crashpulse/output.h"
+#include "crashpulse/pulse.h"
 
 #include <jansson.h>
 #include <math.h>
@@ -176,6 +177,15 @@ static void out_run_col(out_row *rows, int col, const cp_case *c, const cp_run *
     out_set(&rows[ROW_FORCE], col, r->peak_force);
 }
 
+/* The experiment's Δt came from a trace without the contact's end (one
+ * car measured, no barrier): it is the pulse's duration, not a contact
+ * time (README "Measured pulses"). */
+static int out_dt_is_pulse(const cp_analysis *a)
+{
+    return a->measured && (a->measured_filled & 4) &&
+           !(a->measured->have_pair && a->measured->pair.ended);
+}
+
 static void out_table_rows(const cp_analysis *a, out_row *rows)
 {
     memset(rows, 0, NROW * sizeof *rows);
@@ -188,7 +198,9 @@ static void out_table_rows(const cp_analysis *a, out_row *rows)
     out_set_opt(&rows[ROW_DT], COL_EXP, x->dt);
     out_set_opt(&rows[ROW_E], COL_EXP, x->e);
     out_set_opt(&rows[ROW_PF], COL_EXP, x->pf);
-    if (x->dv1.set && x->dt.set && x->dt.value > 0.0)
+    /* an average over a measured pulse's duration is not the models'
+     * average over the contact (out_dt_is_pulse) */
+    if (x->dv1.set && x->dt.set && x->dt.value > 0.0 && !out_dt_is_pulse(a))
         out_set(&rows[ROW_AVG1], COL_EXP, x->dv1.value / x->dt.value / c->g);
 
     out_run_col(rows, COL_NL, c, &a->nonlinear);
@@ -365,6 +377,11 @@ static void out_table_one(FILE *f, const cp_analysis *a, cp_output_units u, cons
 
     if (a->lin_a_implausible || a->lin_b_implausible)
         fprintf(f, "  * implausible next to the nonlinear pulse (see the warnings)\n");
+    if (out_dt_is_pulse(a))
+        fprintf(f, "  note: the experiment's Δt (%.4g s) is the measured pulse's duration, from "
+                   "5 %% of its peak to 5 %% again, not the contact time the models give (that "
+                   "needs both cars measured, or one against a barrier)\n",
+                c->experiment.dt.value);
     const cp_run *r = &a->nonlinear;
     static const char *const reason[] = {"", "contact force returned to zero",
                                          "crush returned to zero",

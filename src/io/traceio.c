@@ -45,6 +45,9 @@ struct cp_trace_source {
     double *delt; /* EV5 interval, s */
     double *xfac; /* EV5 time unit, s per unit */
     cp_csv_table csv;
+    /* CSV: what its "# filtered: ..." comment line says (line 0: none) */
+    double pre_cfc;
+    int pre_iso, pre_bias, pre_line;
 };
 
 /* ---- small helpers ---------------------------------------------------------- */
@@ -316,28 +319,58 @@ static cp_status tio_accel_unit(const char *where, const char *channel, const ch
                         where, channel, desc[0] ? " (" : "", desc, desc[0] ? ")" : "", what);
 }
 
+static int tio_cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
 /* Check times t[0..n-1] (s) increase evenly; lines[i] for messages (or
- * NULL: first_line + i). Sets *t0, *dt. */
+ * NULL: first_line + i). Each step must be within TIO_EVEN_TOL of the
+ * median step (a gap or a doubled row is named at the line it is on), and
+ * each time within TIO_EVEN_TOL of an interval of t0 + i dt with dt the
+ * mean interval (no slow drift). Sets *t0, *dt. */
 static cp_status tio_even(const char *file, const double *t, size_t n, const int *lines,
                           int first_line, double *t0, double *dt, cp_error *err)
 {
     if (n < 2)
         return cp_error_set(err, CP_ERR_INPUT, "%s: %zu samples; expected at least 2", file, n);
+#define TIO_LINE(i) (lines ? lines[i] : first_line + (int)(i))
     for (size_t i = 1; i < n; i++)
         if (!(t[i] > t[i - 1]))
             return cp_error_set(err, CP_ERR_INPUT,
                                 "%s:%d: time does not increase: %.9g s after %.9g s on the "
                                 "line before",
-                                file, lines ? lines[i] : first_line + (int)i, t[i], t[i - 1]);
+                                file, TIO_LINE(i), t[i], t[i - 1]);
+    double *steps = malloc((n - 1) * sizeof *steps);
+    if (!steps)
+        return cp_error_set(err, CP_ERR_NOMEM, "%s: out of memory", file);
+    for (size_t i = 1; i < n; i++)
+        steps[i - 1] = t[i] - t[i - 1];
+    qsort(steps, n - 1, sizeof *steps, tio_cmp_double);
+    double med = (n - 1) % 2 ? steps[(n - 1) / 2]
+                             : 0.5 * (steps[(n - 1) / 2 - 1] + steps[(n - 1) / 2]);
+    free(steps);
+    for (size_t i = 1; i < n; i++) {
+        double step = t[i] - t[i - 1];
+        if (fabs(step - med) > TIO_EVEN_TOL * med)
+            return cp_error_set(err, CP_ERR_INPUT,
+                                "%s:%d: uneven time: %.9g s is %.6g s after the line before "
+                                "(%.9g s at line %d); expected a step of %.6g s (the record's "
+                                "usual step, within %g %%)",
+                                file, TIO_LINE(i), t[i], step, t[i - 1], TIO_LINE(i - 1), med,
+                                100.0 * TIO_EVEN_TOL);
+    }
     double d = (t[n - 1] - t[0]) / (double)(n - 1);
     for (size_t i = 0; i < n; i++) {
         double want = t[0] + (double)i * d;
         if (fabs(t[i] - want) > TIO_EVEN_TOL * d)
             return cp_error_set(err, CP_ERR_INPUT,
-                                "%s:%d: uneven time: expected %.9g s (sample %zu at an interval of "
-                                "%.6g s), found %.9g s",
-                                file, lines ? lines[i] : first_line + (int)i, want, i, d, t[i]);
+                                "%s:%d: uneven time: the steps drift: expected %.9g s (sample "
+                                "%zu at the mean interval of %.6g s), found %.9g s",
+                                file, TIO_LINE(i), want, i, d, t[i]);
     }
+#undef TIO_LINE
     *t0 = t[0];
     *dt = d;
     return CP_OK;
@@ -588,6 +621,129 @@ static int mme_find(const char *dir, const char *suffix, char *out, size_t n)
     return found;
 }
 
+/* The quantity a channel code names (its characters 13-14) or, failing
+ * that, a header's Dimension; "" when neither is known. */
+static const char *mme_dimension(const char *code, const char *dim)
+{
+    const char *d = strlen(code) >= 14 ? code + 12 : dim;
+    static const struct { const char *k, *q; } dims[] = {
+        {"AC", "acceleration"}, {"FO", "force"},        {"MO", "moment"},
+        {"DS", "displacement"}, {"VE", "velocity"},
+    };
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t i = 0; i < sizeof dims / sizeof dims[0]; i++)
+            if (strncmp(d, dims[i].k, 2) == 0)
+                return dims[i].q;
+        d = dim;
+    }
+    return "";
+}
+
+/* The header of an ISO-MME channel file: the "Key :value" lines before
+ * its first sample. */
+typedef struct mme_hdr {
+    char code[64], unit[32], dim[16], name[CP_TRACE_TEXT_MAX];
+    int code_line;
+    double dt, t0, count;
+} mme_hdr;
+
+/* Read the header of file (only the header: a channel file may be large).
+ * 0 when the file cannot be opened. */
+static int mme_peek(const char *file, mme_hdr *h)
+{
+    memset(h, 0, sizeof *h);
+    h->dt = h->t0 = h->count = (double)NAN;
+    FILE *f = fopen(file, "rb");
+    if (!f)
+        return 0;
+    char line[512];
+    for (int lineno = 1; fgets(line, sizeof line, f); lineno++) {
+        if (!strchr(line, '\n')) {
+            int ch;
+            while ((ch = fgetc(f)) != EOF && ch != '\n')
+                ;
+        }
+        char *q = tio_trim(line), *key, *val;
+        size_t n = strlen(q);
+        while (n > 0 && (q[n - 1] == '\n' || q[n - 1] == '\r'))
+            q[--n] = '\0';
+        if (!q[0])
+            continue;
+        if (!mme_kv(q, &key, &val))
+            break; /* the first sample */
+        char text[CP_TRACE_TEXT_MAX];
+        tio_text(val, text, sizeof text);
+        double x;
+        if (strcasecmp(key, "Channel code") == 0) {
+            tio_copy(h->code, sizeof h->code, text);
+            h->code_line = lineno;
+        } else if (strcasecmp(key, "Unit") == 0) {
+            tio_copy(h->unit, sizeof h->unit, text);
+        } else if (strcasecmp(key, "Dimension") == 0) {
+            tio_copy(h->dim, sizeof h->dim, text);
+        } else if (strcasecmp(key, "Name of the channel") == 0) {
+            tio_copy(h->name, sizeof h->name, text);
+        } else if (strcasecmp(key, "Sampling interval") == 0 && cp_csv_number(val, 0, &x)) {
+            h->dt = x;
+        } else if (strcasecmp(key, "Time of first sample") == 0 && cp_csv_number(val, 0, &x)) {
+            h->t0 = x;
+        } else if (strcasecmp(key, "Number of samples") == 0 && cp_csv_number(val, 0, &x)) {
+            h->count = x;
+        }
+    }
+    fclose(f);
+    return 1;
+}
+
+static const char *tio_article(const char *word)
+{
+    return strchr("aeiou", word[0]) ? "an " : "a ";
+}
+
+/* The sentence for a channel file whose own code is not the list's. */
+static void mme_mismatch(const cp_trace_source *s, size_t k, const char *file, const mme_hdr *h,
+                         char *out, size_t n)
+{
+    const char *q = mme_dimension(h->code, h->dim);
+    const char *lq = mme_dimension(s->info[k].id, "");
+    char what[CP_TRACE_TEXT_MAX + 96];
+    snprintf(what, sizeof what, "%s%s%s%s%s%s%s", q[0] ? tio_article(q) : "quantity not known",
+             q, h->unit[0] ? " in " : "", h->unit, h->name[0] ? ", \"" : "", h->name,
+             h->name[0] ? "\"" : "");
+    snprintf(out, n,
+             "%s:%d: Channel code is %s (%s), but %s:%d lists channel %03ld as %s%s%s%s%s: the "
+             "channel list and the channel file disagree, so which sensor these samples come "
+             "from is not known; correct the one that is wrong",
+             file, h->code_line, h->code, what, s->path, s->line[k], s->num[k], s->info[k].id,
+             lq[0] ? " (" : "", lq[0] ? tio_article(lq) : "", lq, lq[0] ? ")" : "");
+}
+
+/* What channel i's own file says, into its info (unit, quantity, samples,
+ * times, name), with a warning when its code is not the list's. */
+static void mme_list_header(cp_trace_source *s, size_t i)
+{
+    char file[CP_PATH_MAX + 8];
+    snprintf(file, sizeof file, "%s.%03ld", s->stem, s->num[i]);
+    mme_hdr h;
+    if (!tio_exists(file) || !mme_peek(file, &h))
+        return;
+    cp_trace_info *ci = &s->info[i];
+    tio_copy(ci->unit, sizeof ci->unit, h.unit);
+    const char *q = mme_dimension(h.code[0] ? h.code : ci->id, h.dim);
+    if (q[0])
+        tio_copy(ci->quantity, sizeof ci->quantity, q);
+    if (h.name[0])
+        tio_copy(ci->desc, sizeof ci->desc, h.name);
+    if (isfinite(h.count) && h.count >= 0 && h.count == floor(h.count))
+        ci->n = (size_t)h.count;
+    if (isfinite(h.dt) && h.dt > 0)
+        ci->dt = h.dt;
+    if (isfinite(h.t0))
+        ci->t0 = h.t0;
+    if (h.code[0] && strcmp(h.code, ci->id) != 0)
+        mme_mismatch(s, i, file, &h, ci->warning, sizeof ci->warning);
+}
+
 static cp_status mme_open(cp_trace_source *s, const char *given, cp_error *err)
 {
     char chn[CP_PATH_MAX];
@@ -682,22 +838,14 @@ static cp_status mme_open(cp_trace_source *s, const char *given, cp_error *err)
         cp_trace_info *ci = &s->info[s->n];
         memset(ci, 0, sizeof *ci);
         tio_text(v, ci->id, sizeof ci->id);
-        /* the code's characters 13-14 name the physical dimension */
-        size_t cl = strlen(ci->id);
-        if (cl >= 14) {
-            const char *d = ci->id + 12;
-            snprintf(ci->quantity, sizeof ci->quantity, "%s",
-                     strncmp(d, "AC", 2) == 0   ? "acceleration"
-                     : strncmp(d, "FO", 2) == 0 ? "force"
-                     : strncmp(d, "MO", 2) == 0 ? "moment"
-                     : strncmp(d, "DS", 2) == 0 ? "displacement"
-                     : strncmp(d, "VE", 2) == 0 ? "velocity"
-                                                : "");
-        }
+        snprintf(ci->quantity, sizeof ci->quantity, "%s", mme_dimension(ci->id, ""));
         s->line[s->n] = lineno;
         s->num[s->n] = (long)num;
         s->n++;
     }
+    /* what each channel's own file says, where it is there */
+    for (size_t i = 0; st == CP_OK && i < s->n; i++)
+        mme_list_header(s, i);
     free(data);
     if (st == CP_OK && declared >= 0 && (size_t)declared != s->n)
         st = cp_error_set(err, CP_ERR_INPUT,
@@ -724,6 +872,13 @@ static cp_status mme_read(const cp_trace_source *s, size_t k, int any, cp_trace 
     cp_status st = tio_read_text(file, "an ISO-MME channel file", &data, &len, err);
     if (st != CP_OK)
         return st;
+    mme_hdr h;
+    if (mme_peek(file, &h) && h.code[0] && strcmp(h.code, s->info[k].id) != 0) {
+        char msg[CP_ERROR_MSG_MAX];
+        mme_mismatch(s, k, file, &h, msg, sizeof msg);
+        free(data);
+        return cp_error_set(err, CP_ERR_INPUT, "%s", msg);
+    }
     char unit[32] = "", name[CP_TRACE_TEXT_MAX] = "", ref[64] = "";
     double dt = (double)NAN, t0 = (double)NAN, count = (double)NAN;
     int dt_line = 0, n_line = 0, unit_line = 0, lineno = 0;
@@ -821,6 +976,90 @@ static cp_status mme_read(const cp_trace_source *s, size_t k, int any, cp_trace 
 
 /* ---- CSV ---------------------------------------------------------------------- */
 
+/* The comment line "# filtered: SAE J211 CFC 60 (ends: reflect); bias: removed"
+ * before the header (crashpulse writes it; any CSV may): the samples were
+ * filtered at that class already ("filtered: none" for raw samples) and
+ * their bias removed ("bias: not removed" or no bias part: kept). */
+static cp_status csv_describe(cp_trace_source *s, cp_error *err)
+{
+    FILE *f = fopen(s->path, "rb");
+    if (!f)
+        return CP_OK; /* read once already: nothing more to learn */
+    char line[1024];
+    cp_status st = CP_OK;
+    for (int lineno = 1; lineno < s->csv.header_line && fgets(line, sizeof line, f); lineno++) {
+        if (!strchr(line, '\n')) { /* a longer line: the rest of it is skipped */
+            int ch;
+            while ((ch = fgetc(f)) != EOF && ch != '\n')
+                ;
+        }
+        char *q = line;
+        if (lineno == 1 && memcmp(q, "\xEF\xBB\xBF", 3) == 0)
+            q += 3; /* a byte order mark */
+        q = tio_trim(q);
+        size_t n = strlen(q);
+        while (n > 0 && (q[n - 1] == '\n' || q[n - 1] == '\r'))
+            q[--n] = '\0';
+        if (q[0] != '#')
+            continue;
+        q = tio_trim(q + 1);
+        if (strncasecmp(q, "filtered:", 9) != 0)
+            continue;
+        char *v = tio_trim(q + 9);
+        char *semi = strchr(v, ';');
+        char *rest = semi ? semi + 1 : NULL;
+        if (semi)
+            *semi = '\0';
+        double cfc = -1.0;
+        int iso = 0;
+        if (strncasecmp(v, "none", 4) == 0) {
+            cfc = 0.0;
+        } else {
+            const char *c = strstr(v, "CFC");
+            iso = strstr(v, "ISO 6487") != NULL;
+            double x;
+            const char *num = c ? c + 3 : NULL;
+            if (num && tio_scan(&num, &x) && cp_j211_class_ok(x) &&
+                (iso || strstr(v, "SAE J211") || strstr(v, "J211")))
+                cfc = x;
+        }
+        int bias = 0;
+        if (rest) {
+            char *b = tio_trim(rest);
+            if (strncasecmp(b, "bias:", 5) == 0) {
+                b = tio_trim(b + 5);
+                if (strncasecmp(b, "removed", 7) == 0)
+                    bias = 1;
+                else if (strncasecmp(b, "not removed", 11) != 0)
+                    cfc = -1.0;
+            } else {
+                cfc = -1.0;
+            }
+        }
+        if (cfc < 0.0) {
+            st = cp_error_set(err, CP_ERR_INPUT,
+                              "%s:%d: expected \"# filtered: SAE J211 CFC N\" (N 60, 180, 600 "
+                              "or 1000; ISO 6487 in place of SAE J211; or none), optionally "
+                              "\"; bias: removed\" or \"; bias: not removed\", found \"# %s\"",
+                              s->path, lineno, q);
+            break;
+        }
+        if (s->pre_line) {
+            st = cp_error_set(err, CP_ERR_INPUT,
+                              "%s:%d: a second \"# filtered:\" line (the first is line %d); "
+                              "expected one",
+                              s->path, lineno, s->pre_line);
+            break;
+        }
+        s->pre_cfc = cfc;
+        s->pre_iso = iso;
+        s->pre_bias = bias;
+        s->pre_line = lineno;
+    }
+    fclose(f);
+    return st;
+}
+
 static cp_status csv_open(cp_trace_source *s, cp_error *err)
 {
     cp_status st = cp_csv_read(s->path, &s->csv, err);
@@ -851,7 +1090,7 @@ static cp_status csv_open(cp_trace_source *s, cp_error *err)
         s->num[s->n] = (long)i;
         s->n++;
     }
-    return CP_OK;
+    return csv_describe(s, err);
 }
 
 static cp_status csv_trace_read(const cp_trace_source *s, size_t k, int any, cp_trace *out,
@@ -872,6 +1111,10 @@ static cp_status csv_trace_read(const cp_trace_source *s, size_t k, int any, cp_
         return st;
     memcpy(out->a, c->v, s->csv.nrow * sizeof *out->a); /* already SI (as written if unknown) */
     snprintf(out->source, sizeof out->source, "%s", s->path);
+    out->filtered_cfc = s->pre_cfc;
+    out->filtered_iso = s->pre_iso;
+    out->bias_removed = s->pre_bias;
+    out->described_line = s->pre_line;
     out->t0 = t0;
     out->dt = dt;
     return CP_OK;
@@ -1050,7 +1293,7 @@ cp_status cp_measured_load(const cp_case *c, cp_measured *m, cp_error *err)
     cp_pulse_opts o;
     cp_pulse_opts_default(&o);
     if (x->cfc.set)
-        o.cfc = x->cfc.value;
+        o.cfc = x->cfc.value, o.cfc_set = 1;
     cp_trace tr[2];
     cp_trace_init(&tr[0]);
     cp_trace_init(&tr[1]);
@@ -1101,9 +1344,11 @@ cp_status cp_measured_load(const cp_case *c, cp_measured *m, cp_error *err)
         else
             m->have2 = 1;
     }
-    if (st == CP_OK && m->have1 && m->have2) {
-        st = cp_pulse_pair_make(&m->p1, &m->p2, c->struck.mass, c->striking.mass,
-                                c->struck.speed, c->striking.speed, &m->pair, err);
+    if (st == CP_OK && ((m->have1 && m->have2) || (m->have1 && x->striking_barrier) ||
+                        (m->have2 && x->struck_barrier))) {
+        st = cp_pulse_pair_make(m->have1 ? &m->p1 : NULL, m->have2 ? &m->p2 : NULL,
+                                c->struck.mass, c->striking.mass, c->struck.speed,
+                                c->striking.speed, &m->pair, err);
         m->have_pair = st == CP_OK;
     }
     if (st == CP_OK) {
@@ -1114,13 +1359,20 @@ cp_status cp_measured_load(const cp_case *c, cp_measured *m, cp_error *err)
             tio_channel_words(chans, sizeof chans, "striking car", &m->p2);
         const cp_pulse *p = m->have1 ? &m->p1 : &m->p2;
         char filt[160];
-        if (p->cfc > 0)
+        if (p->prefiltered)
+            snprintf(filt, sizeof filt,
+                     "filtered with %s CFC %g before the file was written (as it says), not "
+                     "filtered again",
+                     cp_j211_variant_name(p->variant), p->cfc);
+        else if (p->cfc > 0)
             snprintf(filt, sizeof filt, "filtered with %s CFC %g (forward and backward, ends: %s)",
                      cp_j211_variant_name(p->variant), p->cfc, cp_filter_ends_name(p->ends));
         else
             snprintf(filt, sizeof filt, "unfiltered");
         char bias[160];
-        if (p->n_bias)
+        if (p->prebiased)
+            snprintf(bias, sizeof bias, "bias removed before the file was written (as it says)");
+        else if (p->n_bias)
             snprintf(bias, sizeof bias, "bias removed as the mean of %zu pre-trigger samples",
                      p->n_bias);
         else
@@ -1131,9 +1383,18 @@ cp_status cp_measured_load(const cp_case *c, cp_measured *m, cp_error *err)
         /* the file by its name: where it lies and its SHA-256 are the
          * report's provenance table's to give */
         const char *path = cp_trace_source_path(src), *slash = strrchr(path, '/');
-        snprintf(m->note, sizeof m->note, "Measured pulses from %s (%s): %s; %s; %s; %s.",
+        const char *bar = m->have_pair && m->pair.barrier
+                              ? m->pair.barrier == 1
+                                    ? "; the struck body is a rigid barrier fixed at rest "
+                                      "(experiment.struck.barrier), so the test's Δt and e come "
+                                      "from the striking car alone"
+                                    : "; the striking body is a rigid barrier fixed at rest "
+                                      "(experiment.striking.barrier), so the test's Δt and e "
+                                      "come from the struck car alone"
+                              : "";
+        snprintf(m->note, sizeof m->note, "Measured pulses from %s (%s): %s; %s; %s; %s%s.",
                  slash ? slash + 1 : path, cp_trace_format_name(cp_trace_source_format(src)),
-                 chans, filt, bias, t0w);
+                 chans, filt, bias, t0w, bar);
     }
     cp_trace_free(&tr[0]);
     cp_trace_free(&tr[1]);
@@ -1152,8 +1413,11 @@ unsigned cp_measured_fill_experiment(const cp_measured *m, cp_case *c)
     unsigned got = 0;
     double dv1 = (double)NAN, dv2 = (double)NAN, dt = (double)NAN, e = (double)NAN;
     if (m->have_pair) {
-        dv1 = m->pair.dv1;
-        dv2 = m->pair.dv2;
+        /* a barrier's speed change is not measured: it is 0 by assumption */
+        if (m->pair.barrier != 1)
+            dv1 = m->pair.dv1;
+        if (m->pair.barrier != 2)
+            dv2 = m->pair.dv2;
         if (m->pair.ended) {
             dt = m->pair.dt;
             e = m->pair.e;

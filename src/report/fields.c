@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "crashpulse/numfmt.h"
+#include "crashpulse/pulse.h"
 
 /* Table 1 order first (v20, dv2, v10, dv1, dt, e, Pf), then the
  * quantities the nonlinear model adds. */
@@ -127,6 +128,73 @@ static int opt(cp_opt o, double *v)
     return 1;
 }
 
+/* The largest |Δv| of pulse p from first contact to T, and its time. */
+static void measured_dv_peak(const cp_pulse *p, double T, double *dv, double *t)
+{
+    *dv = 0.0;
+    *t = 0.0;
+    for (size_t i = 0; i < p->n; i++) {
+        double ti = cp_pulse_time(p, i);
+        if (ti >= 0.0 && ti <= T && fabs(p->v[i]) > fabs(*dv)) {
+            *dv = p->v[i];
+            *t = ti;
+        }
+    }
+    double de = cp_pulse_dv_at(p, T);
+    if (fabs(de) > fabs(*dv)) {
+        *dv = de;
+        *t = T;
+    }
+}
+
+/* What the measured test gives beyond the case's experiment values, by
+ * the models' definitions: peaks and their times; Δv peak over the
+ * contact (to the test's contact end where it is known, else to the
+ * pulse's end) and the average to it; the average over the contact
+ * (Δv / Δt) only where the test gives the contact's end; V1, V2 and the
+ * impulse at that end. */
+static int measured_value(const cp_measured *m, const cp_qty *q, double *v)
+{
+    int contact = m->have_pair && m->pair.ended;
+    for (int k = 0; k < 2; k++) {
+        const cp_pulse *p = k == 0 ? (m->have1 ? &m->p1 : NULL) : (m->have2 ? &m->p2 : NULL);
+        if (!p)
+            continue;
+        int one = k == 0;
+        double T = contact ? m->pair.dt : p->t_end;
+        double dvp, tdvp;
+        if (is(q, one ? "peak1" : "peak2")) { *v = p->peak_accel; return 1; }
+        if (is(q, one ? "tpeak1" : "tpeak2")) { *v = p->t_peak_accel; return 1; }
+        if (is(q, one ? "dv1peak" : "dv2peak")) {
+            measured_dv_peak(p, T, v, &tdvp);
+            return 1;
+        }
+        if (one && is(q, "tdv1peak")) {
+            measured_dv_peak(p, T, &dvp, v);
+            return 1;
+        }
+        if (one && (is(q, "avg1p") || is(q, "ratio1p"))) {
+            measured_dv_peak(p, T, &dvp, &tdvp);
+            if (!(tdvp > 0.0) || dvp == 0.0)
+                return 0;
+            *v = is(q, "avg1p") ? dvp / tdvp : p->peak_accel / (dvp / tdvp);
+            return 1;
+        }
+        if (contact && (is(q, one ? "avg1" : "avg2") || is(q, one ? "ratio1" : "ratio2"))) {
+            double dv = one ? m->pair.dv1 : m->pair.dv2;
+            if (!(m->pair.dt > 0.0) || dv == 0.0)
+                return 0;
+            double avg = dv / m->pair.dt;
+            *v = is(q, one ? "avg1" : "avg2") ? avg : p->peak_accel / avg;
+            return 1;
+        }
+    }
+    if (contact && is(q, "V1")) { *v = m->pair.V1; return 1; }
+    if (contact && is(q, "V2")) { *v = m->pair.V2; return 1; }
+    if (contact && is(q, "impulse")) { *v = m->pair.impulse; return 1; }
+    return 0;
+}
+
 int cp_qty_value(const cp_analysis *a, cp_model_col col, const cp_qty *q, double *v)
 {
     const cp_case *c = &a->input;
@@ -175,7 +243,7 @@ int cp_qty_value(const cp_analysis *a, cp_model_col col, const cp_qty *q, double
         if (is(q, "dt")) return opt(x->dt, v);
         if (is(q, "e")) return opt(x->e, v);
         if (is(q, "pf")) return opt(x->pf, v);
-        return 0;
+        return a->measured && measured_value(a->measured, q, v);
     }
     case CP_COL_PUBLISHED: {
         const cp_published *p = &a->input.published;
@@ -199,7 +267,10 @@ int cp_qty_value(const cp_analysis *a, cp_model_col col, const cp_qty *q, double
 
 int cp_qty_possible(cp_model_col col, const cp_qty *q)
 {
-    static const char *const experiment[] = {"v20", "v10", "dv1", "dv2", "dt", "e", "pf", NULL};
+    static const char *const experiment[] = {
+        "v20",    "v10",  "dv1",    "dv2",  "dt",     "e",       "pf",      "peak1",  "peak2",
+        "tpeak1", "tpeak2", "dv1peak", "dv2peak", "tdv1peak", "avg1p", "ratio1p", "avg1",
+        "ratio1", "avg2", "ratio2", "V1",   "V2",     "impulse", NULL};
     static const char *const momentum[] = {"v20", "v10", "dv1", "dv2", "dt",  "e",
                                            "pf",  "impulse", "V1", "V2", "avg1", "avg2", NULL};
     static const char *const published[] = {"dt", "e", "dv1", "dv2", "pf", "impulse", "peak1",

@@ -340,7 +340,11 @@ static void item_inputs(builder *b, const cp_analysis *an)
     snprintf(si, sizeof si, "Δt = %s s, e = %s", plain(dt, sizeof dt, an->lin_a.dt_target, 4),
              plain(e, sizeof e, an->lin_a.e_target, 3));
     table_add(b, &t, CP_ROW_BODY,
-              c->linear_dt.set ? "linear A, B targets (case)" : "linear A, B targets (nonlinear run)",
+              /* the experiment's values may come from a measured trace */
+              an->lin_target_source && strcmp(an->lin_target_source, "experiment") == 0
+                  ? "linear A, B targets (experiment)"
+              : c->linear_dt.set ? "linear A, B targets (case)"
+                                 : "linear A, B targets (nonlinear run)",
               si, "", NULL);
     snprintf(si, sizeof si, "Δt = %s s, e = %s", plain(dt, sizeof dt, an->momentum.dt, 4),
              plain(e, sizeof e, an->momentum.e, 3));
@@ -417,6 +421,11 @@ static void item_results(builder *b, const cp_tmpl_item *it, const cp_analysis *
         b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
     char vals[CP_TABLE_MAX_COLS][64];
     cp_output_units units = b->o->units;
+    /* the experiment's Δt from a trace without the contact's end: the
+     * pulse's duration, marked and explained under the table */
+    int dt_is_pulse = an->measured && (an->measured_filled & 4) &&
+                      !(an->measured->have_pair && an->measured->pair.ended);
+    int footnote = 0;
     for (size_t rr = 0; rr < 2 * it->n_rows && !failed(b); rr++) {
         size_t r = rr / 2;
         int us_row = (int)(rr % 2);
@@ -439,12 +448,26 @@ static void item_results(builder *b, const cp_tmpl_item *it, const cp_analysis *
                 cp_qty_format_measured(q, v, an->input.g, vals[i], sizeof vals[i]);
             else
                 cp_qty_format(q, v, an->input.g, vals[i], sizeof vals[i]);
+            if (cols[i] == CP_COL_EXPERIMENT && dt_is_pulse && strcmp(q->key, "dt") == 0) {
+                size_t l = strlen(vals[i]);
+                snprintf(vals[i] + l, sizeof vals[i] - l, " †");
+                footnote = 1;
+            }
             cells[i + 1] = vals[i];
         }
         if (cp_table_add(&t, CP_ROW_BODY, cells) != CP_OK)
             b->st = cp_error_set(b->err, CP_ERR_NOMEM, "out of memory building a table");
     }
     put_table(b, &t);
+    if (footnote)
+        cp_layout_paragraph(&b->lay,
+                            "† Measured Δt is the pulse's duration: from where the measured "
+                            "acceleration rises through 5 % of its peak to where it falls back "
+                            "through it. The models' Δt is the contact time, from first contact "
+                            "until the contact force returns to zero. They are different "
+                            "quantities: the contact's end is measured only with both cars "
+                            "measured, or one against a barrier (experiment.struck.barrier).",
+                            CP_FONT_ITALIC, TABLE_SIZE);
     for (int k = 0; k < 2; k++) {
         if (k == 0 ? an->have_lin_a : an->have_lin_b)
             continue;
@@ -526,7 +549,7 @@ static void item_linear(builder *b, const cp_analysis *an)
 
 static void note(builder *b, const char *text)
 {
-    char line[1200];
+    char line[1400];
     snprintf(line, sizeof line, "• %s", text);
     cp_layout_paragraph(&b->lay, line, CP_FONT_REGULAR, BODY_SIZE);
 }
@@ -634,19 +657,35 @@ static void item_notes(builder *b, const cp_analysis *an)
         cp_layout_paragraph(&b->lay, "Measured test:", CP_FONT_BOLD, BODY_SIZE);
         note(b, an->measured->note);
         unsigned f = an->measured_filled;
+        const cp_measured *mt = an->measured;
+        int contact = mt->have_pair && mt->pair.ended;
         if (f) {
             snprintf(line, sizeof line,
                      "The experiment column's %s%s%s%s%s%s%s come from these pulses%s.",
                      f & 1 ? "Δv₁" : "", (f & 1) && (f & 14) ? ", " : "", f & 2 ? "Δv₂" : "",
                      (f & 2) && (f & 12) ? ", " : "", f & 4 ? "Δt" : "",
                      (f & 4) && (f & 8) ? ", " : "", f & 8 ? "e" : "",
-                     an->measured->have_pair
+                     contact && mt->pair.barrier
+                         ? " (at the end of contact: the car stopped closing on the barrier "
+                           "and its measured force returned to zero)"
+                     : contact
                          ? " (at the end of contact: the vehicles stopped closing and the "
                            "measured force returned to zero)"
                          : " (Δt from the start to the end of the pulse, where it crosses 5 % "
-                           "of its peak)");
+                           "of its peak: not the models' contact time, see the note under "
+                           "the results table)");
             note(b, line);
         }
+        snprintf(line, sizeof line,
+                 "The experiment column's peak accelerations (and their times), Δv peaks and "
+                 "average accelerations come from the filtered pulses by the models' "
+                 "definitions: Δv peak is the largest speed change from first contact to %s; "
+                 "the average to Δv peak is that speed change over its time; %s.",
+                 contact ? "the measured end of contact" : "the end of the pulse",
+                 contact ? "the average over the contact is Δv/Δt"
+                         : "the average over the contact needs the contact's measured end, so "
+                           "it is not given");
+        note(b, line);
         if (an->trace_fit) {
             const cp_tracefit *tf = an->trace_fit;
             char k1[64], k2[64], c1[64], c2[64], r1[64], d1[64], e1[64], w1[64], ex[256] = "";
@@ -681,13 +720,27 @@ static void item_notes(builder *b, const cp_analysis *an)
                      tf->n_residuals, w1, k1, k2, si_units ? "kN/m" : "(thousands, SI)", c1, c2,
                      si_units ? "kN·s/m²" : "(thousands, SI)", ex, r1, d1, e1);
             note(b, line);
+            /* the judgement, where the fitted law is shown */
+            if (!tf->poor) {
+                char q1[32];
+                cp_field_number(100.0 * tf->rms_rel, 1, q1, sizeof q1);
+                snprintf(line, sizeof line,
+                         "The fitted model reproduces this test within crashpulse's limits "
+                         "(README \"Fitting the model to a measured pulse\"): its residual is "
+                         "%s %% of the measured peak, and its peak, pulse duration and speed "
+                         "change are within the limits of the test's%s.",
+                         q1, isfinite(tf->e_test) ? ", as are its contact duration and e" : "");
+                note(b, line);
+            }
+            for (int w = 0; w < tf->n_warnings; w++)
+                note(b, tf->warnings[w]);
         } else if (an->trace_fit_msg[0]) {
             snprintf(line, sizeof line,
                      "The contact law could not be fitted to the measured pulse: %s",
                      plain_reason(an->trace_fit_msg));
             note(b, line);
         }
-        if (an->measured->have_pair) {
+        if (an->measured->have_pair && !an->measured->pair.barrier) {
             char t2[64], t3[64];
             cp_field_number(an->measured->pair.balance, 0, t1, sizeof t1);
             cp_field_number(100.0 * an->measured->pair.balance_rel, 1, t2, sizeof t2);
