@@ -1115,8 +1115,11 @@ static void draw_legend(cp_canvas *cv, const panel_lay *pl, const fonts *f, rect
         double y = box.y + pad + rw * row;
         double mid = y + 0.5 * (asc + desc);
         cp_canvas_set_color(cv, cp_style_color(f->style, s->st.color));
-        cp_canvas_set_line_width(cv, s->st.width);
-        set_dash_for(cv, s->st.line, s->st.width);
+        /* a thick series (a tornado bar) gets a sample that fits its row,
+         * so that the samples of neighbouring rows stay apart */
+        double lw = fmin(s->st.width, 0.6 * (asc + desc));
+        cp_canvas_set_line_width(cv, lw);
+        set_dash_for(cv, s->st.line, lw);
         cp_canvas_move_to(cv, x0, mid);
         cp_canvas_line_to(cv, x0 + sample, mid);
         cp_canvas_stroke(cv);
