@@ -378,12 +378,9 @@ static void out_table_one(FILE *f, const cp_analysis *a, cp_output_units u, cons
         fprintf(f, "  %s%s%s at t = %.4g s\n", who, who[0] ? " " : "", cp_event_str(ev->kind),
                 ev->t);
     }
-    if (a->momentum.stopped1)
-        fprintf(f, "  impulse & momentum: friction brings the struck car to rest (it does not "
-                "reverse)\n");
-    if (a->momentum.stopped2)
-        fprintf(f, "  impulse & momentum: friction brings the striking car to rest (it does "
-                "not reverse)\n");
+    char why[1024];
+    if (cp_momentum_explain(&a->momentum, why, sizeof why))
+        fprintf(f, "  impulse & momentum: %s\n", why);
     out_linear_line(f, "A", a->have_lin_a, &a->lin_a, a->lin_a_msg, &c->published, u, fac);
     out_linear_line(f, "B", a->have_lin_b, &a->lin_b, a->lin_b_msg, &c->published, u, fac);
     for (size_t i = 0; i < a->n_warnings; i++)
@@ -633,6 +630,13 @@ static json_t *out_json_momentum(out_json *j, const cp_momentum *m)
     jsetn(j, o, "friction_impulse2", m->pf2);
     jset(j, o, "stopped1", json_boolean(m->stopped1));
     jset(j, o, "stopped2", json_boolean(m->stopped2));
+    jset(j, o, "turned1", json_boolean(m->turned1));
+    jset(j, o, "turned2", json_boolean(m->turned2));
+    static const char *const limit[] = {NULL, "no_pass_through", "no_energy_gain",
+                                        "drag_parts_cars"};
+    jset(j, o, "impulse_limit",
+         m->limit > 0 && m->limit <= CP_MOMENTUM_LIMIT_DRAG_PARTS ? json_string(limit[m->limit])
+                                                                 : json_null());
     jsetn(j, o, "e_effective", m->e_effective);
     return o;
 }

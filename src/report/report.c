@@ -598,12 +598,18 @@ static void item_notes(builder *b, const cp_analysis *an)
         note(b, line);
     }
     const cp_momentum *m = &an->momentum;
-    if (m->stopped1 || m->stopped2) {
-        snprintf(line, sizeof line,
-                 "Impulse & momentum: friction brought the %s%s%s to rest within Δt; its "
-                 "friction impulse is what stopping took, and e becomes %.3f.",
-                 m->stopped1 ? "struck car" : "", m->stopped1 && m->stopped2 ? " and the " : "",
-                 m->stopped2 ? "striking car" : "", m->e_effective);
+    char mwhy[768];
+    if (cp_momentum_explain(m, mwhy, sizeof mwhy)) {
+        if (isfinite(m->e_effective) && fabs(m->e_effective - m->e) > 1e-9) {
+            char t2[64];
+            cp_field_number(m->e_effective, 3, t1, sizeof t1);
+            cp_field_number(m->e, 3, t2, sizeof t2);
+            snprintf(line, sizeof line,
+                     "Impulse & momentum: %s Its e comes out as %s, not the %s it was given.",
+                     mwhy, t1, t2);
+        } else {
+            snprintf(line, sizeof line, "Impulse & momentum: %s", mwhy);
+        }
         note(b, line);
     }
     if (!an->have_lin_a) {

@@ -9,7 +9,8 @@
  *     sim.rest_speed to rest is in its friction impulse);
  *   - energy: ke_lost = contact_dissipated + friction_work + elastic_stored
  *     up to the integration error;
- *   - impulse and momentum: the same balances for its own P and friction.
+ *   - impulse and momentum: the same balances for its own P and friction,
+ *     and 0 <= e_effective <= 1 (or not defined, with the reason).
  *
  * The solver settings are held to what keeps one input fast (sim.end at
  * most 2 s, rtol at most 1e-6, at most 20000 steps); a run that cannot be
@@ -75,8 +76,14 @@ static void check_case(cp_solver *s, const cp_case *given)
     FUZZ_CHECK(fabs(m2 * m->dv2 - (-m->impulse - m->pf2)) <= 1e-9 * q_scale,
                "impulse-momentum, striking car: %.17g vs %.17g", m2 * m->dv2,
                -m->impulse - m->pf2);
-    FUZZ_CHECK(m->e_effective >= -1e-9 && m->e_effective <= 1.0 + 1e-9,
-               "impulse-momentum e = %.17g", m->e_effective);
+    if (m->limit == CP_MOMENTUM_LIMIT_DRAG_PARTS)
+        /* not defined, with its reason: the drag alone parts the cars */
+        FUZZ_CHECK(isnan(m->e_effective) && m->impulse == 0.0,
+                   "impulse-momentum: e = %.17g, P = %.17g with the drag parting the cars",
+                   m->e_effective, m->impulse);
+    else
+        FUZZ_CHECK(m->e_effective >= -1e-9 && m->e_effective <= 1.0 + 1e-9,
+                   "impulse-momentum e = %.17g", m->e_effective);
     cp_analysis_free(&a);
 }
 
