@@ -106,6 +106,39 @@ static void contact_past_end_is_followed(void **state)
     cp_analysis_free(&a);
 }
 
+/* With sim.end = 0.1 s the braked case's linear curve A, simulated, lasts
+ * longer than the nonlinear contact (with braking its pulse outruns the
+ * Eq 2-3 target): the flag names it, the warning says its duration, and its
+ * history (and the nonlinear one with it) reaches past its end of contact,
+ * so that a figure can show it. */
+static void linear_contact_past_end_is_followed(void **state)
+{
+    cp_case c;
+    cp_case_default(&c);
+    c.g = 9.81;
+    c.struck.brake = 0.35;
+    c.sim.t_end = 0.1;
+    cp_analysis a;
+    analyze_ok(*state, &c, CP_SIM_HISTORY, &a);
+    assert_true(a.have_lin_a);
+    const cp_run *la = &a.lin_a.run, *nl = &a.nonlinear;
+    assert_true(la->dt > nl->dt); /* the case this test is about */
+    assert_true(a.extended & CP_EXTENDED_NONLINEAR);
+    assert_true(a.extended & CP_EXTENDED_LIN_A);
+    const char *w = find_warning(&a, "longer than the case's end time");
+    assert_non_null(w);
+    assert_non_null(strstr(w, "(linear curve A)"));
+    assert_non_null(strstr(w, "(nonlinear)"));
+    char d[64];
+    snprintf(d, sizeof d, "%.3f s (linear curve A)", la->dt);
+    assert_non_null(strstr(w, d));
+    assert_true(la->hist.n > 1 && la->hist.t[la->hist.n - 1] >= la->dt);
+    assert_true(nl->hist.t[nl->hist.n - 1] >= la->dt);
+    /* the laws are the ones found: Eq 2-3 of k_L, c_L give the target */
+    assert_rel(a.lin_a.dt_nominal, nl->dt, 1e-6);
+    cp_analysis_free(&a);
+}
+
 static void fit_target_range(void **state)
 {
     (void)state;
@@ -161,6 +194,7 @@ int main(void)
         cmocka_unit_test(braked_case_flags_peak_and_implausible_curve),
         cmocka_unit_test(implausible_mass_and_speed),
         cmocka_unit_test(contact_past_end_is_followed),
+        cmocka_unit_test(linear_contact_past_end_is_followed),
         cmocka_unit_test(fit_target_range),
         cmocka_unit_test(motion_cut_after_contact_keeps_results),
     };

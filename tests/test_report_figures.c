@@ -130,6 +130,50 @@ static void second_scales(void **state)
     cp_figure_free(fig);
 }
 
+/* The force figure's time axis covers every plotted model's contact: with
+ * sim.end = 0.1 s the braked case's linear curve A outlasts the nonlinear
+ * contact, and the axis reaches past its Δt, where its series reaches too. */
+static void force_axis_covers_linear_contact(void **state)
+{
+    (void)state;
+    cp_error err;
+    cp_solver *s;
+    assert_int_equal(cp_solver_new(&s, &err), CP_OK);
+    cp_case c;
+    cp_case_default(&c);
+    c.struck.brake = 0.35;
+    c.sim.t_end = 0.1;
+    cp_analysis a;
+    cp_analysis_init(&a);
+    assert_int_equal(cp_analyze(s, &c, CP_SIM_HISTORY, &a, &err), CP_OK);
+    cp_solver_free(s);
+    assert_true(a.have_lin_a && !a.lin_a_implausible);
+    double dta = a.lin_a.run.dt;
+    assert_true(dta > a.nonlinear.dt);
+    const cp_analysis *one[1] = {&a};
+    cp_figure_opts o;
+    cp_figure_opts_default(&o);
+    o.overlay_linear = 1;
+    for (int k = 0; k < 2; k++) {
+        cp_figure *fig;
+        cp_figure_kind kind = k == 0 ? CP_FIGURE_FORCE : CP_FIGURE_SUMMARY;
+        assert_int_equal(cp_figure_build(kind, one, 1, &o, &fig, &err), CP_OK);
+        const cp_panel *p = fig->panels[0];
+        assert_true(p->x.fixed);
+        assert_true(p->x.hi > dta);
+        int found = 0;
+        for (size_t i = 0; i < p->n_series; i++)
+            if (p->series[i].label && strstr(p->series[i].label, "linear A")) {
+                const cp_series *q = &p->series[i];
+                assert_true(q->n > 1 && q->x[q->n - 1] >= dta);
+                found = 1;
+            }
+        assert_true(found);
+        cp_figure_free(fig);
+    }
+    cp_analysis_free(&a);
+}
+
 static void bad_arguments(void **state)
 {
     (void)state;
@@ -527,6 +571,7 @@ int main(void)
         cmocka_unit_test(long_series_thinned),
         cmocka_unit_test(long_run_figure_bounded),
         cmocka_unit_test(second_scales),
+        cmocka_unit_test(force_axis_covers_linear_contact),
         cmocka_unit_test(bad_arguments),
         cmocka_unit_test(cli_bad_input_exit_2),
         cmocka_unit_test(cli_same_bytes_across_processes),

@@ -28,6 +28,11 @@
 #define CP_FIT_E_MIN 0.05
 #define CP_FIT_E_MAX 0.7
 
+/* cp_analysis.extended: whose contact outlasted sim.end */
+#define CP_EXTENDED_NONLINEAR 1
+#define CP_EXTENDED_LIN_A 2
+#define CP_EXTENDED_LIN_B 4
+
 typedef struct cp_analysis {
     cp_case input;        /* copy of the case analysed */
     cp_run nonlinear;
@@ -51,8 +56,9 @@ typedef struct cp_analysis {
     /* A linear curve whose law is implausible next to the nonlinear pulse
      * (CP_IMPLAUSIBLE_FACTOR): kept, marked, and kept out of force scales. */
     int lin_a_implausible, lin_b_implausible;
-    /* The nonlinear contact outlasted sim.end: the run (and its history,
-     * when asked for) was continued to the end of contact. */
+    /* Whose contact outlasted sim.end (CP_EXTENDED_* bits): the runs (and
+     * their histories, when asked for) were continued to the end of
+     * contact. */
     int extended;
     /* Sentences a reader must see beside the results (README "Warnings"),
      * in a fixed order; the case's input warnings come first. */

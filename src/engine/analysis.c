@@ -5,6 +5,7 @@
  * impulse-momentum column the nonlinear run's).
  */
 #include "crashpulse/analysis.h"
+#include "crashpulse/numfmt.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -140,12 +141,35 @@ static void collect_warnings(cp_analysis *a)
              "of contact. The peak value is what the car and its occupants experienced; "
              "summaries use it.",
              r->dv1_peak, fabs(r->dv1_peak) * 3600.0 / 1609.344, r->t_dv1_peak, r->dv1);
-    if (a->extended)
+    if (a->extended) {
+        /* each model whose contact outlasted sim.end, with its duration */
+        char which[256] = "";
+        const struct {
+            int bit;
+            const char *name;
+            const cp_run *run;
+        } m[3] = {{CP_EXTENDED_NONLINEAR, "nonlinear", r},
+                  {CP_EXTENDED_LIN_A, "linear curve A", &a->lin_a.run},
+                  {CP_EXTENDED_LIN_B, "linear curve B", &a->lin_b.run}};
+        int k = 0, nm = 0;
+        for (int i = 0; i < 3; i++)
+            nm += (a->extended & m[i].bit) != 0;
+        for (int i = 0; i < 3; i++) {
+            if (!(a->extended & m[i].bit))
+                continue;
+            char d[32];
+            cp_format_fixed(m[i].run->dt, 3, 0, "—", d, sizeof d);
+            size_t at = strlen(which);
+            snprintf(which + at, sizeof which - at, "%s%s s (%s)",
+                     k == 0 ? "lasted " : k == nm - 1 ? " and " : ", ", d, m[i].name);
+            k++;
+        }
         warn(a,
-             "The contact lasted %.3f s, longer than the case's end time sim.end = %.3g s: "
-             "the run was continued to the end of contact%s.",
-             r->dt, c->sim.t_end,
+             "The contact %s, longer than the case's end time sim.end = %.3g s: the %s "
+             "continued to the end of contact%s.",
+             which, c->sim.t_end, nm > 1 ? "runs were" : "run was",
              r->second_impact ? "" : " and the plots extend to it");
+    }
     if (r->second_impact)
         warn(a,
              "The bumpers met again at t = %.3f s after separating (a second impact); the "
@@ -254,6 +278,36 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
      * for JSON and --verbose only */
     snprintf(out->lin_b_detail, sizeof out->lin_b_detail, "%s", out->lin_b.detail);
 
+    /* A linear pulse can outlast the nonlinear one (with braking, curve A's
+     * simulated contact runs past the target duration): when it outlasts
+     * the end time, or ends too close to it, every history (the nonlinear
+     * one too, so that the curves of one figure end together) is recorded
+     * again to a fifth past the longest contact. The laws are kept; only
+     * the histories grow. */
+    double lin_end = fmax(out->have_lin_a ? out->lin_a.run.dt : 0.0,
+                          out->have_lin_b ? out->lin_b.run.dt : 0.0);
+    if ((flags & CP_SIM_HISTORY) && lin_end > c->sim.t_end / 1.1) {
+        cp_case longer = *c;
+        longer.sim.t_end = 1.2 * fmax(lin_end, nl->dt);
+        ext = longer;
+        c = &ext;
+        if ((st = cp_simulate(s, c, flags, &out->nonlinear, err)) != CP_OK)
+            return cp_error_prefix(err, "nonlinear model (continued to the end of contact): ");
+        cp_linear *lin[2] = {out->have_lin_a ? &out->lin_a : NULL,
+                             out->have_lin_b ? &out->lin_b : NULL};
+        for (int i = 0; i < 2; i++) {
+            if (!lin[i])
+                continue;
+            cp_case lc;
+            cp_linear_case(c, lin[i]->k, lin[i]->c, &lc);
+            if ((st = cp_simulate(s, &lc, flags, &lin[i]->run, err)) != CP_OK)
+                return cp_error_prefix(err, i == 0 ? "linear curve A (continued to the end "
+                                                     "of contact): "
+                                                   : "linear curve B (continued to the end "
+                                                     "of contact): ");
+        }
+    }
+
     double mom_dt = pick(&c->momentum_dt, NULL, nl->dt);
     double mom_e = pick(&c->momentum_e, NULL, nl->e);
     /* A run's e can sit a rounding error below 0 when both cars come to
@@ -266,7 +320,10 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
         mom_e = 1.0;
     if ((st = cp_momentum_solve(c, mom_dt, mom_e, &out->momentum, err)) != CP_OK)
         return cp_error_prefix(err, "impulse and momentum model: ");
-    out->extended = nl->dt > out->input.sim.t_end;
+    const double t_end0 = out->input.sim.t_end;
+    out->extended = (nl->dt > t_end0 ? CP_EXTENDED_NONLINEAR : 0) |
+                    (out->have_lin_a && out->lin_a.run.dt > t_end0 ? CP_EXTENDED_LIN_A : 0) |
+                    (out->have_lin_b && out->lin_b.run.dt > t_end0 ? CP_EXTENDED_LIN_B : 0);
     collect_warnings(out);
     return CP_OK;
 }

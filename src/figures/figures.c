@@ -285,6 +285,26 @@ static double pulse_xmax(const cp_analysis *const *a, size_t n)
     return x > 0.0 && x < tend ? x : tend;
 }
 
+/* pulse_xmax, reaching also past the contact of each linear curve a force
+ * panel draws (o->overlay_linear: those of a[0] that are drawn), so that
+ * the axis covers every plotted model's contact whatever sim.end is. */
+static double plotted_xmax(const cp_analysis *const *a, size_t n, const cp_figure_opts *o)
+{
+    double x = pulse_xmax(a, n);
+    if (!o->overlay_linear || n == 0)
+        return x;
+    const cp_linear *l[2] = {a[0]->have_lin_a && !a[0]->lin_a_implausible ? &a[0]->lin_a : NULL,
+                             a[0]->have_lin_b && !a[0]->lin_b_implausible ? &a[0]->lin_b : NULL};
+    for (int i = 0; i < 2; i++) {
+        const cp_history *h = l[i] ? &l[i]->run.hist : NULL;
+        if (!h || h->n < 2 || !(l[i]->run.dt > 0.0))
+            continue;
+        double want = 1.5 * l[i]->run.dt, tend = h->t[h->n - 1];
+        x = fmax(x, want < tend ? want : tend);
+    }
+    return x;
+}
+
 static cp_status event_lines(cp_panel *p, const cp_analysis *const *a, size_t n, int with_tp,
                              cp_error *err)
 {
@@ -405,7 +425,7 @@ static cp_status force_panel(cp_panel *p, const cp_analysis *const *a, size_t n,
         snprintf(lab + strlen(lab), sizeof lab - strlen(lab), "%s",
                  m->have1 && m->have2 ? ", (m₁a₁ − m₂a₂)/2" : m->have1 ? ", m₁a₁" : ", −m₂a₂");
         cp_series_style st = test_style(i);
-        cp_status sf = add_measured(p, on, f, 1e-3, 0.0, pulse_xmax(a, n), lab, &st, err);
+        cp_status sf = add_measured(p, on, f, 1e-3, 0.0, plotted_xmax(a, n, o), lab, &st, err);
         free(f);
         TRY(sf);
     }
@@ -707,7 +727,7 @@ static cp_status build(cp_figure *fig, cp_figure_kind kind, const cp_analysis *c
     switch (kind) {
     case CP_FIGURE_FORCE:
         TRY(force_panel(p, a, n, o, 1, err));
-        TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
+        TRY(cp_panel_set_xlim(p, 0.0, plotted_xmax(a, n, o), err));
         break;
     case CP_FIGURE_ACCEL:
         TRY(accel_panel(p, a, n, o, 1, err));
@@ -730,7 +750,7 @@ static cp_status build(cp_figure *fig, cp_figure_kind kind, const cp_analysis *c
         TRY(force_panel(p, a, n, o, 1, err));
         TRY(accel_panel(p2, a, n, o, 0, err));
         TRY(velocity_panel(p3, a, n, o, 0, err));
-        TRY(cp_panel_set_xlim(p, 0.0, pulse_xmax(a, n), err));
+        TRY(cp_panel_set_xlim(p, 0.0, plotted_xmax(a, n, o), err));
         break;
     }
     case CP_FIGURE_STRUCK_ACCEL_OVERLAY:

@@ -663,6 +663,12 @@ static json_t *out_json_scenario(out_json *j, const cp_analysis *a)
     jset(j, o, "linear_a_implausible", json_boolean(a->lin_a_implausible));
     jset(j, o, "linear_b_implausible", json_boolean(a->lin_b_implausible));
     jset(j, o, "extended_past_end", json_boolean(a->extended));
+    json_t *ext = json_array();
+    static const char *const ext_name[3] = {"nonlinear", "linear_a", "linear_b"};
+    for (int i = 0; i < 3 && ext; i++)
+        if ((a->extended & (1 << i)) && json_array_append_new(ext, json_string(ext_name[i])))
+            j->ok = 0;
+    jset(j, o, "extended_models", ext);
     json_t *w = json_array();
     for (size_t i = 0; i < a->n_warnings; i++)
         if (!w || json_array_append_new(w, json_string(a->warnings[i])) != 0)
