@@ -168,6 +168,51 @@ static void overrides_are_listed(void **state)
     cp_analysis_free(&a);
 }
 
+/* A scenario whose title states an input (f1 = 0.35) run with that input
+ * overridden: every place the title appears — the section heading, the
+ * running header (shortened to fit, the mark kept whole), the figure
+ * captions, the summary table — says "(overridden)". */
+static void overridden_title_marked_everywhere(void **state)
+{
+    (void)state;
+    static const char title[] =
+        "braked at 6 mph, f1 = 0.35, the driver's foot firmly on the brake pedal";
+    char ini[512], args[1024];
+    snprintf(ini, sizeof ini, "%s/six.ini", tmpdir);
+    FILE *f = fopen(ini, "w");
+    assert_non_null(f);
+    fprintf(f,
+            "title = Six mph rear impact\n[case]\nname = base\ntitle = Struck at 6 mph\n"
+            "[struck]\nweight = 3200 lbs\nspeed = 0\n[striking]\nweight = 4100 lbs\n"
+            "speed = 6 mph\n[contact]\nk = 73 kN/m\ncd = 96 kN*s/m^2\nd = 3\n"
+            "[scenario braked]\ntitle = %s\nstruck.brake = 0.35\n",
+            title);
+    assert_int_equal(fclose(f), 0);
+    snprintf(args, sizeof args, "'%s' --scenario braked --set braked:struck.brake=0.5", ini);
+    char *t = report_text("six", args);
+    /* the title's first words, which survive any shortening */
+    const char *stem = "braked at 6 mph, f1 = 0.35";
+    size_t seen = 0, shortened = 0;
+    for (const char *p = strstr(t, stem); p; p = strstr(p + 1, stem)) {
+        const char *mark = strstr(p, "(overridden)");
+        if (!mark || (size_t)(mark - p) > strlen(title) + 8)
+            fail_msg("title without its mark: \"%.120s\"", p);
+        /* between the title and the mark: the rest of the title, or an
+         * ellipsis where the running header shortened it */
+        char between[256];
+        snprintf(between, sizeof between, "%.*s", (int)(mark - p), p);
+        if (strstr(between, "…"))
+            shortened++;
+        else if (!strstr(between, title))
+            fail_msg("unexpected text between the title and its mark: \"%s\"", between);
+        seen++;
+    }
+    /* heading, four figure captions, the summary table, and running headers */
+    assert_true(seen >= 7);
+    assert_true(shortened >= 1);
+    free(t);
+}
+
 /* The SHA-256 of the inputs as run: the same for the same inputs written
  * in other units, different for another input; the file's hash follows the
  * bytes. */
@@ -283,6 +328,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(braked_us_case),
         cmocka_unit_test(overrides_are_listed),
+        cmocka_unit_test(overridden_title_marked_everywhere),
         cmocka_unit_test(inputs_hash_follows_the_inputs),
         cmocka_unit_test(data_files_named_by_their_place),
         cmocka_unit_test(thirteen_scenarios),

@@ -864,7 +864,8 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
 {
     cap[0] = '\0';
     if (na == 1) {
-        cat(cap, n, "%s: ", title_of(a[0]));
+        cat(cap, n, "%s%s: ", title_of(a[0]),
+            a[0]->input.overridden[0] ? " (overridden)" : "");
         caption_run(cap, n, a[0], 0);
         caption_contact(cap, n, a[0]);
         cat(cap, n, ".");

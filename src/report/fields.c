@@ -583,8 +583,15 @@ static void expand_one(const cp_field_ctx *ctx, const ph *p, char *out, size_t n
             /* a page outside the scenarios: its title is the case's */
             if (ctx->outside && m && strcmp(p->name, "scenario.title") == 0)
                 snprintf(out, n, "%s", m->case_title);
-            else if (a)
-                snprintf(out, n, "%s", scen_text(&a->input, p->name));
+            else if (a) {
+                /* a title describes the file's inputs: a run whose inputs were
+                 * overridden says so wherever its title appears (headings,
+                 * running headers, figure titles of templates) */
+                int mark = strcmp(p->name, "scenario.title") == 0 && a->input.overridden[0] &&
+                           a->input.title[0];
+                snprintf(out, n, "%s%s", scen_text(&a->input, p->name),
+                         mark ? " (overridden)" : "");
+            }
             return;
         case SRC_SCEN_NUM:
             if (a)

@@ -418,15 +418,27 @@ void cp_layout_running(cp_layout *l, int footer, const char *left, const char *c
     for (int i = 0; i < 3; i++) {
         if (!parts[i] || !*parts[i])
             continue;
-        char buf[512];
+        char buf[512], head[512];
         snprintf(buf, sizeof buf, "%s", parts[i]);
         double limit = i == 1 ? W * 0.3 : W * 0.34;
+        /* A title's mark that its inputs were overridden is kept whole: the
+         * text before it is what gets shortened. */
+        static const char *const marks[] = {" (overridden)", " (inputs overridden)"};
+        const char *mark = "";
+        size_t len = strlen(buf);
+        for (int k = 0; k < 2; k++) {
+            size_t ml = strlen(marks[k]);
+            if (len > ml && strcmp(buf + len - ml, marks[k]) == 0)
+                mark = marks[k];
+        }
+        snprintf(head, sizeof head, "%.*s", (int)(len - strlen(mark)), buf);
         /* shorten with an ellipsis rather than overlap */
-        while (cp_canvas_text_width(cv, buf, CP_FONT_REGULAR, size) > limit && strlen(buf) > 4) {
-            size_t n = strlen(buf) - 4;
-            while (n > 0 && ((unsigned char)buf[n] & 0xC0) == 0x80)
+        while (cp_canvas_text_width(cv, buf, CP_FONT_REGULAR, size) > limit && strlen(head) > 4) {
+            size_t n = strlen(head) - 4;
+            while (n > 0 && ((unsigned char)head[n] & 0xC0) == 0x80)
                 n--;
-            memcpy(buf + n, "…", sizeof "…");
+            memcpy(head + n, "…", sizeof "…");
+            snprintf(buf, sizeof buf, "%s%s", head, mark);
         }
         double w = cp_canvas_text_width(cv, buf, CP_FONT_REGULAR, size);
         double x = i == 0 ? l->left : i == 1 ? l->left + (W - w) / 2 : l->left + W - w;
