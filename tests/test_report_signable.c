@@ -293,8 +293,29 @@ static void data_files_named_by_their_place(void **state)
     }
 }
 
+/* The tick labels of a figure PDF (numbers above its caption), with their
+ * positions to the point: "1.4@21,30 1.2@21,58 ...". */
+static char *tick_labels(const char *pdf)
+{
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd,
+             "pdftotext -bbox '%s' - | awk -F'\"' '/<word/ { t = $0; sub(/.*\">/, \"\", t); "
+             "sub(/<\\/word>.*/, \"\", t); if (t == \"Figure\") cap = $4; n++; T[n] = t; "
+             "X[n] = $2; Y[n] = $4 } END { for (i = 1; i <= n; i++) if (Y[i] + 0 < cap + 0 && "
+             "T[i] ~ /^[0-9.]+$/) printf \"%%s@%%d,%%d \", T[i], X[i], Y[i]; print \"\" }'",
+             pdf);
+    int rc;
+    char *out = cp_test_run(cmd, &rc);
+    assert_int_equal(rc, 0);
+    assert_non_null(out);
+    return out;
+}
+
 /* 13 scenarios: a full report, the overlay split into two figures and the
- * summary table listing every scenario. */
+ * summary table listing every scenario. The two parts of the overlay share
+ * their axes (the faster scenarios of part 2 once had a y axis to 2.2 g
+ * beside part 1's 2.0 g, and a shorter time axis): the same tick labels at
+ * the same places. */
 static void thirteen_scenarios(void **state)
 {
     (void)state;
@@ -310,11 +331,23 @@ static void thirteen_scenarios(void **state)
         fprintf(f, "[scenario v%d]\nstriking.speed = %.2f m/s\n", 100 + 10 * k,
                 1.0 + 0.1 * k);
     fclose(f);
-    char args[600];
-    snprintf(args, sizeof args, "'%s'", ini);
+    char args[1200], figs[600], p1[700], p2[700];
+    snprintf(figs, sizeof figs, "%s/many-figures", tmpdir);
+    snprintf(args, sizeof args, "'%s' --figures '%s'", ini, figs);
     char *t = report_text("many", args);
     assert_has(t, "Part 1 of 2: scenarios 1 to 7 of 13");
     assert_has(t, "Part 2 of 2: scenarios 8 to 13 of 13");
+    snprintf(p1, sizeof p1, "%s/all-overlay-1.pdf", figs);
+    snprintf(p2, sizeof p2, "%s/all-overlay-2.pdf", figs);
+    char *l1 = tick_labels(p1), *l2 = tick_labels(p2);
+    /* both axes labelled: at least 3 ticks on x and on each y scale */
+    size_t n_ticks = 0;
+    for (const char *q = l1; (q = strchr(q, '@')); q++)
+        n_ticks++;
+    assert_true(n_ticks >= 9);
+    assert_string_equal(l1, l2);
+    free(l1);
+    free(l2);
     for (int k = 0; k <= 12; k++) {
         char want[64];
         snprintf(want, sizeof want, "Scenario \"v%d\"", 100 + 10 * k);

@@ -148,6 +148,18 @@ cp_status cp_panel_set_short_labels(cp_panel *p, const char *x, const char *y, c
 /* Fixed limits (lo < hi, finite); otherwise limits follow the data. */
 cp_status cp_panel_set_xlim(cp_panel *p, double lo, double hi, cp_error *err);
 cp_status cp_panel_set_ylim(cp_panel *p, double lo, double hi, cp_error *err);
+/* The x limits the panel is drawn with: its fixed ones, else the automatic
+ * limits of its data. */
+void cp_panel_x_limits(const cp_panel *p, double *lo, double *hi);
+/* The range of the y values drawn within x in [xlo, xhi] (series points and
+ * point annotations); returns 0 (and leaves *dmin, *dmax alone) when none.
+ * With cp_panel_y_auto_limits, several figures can be given the limits
+ * one figure of all their data would have (the parts of a split figure). */
+int cp_panel_y_data_range(const cp_panel *p, double xlo, double xhi, double *dmin,
+                          double *dmax);
+/* The automatic y limits of data in [dmin, dmax] with the panel's margin. */
+void cp_panel_y_auto_limits(const cp_panel *p, double dmin, double dmax, double *lo,
+                            double *hi);
 /* Fixed major tick step (> 0); 0 returns to automatic ticks. */
 cp_status cp_panel_set_xstep(cp_panel *p, double step, cp_error *err);
 cp_status cp_panel_set_ystep(cp_panel *p, double step, cp_error *err);

@@ -4,6 +4,7 @@
  */
 #include "plot/figure_impl.h"
 #include "crashpulse/grow.h"
+#include "plot/ticks.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -233,6 +234,57 @@ cp_status cp_panel_set_xlim(cp_panel *p, double lo, double hi, cp_error *err)
 cp_status cp_panel_set_ylim(cp_panel *p, double lo, double hi, cp_error *err)
 {
     return set_lim(&p->y, "y", lo, hi, err);
+}
+
+/* The same rules as the renderer's (render.c: limits_of, y_range). */
+void cp_panel_x_limits(const cp_panel *p, double *lo, double *hi)
+{
+    if (p->x.fixed) {
+        *lo = p->x.lo;
+        *hi = p->x.hi;
+        return;
+    }
+    double mn = HUGE_VAL, mx = -HUGE_VAL;
+    for (size_t i = 0; i < p->n_series; i++)
+        for (size_t k = 0; k < p->series[i].n; k++)
+            if (isfinite(p->series[i].x[k])) {
+                mn = fmin(mn, p->series[i].x[k]);
+                mx = fmax(mx, p->series[i].x[k]);
+            }
+    cp_ticks_auto_limits(mn, mx, p->x.margin, 1, lo, hi);
+}
+
+int cp_panel_y_data_range(const cp_panel *p, double xlo, double xhi, double *dmin,
+                          double *dmax)
+{
+    double mn = HUGE_VAL, mx = -HUGE_VAL;
+    double tol = 1e-9 * (xhi - xlo);
+    for (size_t i = 0; i < p->n_series; i++) {
+        const cp_series *s = &p->series[i];
+        for (size_t k = 0; k < s->n; k++)
+            if (isfinite(s->x[k]) && isfinite(s->y[k]) && s->x[k] >= xlo - tol &&
+                s->x[k] <= xhi + tol) {
+                mn = fmin(mn, s->y[k]);
+                mx = fmax(mx, s->y[k]);
+            }
+    }
+    for (size_t i = 0; i < p->n_annots; i++)
+        if (p->annots[i].kind == CP_ANNOT_POINT && p->annots[i].x >= xlo - tol &&
+            p->annots[i].x <= xhi + tol) {
+            mn = fmin(mn, p->annots[i].y);
+            mx = fmax(mx, p->annots[i].y);
+        }
+    if (!(mn <= mx))
+        return 0;
+    *dmin = mn;
+    *dmax = mx;
+    return 1;
+}
+
+void cp_panel_y_auto_limits(const cp_panel *p, double dmin, double dmax, double *lo,
+                            double *hi)
+{
+    cp_ticks_auto_limits(dmin, dmax, p->y.margin, 1, lo, hi);
 }
 
 static cp_status set_step(cp_axis_desc *a, const char *name, double step, cp_error *err)

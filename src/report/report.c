@@ -831,16 +831,27 @@ static void keep_figure(builder *b, cp_figure *fig, const char *name, double w, 
     k->h = h;
 }
 
+static const cp_figure_kind tfig_kinds[CP_TFIG_COUNT] = {
+    CP_FIGURE_FORCE,      CP_FIGURE_ACCEL,   CP_FIGURE_VELOCITY,
+    CP_FIGURE_CRUSH,      CP_FIGURE_HYSTERESIS, CP_FIGURE_SUMMARY,
+    CP_FIGURE_STRUCK_ACCEL_OVERLAY};
+
+/* Axes limits shared by the parts of a split figure (part_limits). */
+#define PART_MAX_PANELS 4
+typedef struct part_lim {
+    double xlo, xhi;
+    size_t n_panels;
+    double ylo[PART_MAX_PANELS], yhi[PART_MAX_PANELS];
+} part_lim;
+
 /* One figure of analyses set[0..n-1] at the layout's position; part > 0
- * numbers the parts of a figure split across several (of parts). */
+ * numbers the parts of a figure split across several (of parts), drawn
+ * with the limits lim that all parts share (NULL: its own). */
 static void one_figure(builder *b, const cp_tmpl_item *it, int per_scenario,
                        const cp_analysis *const *set, size_t n, size_t part, size_t parts,
-                       size_t first)
+                       size_t first, const part_lim *lim)
 {
-    static const cp_figure_kind kinds[CP_TFIG_COUNT] = {
-        CP_FIGURE_FORCE,      CP_FIGURE_ACCEL,   CP_FIGURE_VELOCITY,
-        CP_FIGURE_CRUSH,      CP_FIGURE_HYSTERESIS, CP_FIGURE_SUMMARY,
-        CP_FIGURE_STRUCK_ACCEL_OVERLAY};
+    const cp_figure_kind *kinds = tfig_kinds;
     int across = it->figure == CP_TFIG_SUMMARY || it->figure == CP_TFIG_OVERLAY;
     char caption[2048] = "", prefix[64];
     if (it->text)
@@ -857,6 +868,11 @@ static void one_figure(builder *b, const cp_tmpl_item *it, int per_scenario,
     fo.overlay_linear = it->figure == CP_TFIG_FORCE;
     fo.caption = caption[0] ? caption : NULL;
     fo.caption_prefix = prefix;
+    if (lim) {
+        fo.have_xlim = 1;
+        fo.xlim[0] = lim->xlo;
+        fo.xlim[1] = lim->xhi;
+    }
     cp_style st;
     if (b->o->style) {
         st = *b->o->style;
@@ -871,6 +887,14 @@ static void one_figure(builder *b, const cp_tmpl_item *it, int per_scenario,
                              cp_tmpl_figure_name(it->figure), ferr.msg);
         return;
     }
+    for (size_t i = 0; lim && i < lim->n_panels && i < cp_figure_panel_count(fig); i++)
+        if (cp_panel_set_ylim(cp_figure_panel(fig, i), lim->ylo[i], lim->yhi[i], &ferr) !=
+            CP_OK) {
+            b->st = cp_error_set(b->err, ferr.status, "figure %s: %s",
+                                 cp_tmpl_figure_name(it->figure), ferr.msg);
+            cp_figure_free(fig);
+            return;
+        }
     double W = cp_layout_width(&b->lay);
     double H = it->height > 0 ? it->height : W * 0.62;
     double y = cp_layout_block(&b->lay, H);
@@ -903,20 +927,88 @@ static void one_figure(builder *b, const cp_tmpl_item *it, int per_scenario,
     keep_figure(b, fig, name, W, H);
 }
 
+/* The limits all parts of a split figure share, so that they can be read
+ * side by side: those one figure of all their data would have. The time
+ * axis is the longest of the parts'; each panel's y limits are the
+ * automatic limits of every part's data within it. Each part is built
+ * (not drawn) twice for this, one at a time. */
+static int part_limits(builder *b, const cp_tmpl_item *it, size_t per, size_t parts,
+                       part_lim *lim)
+{
+    double dmin[PART_MAX_PANELS], dmax[PART_MAX_PANELS];
+    memset(lim, 0, sizeof *lim);
+    lim->xlo = HUGE_VAL;
+    lim->xhi = -HUGE_VAL;
+    for (size_t i = 0; i < PART_MAX_PANELS; i++) {
+        dmin[i] = HUGE_VAL;
+        dmax[i] = -HUGE_VAL;
+    }
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t k = 0; k < parts; k++) {
+            size_t first = k * per, n = b->n - first < per ? b->n - first : per;
+            cp_figure_opts fo;
+            cp_figure_opts_default(&fo);
+            fo.us_units = b->t->us_units;
+            if (pass == 1) {
+                fo.have_xlim = 1;
+                fo.xlim[0] = lim->xlo;
+                fo.xlim[1] = lim->xhi;
+            }
+            cp_figure *fig = NULL;
+            cp_error ferr;
+            if (cp_figure_build(tfig_kinds[it->figure], &b->a[first], n, &fo, &fig, &ferr) !=
+                CP_OK) {
+                b->st = cp_error_set(b->err, ferr.status, "%s:%d: figure %s: %s", b->t->path,
+                                     it->line, cp_tmpl_figure_name(it->figure), ferr.msg);
+                return 0;
+            }
+            size_t np = cp_figure_panel_count(fig);
+            if (np > PART_MAX_PANELS)
+                np = PART_MAX_PANELS;
+            lim->n_panels = np;
+            if (pass == 0) {
+                double lo, hi;
+                cp_panel_x_limits(cp_figure_panel(fig, 0), &lo, &hi);
+                lim->xlo = fmin(lim->xlo, lo);
+                lim->xhi = fmax(lim->xhi, hi);
+            } else {
+                for (size_t i = 0; i < np; i++) {
+                    double lo, hi;
+                    if (cp_panel_y_data_range(cp_figure_panel(fig, i), lim->xlo, lim->xhi, &lo,
+                                              &hi)) {
+                        dmin[i] = fmin(dmin[i], lo);
+                        dmax[i] = fmax(dmax[i], hi);
+                    }
+                }
+                if (k + 1 == parts)
+                    for (size_t i = 0; i < np; i++)
+                        cp_panel_y_auto_limits(cp_figure_panel(fig, i), dmin[i], dmax[i],
+                                               &lim->ylo[i], &lim->yhi[i]);
+            }
+            cp_figure_free(fig);
+        }
+    return 1;
+}
+
 /* A figure across scenarios takes at most CP_FIGURE_MAX_ANALYSES: more are
- * split evenly into as many figures as needed, each saying which it shows. */
+ * split evenly into as many figures as needed, each saying which it shows,
+ * all with the same axes limits. */
 static void item_figure(builder *b, const cp_tmpl_item *it, int per_scenario)
 {
     int across = it->figure == CP_TFIG_SUMMARY || it->figure == CP_TFIG_OVERLAY;
     if (!across) {
-        one_figure(b, it, per_scenario, &b->a[b->scenario], 1, 1, 1, b->scenario);
+        one_figure(b, it, per_scenario, &b->a[b->scenario], 1, 1, 1, b->scenario, NULL);
         return;
     }
     size_t parts = (b->n + CP_FIGURE_MAX_ANALYSES - 1) / CP_FIGURE_MAX_ANALYSES;
     size_t per = (b->n + parts - 1) / parts;
+    part_lim lim;
+    if (parts > 1 && !part_limits(b, it, per, parts, &lim))
+        return;
     for (size_t k = 0; k < parts && !failed(b); k++) {
         size_t first = k * per, n = b->n - first < per ? b->n - first : per;
-        one_figure(b, it, per_scenario, &b->a[first], n, k + 1, parts, first);
+        one_figure(b, it, per_scenario, &b->a[first], n, k + 1, parts, first,
+                   parts > 1 ? &lim : NULL);
     }
 }
 
