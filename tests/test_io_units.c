@@ -378,7 +378,8 @@ static void test_suggestions(void **state)
         {"10 ft/sex^2", CP_DIM_ACCEL, {"did you mean 'ft/s\xc2\xb2'?", "an acceleration (", NULL}},
         {"4100 lbz", CP_DIM_MASS, {"unknown unit 'lbz'", "did you mean 'lb'?", "a mass (kg, lb)"}},
         {"4100 lbsf", CP_DIM_FORCE, {"did you mean 'lbf'?", "a force (N, kN, lbf)", NULL}},
-        {"3 inch", CP_DIM_LENGTH, {"did you mean 'in'?", "a length (m, mm, cm, in, ft)", NULL}},
+        /* a word for the unit: what to write, not a guess */
+        {"3 inch", CP_DIM_LENGTH, {"(write in)", "a length (m, mm, cm, in, ft)", NULL}},
         {"0.2 secx", CP_DIM_TIME, {"unknown unit 'secx'", "a time (s, ms)", NULL}},
         {"5000 lb/fr", CP_DIM_STIFFNESS, {"did you mean 'lb/ft'?", "a stiffness (", NULL}},
         {"2000 lb-sec/ft^3", CP_DIM_DAMPING,
@@ -408,6 +409,91 @@ static void test_suggestions(void **state)
     assert_rel(f, LBF, 1e-15);
     assert_int_equal(cp_units_factor("G's", CP_DIM_ACCEL, 9.81, &f, &err), CP_OK);
     assert_rel(f, 9.81, 0.0);
+}
+
+/* Words people write for units, and units crashpulse does not read, are
+ * refused with what to write instead; a misspelt symbol gets the nearest
+ * unit of the quantity expected only (never a unit of another quantity: a
+ * ton is not one edit from a newton), a transposition counting as one
+ * edit. Expected texts: the accepted units of units.h's table, and the
+ * definitions 1 min = 60 s, 1 h = 3600 s, 1 t = 1000 kg, 1 short ton =
+ * 2000 lb. */
+static void test_write_instead(void **state)
+{
+    (void)state;
+    const bad_case cases[] = {
+        {"4100 pounds", CP_DIM_MASS, {"unknown unit 'pounds'", "(write lb)", "expected a mass"}},
+        {"4100 Pounds", CP_DIM_MASS, {"(write lb)", NULL, NULL}},
+        /* a weight in lb is read as pound-force (units_table) */
+        {"4100 pounds", CP_DIM_FORCE, {"(write lb)", "expected a force", NULL}},
+        {"4100 pounds-force", CP_DIM_FORCE, {"(write lbf)", NULL, NULL}},
+        {"1400 kilograms", CP_DIM_MASS, {"(write kg)", NULL, NULL}},
+        {"12.6 kilonewtons", CP_DIM_FORCE, {"(write kN)", NULL, NULL}},
+        {"6 miles/hour", CP_DIM_SPEED, {"unknown unit 'miles/hour'", "(write mph)", "a speed ("}},
+        {"6 miles per hour", CP_DIM_SPEED, {"(write mph)", NULL, NULL}},
+        {"6 mi/h", CP_DIM_SPEED, {"(write mph)", NULL, NULL}},
+        {"10 km per hour", CP_DIM_SPEED, {"(write km/h)", NULL, NULL}},
+        {"10 kilometres/hour", CP_DIM_SPEED, {"(write km/h)", NULL, NULL}},
+        {"10 feet per second", CP_DIM_SPEED, {"(write ft/s)", NULL, NULL}},
+        {"3 meters per second", CP_DIM_SPEED, {"(write m/s)", NULL, NULL}},
+        {"5000 pounds/foot", CP_DIM_STIFFNESS, {"(write lb/ft)", NULL, NULL}},
+        {"417 pounds per inch", CP_DIM_STIFFNESS, {"(write lb/in)", NULL, NULL}},
+        {"3 feet", CP_DIM_LENGTH, {"(write ft)", NULL, NULL}},
+        {"25 millimetres", CP_DIM_LENGTH, {"(write mm)", NULL, NULL}},
+        {"0.2 seconds", CP_DIM_TIME, {"(write s)", NULL, NULL}},
+        {"186 milliseconds", CP_DIM_TIME, {"(write ms)", NULL, NULL}},
+        {"5 minutes", CP_DIM_TIME, {"unknown unit 'minutes'", "(write s: 1 min = 60 s)", "a time ("}},
+        {"5 min", CP_DIM_TIME, {"(write s: 1 min = 60 s)", NULL, NULL}},
+        {"2 hours", CP_DIM_TIME, {"(write s: 1 h = 3600 s)", NULL, NULL}},
+        {"1 ton", CP_DIM_MASS, {"unknown unit 'ton'", "(write kg: 1 t = 1000 kg", "2000 lb"}},
+        {"1.5 t", CP_DIM_MASS, {"(write kg: 1 t = 1000 kg", NULL, NULL}},
+        {"1 tonne", CP_DIM_MASS, {"(write kg: 1 t = 1000 kg)", NULL, NULL}},
+        {"1400 grams", CP_DIM_MASS, {"(write kg: 1 kg = 1000 grams", NULL, NULL}},
+        {"100 joules", CP_DIM_ENERGY, {"(write J)", NULL, NULL}},
+        /* a transposed pair is one edit: mph, not m/s */
+        {"9 mhp", CP_DIM_SPEED, {"unknown unit 'mhp'", "did you mean 'mph'?", NULL}},
+        {"9 pmh", CP_DIM_SPEED, {"did you mean 'mph'?", NULL, NULL}},
+        {"0.2 sce", CP_DIM_TIME, {"did you mean 's'?", NULL, NULL}},
+    };
+    check_refused(cases, sizeof cases / sizeof cases[0]);
+    /* no suggestion of another quantity's unit, nor a guess for a word of
+     * another quantity */
+    const bad_case other[] = {
+        {"1 ton", CP_DIM_MASS, {"unknown unit 'ton'", NULL, NULL}},
+        {"4100 pounds", CP_DIM_SPEED, {"unknown unit 'pounds'", "expected a speed (", NULL}},
+        {"5 minutes", CP_DIM_SPEED, {"unknown unit 'minutes'", NULL, NULL}},
+        {"1 tonn", CP_DIM_MASS, {"unknown unit 'tonn'", NULL, NULL}},
+    };
+    check_refused_but(other, sizeof other / sizeof other[0], "'N'");
+    check_refused_but(other + 1, 2, "(write");
+    /* none of the words is read as a unit */
+    double v;
+    assert_int_equal(cp_units_parse("4100 pounds", CP_DIM_MASS, GN, &v, NULL), CP_ERR_INPUT);
+    assert_int_equal(cp_units_parse("5 minutes", CP_DIM_TIME, GN, &v, NULL), CP_ERR_INPUT);
+    /* the suggestion is a unit that is read: the suggested text parses */
+    assert_int_equal(cp_units_parse("4100 lb", CP_DIM_MASS, GN, &v, NULL), CP_OK);
+    assert_rel(v, 4100 * LB, 1e-15);
+    assert_int_equal(cp_units_parse("6 mph", CP_DIM_SPEED, GN, &v, NULL), CP_OK);
+    assert_rel(v, 6 * MILE / 3600.0, 1e-15);
+}
+
+/* The edit distance, against distances counted by hand: one insertion,
+ * deletion, substitution or neighbour transposition each. */
+static void test_text_distance(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *a, *b;
+        size_t d;
+    } cases[] = {
+        {"mph", "mph", 0}, {"MPH", "mph", 0},   {"mhp", "mph", 1},  {"pmh", "mph", 1},
+        {"kmph", "km/h", 1}, {"ton", "N", 2},   {"ton", "kg", 3},   {"", "abc", 3},
+        {"brak", "brake", 1}, {"strcuk", "struck", 1}, {"ca", "abc", 3},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
+        if (cp_text_distance(cases[i].a, cases[i].b) != cases[i].d)
+            fail_msg("distance(%s, %s) = %zu, expected %zu", cases[i].a, cases[i].b,
+                     cp_text_distance(cases[i].a, cases[i].b), cases[i].d);
 }
 
 /* weight = 4100 lbs and mass = 4100 lbs through the case keys. */
@@ -516,6 +602,8 @@ int main(void)
         cmocka_unit_test(test_case_insensitive),
         cmocka_unit_test(test_case_sensitive),
         cmocka_unit_test(test_suggestions),
+        cmocka_unit_test(test_write_instead),
+        cmocka_unit_test(test_text_distance),
         cmocka_unit_test(test_weight_in_lbs),
         cmocka_unit_test(test_us_output),
     };

@@ -85,9 +85,10 @@ const char *cp_units_si_name(cp_dim dim);
  * b = c = 1. value or unit may be NULL. */
 int cp_units_us(cp_dim dim, double si, double *value, const char **unit);
 
-/* Levenshtein distance between a and b, case-folded, for "did you mean"
- * suggestions (units here, keys in caseio); SIZE_MAX when either is 64
- * characters or longer. */
+/* Edit distance between a and b, case-folded, counting insertions,
+ * deletions, substitutions and transpositions of neighbours (optimal string
+ * alignment), for "did you mean" suggestions (units here, keys in caseio);
+ * SIZE_MAX when either is 64 characters or longer. */
 size_t cp_text_distance(const char *a, const char *b);
 
 #endif

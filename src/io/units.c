@@ -12,8 +12,10 @@
  * form (separators and powers normalised, each symbol through units_symbols,
  * which also holds the case rule), then units_find looks that form up in
  * units_table under the dimension expected. Both are tables: a new spelling
- * is a row, not a special case. A unit not found gets the nearest unit of the
- * expected dimension suggested (units_suggest).
+ * is a row, not a special case. A unit not found gets what to write instead
+ * when it is a word for a unit or a unit crashpulse does not read
+ * (units_alias: "pounds", "miles/hour", "minutes"), else the nearest unit
+ * of the expected dimension suggested (units_suggest).
  *
  * Numbers are read by a strict scanner (sign, digits, one point, exponent),
  * and only the scanned characters are handed to strtod. strtod honours
@@ -137,6 +139,63 @@ static const units_symbol units_symbols[] = {
 };
 
 #define UNITS_COUNT(a) (sizeof(a) / sizeof((a)[0]))
+
+/* Words people write for a unit's symbols, matched whatever their case.
+ * None is accepted as written (a word is not a symbol, and "pounds" could
+ * be a mass or a force): they only turn a refused unit's message into
+ * "write lb" (units_alias). "per" stands for '/'. */
+typedef struct units_word {
+    const char *word;
+    const char *symbol;
+} units_word;
+
+static const units_word units_words[] = {
+    {"pound", "lb"},        {"pounds", "lb"},
+    {"kilogram", "kg"},     {"kilograms", "kg"},    {"kilo", "kg"},
+    {"kilos", "kg"},        {"newton", "N"},        {"newtons", "N"},
+    {"kilonewton", "kN"},   {"kilonewtons", "kN"},  {"meter", "m"},
+    {"meters", "m"},        {"metre", "m"},         {"metres", "m"},
+    {"millimeter", "mm"},   {"millimeters", "mm"},  {"millimetre", "mm"},
+    {"millimetres", "mm"},  {"centimeter", "cm"},   {"centimeters", "cm"},
+    {"centimetre", "cm"},   {"centimetres", "cm"},  {"inch", "in"},
+    {"inches", "in"},       {"foot", "ft"},         {"feet", "ft"},
+    {"second", "s"},        {"seconds", "s"},       {"millisecond", "ms"},
+    {"milliseconds", "ms"}, {"hour", "h"},          {"hours", "h"},
+    {"mile", "mi"},         {"miles", "mi"},        {"kilometer", "km"},
+    {"kilometers", "km"},   {"kilometre", "km"},    {"kilometres", "km"},
+    {"joule", "J"},         {"joules", "J"},        {"kilojoule", "kJ"},
+    {"kilojoules", "kJ"},
+};
+
+/* Units crashpulse does not read, after units_words and units_canonical,
+ * with what to write instead: a unit of the same quantity, and how to
+ * convert to it where that is not a plain respelling. */
+typedef struct units_instead {
+    const char *unit; /* canonical */
+    cp_dim dim;
+    const char *write;
+    const char *rule; /* NULL: the same quantity, spelt as written */
+} units_instead;
+
+static const units_instead units_insteads[] = {
+    {"mi/h", CP_DIM_SPEED, "mph", NULL},
+    {"mi.h", CP_DIM_SPEED, "mph", NULL}, /* "miles hour" */
+    {"mps", CP_DIM_SPEED, "m/s", NULL},
+    {"lb.force", CP_DIM_FORCE, "lbf", NULL}, /* "pounds-force" */
+    {"lb.force", CP_DIM_MASS, "lbf", NULL},
+    {"min", CP_DIM_TIME, "s", "1 min = 60 s"},
+    {"mins", CP_DIM_TIME, "s", "1 min = 60 s"},
+    {"minute", CP_DIM_TIME, "s", "1 min = 60 s"},
+    {"minutes", CP_DIM_TIME, "s", "1 min = 60 s"},
+    {"h", CP_DIM_TIME, "s", "1 h = 3600 s"},
+    {"t", CP_DIM_MASS, "kg", "1 t = 1000 kg; a US short ton is 2000 lb"},
+    {"ton", CP_DIM_MASS, "kg", "1 t = 1000 kg; a US short ton is 2000 lb"},
+    {"tons", CP_DIM_MASS, "kg", "1 t = 1000 kg; a US short ton is 2000 lb"},
+    {"tonne", CP_DIM_MASS, "kg", "1 t = 1000 kg"},
+    {"tonnes", CP_DIM_MASS, "kg", "1 t = 1000 kg"},
+    {"gram", CP_DIM_MASS, "kg", "1 kg = 1000 grams; g is the acceleration of gravity"},
+    {"grams", CP_DIM_MASS, "kg", "1 kg = 1000 grams; g is the acceleration of gravity"},
+};
 
 /* Per dimension: what messages call it, its SI unit and its US customary
  * unit (canonical spellings in units_table; NULL when there is none). */
@@ -364,25 +423,106 @@ size_t cp_text_distance(const char *a, const char *b)
     size_t la = strlen(a), lb = strlen(b);
     if (la >= UNITS_TEXT_MAX || lb >= UNITS_TEXT_MAX)
         return (size_t)-1;
-    size_t row[UNITS_TEXT_MAX + 1];
+    /* optimal string alignment: insertions, deletions, substitutions and
+     * transpositions of neighbours ("mhp" is one edit from "mph") */
+    size_t d[UNITS_TEXT_MAX + 1][UNITS_TEXT_MAX + 1];
+    for (size_t i = 0; i <= la; i++)
+        d[i][0] = i;
     for (size_t j = 0; j <= lb; j++)
-        row[j] = j;
-    for (size_t i = 1; i <= la; i++) {
-        size_t diag = row[0];
-        row[0] = i;
+        d[0][j] = j;
+    for (size_t i = 1; i <= la; i++)
         for (size_t j = 1; j <= lb; j++) {
-            size_t up = row[j];
-            int same = tolower((unsigned char)a[i - 1]) == tolower((unsigned char)b[j - 1]);
-            size_t best = diag + (same ? 0 : 1);
-            if (up + 1 < best)
-                best = up + 1;
-            if (row[j - 1] + 1 < best)
-                best = row[j - 1] + 1;
-            row[j] = best;
-            diag = up;
+            int ai = tolower((unsigned char)a[i - 1]), bj = tolower((unsigned char)b[j - 1]);
+            size_t best = d[i - 1][j - 1] + (ai == bj ? 0 : 1);
+            if (d[i - 1][j] + 1 < best)
+                best = d[i - 1][j] + 1;
+            if (d[i][j - 1] + 1 < best)
+                best = d[i][j - 1] + 1;
+            if (i > 1 && j > 1 && ai == tolower((unsigned char)b[j - 2]) &&
+                tolower((unsigned char)a[i - 2]) == bj && d[i - 2][j - 2] + 1 < best)
+                best = d[i - 2][j - 2] + 1;
+            d[i][j] = best;
+        }
+    return d[la][lb];
+}
+
+/* unit with each word of units_words replaced by its symbol ("per" by
+ * '/'), in canonical form, into out; returns how many words were replaced
+ * (0: out is the canonical form of unit as it is), -1 when it does not
+ * fit. */
+static int units_rewrite_words(const char *unit, char *out, size_t n)
+{
+    char norm[UNITS_TEXT_MAX], text[UNITS_TEXT_MAX];
+    if (!units_normalise(unit, norm, sizeof norm))
+        return -1;
+    size_t o = 0;
+    int replaced = 0;
+    char sep = '\0';
+    for (const char *p = norm; *p;) {
+        if (*p == '.' || *p == '/') {
+            if (sep != '/')
+                sep = *p;
+            p++;
+            continue;
+        }
+        const char *w = p;
+        while (*p && *p != '.' && *p != '/')
+            p++;
+        size_t wl = (size_t)(p - w);
+        char word[UNITS_TEXT_MAX];
+        snprintf(word, sizeof word, "%.*s", (int)wl, w);
+        if (units_strcaseeq(word, "per")) {
+            sep = '/';
+            replaced++;
+            continue;
+        }
+        const char *sym = word;
+        for (size_t i = 0; i < UNITS_COUNT(units_words); i++)
+            if (units_strcaseeq(units_words[i].word, word)) {
+                sym = units_words[i].symbol;
+                replaced++;
+                break;
+            }
+        int k = snprintf(text + o, sizeof text - o, "%s%s", o && sep ? (char[2]){sep, 0} : "",
+                         sym);
+        if (k < 0 || (size_t)k >= sizeof text - o)
+            return -1;
+        o += (size_t)k;
+        sep = '\0';
+    }
+    text[o] = '\0';
+    if (!units_canonical(text, out, n))
+        return -1;
+    return replaced;
+}
+
+/* What to write instead of a refused unit that is a known word or a unit
+ * crashpulse does not read, when it measures dim ("write lb", "write s:
+ * 1 min = 60 s"), into hint; returns 0 when unit is neither. */
+static int units_alias(const char *unit, cp_dim dim, char *hint, size_t n)
+{
+    char canon[UNITS_TEXT_MAX];
+    int replaced = units_rewrite_words(unit, canon, sizeof canon);
+    if (replaced < 0)
+        return 0;
+    if (replaced > 0) {
+        const units_entry *e = units_find(canon, dim);
+        if (e && e->dim == dim) {
+            snprintf(hint, n, " (write %s)", e->shown);
+            return 1;
         }
     }
-    return row[lb];
+    for (size_t i = 0; i < UNITS_COUNT(units_insteads); i++) {
+        const units_instead *u = &units_insteads[i];
+        if (u->dim == dim && units_strcaseeq(u->unit, canon)) {
+            if (u->rule)
+                snprintf(hint, n, " (write %s: %s)", u->write, u->rule);
+            else
+                snprintf(hint, n, " (write %s)", u->write);
+            return 1;
+        }
+    }
+    return 0;
 }
 
 /* The accepted unit of dimension dim nearest to unit (case-folded edit
@@ -401,7 +541,9 @@ static const units_entry *units_suggest(const char *unit, cp_dim dim, int *case_
     size_t best_d = (size_t)-1, best_len = 0;
     for (size_t i = 0; i < UNITS_COUNT(units_table); i++) {
         const units_entry *e = &units_table[i];
-        if (!units_entry_fits(e, dim))
+        /* only units of the quantity expected: "1 ton" for a mass is not
+         * one letter from a newton */
+        if (e->dim != dim)
             continue;
         for (int f = 0; f < nforms; f++) {
             size_t d = cp_text_distance(forms[f], e->name);
@@ -426,9 +568,11 @@ static cp_status units_unknown(cp_error *err, const char *unit, const char *cont
     char in[UNITS_TEXT_MAX + 16] = "";
     if (context)
         snprintf(in, sizeof in, " in \"%s\"", context);
-    char hint[UNITS_TEXT_MAX + 64] = "";
+    char hint[UNITS_TEXT_MAX + 96] = "";
     int case_only = 0;
-    const units_entry *s = units_suggest(unit, dim, &case_only);
+    const units_entry *s = units_alias(unit, dim, hint, sizeof hint)
+                               ? NULL
+                               : units_suggest(unit, dim, &case_only);
     if (s)
         snprintf(hint, sizeof hint, " (did you mean '%s'?%s)", s->shown,
                  case_only ? " SI symbols are case-sensitive" : "");
