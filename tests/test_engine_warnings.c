@@ -10,6 +10,7 @@
 #include <cmocka.h>
 
 #include "crashpulse/analysis.h"
+#include "crashpulse/numfmt.h"
 #include "support/enginetest.h"
 #include "support/testutil.h"
 
@@ -69,6 +70,56 @@ static void braked_case_flags_peak_and_implausible_curve(void **state)
         if (bad)
             assert_non_null(find_warning(&a, k ? "Linear curve B" : "Linear curve A"));
     }
+    cp_analysis_free(&a);
+}
+
+/* A warning prints a value as the report's sentences do (the one number
+ * formatter, numfmt.h, with the same decimals): the struck car's peak speed
+ * change in m/s to 3 decimals and in mph to 2 (1 mph = 0.44704 m/s), its
+ * time to 3 (once "%.3f", which rounds a time of 0.1455 s down where the
+ * summary sentence rounds it up), and a mass as a whole number of kg, never
+ * "5e+04 kg". */
+static void warning_numbers_as_the_report_prints_them(void **state)
+{
+    cp_case c;
+    cp_analysis a;
+    const char *w;
+    char v[48], mph[48], t[48], want[256];
+    /* the paper's speed (a peak of about 0.21 m/s, 0.479 mph to three
+     * digits) and 6 mph */
+    for (int k = 0; k < 2; k++) {
+        cp_case_default(&c);
+        c.struck.brake = 0.6;
+        if (k)
+            c.striking.speed = 6.0 * 1609.344 / 3600.0;
+        c.sim.t_end = 1.0;
+        analyze_ok(*state, &c, 0, &a);
+        w = find_warning(&a, "reached a speed change of");
+        assert_non_null(w);
+        const cp_run *r = &a.nonlinear;
+        cp_format_fixed(r->dv1_peak, 3, 0, NULL, v, sizeof v);
+        cp_format_fixed(r->dv1_peak / 0.44704, 2, 0, NULL, mph, sizeof mph);
+        cp_format_fixed(r->t_dv1_peak, 3, 0, NULL, t, sizeof t);
+        snprintf(want, sizeof want, "of %s m/s (%s mph) at t = %s s", v, mph, t);
+        if (!strstr(w, want))
+            fail_msg("warning \"%s\" lacks \"%s\"", w, want);
+        cp_analysis_free(&a);
+    }
+
+    /* the rule itself at a tie: 0.1455 s is 0.146 s, as in the sentences */
+    cp_format_fixed(0.1455, 3, 0, NULL, t, sizeof t);
+    assert_string_equal(t, "0.146");
+
+    cp_case_default(&c);
+    c.struck.mass = 50000.0;
+    analyze_ok(*state, &c, 0, &a);
+    w = find_warning(&a, "struck car's mass");
+    assert_non_null(w);
+    snprintf(want, sizeof want, "50000 kg (%.0f lb)", 50000.0 / 0.45359237);
+    if (!strstr(w, want))
+        fail_msg("warning \"%s\" lacks \"%s\"", w, want);
+    assert_null(strstr(w, "e+"));
+    assert_non_null(strstr(w, "(300 kg to 40 t)"));
     cp_analysis_free(&a);
 }
 
@@ -194,6 +245,7 @@ int main(void)
         cmocka_unit_test(braked_case_flags_peak_and_implausible_curve),
         cmocka_unit_test(implausible_mass_and_speed),
         cmocka_unit_test(contact_past_end_is_followed),
+        cmocka_unit_test(warning_numbers_as_the_report_prints_them),
         cmocka_unit_test(linear_contact_past_end_is_followed),
         cmocka_unit_test(fit_target_range),
         cmocka_unit_test(motion_cut_after_contact_keeps_results),

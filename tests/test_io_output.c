@@ -234,6 +234,24 @@ static void check_scenario(json_t *s, const cp_analysis *a)
     check_num(m, "e_effective", a->momentum.e_effective);
     assert_int_equal(json_is_true(get(m, "stopped1")), a->momentum.stopped1 != 0);
     assert_int_equal(json_is_true(get(m, "stopped2")), a->momentum.stopped2 != 0);
+    assert_int_equal(json_is_true(get(m, "turned1")), a->momentum.turned1 != 0);
+    assert_int_equal(json_is_true(get(m, "turned2")), a->momentum.turned2 != 0);
+    assert_int_equal(json_is_null(get(m, "impulse_limit")),
+                     a->momentum.limit == CP_MOMENTUM_LIMIT_NONE);
+    /* which models' contacts outlasted sim.end */
+    json_t *ext = get(s, "extended_models");
+    assert_true(json_is_array(ext));
+    int bits = 0;
+    for (size_t i = 0; i < json_array_size(ext); i++) {
+        const char *w = json_string_value(json_array_get(ext, i));
+        assert_non_null(w);
+        bits |= strcmp(w, "nonlinear") == 0  ? CP_EXTENDED_NONLINEAR
+                : strcmp(w, "linear_a") == 0 ? CP_EXTENDED_LIN_A
+                : strcmp(w, "linear_b") == 0 ? CP_EXTENDED_LIN_B
+                                             : 1 << 8;
+    }
+    assert_int_equal(bits, a->extended);
+    assert_int_equal(json_is_true(get(s, "extended_past_end")), a->extended != 0);
 }
 
 static void test_json(void **state)
@@ -366,6 +384,46 @@ static void test_table(void **state)
     free(text);
 }
 
+/* A linear curve whose law is overdamped has no Eq 2-3 half period: the
+ * table says so in words ("no Δt" and why), never "Δt = — s". The case: a
+ * braked sedan struck at 6 mph, where curve B needs a law that locks the
+ * bumpers (README). */
+static void test_table_overdamped_curve(void **state)
+{
+    fixture *fx = *state;
+    static const char text[] =
+        "[case]\nname = us-braked\n[struck]\nweight = 3200 lbs\nspeed = 0 mph\n"
+        "brake = 0.6\n[striking]\nweight = 4100 lbs\nspeed = 6 mph\n[contact]\n"
+        "k = 5000 lbs/ft\ncd = 2000 lbf-sec/ft^2\nd = 3\n";
+    cp_caseset cs;
+    cp_error err;
+    assert_int_equal(cp_caseset_load_text(&cs, "us.ini", text, strlen(text), NULL, 0, NULL, &err),
+                     CP_OK);
+    cp_analysis a;
+    cp_analysis_init(&a);
+    assert_int_equal(cp_analyze(fx->solver, &cs.cases[0], 0, &a, &err), CP_OK);
+    assert_true(a.have_lin_b);
+    /* overdamped by Eq 2-3's own definition: zeta = c / (2 sqrt(k mbar)) >= 1 */
+    double mbar = cp_case_mbar(&a.input);
+    assert_true(a.lin_b.c / (2.0 * sqrt(a.lin_b.k * mbar)) >= 1.0);
+    const cp_analysis *list[] = {&a};
+    FILE *f = tmpfile();
+    assert_int_equal(cp_output_table(f, list, 1, &err), CP_OK);
+    char *out = slurp(f);
+    fclose(f);
+    const char *line = strstr(out, "  linear B: ");
+    assert_non_null(line);
+    const char *eol = strchr(line, '\n');
+    char lb[1024];
+    snprintf(lb, sizeof lb, "%.*s", (int)(eol - line), line);
+    if (!strstr(lb, "Eq 2-3 give no Δt (the law is overdamped"))
+        fail_msg("linear B line: %s", lb);
+    assert_null(strstr(lb, "\xe2\x80\x94 s"));
+    free(out);
+    cp_analysis_free(&a);
+    cp_caseset_free(&cs);
+}
+
 static void test_fit(void **state)
 {
     (void)state;
@@ -448,6 +506,7 @@ int main(void)
         cmocka_unit_test(test_json),
         cmocka_unit_test(test_csv),
         cmocka_unit_test(test_table),
+        cmocka_unit_test(test_table_overdamped_curve),
         cmocka_unit_test(test_fit),
         cmocka_unit_test(test_write_error),
     };

@@ -293,6 +293,39 @@ static void data_files_named_by_their_place(void **state)
     }
 }
 
+/* A linear curve that was not found is explained in a sentence, full stop
+ * included, below its table and in the notes: the paper's braked scenario,
+ * whose curve B no linear law reaches. */
+static void missing_curve_reason_is_a_sentence(void **state)
+{
+    (void)state;
+    char path[1024];
+    snprintf(path, sizeof path, "%s/../templates/brach2003.ini", cp_test_dir());
+    cp_caseset cs;
+    cp_error err;
+    assert_int_equal(cp_caseset_load_select(&cs, path, NULL, 0, "struck-braked", &err), CP_OK);
+    cp_solver *s = cp_test_solver();
+    cp_analysis a;
+    cp_analysis_init(&a);
+    /* as the report runs it: with histories */
+    assert_int_equal(
+        cp_analyze(s, cp_caseset_find(&cs, "struck-braked"), CP_SIM_HISTORY, &a, &err), CP_OK);
+    cp_solver_free(s);
+    cp_caseset_free(&cs);
+    assert_false(a.have_lin_b);
+    size_t ml = strlen(a.lin_b_msg);
+    assert_true(ml > 0 && a.lin_b_msg[ml - 1] != '.'); /* the engine's reason, unpunctuated */
+    char *t = report_text("sb", "--scenario struck-braked");
+    const char *lead[] = {"Linear curve B could not be found: ", "Linear curve B not found: "};
+    for (int k = 0; k < 2; k++) {
+        char want[1200];
+        snprintf(want, sizeof want, "%s%s.", lead[k], a.lin_b_msg);
+        assert_has(t, want);
+    }
+    free(t);
+    cp_analysis_free(&a);
+}
+
 /* The tick labels of a figure PDF (numbers above its caption), with their
  * positions to the point: "1.4@21,30 1.2@21,58 ...". */
 static char *tick_labels(const char *pdf)
@@ -365,6 +398,7 @@ int main(void)
         cmocka_unit_test(inputs_hash_follows_the_inputs),
         cmocka_unit_test(data_files_named_by_their_place),
         cmocka_unit_test(thirteen_scenarios),
+        cmocka_unit_test(missing_curve_reason_is_a_sentence),
     };
     return cmocka_run_group_tests_name("report_signable", tests, setup, teardown);
 }

@@ -75,6 +75,31 @@ static double factor_apart(double x, double y)
     return x > y ? x / y : y / x;
 }
 
+/* Numbers in warnings go through the one number formatter (numfmt.h), so
+ * that a warning and the text beside it print the same value alike (a time
+ * of 0.1455 s is 0.146 s in both, as in the report's sentences): fixed
+ * decimals, significant digits, or a round limit as written (300, 0.08).
+ * buf holds at least 48 bytes. */
+#define NUM_BUF 48
+static const char *fixed(char *buf, double v, int decimals)
+{
+    return cp_format_fixed(v, decimals, 0, "—", buf, NUM_BUF);
+}
+
+static const char *sig(char *buf, double v, int digits)
+{
+    return cp_format_fixed(v, cp_format_sig_decimals(v, digits, 6), CP_NUM_TRIM_ZEROS, "—",
+                           buf, NUM_BUF);
+}
+
+static const char *plain(char *buf, double v)
+{
+    return cp_format_fixed(v, 6, CP_NUM_TRIM_ZEROS, "—", buf, NUM_BUF);
+}
+
+/* m/s to mph (exact: 1 mph = 0.44704 m/s) */
+#define MPH_PER_MS (3600.0 / 1609.344)
+
 /* A linear law whose pulse is unlike the nonlinear one: its peak force or
  * its largest crush off by more than CP_IMPLAUSIBLE_FACTOR. */
 static int implausible(cp_analysis *a, const char *curve, const cp_linear *l)
@@ -84,14 +109,16 @@ static int implausible(cp_analysis *a, const char *curve, const cp_linear *l)
     double fx = factor_apart(r->max_crush, nl->max_crush);
     if (ff <= CP_IMPLAUSIBLE_FACTOR && fx <= CP_IMPLAUSIBLE_FACTOR)
         return 0;
+    char b[6][NUM_BUF];
     warn(a,
          "Linear curve %s reproduces the target duration and restitution only with "
-         "k_L = %.4g kN/m: its peak force (%.4g kN against %.4g kN) and largest crush "
-         "(%.3g mm against %.3g mm) are unlike the nonlinear pulse's (more than %g times "
+         "k_L = %s kN/m: its peak force (%s kN against %s kN) and largest crush "
+         "(%s mm against %s mm) are unlike the nonlinear pulse's (more than %s times "
          "apart), so it is not a plausible description of this contact. It is marked in "
          "the tables and kept out of the force figure's scale.",
-         curve, l->k / 1e3, r->peak_force / 1e3, nl->peak_force / 1e3, r->max_crush * 1e3,
-         nl->max_crush * 1e3, CP_IMPLAUSIBLE_FACTOR);
+         curve, sig(b[0], l->k / 1e3, 4), sig(b[1], r->peak_force / 1e3, 4),
+         sig(b[2], nl->peak_force / 1e3, 4), sig(b[3], r->max_crush * 1e3, 3),
+         sig(b[4], nl->max_crush * 1e3, 3), plain(b[5], CP_IMPLAUSIBLE_FACTOR));
     return 1;
 }
 
@@ -99,10 +126,12 @@ static void vehicle_mass_warning(cp_analysis *a, const char *who, double m)
 {
     if (m >= CP_MASS_MIN && m <= CP_MASS_MAX)
         return;
+    char b[4][NUM_BUF];
     warn(a,
-         "The %s's mass, %.4g kg (%.4g lb), is outside the range of road vehicles "
-         "(%g kg to %g t): check its unit (a bare number for a weight is read as newtons).",
-         who, m, m / 0.45359237, CP_MASS_MIN, CP_MASS_MAX / 1e3);
+         "The %s's mass, %s kg (%s lb), is outside the range of road vehicles "
+         "(%s kg to %s t): check its unit (a bare number for a weight is read as newtons).",
+         who, sig(b[0], m, 4), sig(b[1], m / 0.45359237, 4), plain(b[2], CP_MASS_MIN),
+         plain(b[3], CP_MASS_MAX / 1e3));
 }
 
 int cp_fit_target_warning(double dt, double e, char *buf, size_t n)
@@ -111,10 +140,12 @@ int cp_fit_target_warning(double dt, double e, char *buf, size_t n)
         buf[0] = '\0';
     if (dt >= CP_FIT_DT_MIN && dt <= CP_FIT_DT_MAX && e >= CP_FIT_E_MIN && e <= CP_FIT_E_MAX)
         return 0;
+    char b[6][NUM_BUF];
     snprintf(buf, n,
-             "The target (duration %.4g s, restitution %.4g) is outside the range over which "
-             "the fit is tested (%g to %g s, %g to %g); check the result against the target.",
-             dt, e, CP_FIT_DT_MIN, CP_FIT_DT_MAX, CP_FIT_E_MIN, CP_FIT_E_MAX);
+             "The target (duration %s s, restitution %s) is outside the range over which "
+             "the fit is tested (%s to %s s, %s to %s); check the result against the target.",
+             sig(b[0], dt, 4), sig(b[1], e, 4), plain(b[2], CP_FIT_DT_MIN),
+             plain(b[3], CP_FIT_DT_MAX), plain(b[4], CP_FIT_E_MIN), plain(b[5], CP_FIT_E_MAX));
     return 1;
 }
 
@@ -128,19 +159,22 @@ static void collect_warnings(cp_analysis *a)
     vehicle_mass_warning(a, "struck car", c->struck.mass);
     vehicle_mass_warning(a, "striking car", c->striking.mass);
     double vc = c->striking.speed - c->struck.speed;
+    char b[4][NUM_BUF];
     if (vc > CP_CALIBRATED_SPEED)
         warn(a,
-             "The closing speed, %.3g m/s (%.3g mph), is above the range of the tests the "
-             "model was calibrated on (0 to %.1f m/s, 15 ft/s; paper Fig 3): the results "
+             "The closing speed, %s m/s (%s mph), is above the range of the tests the "
+             "model was calibrated on (0 to %s m/s, 15 ft/s; paper Fig 3): the results "
              "are an extrapolation.",
-             vc, vc * 3600.0 / 1609.344, CP_CALIBRATED_SPEED);
+             sig(b[0], vc, 3), sig(b[1], vc * MPH_PER_MS, 3), fixed(b[2], CP_CALIBRATED_SPEED, 1));
+    /* the decimals of the report's summary sentence (fields.c) */
     if (fabs(r->dv1_peak - r->dv1) > 1e-3 + 0.01 * fabs(r->dv1_peak))
         warn(a,
-             "The struck car reached a speed change of %.3f m/s (%.3g mph) at t = %.3f s and "
-             "was then slowed by its brakes while still in contact, to %.3f m/s at the end "
+             "The struck car reached a speed change of %s m/s (%s mph) at t = %s s and "
+             "was then slowed by its brakes while still in contact, to %s m/s at the end "
              "of contact. The peak value is what the car and its occupants experienced; "
              "summaries use it.",
-             r->dv1_peak, fabs(r->dv1_peak) * 3600.0 / 1609.344, r->t_dv1_peak, r->dv1);
+             fixed(b[0], r->dv1_peak, 3), fixed(b[1], fabs(r->dv1_peak) * MPH_PER_MS, 2),
+             fixed(b[2], r->t_dv1_peak, 3), fixed(b[3], r->dv1, 3));
     if (a->extended) {
         /* each model whose contact outlasted sim.end, with its duration */
         char which[256] = "";
@@ -157,38 +191,38 @@ static void collect_warnings(cp_analysis *a)
         for (int i = 0; i < 3; i++) {
             if (!(a->extended & m[i].bit))
                 continue;
-            char d[32];
-            cp_format_fixed(m[i].run->dt, 3, 0, "—", d, sizeof d);
+            char d[NUM_BUF];
+            fixed(d, m[i].run->dt, 3);
             size_t at = strlen(which);
             snprintf(which + at, sizeof which - at, "%s%s s (%s)",
                      k == 0 ? "lasted " : k == nm - 1 ? " and " : ", ", d, m[i].name);
             k++;
         }
         warn(a,
-             "The contact %s, longer than the case's end time sim.end = %.3g s: the %s "
+             "The contact %s, longer than the case's end time sim.end = %s s: the %s "
              "continued to the end of contact%s.",
-             which, c->sim.t_end, nm > 1 ? "runs were" : "run was",
+             which, sig(b[0], c->sim.t_end, 3), nm > 1 ? "runs were" : "run was",
              r->second_impact ? "" : " and the plots extend to it");
     }
     if (r->second_impact)
         warn(a,
-             "The bumpers met again at t = %.3f s after separating (a second impact); the "
+             "The bumpers met again at t = %s s after separating (a second impact); the "
              "results are those of the first contact.",
-             r->t_second_impact);
+             fixed(b[0], r->t_second_impact, 3));
     if (r->t_cut > 0.0)
         warn(a,
-             "After the contact ended, the motion could be followed only to t = %.3f s, "
+             "After the contact ended, the motion could be followed only to t = %s s, "
              "where %s; the histories and figures stop there. The results of the contact "
              "are not affected.",
-             r->t_cut, r->cut_why);
+             fixed(b[0], r->t_cut, 3), r->cut_why);
     for (size_t i = 0; i < r->n_events && i < CP_MAX_EVENTS; i++)
         if (r->events[i].kind == CP_EV_CREEP_STOP) {
             warn(a,
                  "The %s crept on at its friction limit and was taken to be at rest below "
-                 "sim.rest_speed = %.3g m/s at t = %.3f s: the contact duration depends on "
+                 "sim.rest_speed = %s m/s at t = %s s: the contact duration depends on "
                  "that setting.",
-                 r->events[i].vehicle == 1 ? "struck car" : "striking car", c->sim.rest_speed,
-                 r->events[i].t);
+                 r->events[i].vehicle == 1 ? "struck car" : "striking car",
+                 sig(b[0], c->sim.rest_speed, 3), fixed(b[1], r->events[i].t, 3));
             break;
         }
     if (a->have_lin_a)

@@ -274,8 +274,12 @@ static void out_linear_line(FILE *f, const char *curve, int have, const cp_linea
     out_both(f, u, l->k, 1e3, "kN/m", fac->stiffness, "lb/ft");
     fputs(", c_L = ", f);
     out_both(f, u, l->c, 1e3, "kN·s/m", fac->damping, "lb·s/ft");
-    fprintf(f, "; Eq 2-3 give Δt = %s s, e = %s (target Δt = %s s, e = %s)", dtn, en, dtt,
-            et);
+    if (isfinite(l->dt_nominal))
+        fprintf(f, "; Eq 2-3 give Δt = %s s, e = %s (target Δt = %s s, e = %s)", dtn, en, dtt,
+                et);
+    else /* cp_linear_nominal: critically or over-damped */
+        fprintf(f, "; Eq 2-3 give no Δt (the law is overdamped: it has no half period) "
+                "(target Δt = %s s, e = %s)", dtt, et);
     if (curve[0] == 'B' && p->lin_b_dt_nominal.set && p->lin_b_e_nominal.set) {
         char pd[32], pe[32];
         out_num(pd, sizeof pd, p->lin_b_dt_nominal.value, 3);

@@ -133,6 +133,16 @@ static const char *plain_reason(const char *msg)
     return msg;
 }
 
+/* "Linear curve B not found: <reason>." — the reason of a curve that was not
+ * found, as a sentence that ends with its full stop. */
+static void curve_reason(char *buf, size_t n, int k, const char *what, const char *msg)
+{
+    const char *reason = plain_reason(msg);
+    size_t wl = strlen(reason);
+    snprintf(buf, n, "Linear curve %c %s: %s%s", k == 0 ? 'A' : 'B', what, reason,
+             wl && strchr(".!?", reason[wl - 1]) ? "" : ".");
+}
+
 /* A file of the data directory (the default case, the templates) by its
  * place there, so that the same report reads the same from a checkout and
  * from an installed copy; any other file as the command line gave it. */
@@ -448,9 +458,9 @@ static void item_results(builder *b, const cp_tmpl_item *it, const cp_analysis *
     for (int k = 0; k < 2; k++) {
         if (k == 0 ? an->have_lin_a : an->have_lin_b)
             continue;
-        char msg[512];
-        snprintf(msg, sizeof msg, "Linear curve %c could not be found: %s", k == 0 ? 'A' : 'B',
-                 plain_reason(k == 0 ? an->lin_a_msg : an->lin_b_msg));
+        char msg[1200];
+        curve_reason(msg, sizeof msg, k, "could not be found",
+                     k == 0 ? an->lin_a_msg : an->lin_b_msg);
         cp_layout_paragraph(&b->lay, msg, CP_FONT_ITALIC, TABLE_SIZE);
     }
 }
@@ -612,12 +622,10 @@ static void item_notes(builder *b, const cp_analysis *an)
         }
         note(b, line);
     }
-    if (!an->have_lin_a) {
-        snprintf(line, sizeof line, "Linear curve A not found: %s", plain_reason(an->lin_a_msg));
-        note(b, line);
-    }
-    if (!an->have_lin_b) {
-        snprintf(line, sizeof line, "Linear curve B not found: %s", plain_reason(an->lin_b_msg));
+    for (int k = 0; k < 2; k++) {
+        if (k == 0 ? an->have_lin_a : an->have_lin_b)
+            continue;
+        curve_reason(line, sizeof line, k, "not found", k == 0 ? an->lin_a_msg : an->lin_b_msg);
         note(b, line);
     }
     if (an->n_warnings) {
