@@ -10,6 +10,7 @@
 #include <cmocka.h>
 
 #include "crashpulse/analysis.h"
+#include "crashpulse/numfmt.h"
 #include "support/enginetest.h"
 #include "support/testutil.h"
 
@@ -72,6 +73,56 @@ static void braked_case_flags_peak_and_implausible_curve(void **state)
     cp_analysis_free(&a);
 }
 
+/* A warning prints a value as the report's sentences do (the one number
+ * formatter, numfmt.h, with the same decimals): the struck car's peak speed
+ * change in m/s to 3 decimals and in mph to 2 (1 mph = 0.44704 m/s), its
+ * time to 3 (once "%.3f", which rounds a time of 0.1455 s down where the
+ * summary sentence rounds it up), and a mass as a whole number of kg, never
+ * "5e+04 kg". */
+static void warning_numbers_as_the_report_prints_them(void **state)
+{
+    cp_case c;
+    cp_analysis a;
+    const char *w;
+    char v[48], mph[48], t[48], want[256];
+    /* the paper's speed (a peak of about 0.21 m/s, 0.479 mph to three
+     * digits) and 6 mph */
+    for (int k = 0; k < 2; k++) {
+        cp_case_default(&c);
+        c.struck.brake = 0.6;
+        if (k)
+            c.striking.speed = 6.0 * 1609.344 / 3600.0;
+        c.sim.t_end = 1.0;
+        analyze_ok(*state, &c, 0, &a);
+        w = find_warning(&a, "reached a speed change of");
+        assert_non_null(w);
+        const cp_run *r = &a.nonlinear;
+        cp_format_fixed(r->dv1_peak, 3, 0, NULL, v, sizeof v);
+        cp_format_fixed(r->dv1_peak / 0.44704, 2, 0, NULL, mph, sizeof mph);
+        cp_format_fixed(r->t_dv1_peak, 3, 0, NULL, t, sizeof t);
+        snprintf(want, sizeof want, "of %s m/s (%s mph) at t = %s s", v, mph, t);
+        if (!strstr(w, want))
+            fail_msg("warning \"%s\" lacks \"%s\"", w, want);
+        cp_analysis_free(&a);
+    }
+
+    /* the rule itself at a tie: 0.1455 s is 0.146 s, as in the sentences */
+    cp_format_fixed(0.1455, 3, 0, NULL, t, sizeof t);
+    assert_string_equal(t, "0.146");
+
+    cp_case_default(&c);
+    c.struck.mass = 50000.0;
+    analyze_ok(*state, &c, 0, &a);
+    w = find_warning(&a, "struck car's mass");
+    assert_non_null(w);
+    snprintf(want, sizeof want, "50000 kg (%.0f lb)", 50000.0 / 0.45359237);
+    if (!strstr(w, want))
+        fail_msg("warning \"%s\" lacks \"%s\"", w, want);
+    assert_null(strstr(w, "e+"));
+    assert_non_null(strstr(w, "(300 kg to 40 t)"));
+    cp_analysis_free(&a);
+}
+
 static void implausible_mass_and_speed(void **state)
 {
     cp_case c;
@@ -103,6 +154,39 @@ static void contact_past_end_is_followed(void **state)
     const cp_history *h = &a.nonlinear.hist;
     assert_true(h->n > 0 && h->t[h->n - 1] >= a.nonlinear.dt);
     assert_rel(a.input.sim.t_end, 0.3, 0.0); /* the case as given */
+    cp_analysis_free(&a);
+}
+
+/* With sim.end = 0.1 s the braked case's linear curve A, simulated, lasts
+ * longer than the nonlinear contact (with braking its pulse outruns the
+ * Eq 2-3 target): the flag names it, the warning says its duration, and its
+ * history (and the nonlinear one with it) reaches past its end of contact,
+ * so that a figure can show it. */
+static void linear_contact_past_end_is_followed(void **state)
+{
+    cp_case c;
+    cp_case_default(&c);
+    c.g = 9.81;
+    c.struck.brake = 0.35;
+    c.sim.t_end = 0.1;
+    cp_analysis a;
+    analyze_ok(*state, &c, CP_SIM_HISTORY, &a);
+    assert_true(a.have_lin_a);
+    const cp_run *la = &a.lin_a.run, *nl = &a.nonlinear;
+    assert_true(la->dt > nl->dt); /* the case this test is about */
+    assert_true(a.extended & CP_EXTENDED_NONLINEAR);
+    assert_true(a.extended & CP_EXTENDED_LIN_A);
+    const char *w = find_warning(&a, "longer than the case's end time");
+    assert_non_null(w);
+    assert_non_null(strstr(w, "(linear curve A)"));
+    assert_non_null(strstr(w, "(nonlinear)"));
+    char d[64];
+    snprintf(d, sizeof d, "%.3f s (linear curve A)", la->dt);
+    assert_non_null(strstr(w, d));
+    assert_true(la->hist.n > 1 && la->hist.t[la->hist.n - 1] >= la->dt);
+    assert_true(nl->hist.t[nl->hist.n - 1] >= la->dt);
+    /* the laws are the ones found: Eq 2-3 of k_L, c_L give the target */
+    assert_rel(a.lin_a.dt_nominal, nl->dt, 1e-6);
     cp_analysis_free(&a);
 }
 
@@ -161,6 +245,8 @@ int main(void)
         cmocka_unit_test(braked_case_flags_peak_and_implausible_curve),
         cmocka_unit_test(implausible_mass_and_speed),
         cmocka_unit_test(contact_past_end_is_followed),
+        cmocka_unit_test(warning_numbers_as_the_report_prints_them),
+        cmocka_unit_test(linear_contact_past_end_is_followed),
         cmocka_unit_test(fit_target_range),
         cmocka_unit_test(motion_cut_after_contact_keeps_results),
     };

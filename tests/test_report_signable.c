@@ -168,6 +168,51 @@ static void overrides_are_listed(void **state)
     cp_analysis_free(&a);
 }
 
+/* A scenario whose title states an input (f1 = 0.35) run with that input
+ * overridden: every place the title appears — the section heading, the
+ * running header (shortened to fit, the mark kept whole), the figure
+ * captions, the summary table — says "(overridden)". */
+static void overridden_title_marked_everywhere(void **state)
+{
+    (void)state;
+    static const char title[] =
+        "braked at 6 mph, f1 = 0.35, the driver's foot firmly on the brake pedal";
+    char ini[512], args[1024];
+    snprintf(ini, sizeof ini, "%s/six.ini", tmpdir);
+    FILE *f = fopen(ini, "w");
+    assert_non_null(f);
+    fprintf(f,
+            "title = Six mph rear impact\n[case]\nname = base\ntitle = Struck at 6 mph\n"
+            "[struck]\nweight = 3200 lbs\nspeed = 0\n[striking]\nweight = 4100 lbs\n"
+            "speed = 6 mph\n[contact]\nk = 73 kN/m\ncd = 96 kN*s/m^2\nd = 3\n"
+            "[scenario braked]\ntitle = %s\nstruck.brake = 0.35\n",
+            title);
+    assert_int_equal(fclose(f), 0);
+    snprintf(args, sizeof args, "'%s' --scenario braked --set braked:struck.brake=0.5", ini);
+    char *t = report_text("six", args);
+    /* the title's first words, which survive any shortening */
+    const char *stem = "braked at 6 mph, f1 = 0.35";
+    size_t seen = 0, shortened = 0;
+    for (const char *p = strstr(t, stem); p; p = strstr(p + 1, stem)) {
+        const char *mark = strstr(p, "(overridden)");
+        if (!mark || (size_t)(mark - p) > strlen(title) + 8)
+            fail_msg("title without its mark: \"%.120s\"", p);
+        /* between the title and the mark: the rest of the title, or an
+         * ellipsis where the running header shortened it */
+        char between[256];
+        snprintf(between, sizeof between, "%.*s", (int)(mark - p), p);
+        if (strstr(between, "…"))
+            shortened++;
+        else if (!strstr(between, title))
+            fail_msg("unexpected text between the title and its mark: \"%s\"", between);
+        seen++;
+    }
+    /* heading, four figure captions, the summary table, and running headers */
+    assert_true(seen >= 7);
+    assert_true(shortened >= 1);
+    free(t);
+}
+
 /* The SHA-256 of the inputs as run: the same for the same inputs written
  * in other units, different for another input; the file's hash follows the
  * bytes. */
@@ -248,8 +293,62 @@ static void data_files_named_by_their_place(void **state)
     }
 }
 
+/* A linear curve that was not found is explained in a sentence, full stop
+ * included, below its table and in the notes: the paper's braked scenario,
+ * whose curve B no linear law reaches. */
+static void missing_curve_reason_is_a_sentence(void **state)
+{
+    (void)state;
+    char path[1024];
+    snprintf(path, sizeof path, "%s/../templates/brach2003.ini", cp_test_dir());
+    cp_caseset cs;
+    cp_error err;
+    assert_int_equal(cp_caseset_load_select(&cs, path, NULL, 0, "struck-braked", &err), CP_OK);
+    cp_solver *s = cp_test_solver();
+    cp_analysis a;
+    cp_analysis_init(&a);
+    /* as the report runs it: with histories */
+    assert_int_equal(
+        cp_analyze(s, cp_caseset_find(&cs, "struck-braked"), CP_SIM_HISTORY, &a, &err), CP_OK);
+    cp_solver_free(s);
+    cp_caseset_free(&cs);
+    assert_false(a.have_lin_b);
+    size_t ml = strlen(a.lin_b_msg);
+    assert_true(ml > 0 && a.lin_b_msg[ml - 1] != '.'); /* the engine's reason, unpunctuated */
+    char *t = report_text("sb", "--scenario struck-braked");
+    const char *lead[] = {"Linear curve B could not be found: ", "Linear curve B not found: "};
+    for (int k = 0; k < 2; k++) {
+        char want[1200];
+        snprintf(want, sizeof want, "%s%s.", lead[k], a.lin_b_msg);
+        assert_has(t, want);
+    }
+    free(t);
+    cp_analysis_free(&a);
+}
+
+/* The tick labels of a figure PDF (numbers above its caption), with their
+ * positions to the point: "1.4@21,30 1.2@21,58 ...". */
+static char *tick_labels(const char *pdf)
+{
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd,
+             "pdftotext -bbox '%s' - | awk -F'\"' '/<word/ { t = $0; sub(/.*\">/, \"\", t); "
+             "sub(/<\\/word>.*/, \"\", t); if (t == \"Figure\") cap = $4; n++; T[n] = t; "
+             "X[n] = $2; Y[n] = $4 } END { for (i = 1; i <= n; i++) if (Y[i] + 0 < cap + 0 && "
+             "T[i] ~ /^[0-9.]+$/) printf \"%%s@%%d,%%d \", T[i], X[i], Y[i]; print \"\" }'",
+             pdf);
+    int rc;
+    char *out = cp_test_run(cmd, &rc);
+    assert_int_equal(rc, 0);
+    assert_non_null(out);
+    return out;
+}
+
 /* 13 scenarios: a full report, the overlay split into two figures and the
- * summary table listing every scenario. */
+ * summary table listing every scenario. The two parts of the overlay share
+ * their axes (the faster scenarios of part 2 once had a y axis to 2.2 g
+ * beside part 1's 2.0 g, and a shorter time axis): the same tick labels at
+ * the same places. */
 static void thirteen_scenarios(void **state)
 {
     (void)state;
@@ -265,11 +364,23 @@ static void thirteen_scenarios(void **state)
         fprintf(f, "[scenario v%d]\nstriking.speed = %.2f m/s\n", 100 + 10 * k,
                 1.0 + 0.1 * k);
     fclose(f);
-    char args[600];
-    snprintf(args, sizeof args, "'%s'", ini);
+    char args[1200], figs[600], p1[700], p2[700];
+    snprintf(figs, sizeof figs, "%s/many-figures", tmpdir);
+    snprintf(args, sizeof args, "'%s' --figures '%s'", ini, figs);
     char *t = report_text("many", args);
     assert_has(t, "Part 1 of 2: scenarios 1 to 7 of 13");
     assert_has(t, "Part 2 of 2: scenarios 8 to 13 of 13");
+    snprintf(p1, sizeof p1, "%s/all-overlay-1.pdf", figs);
+    snprintf(p2, sizeof p2, "%s/all-overlay-2.pdf", figs);
+    char *l1 = tick_labels(p1), *l2 = tick_labels(p2);
+    /* both axes labelled: at least 3 ticks on x and on each y scale */
+    size_t n_ticks = 0;
+    for (const char *q = l1; (q = strchr(q, '@')); q++)
+        n_ticks++;
+    assert_true(n_ticks >= 9);
+    assert_string_equal(l1, l2);
+    free(l1);
+    free(l2);
     for (int k = 0; k <= 12; k++) {
         char want[64];
         snprintf(want, sizeof want, "Scenario \"v%d\"", 100 + 10 * k);
@@ -283,9 +394,11 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(braked_us_case),
         cmocka_unit_test(overrides_are_listed),
+        cmocka_unit_test(overridden_title_marked_everywhere),
         cmocka_unit_test(inputs_hash_follows_the_inputs),
         cmocka_unit_test(data_files_named_by_their_place),
         cmocka_unit_test(thirteen_scenarios),
+        cmocka_unit_test(missing_curve_reason_is_a_sentence),
     };
     return cmocka_run_group_tests_name("report_signable", tests, setup, teardown);
 }

@@ -286,8 +286,12 @@ static void out_linear_line(FILE *f, const char *curve, int have, const cp_linea
     out_both(f, u, l->k, 1e3, "kN/m", fac->stiffness, "lb/ft");
     fputs(", c_L = ", f);
     out_both(f, u, l->c, 1e3, "kN·s/m", fac->damping, "lb·s/ft");
-    fprintf(f, "; Eq 2-3 give Δt = %s s, e = %s (target Δt = %s s, e = %s)", dtn, en, dtt,
-            et);
+    if (isfinite(l->dt_nominal))
+        fprintf(f, "; Eq 2-3 give Δt = %s s, e = %s (target Δt = %s s, e = %s)", dtn, en, dtt,
+                et);
+    else /* cp_linear_nominal: critically or over-damped */
+        fprintf(f, "; Eq 2-3 give no Δt (the law is overdamped: it has no half period) "
+                "(target Δt = %s s, e = %s)", dtt, et);
     if (curve[0] == 'B' && p->lin_b_dt_nominal.set && p->lin_b_e_nominal.set) {
         char pd[32], pe[32];
         out_num(pd, sizeof pd, p->lin_b_dt_nominal.value, 3);
@@ -395,12 +399,9 @@ static void out_table_one(FILE *f, const cp_analysis *a, cp_output_units u, cons
         fprintf(f, "  %s%s%s at t = %.4g s\n", who, who[0] ? " " : "", cp_event_str(ev->kind),
                 ev->t);
     }
-    if (a->momentum.stopped1)
-        fprintf(f, "  impulse & momentum: friction brings the struck car to rest (it does not "
-                "reverse)\n");
-    if (a->momentum.stopped2)
-        fprintf(f, "  impulse & momentum: friction brings the striking car to rest (it does "
-                "not reverse)\n");
+    char why[1024];
+    if (cp_momentum_explain(&a->momentum, why, sizeof why))
+        fprintf(f, "  impulse & momentum: %s\n", why);
     out_linear_line(f, "A", a->have_lin_a, &a->lin_a, a->lin_a_msg, &c->published, u, fac);
     out_linear_line(f, "B", a->have_lin_b, &a->lin_b, a->lin_b_msg, &c->published, u, fac);
     for (size_t i = 0; i < a->n_warnings; i++)
@@ -650,6 +651,13 @@ static json_t *out_json_momentum(out_json *j, const cp_momentum *m)
     jsetn(j, o, "friction_impulse2", m->pf2);
     jset(j, o, "stopped1", json_boolean(m->stopped1));
     jset(j, o, "stopped2", json_boolean(m->stopped2));
+    jset(j, o, "turned1", json_boolean(m->turned1));
+    jset(j, o, "turned2", json_boolean(m->turned2));
+    static const char *const limit[] = {NULL, "no_pass_through", "no_energy_gain",
+                                        "drag_parts_cars"};
+    jset(j, o, "impulse_limit",
+         m->limit > 0 && m->limit <= CP_MOMENTUM_LIMIT_DRAG_PARTS ? json_string(limit[m->limit])
+                                                                 : json_null());
     jsetn(j, o, "e_effective", m->e_effective);
     return o;
 }
@@ -676,6 +684,12 @@ static json_t *out_json_scenario(out_json *j, const cp_analysis *a)
     jset(j, o, "linear_a_implausible", json_boolean(a->lin_a_implausible));
     jset(j, o, "linear_b_implausible", json_boolean(a->lin_b_implausible));
     jset(j, o, "extended_past_end", json_boolean(a->extended));
+    json_t *ext = json_array();
+    static const char *const ext_name[3] = {"nonlinear", "linear_a", "linear_b"};
+    for (int i = 0; i < 3 && ext; i++)
+        if ((a->extended & (1 << i)) && json_array_append_new(ext, json_string(ext_name[i])))
+            j->ok = 0;
+    jset(j, o, "extended_models", ext);
     json_t *w = json_array();
     for (size_t i = 0; i < a->n_warnings; i++)
         if (!w || json_array_append_new(w, json_string(a->warnings[i])) != 0)
