@@ -120,6 +120,7 @@ unsigned char *cp_test_slurp(const char *path, size_t *len)
         }
     }
     fclose(f);
+    buf[n] = '\0'; /* n < cap here: text readers (strstr, json_loads) stop at it */
     if (len)
         *len = n;
     return buf;

@@ -47,7 +47,8 @@ int cp_test_pdf_fonts(const char *pdf, const char *name_has, const char *encodin
 /* Assert that the files at paths a and b exist and hold the same bytes. */
 void cp_test_assert_same_bytes(const char *a, const char *b);
 
-/* Whole file as a malloc'd buffer (caller frees), or NULL. */
+/* Whole file as a malloc'd buffer (caller frees), or NULL; a NUL byte
+ * follows its *len bytes, so that text can be read as a C string. */
 unsigned char *cp_test_slurp(const char *path, size_t *len);
 
 /* Directory of the source tree's tests/ (for data files), from the build. */
