@@ -296,6 +296,87 @@ static void sampling_budget_checked_first(void **state)
            "sim.rkg_step", "1e+09 Runge-Kutta-Gill steps");
 }
 
+/* dir/name: the paper's base case, a scenario "broken" whose struck car
+ * has a negative mass (found only when that scenario is built), then n
+ * scenarios s0 ... */
+static void put_large(const char *name, size_t n)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    fputs("[case]\nname = base\n[struck]\nmass = 1287 kg\nspeed = 0\n"
+          "[striking]\nmass = 1637 kg\nspeed = 1.08 m/s\n"
+          "[contact]\nk = 73 kN/m\ncd = 96000\nd = 3\n"
+          "[scenario broken]\nstruck.mass = -5 kg\n", f);
+    for (size_t i = 0; i < n; i++)
+        fprintf(f, "[scenario s%zu]\nstruck.brake = 0.%zu\n", i, i % 10);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* Every command that runs cases checks its budgets on the case file's plan
+ * right after reading it, before any case is built: a refusal names the
+ * budget, never the negative mass that building the first scenario would
+ * find, and leaves no output. Each budget: samples (the default sim.end of
+ * 0.6 s at 0.1 ms is 6000 samples a case, far past 1e6 for 20002 cases;
+ * 100 s at 50 us is 2e6 for one), Runge-Kutta-Gill steps (0.6 s at 10 us
+ * is 6e4 a case, past 5e7 for 20002; 100 s at 1 us is 1e8 for one) and
+ * cases (two files of 33001 cases are more than 65536). */
+static void budgets_before_any_case_is_built(void **state)
+{
+    (void)state;
+    put_large("large.ini", 20000);
+    put_large("half1.ini", 32999);
+    put_large("half2.ini", 32999);
+#define RKG " --set sim.integrator=rkg --set sim.rkg_step=1e-5"
+#define RKG_LONG " --set sim.integrator=rkg --set sim.rkg_step=1e-6 --set sim.end=100"
+    static const struct {
+        const char *args, *text, *out;
+    } cmds[] = {
+        {"simulate large.ini --scenario all --format csv --set sim.sample=1e-4",
+         "time-history samples", NULL},
+        {"simulate large.ini --scenario broken --format csv --set sim.sample=5e-5 "
+         "--set sim.end=100", "2000000 time-history samples", NULL},
+        {"plot large.ini --scenario all --figure force --set sim.sample=1e-4 -o bud.png",
+         "time-history samples", "bud.png"},
+        {"report large.ini --set sim.sample=1e-4 -o bud.pdf", "time-history samples", "bud.pdf"},
+        {"figures large.ini -o bud-figs --set sim.sample=1e-4", "time-history samples", "bud-figs"},
+        {"check large.ini --baseline bud-base --update --figures --set sim.sample=1e-4",
+         "time-history samples", "bud-base"},
+        {"simulate large.ini --scenario all" RKG, "Runge-Kutta-Gill steps", NULL},
+        {"montecarlo large.ini --scenario all" RKG, "Runge-Kutta-Gill steps", NULL},
+        {"fit large.ini --scenario broken --dt 0.1 --e 0.3" RKG_LONG,
+         "1e+08 Runge-Kutta-Gill steps", NULL},
+        {"simulate half1.ini half2.ini --scenario all", "more than the 65536 cases", NULL},
+        {"check half1.ini half2.ini --baseline bud-base", "more than the 65536 cases", "bud-base"},
+    };
+#undef RKG
+#undef RKG_LONG
+    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+        int st;
+        char *e;
+        char *out = run(cmds[i].args, &st, &e, NULL);
+        if (st != 2 || !strstr(e, cmds[i].text) || strstr(e, "struck.mass"))
+            print_error("%s: exit %d, stderr %s (want 2, \"%s\")\n", cmds[i].args, st, e,
+                        cmds[i].text);
+        assert_int_equal(st, 2);
+        assert_non_null(strstr(e, cmds[i].text));
+        assert_null(strstr(e, "struck.mass"));
+        if (cmds[i].out && exists_in(cmds[i].out))
+            print_error("%s: left %s behind\n", cmds[i].args, cmds[i].out);
+        if (cmds[i].out)
+            assert_false(exists_in(cmds[i].out));
+        free(out);
+        free(e);
+    }
+    /* the paper's figures: 1e-6 s over the default 0.6 s is 6e5 samples a
+     * case, for every case of templates/brach2003.ini */
+    expect("figures -o pfigs --set sim.sample=1e-6", 2, "time-history samples", "sim.sample");
+    assert_false(exists_in("pfigs"));
+    /* within the budgets the same file runs, one scenario built */
+    expect("simulate large.ini --scenario s19999 --format csv", 0, NULL, NULL);
+}
+
 /* JSON number at "key": of the first vehicle object named who. */
 static double vehicle_mass(const char *json, const char *who)
 {
@@ -464,6 +545,7 @@ int main(void)
         cmocka_unit_test(inputs_that_are_not_case_files),
         cmocka_unit_test(one_scenario_is_built_alone),
         cmocka_unit_test(sampling_budget_checked_first),
+        cmocka_unit_test(budgets_before_any_case_is_built),
         cmocka_unit_test(long_set_values_not_cut),
         cmocka_unit_test(rkg_small_steps),
         cmocka_unit_test(replace_keeps_mode),

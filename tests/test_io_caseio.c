@@ -609,6 +609,197 @@ static void too_many_scenarios_to_build(void **state)
     free(text);
 }
 
+/* ---- choosing cases by name (cp_case_select) ---------------------------- */
+
+/* The names base, s0, s1, ... s(n-2) into one buffer; names[k] points in. */
+static char *name_table(size_t n, const char ***names)
+{
+    char *buf = malloc(n * 16);
+    *names = malloc(n * sizeof **names);
+    assert_non_null(buf);
+    assert_non_null(*names);
+    size_t o = 0;
+    for (size_t k = 0; k < n; k++) {
+        (*names)[k] = buf + o;
+        o += (size_t)(k == 0 ? snprintf(buf + o, 16, "base") : snprintf(buf + o, 16, "s%zu", k - 1)) + 1;
+    }
+    return buf;
+}
+
+/* Order, repeats, spaces, "all" and unknown names, on a small table whose
+ * indices the test knows: s3 is names[4]. */
+static void case_select_picks_each_once(void **state)
+{
+    (void)state;
+    const char **names;
+    char *buf = name_table(8, &names);
+    size_t sel[8], n_sel = 99;
+    cp_error err;
+    const char *l1[] = {" s5, s3,s5 ", "base", "all"};
+    assert_int_equal(cp_case_select(names, 8, "x.ini", l1, 3, sel, &n_sel, NULL, &err), CP_OK);
+    const size_t want[] = {6, 4, 0, 1, 2, 3, 5, 7};
+    assert_int_equal(n_sel, 8);
+    for (size_t k = 0; k < 8; k++)
+        assert_int_equal(sel[k], want[k]);
+    /* no list: the base case alone */
+    assert_int_equal(cp_case_select(names, 8, "x.ini", NULL, 0, sel, &n_sel, NULL, &err), CP_OK);
+    assert_int_equal(n_sel, 1);
+    assert_int_equal(sel[0], 0);
+    /* a prefix or an extension of a name is no name */
+    const char *l2[] = {"s3,s", "s33", "s3,"};
+    const char *bad[] = {"no scenario named 's'", "no scenario named 's33'",
+                         "no scenario named ''"};
+    for (size_t i = 0; i < 3; i++) {
+        assert_int_equal(cp_case_select(names, 8, "x.ini", &l2[i], 1, sel, &n_sel, NULL, &err),
+                         CP_ERR_INPUT);
+        assert_non_null(strstr(err.msg, "x.ini: "));
+        assert_non_null(strstr(err.msg, bad[i]));
+        assert_non_null(strstr(err.msg, "base, s0, s1"));
+        assert_int_equal(n_sel, 0);
+    }
+    free(names);
+    free(buf);
+}
+
+/* Selecting from the most cases a command builds (CP_CASESET_MAX_BUILT) by
+ * "all" and by a list of every name, reversed, does work linear in the
+ * names: the table slots looked at are counted. Linear probing in a table
+ * at most half full looks at 2.5 slots on average to enter a name and 1.5
+ * to find one (Knuth, TAOCP vol. 3, 6.4, with load factor 1/2); 4 a name
+ * leaves room for an unlucky hash. A name-by-name search with a scan for
+ * repeats (the selection before) looks at some n^2 / 2 = 2e9. */
+static void case_select_is_linear(void **state)
+{
+    (void)state;
+    const size_t n = CP_CASESET_MAX_BUILT;
+    const char **names;
+    char *buf = name_table(n, &names);
+    char *list = malloc(n * 16);
+    assert_non_null(list);
+    size_t o = 0;
+    for (size_t k = n; k-- > 0;)
+        o += (size_t)snprintf(list + o, 16, "%s%s", names[k], k ? "," : "");
+    size_t *sel = malloc(n * sizeof *sel), n_sel = 0, probes = 0;
+    assert_non_null(sel);
+    cp_error err;
+    const char *lists[2][2] = {{"all", NULL}, {list, "all"}};
+    for (int t = 0; t < 2; t++) {
+        assert_int_equal(cp_case_select(names, n, "big.ini", lists[t], t ? 2 : 1, sel, &n_sel,
+                                        &probes, &err),
+                         CP_OK);
+        assert_int_equal(n_sel, n);
+        for (size_t k = 0; k < n; k++)
+            assert_int_equal(sel[k], t ? n - 1 - k : k);
+        size_t ops = t ? 2 * n : n; /* names entered, and looked up */
+        if (probes > 4 * ops)
+            fail_msg("%zu slots looked at for %zu names entered or looked up", probes, ops);
+    }
+    free(sel);
+    free(list);
+    free(names);
+    free(buf);
+}
+
+/* ---- the plan a load shows before it builds ---------------------------------- */
+
+typedef struct plan_seen {
+    int calls;
+    size_t n;
+    char names[4][CP_NAME_MAX];
+    cp_sim_opts sim[4];
+    cp_status answer;
+} plan_seen;
+
+static cp_status record_plan(const cp_caseset_plan *plan, void *user, cp_error *err)
+{
+    plan_seen *p = user;
+    p->calls++;
+    p->n = plan->n;
+    for (size_t k = 0; k < plan->n && k < 4; k++) {
+        snprintf(p->names[k], sizeof p->names[k], "%s", plan->names[k]);
+        p->sim[k] = plan->sim[k];
+    }
+    if (p->answer != CP_OK)
+        return cp_error_set(err, p->answer, "refused by the check");
+    return CP_OK;
+}
+
+/* The check sees every case to be built with its [sim] values as the file
+ * and --set give them, before any is built: a value that only building
+ * finds wrong (a negative mass) is not reached when the check refuses. */
+static void plan_is_checked_before_building(void **state)
+{
+    (void)state;
+    static const char text[] =
+        "[struck]\nmass = 1287 kg\nspeed = 0\n[striking]\nmass = 1637 kg\n"
+        "speed = 1.08 m/s\n[contact]\nk = 73 kN/m\ncd = 96 kN*s/m^2\n[sim]\nsample = 1 ms\n"
+        "[scenario broken]\nstruck.mass = -5 kg\n"
+        "[scenario fine]\nsim.sample = 2 ms\nsim.end = 1 s\n";
+    const char *sets[] = {"fine:sim.end=800 ms", "sim.rkg_step=1e-4"};
+    cp_sim_opts def;
+    cp_sim_opts_default(&def);
+    cp_caseset cs;
+    cp_error err;
+    plan_seen p = {0};
+    p.answer = CP_ERR_INPUT;
+    assert_int_equal(cp_caseset_load_text_check(&cs, "p.ini", text, strlen(text), sets, 2, "all",
+                                                record_plan, &p, &err),
+                     CP_ERR_INPUT);
+    assert_string_equal(err.msg, "refused by the check");
+    assert_int_equal(cs.n, 0);
+    assert_int_equal(p.calls, 1);
+    assert_int_equal(p.n, 3);
+    assert_string_equal(p.names[0], "base");
+    assert_string_equal(p.names[1], "broken");
+    assert_string_equal(p.names[2], "fine");
+    /* base and broken: the file's 1 ms, the default end; fine: its own */
+    for (int k = 0; k < 2; k++) {
+        assert_true(p.sim[k].sample == 1e-3);
+        assert_true(p.sim[k].t_end == def.t_end);
+        assert_true(p.sim[k].rkg_step == 1e-4);
+    }
+    assert_true(p.sim[2].sample == 2e-3);
+    assert_true(p.sim[2].t_end == 0.8);
+    assert_true(p.sim[2].rkg_step == 1e-4);
+
+    /* one scenario: the plan is the base case and it */
+    memset(&p, 0, sizeof p);
+    assert_int_equal(cp_caseset_load_text_check(&cs, "p.ini", text, strlen(text), sets, 2,
+                                                "fine", record_plan, &p, &err),
+                     CP_OK);
+    assert_int_equal(p.calls, 1);
+    assert_int_equal(p.n, 2);
+    assert_string_equal(p.names[1], "fine");
+    assert_int_equal(cs.n, 2);
+    cp_caseset_free(&cs);
+
+    /* a check that lets it through: the build finds the mass */
+    memset(&p, 0, sizeof p);
+    assert_int_equal(cp_caseset_load_text_check(&cs, "p.ini", text, strlen(text), sets, 2, "all",
+                                                record_plan, &p, &err),
+                     CP_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "struck.mass"));
+    assert_int_equal(p.calls, 1);
+    assert_int_equal(cs.n, 0);
+
+    /* a [sim] value the plan cannot read is reported as a build would */
+    static const char bad[] =
+        "[struck]\nmass = 1287 kg\nspeed = 0\n[striking]\nmass = 1637 kg\n"
+        "speed = 1.08 m/s\n[contact]\nk = 73 kN/m\ncd = 96 kN*s/m^2\n"
+        "[scenario late]\nsim.end = 3 kg\n";
+    cp_error build_err;
+    assert_int_equal(cp_caseset_load_text(&cs, "b.ini", bad, strlen(bad), NULL, 0, "all",
+                                          &build_err),
+                     CP_ERR_INPUT);
+    memset(&p, 0, sizeof p);
+    assert_int_equal(cp_caseset_load_text_check(&cs, "b.ini", bad, strlen(bad), NULL, 0, "all",
+                                                record_plan, &p, &err),
+                     CP_ERR_INPUT);
+    assert_int_equal(p.calls, 0);
+    assert_string_equal(err.msg, build_err.msg);
+    assert_non_null(strstr(err.msg, "b.ini:11: sim.end"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -622,6 +813,9 @@ int main(void)
         cmocka_unit_test(test_template),
         cmocka_unit_test(test_warnings_and_overrides),
         cmocka_unit_test(too_many_scenarios_to_build),
+        cmocka_unit_test(case_select_picks_each_once),
+        cmocka_unit_test(case_select_is_linear),
+        cmocka_unit_test(plan_is_checked_before_building),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

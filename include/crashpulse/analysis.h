@@ -107,6 +107,9 @@ typedef struct cp_analysis_cost {
 #define CP_BUDGET_RKG_STEPS 5e7
 
 void cp_analysis_estimate(const cp_case *c, unsigned flags, cp_analysis_cost *out);
+/* The same from a case's [sim] settings alone (all the estimate reads),
+ * as a case file's plan gives them before the case is built (caseio.h). */
+void cp_analysis_estimate_sim(const cp_sim_opts *o, unsigned flags, cp_analysis_cost *out);
 /* Give a the measured test m (malloc'd; a owns it from here, also on
  * failure) and add the warnings its data call for: a pulse that reaches
  * the end of its record, a contact that does not end within it, and a

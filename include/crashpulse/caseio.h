@@ -69,6 +69,46 @@ cp_status cp_caseset_load_text(cp_caseset *out, const char *name, const char *te
                                cp_error *err);
 void cp_caseset_free(cp_caseset *cs);
 
+/* What a load is about to build, shown to a check (cp_caseset_check_fn)
+ * once the file is read and its names are known, before any case is
+ * built: a command can refuse work beyond its budgets (README "Errors")
+ * at the cost of reading the file. Only the [sim] values are parsed for
+ * the plan (with the same messages as a build); every other value is
+ * parsed and the whole case validated when it is built. */
+typedef struct cp_caseset_plan {
+    const char *source;       /* the file, or "(built-in default)" */
+    size_t n;                 /* cases to build: [0] the base case, then as cases[] */
+    const char *const *names; /* their names */
+    const cp_sim_opts *sim;   /* their [sim] settings as they will be built */
+} cp_caseset_plan;
+/* CP_OK to build, or an error (with its message in err) that the load
+ * returns without building anything. */
+typedef cp_status (*cp_caseset_check_fn)(const cp_caseset_plan *plan, void *user,
+                                         cp_error *err);
+/* cp_caseset_load_select and cp_caseset_load_text with check (NULL: none)
+ * called once, after reading and before building. */
+cp_status cp_caseset_load_check(cp_caseset *out, const char *path, const char *const *sets,
+                                size_t n_sets, const char *select, cp_caseset_check_fn check,
+                                void *user, cp_error *err);
+cp_status cp_caseset_load_text_check(cp_caseset *out, const char *name, const char *text,
+                                     size_t len, const char *const *sets, size_t n_sets,
+                                     const char *select, cp_caseset_check_fn check,
+                                     void *user, cp_error *err);
+
+/* Choose cases by name, as --scenario does: each of lists[0..n_lists) is a
+ * name, several separated by commas (spaces around each ignored) or
+ * "all". names[0..n) are the cases' names (unique; the first of a repeated
+ * one is taken); sel (n entries) receives the indices asked for, each once,
+ * at its first place, *n_sel their count. No list: the first case alone.
+ * An empty or unknown name: CP_ERR_INPUT naming it, source and the names
+ * there are. Time and memory linear in n and the lists' length: names are
+ * found through a hash table. probes (NULL: not wanted) receives the table
+ * slots looked at, each at most one comparison of names: at most a few per
+ * name entered or looked up (the tests hold the table to that). */
+cp_status cp_case_select(const char *const *names, size_t n, const char *source,
+                         const char *const *lists, size_t n_lists, size_t *sel, size_t *n_sel,
+                         size_t *probes, cp_error *err);
+
 /* Every effective input of case c as canonical text (one "key = value"
  * line per case-file key, in a fixed order, numbers SI with 17 significant
  * digits), for a hash of the case as run. *out is malloc'd (caller frees). */

@@ -104,6 +104,24 @@ void cp_cli_batch_meta(const cp_cli_batch *b, size_t k, cp_output_meta *m)
     m->error = it->status == CP_OK ? NULL : it->error;
 }
 
+/* The first pass over several case files: each file's plan is added to
+ * the command's budget, and the load stops there (planned set) instead of
+ * building. */
+typedef struct batch_plan {
+    cp_cli_budget *budget;
+    int planned;
+} batch_plan;
+
+static cp_status plan_only(const cp_caseset_plan *plan, void *user, cp_error *err)
+{
+    batch_plan *p = user;
+    cp_status st = cp_cli_budget_check(plan, p->budget, err);
+    if (st != CP_OK)
+        return st;
+    p->planned = 1;
+    return cp_error_set(err, CP_ERR_INPUT, "%s: planned", plan->source);
+}
+
 int cp_cli_batch_run(cp_cli_batch *b, const cp_cli_case *o, const char *def_case,
                      const char *def_scenario, unsigned flags, int keep_going)
 {
@@ -131,46 +149,69 @@ int cp_cli_batch_run(cp_cli_batch *b, const cp_cli_case *o, const char *def_case
         b->cases[i].path = paths[i]; /* owned by the batch now */
     free(paths);
 
-    /* load every case, then lay out one item per selected scenario */
+    /* The budgets of the whole command are checked on the plans of every
+     * file (caseio.h) before any case of any file is built: with several
+     * files each is read once for its plan, then again to build it. */
+    cp_cli_budget budget;
+    cp_cli_budget_init(&budget, flags);
+    cp_cli_budget_lists(&budget, o, def_scenario);
+    int two_pass = ncase > 1;
     size_t total = 0;
-    for (size_t i = 0; i < ncase; i++) {
-        cp_cli_bcase *c = &b->cases[i];
-        cp_error err;
-        cp_error_clear(&err);
-        /* only the scenarios asked for are built (one name or none) */
-        c->status = cp_caseset_load_select(&c->cs, c->path, o->sets, o->n_sets,
-                                           cp_cli_build_select(o, def_scenario), &err);
-        c->loaded = c->status == CP_OK;
-        if (c->loaded && c->path && cp_cli_sha256_file(c->path, c->sha256, &err) != CP_OK) {
-            c->status = err.status;
-            cp_caseset_free(&c->cs);
-            c->loaded = 0;
-        }
-        size_t n_sel = 0;
-        if (c->loaded) {
-            size_t *sel = calloc(c->cs.n, sizeof *sel);
-            if (!sel)
-                c->status = cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
-            else
-                c->status = cp_cli_select(o, def_scenario, &c->cs, sel, &n_sel, &err);
-            free(sel);
-        }
-        if (c->status != CP_OK) {
-            snprintf(c->error, sizeof c->error, "%s", err.msg);
-            b->failed++;
-            int code = cp_status_exit_code(c->status);
-            if (!keep_going) {
+    for (int pass = two_pass ? 0 : 1; pass < 2; pass++)
+        for (size_t i = 0; i < ncase; i++) {
+            cp_cli_bcase *c = &b->cases[i];
+            if (c->status != CP_OK) /* failed in the first pass */
+                continue;
+            cp_error err;
+            cp_error_clear(&err);
+            batch_plan plan = {&budget, 0};
+            /* only the scenarios asked for are built (one name or none) */
+            c->status = cp_caseset_load_check(&c->cs, c->path, o->sets, o->n_sets,
+                                              cp_cli_build_select(o, def_scenario),
+                                              pass == 0 ? plan_only
+                                              : two_pass ? NULL
+                                                         : cp_cli_budget_check,
+                                              pass == 0 ? (void *)&plan : (void *)&budget, &err);
+            if (budget.refused) { /* the command's limit, not the file's: it ends here */
                 rc = cp_cli_fail(&err);
                 cp_cli_batch_free(b);
                 return rc;
             }
-            if (code > b->worst)
-                b->worst = code;
-            n_sel = 1; /* one item that says the case failed */
+            if (pass == 0 && plan.planned)
+                c->status = CP_OK; /* read and planned; built in the second pass */
+            c->loaded = pass == 1 && c->status == CP_OK;
+            if (c->loaded && c->path && cp_cli_sha256_file(c->path, c->sha256, &err) != CP_OK) {
+                c->status = err.status;
+                cp_caseset_free(&c->cs);
+                c->loaded = 0;
+            }
+            size_t n_sel = 0;
+            if (c->loaded) {
+                size_t *sel = calloc(c->cs.n, sizeof *sel);
+                if (!sel)
+                    c->status = cp_error_set(&err, CP_ERR_NOMEM, "out of memory");
+                else
+                    c->status = cp_cli_select(o, def_scenario, &c->cs, sel, &n_sel, &err);
+                free(sel);
+            }
+            if (c->status != CP_OK) {
+                snprintf(c->error, sizeof c->error, "%s", err.msg);
+                b->failed++;
+                int code = cp_status_exit_code(c->status);
+                if (!keep_going) {
+                    rc = cp_cli_fail(&err);
+                    cp_cli_batch_free(b);
+                    return rc;
+                }
+                if (code > b->worst)
+                    b->worst = code;
+                n_sel = 1; /* one item that says the case failed */
+            }
+            if (pass == 1 || c->status != CP_OK) {
+                c->n_items = n_sel;
+                total += n_sel;
+            }
         }
-        c->n_items = n_sel;
-        total += n_sel;
-    }
     b->items = calloc(total ? total : 1, sizeof *b->items);
     if (!b->items) {
         cp_cli_batch_free(b);
@@ -207,7 +248,7 @@ int cp_cli_batch_run(cp_cli_batch *b, const cp_cli_case *o, const char *def_case
         free(sel);
     }
 
-    /* the work budgets of the whole command, before anything runs */
+    /* the work budgets again, on the cases as built, before anything runs */
     {
         const cp_case **cases = malloc((b->n_items ? b->n_items : 1) * sizeof *cases);
         size_t nc = 0;

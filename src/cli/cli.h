@@ -52,6 +52,34 @@ int cp_cli_case_arg(cp_cli_case *o, int argc, char **argv, int *i);
 int cp_cli_load(const cp_cli_case *o, const char *default_scenario,
                 cp_caseset *cs, size_t **sel, size_t *n_sel);
 
+/* A command's work budgets (CP_BUDGET_SAMPLES, CP_BUDGET_RKG_STEPS and
+ * CP_CASESET_MAX_BUILT cases) over every case file it loads, checked on
+ * each file's plan (caseio.h) right after it is read, before any case of
+ * it is built: cp_cli_budget_check is the cp_caseset_check_fn, with a
+ * cp_cli_budget as its user pointer. */
+typedef struct cp_cli_budget {
+    unsigned flags;           /* the cp_analyze flags the cases will run with */
+    const char *const *lists; /* --scenario lists of the next load (cp_cli_budget_lists) */
+    size_t n_lists;
+    const char *def[1];       /* a default scenario as a list */
+    double samples, bytes, rkg_steps; /* of the cases selected so far */
+    size_t counted;           /* those cases */
+    size_t built;             /* cases the loads so far build */
+    int refused;              /* a budget was exceeded: the whole command ends */
+    /* NULL, or a check of the command's own made once the budgets hold
+     * (counted is then the scenarios selected so far) */
+    cp_status (*then)(const struct cp_cli_budget *b, void *user, cp_error *err);
+    void *then_user;
+} cp_cli_budget;
+void cp_cli_budget_init(cp_cli_budget *b, unsigned flags);
+/* The selection of the next load: o's --scenario lists, else def. */
+void cp_cli_budget_lists(cp_cli_budget *b, const cp_cli_case *o, const char *def);
+cp_status cp_cli_budget_check(const cp_caseset_plan *plan, void *user, cp_error *err);
+/* cp_cli_load with the cases' cost added to b and checked before any is
+ * built (cp_cli_load: a budget of its own, for runs without histories). */
+int cp_cli_load_budget(const cp_cli_case *o, const char *default_scenario, cp_cli_budget *b,
+                       cp_caseset *cs, size_t **sel, size_t *n_sel);
+
 /* The analyses of the selected scenarios, run with one solver. */
 typedef struct cp_cli_runs {
     size_t n;                  /* analyses initialised (all of them on success) */
@@ -167,7 +195,8 @@ char *cp_cli_stem(const char *path, char *buf, size_t n);
 
 /* Select scenarios of cs by o's --scenario lists (default: def, or the
  * base case when def is NULL): indices into sel (cs->n entries), count in
- * *n_sel. CP_ERR_INPUT naming the scenarios there are for an unknown name. */
+ * *n_sel. CP_ERR_INPUT naming the scenarios there are for an unknown name.
+ * Linear in the number of cases and the lists' length (cp_case_select). */
 cp_status cp_cli_select(const cp_cli_case *o, const char *def, const cp_caseset *cs,
                         size_t *sel, size_t *n_sel, cp_error *err);
 

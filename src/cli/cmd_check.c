@@ -672,6 +672,7 @@ int cp_cmd_check(int argc, char **argv)
     cp_cli_batch b;
     rc = cp_cli_batch_run(&b, &opt, NULL, "all", figures ? CP_SIM_HISTORY : 0, 1);
     if (rc != CP_EXIT_OK) {
+        cp_remove_made_dirs(baseline, made); /* nothing was written into them */
         free(tol);
         return rc;
     }
@@ -683,6 +684,7 @@ int cp_cmd_check(int argc, char **argv)
                        cp_cli_stem(b.cases[j].path, s2, sizeof s2)) == 0) {
                 cp_cli_batch_free(&b);
                 free(tol);
+                cp_remove_made_dirs(baseline, made);
                 return cp_cli_fail_msg(CP_EXIT_USAGE,
                                        "check: %s and %s would share the baseline %s/%s.json; "
                                        "rename one",

@@ -378,7 +378,16 @@ int cp_cmd_figures(int argc, char **argv)
         char path[CP_PATH_MAX];
         cp_data_path(path, sizeof path, "templates", "brach2003.ini");
         cp_caseset cs;
-        if (cp_caseset_load(&cs, path, opt.sets, opt.n_sets, &err) != CP_OK) {
+        /* every case of the file is run with histories: the budgets on its
+         * plan, before any is built */
+        cp_cli_budget budget;
+        cp_cli_budget_init(&budget, CP_SIM_HISTORY);
+        cp_cli_case every = {0};
+        every.scenarios[0] = "all";
+        every.n_scenarios = 1;
+        cp_cli_budget_lists(&budget, &every, NULL);
+        if (cp_caseset_load_check(&cs, path, opt.sets, opt.n_sets, NULL, cp_cli_budget_check,
+                                  &budget, &err) != CP_OK) {
             cp_remove_made_dirs(dir, made);
             cp_cli_manifest_free(&m);
             return cp_cli_fail(&err);

@@ -297,6 +297,7 @@ typedef struct plot_with {
 typedef struct plot_inputs {
     cp_caseset cs; /* the case file */
     size_t *sel, n_sel;
+    cp_cli_budget budget; /* of the case file and every --with together */
     cp_cli_runs runs;
     plot_with with[MAX_WITH];
     cp_csvtrace traces[CP_FIGURE_MAX_DATA]; /* --data */
@@ -305,6 +306,19 @@ typedef struct plot_inputs {
     const cp_analysis *ptrs[CP_FIGURE_MAX_ANALYSES]; /* every run, in legend order */
     size_t na;
 } plot_inputs;
+
+/* The runs the case files' plans select so far must fit one figure
+ * (cp_cli_budget.then): checked before their cases are built. */
+static cp_status plot_runs_fit(const cp_cli_budget *b, void *user, cp_error *err)
+{
+    (void)user;
+    if (b->counted > CP_FIGURE_MAX_ANALYSES)
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "plot: %zu runs selected; a figure takes at most %d (choose them "
+                            "with --scenario a,b,c)",
+                            b->counted, CP_FIGURE_MAX_ANALYSES);
+    return CP_OK;
+}
 
 /* --with: other case files, loaded and checked before anything runs; the
  * runs of all case files together must fit one figure. */
@@ -317,14 +331,17 @@ static cp_status plot_load_withs(const plot_args *a, plot_inputs *in, cp_error *
         char path[CP_PATH_MAX];
         const char *scen;
         split_suffix(a->withs[k], path, sizeof path, &scen);
-        if ((st = cp_caseset_load(&w->cs, path, NULL, 0, err)) != CP_OK)
-            break;
-        w->loaded = 1;
         cp_cli_case wo = {0};
         if (scen) {
             wo.scenarios[0] = scen;
             wo.n_scenarios = 1;
         }
+        /* the budgets on the file's plan, before its cases are built */
+        cp_cli_budget_lists(&in->budget, &wo, NULL);
+        if ((st = cp_caseset_load_check(&w->cs, path, NULL, 0, cp_cli_build_select(&wo, NULL),
+                                        cp_cli_budget_check, &in->budget, err)) != CP_OK)
+            break;
+        w->loaded = 1;
         w->sel = calloc(w->cs.n, sizeof *w->sel);
         if (!w->sel)
             st = cp_error_set(err, CP_ERR_NOMEM, "out of memory");
@@ -484,7 +501,9 @@ int cp_cmd_plot(int argc, char **argv)
 
     plot_inputs in;
     memset(&in, 0, sizeof in);
-    rc = cp_cli_load(&pa.opt, NULL, &in.cs, &in.sel, &in.n_sel);
+    cp_cli_budget_init(&in.budget, CP_SIM_HISTORY);
+    in.budget.then = plot_runs_fit;
+    rc = cp_cli_load_budget(&pa.opt, NULL, &in.budget, &in.cs, &in.sel, &in.n_sel);
     if (rc != CP_EXIT_OK)
         return rc;
     cp_error err;

@@ -120,6 +120,13 @@ static cp_status mc_settings_note(const cp_caseset *cs, const size_t *sel, size_
                         cs->source);
 }
 
+/* The template's limits for the scenarios a case file's plan selects
+ * (cp_cli_budget.then). */
+static cp_status report_check(const cp_cli_budget *b, void *user, cp_error *err)
+{
+    return cp_report_template_check(user, b->counted, err);
+}
+
 static int report_one(int argc, char **argv)
 {
     cp_cli_case opt = {0};
@@ -194,18 +201,27 @@ static int report_one(int argc, char **argv)
     if (!opt.case_path)
         opt.case_path = cp_data_path(def_case, sizeof def_case, "templates", "brach2003.ini");
 
-    cp_caseset cs;
-    size_t *sel, n_sel;
-    int rc = cp_cli_load(&opt, "all", &cs, &sel, &n_sel);
-    if (rc != CP_EXIT_OK)
-        return rc;
-
+    /* The template first: what it expands to for the scenarios selected,
+     * and the work budgets, are checked on the case file's plan, before
+     * any case is built. */
     cp_error err;
     cp_error_clear(&err);
     cp_report_template *tmpl = NULL;
-    cp_status st = cp_report_template_load(tmpl_path, &tmpl, &err);
-    if (st == CP_OK) /* what it expands to, before any analysis runs */
-        st = cp_report_template_check(tmpl, n_sel, &err);
+    if (cp_report_template_load(tmpl_path, &tmpl, &err) != CP_OK)
+        return cp_cli_fail(&err);
+    cp_cli_budget budget;
+    cp_cli_budget_init(&budget, CP_SIM_HISTORY);
+    budget.then = report_check;
+    budget.then_user = tmpl;
+    cp_caseset cs;
+    size_t *sel, n_sel;
+    int rc = cp_cli_load_budget(&opt, "all", &budget, &cs, &sel, &n_sel);
+    if (rc != CP_EXIT_OK) {
+        cp_report_template_free(tmpl);
+        return rc;
+    }
+    /* as built: the plan's count again */
+    cp_status st = cp_report_template_check(tmpl, n_sel, &err);
 
     char def_out[CP_PATH_MAX];
     int made_reports = 0;

@@ -264,16 +264,48 @@ const char *cp_cli_build_select(const cp_cli_case *o, const char *default_scenar
     return NULL; /* every scenario */
 }
 
+/* The --scenario lists of o, or its default def as one list (none: the
+ * base case). */
+static void cli_lists(const cp_cli_case *o, const char *const *def, const char *const **lists,
+                      size_t *n)
+{
+    *lists = o->n_scenarios ? o->scenarios : def;
+    *n = o->n_scenarios ? o->n_scenarios : def[0] ? 1 : 0;
+}
+
+void cp_cli_budget_init(cp_cli_budget *b, unsigned flags)
+{
+    memset(b, 0, sizeof *b);
+    b->flags = flags;
+}
+
+void cp_cli_budget_lists(cp_cli_budget *b, const cp_cli_case *o, const char *def)
+{
+    b->def[0] = def;
+    cli_lists(o, b->def, &b->lists, &b->n_lists);
+}
+
 int cp_cli_load(const cp_cli_case *o, const char *default_scenario, cp_caseset *cs,
                 size_t **sel, size_t *n_sel)
+{
+    cp_cli_budget b;
+    cp_cli_budget_init(&b, 0);
+    return cp_cli_load_budget(o, default_scenario, &b, cs, sel, n_sel);
+}
+
+int cp_cli_load_budget(const cp_cli_case *o, const char *default_scenario, cp_cli_budget *b,
+                       cp_caseset *cs, size_t **sel, size_t *n_sel)
 {
     cp_error err;
     *sel = NULL;
     *n_sel = 0;
     /* Only the scenarios asked for are built (caseio.h) where that is one
-     * name or none; lists and "all" need every scenario. */
-    if (cp_caseset_load_select(cs, o->case_path, o->sets, o->n_sets,
-                               cp_cli_build_select(o, default_scenario), &err) != CP_OK)
+     * name or none; lists and "all" need every scenario. The budgets are
+     * checked on the file's plan, before any case is built. */
+    cp_cli_budget_lists(b, o, default_scenario);
+    if (cp_caseset_load_check(cs, o->case_path, o->sets, o->n_sets,
+                              cp_cli_build_select(o, default_scenario), cp_cli_budget_check, b,
+                              &err) != CP_OK)
         return cp_cli_fail(&err);
     size_t *idx = calloc(cs->n, sizeof *idx);
     if (!idx) {
@@ -300,6 +332,94 @@ static void bytes_text(double b, char *buf, size_t n)
         snprintf(buf, n, "%.0f MiB", b / (1024.0 * 1024.0));
 }
 
+/* Add the cost of n cases (names[k], sims[k]) to b's totals; CP_ERR_INPUT
+ * naming the case that asks most when a budget is exceeded. */
+static cp_status budget_add(cp_cli_budget *b, const char *const *names,
+                            const cp_sim_opts *const *sims, size_t n, cp_error *err)
+{
+    size_t worst_s = 0, worst_r = 0; /* the scenario asking most of each */
+    double most_s = -1.0, most_r = -1.0;
+    for (size_t k = 0; k < n; k++) {
+        cp_analysis_cost c;
+        cp_analysis_estimate_sim(sims[k], b->flags, &c);
+        b->samples += c.samples;
+        b->bytes += c.bytes;
+        b->rkg_steps += c.rkg_steps;
+        if (c.samples > most_s) {
+            most_s = c.samples;
+            worst_s = k;
+        }
+        if (c.rkg_steps > most_r) {
+            most_r = c.rkg_steps;
+            worst_r = k;
+        }
+    }
+    int many = b->counted + n > 1;
+    b->counted += n;
+    char need[32], cap[32];
+    /* !(x <= cap): a NaN estimate is over too */
+    if (!(b->samples <= CP_BUDGET_SAMPLES)) {
+        const cp_sim_opts *o = sims[worst_s];
+        bytes_text(b->bytes, need, sizeof need);
+        bytes_text(CP_BUDGET_SAMPLES * CP_ANALYSIS_BYTES_PER_SAMPLE, cap, sizeof cap);
+        b->refused = 1;
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "sim.sample = %.6g s up to sim.end = %.6g s%s%s: this command would "
+                            "keep about %.0f time-history samples (about %s of memory); a "
+                            "command keeps at most %.0f (about %s): raise sim.sample or "
+                            "shorten sim.end",
+                            o->sample, o->t_end, many ? " in scenario " : "",
+                            many ? names[worst_s] : "", b->samples, need, CP_BUDGET_SAMPLES, cap);
+    }
+    if (!(b->rkg_steps <= CP_BUDGET_RKG_STEPS)) {
+        const cp_sim_opts *o = sims[worst_r];
+        b->refused = 1;
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "sim.rkg_step = %.6g s up to sim.end = %.6g s%s%s: this command "
+                            "would take about %.3g Runge-Kutta-Gill steps; a command takes at "
+                            "most %.0e (about 15 s): raise sim.rkg_step or shorten sim.end",
+                            o->rkg_step, o->t_end, many ? " in scenario " : "",
+                            many ? names[worst_r] : "", b->rkg_steps, CP_BUDGET_RKG_STEPS);
+    }
+    return CP_OK;
+}
+
+cp_status cp_cli_budget_check(const cp_caseset_plan *plan, void *user, cp_error *err)
+{
+    cp_cli_budget *b = user;
+    if (plan->n > (size_t)CP_CASESET_MAX_BUILT - b->built) {
+        b->refused = 1;
+        return cp_error_set(err, CP_ERR_INPUT,
+                            "%s: its %zu cases and the %zu of the case files before it are "
+                            "more than the %d cases one command builds at once: give fewer "
+                            "case files to one command, or select scenarios with --scenario",
+                            plan->source, plan->n, b->built, CP_CASESET_MAX_BUILT);
+    }
+    size_t *sel = malloc(plan->n * sizeof *sel);
+    const cp_sim_opts **sims = malloc(plan->n * sizeof *sims);
+    const char **names = malloc(plan->n * sizeof *names);
+    size_t n_sel = 0;
+    cp_status st = sel && sims && names ? CP_OK
+                                        : cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+    if (st == CP_OK)
+        st = cp_case_select(plan->names, plan->n, plan->source, b->lists, b->n_lists, sel,
+                            &n_sel, NULL, err);
+    for (size_t k = 0; st == CP_OK && k < n_sel; k++) {
+        sims[k] = &plan->sim[sel[k]];
+        names[k] = plan->names[sel[k]];
+    }
+    if (st == CP_OK)
+        st = budget_add(b, names, sims, n_sel, err);
+    if (st == CP_OK && b->then)
+        st = b->then(b, b->then_user, err);
+    if (st == CP_OK)
+        b->built += plan->n;
+    free(sel);
+    free(sims);
+    free(names);
+    return st;
+}
+
 cp_status cp_cli_check_budget(const cp_caseset *cs, const size_t *sel, size_t n_sel,
                               unsigned flags, cp_error *err)
 {
@@ -316,118 +436,37 @@ cp_status cp_cli_check_budget(const cp_caseset *cs, const size_t *sel, size_t n_
 cp_status cp_cli_check_budget_cases(const cp_case *const *cases, size_t n_sel, unsigned flags,
                                     cp_error *err)
 {
-    double samples = 0.0, bytes = 0.0, steps = 0.0;
-    size_t worst_s = 0, worst_r = 0; /* the scenario asking most of each */
-    double most_s = -1.0, most_r = -1.0;
-    for (size_t k = 0; k < n_sel; k++) {
-        cp_analysis_cost c;
-        cp_analysis_estimate(cases[k], flags, &c);
-        samples += c.samples;
-        bytes += c.bytes;
-        steps += c.rkg_steps;
-        if (c.samples > most_s) {
-            most_s = c.samples;
-            worst_s = k;
-        }
-        if (c.rkg_steps > most_r) {
-            most_r = c.rkg_steps;
-            worst_r = k;
-        }
+    const char **names = malloc((n_sel ? n_sel : 1) * sizeof *names);
+    const cp_sim_opts **sims = malloc((n_sel ? n_sel : 1) * sizeof *sims);
+    cp_status st = names && sims ? CP_OK : cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+    for (size_t k = 0; st == CP_OK && k < n_sel; k++) {
+        names[k] = cases[k]->name;
+        sims[k] = &cases[k]->sim;
     }
-    char need[32], cap[32];
-    if (samples > CP_BUDGET_SAMPLES) {
-        const cp_case *c = cases[worst_s];
-        bytes_text(bytes, need, sizeof need);
-        bytes_text(CP_BUDGET_SAMPLES * CP_ANALYSIS_BYTES_PER_SAMPLE, cap, sizeof cap);
-        return cp_error_set(err, CP_ERR_INPUT,
-                            "sim.sample = %.6g s up to sim.end = %.6g s%s%s: this command would "
-                            "keep about %.0f time-history samples (about %s of memory); a "
-                            "command keeps at most %.0f (about %s): raise sim.sample or "
-                            "shorten sim.end",
-                            c->sim.sample, c->sim.t_end, n_sel > 1 ? " in scenario " : "",
-                            n_sel > 1 ? c->name : "", samples, need, CP_BUDGET_SAMPLES, cap);
-    }
-    if (steps > CP_BUDGET_RKG_STEPS) {
-        const cp_case *c = cases[worst_r];
-        return cp_error_set(err, CP_ERR_INPUT,
-                            "sim.rkg_step = %.6g s up to sim.end = %.6g s%s%s: this command "
-                            "would take about %.3g Runge-Kutta-Gill steps; a command takes at "
-                            "most %.0e (about 15 s): raise sim.rkg_step or shorten sim.end",
-                            c->sim.rkg_step, c->sim.t_end, n_sel > 1 ? " in scenario " : "",
-                            n_sel > 1 ? c->name : "", steps, CP_BUDGET_RKG_STEPS);
-    }
-    return CP_OK;
-}
-
-/* Names of all scenarios, for an error message. */
-static void list_names(const cp_caseset *cs, char *buf, size_t n)
-{
-    size_t used = 0;
-    buf[0] = '\0';
-    for (size_t k = 0; k < cs->n && used + 2 < n; k++) {
-        int w = snprintf(buf + used, n - used, "%s%s", k ? ", " : "", cs->cases[k].name);
-        if (w < 0)
-            break;
-        used += (size_t)w;
-    }
-}
-
-/* Add scenario named (len bytes of) name to sel unless it is there. */
-static int select_one(const cp_caseset *cs, const char *name, size_t len, size_t *sel,
-                      size_t *n_sel)
-{
-    size_t k;
-    for (k = 0; k < cs->n; k++)
-        if (strlen(cs->cases[k].name) == len && memcmp(cs->cases[k].name, name, len) == 0)
-            break;
-    if (k == cs->n)
-        return -1;
-    for (size_t j = 0; j < *n_sel; j++)
-        if (sel[j] == k)
-            return 0;
-    sel[(*n_sel)++] = k;
-    return 0;
+    cp_cli_budget b;
+    cp_cli_budget_init(&b, flags);
+    if (st == CP_OK)
+        st = budget_add(&b, names, sims, n_sel, err);
+    free(names);
+    free(sims);
+    return st;
 }
 
 cp_status cp_cli_select(const cp_cli_case *o, const char *def, const cp_caseset *cs,
                         size_t *sel, size_t *n_sel, cp_error *err)
 {
-    *n_sel = 0;
     const char *one[1] = {def};
-    const char *const *lists = o->n_scenarios ? o->scenarios : one;
-    size_t nl = o->n_scenarios ? o->n_scenarios : def ? 1 : 0;
-    if (nl == 0) {
-        sel[0] = 0;
-        *n_sel = 1;
-        return CP_OK;
-    }
-    for (size_t l = 0; l < nl; l++) {
-        const char *p = lists[l];
-        for (;;) {
-            const char *e = strchr(p, ',');
-            size_t len = e ? (size_t)(e - p) : strlen(p);
-            while (len > 0 && *p == ' ') {
-                p++;
-                len--;
-            }
-            while (len > 0 && p[len - 1] == ' ')
-                len--;
-            if (len == 3 && memcmp(p, "all", 3) == 0) {
-                for (size_t k = 0; k < cs->n; k++)
-                    select_one(cs, cs->cases[k].name, strlen(cs->cases[k].name), sel, n_sel);
-            } else if (len == 0 || select_one(cs, p, len, sel, n_sel) != 0) {
-                char names[1024];
-                list_names(cs, names, sizeof names);
-                return cp_error_set(err, CP_ERR_INPUT,
-                                    "%s: no scenario named '%.*s' (scenarios: %s, or all)",
-                                    cs->source, (int)len, p, names);
-            }
-            if (!e)
-                break;
-            p = e + 1;
-        }
-    }
-    return CP_OK;
+    const char *const *lists;
+    size_t nl;
+    cli_lists(o, one, &lists, &nl);
+    const char **names = malloc((cs->n ? cs->n : 1) * sizeof *names);
+    if (!names)
+        return cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+    for (size_t k = 0; k < cs->n; k++)
+        names[k] = cs->cases[k].name;
+    cp_status st = cp_case_select(names, cs->n, cs->source, lists, nl, sel, n_sel, NULL, err);
+    free(names);
+    return st;
 }
 
 /* One scenario's analysis, with its measured test where the case names one

@@ -273,10 +273,14 @@ cp_status cp_analyze(cp_solver *s, const cp_case *c, unsigned flags,
 
 void cp_analysis_estimate(const cp_case *c, unsigned flags, cp_analysis_cost *out)
 {
+    cp_analysis_estimate_sim(&c->sim, flags, out);
+}
+
+void cp_analysis_estimate_sim(const cp_sim_opts *o, unsigned flags, cp_analysis_cost *out)
+{
     out->samples = 0.0;
     out->bytes = 0.0;
     out->rkg_steps = 0.0;
-    const cp_sim_opts *o = &c->sim;
     if ((flags & CP_SIM_HISTORY) && o->sample > 0.0 && isfinite(o->t_end)) {
         /* one sample per interval (the few at events are not counted) */
         out->samples = floor(o->t_end / o->sample * (1.0 + 1e-12));

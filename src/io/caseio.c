@@ -1562,17 +1562,33 @@ cp_status cp_caseset_load(cp_caseset *out, const char *path, const char *const *
 
 static cp_status cio_load(cp_caseset *out, const char *path, const char *text, size_t text_len,
                           const char *const *sets, size_t n_sets, const char *select,
-                          cp_error *err);
+                          cp_caseset_check_fn check, void *user, cp_error *err);
 
 cp_status cp_caseset_load_select(cp_caseset *out, const char *path, const char *const *sets,
                                  size_t n_sets, const char *select, cp_error *err)
 {
-    return cio_load(out, path, NULL, 0, sets, n_sets, select, err);
+    return cio_load(out, path, NULL, 0, sets, n_sets, select, NULL, NULL, err);
+}
+
+cp_status cp_caseset_load_check(cp_caseset *out, const char *path, const char *const *sets,
+                                size_t n_sets, const char *select, cp_caseset_check_fn check,
+                                void *user, cp_error *err)
+{
+    return cio_load(out, path, NULL, 0, sets, n_sets, select, check, user, err);
 }
 
 cp_status cp_caseset_load_text(cp_caseset *out, const char *name, const char *text, size_t len,
                                const char *const *sets, size_t n_sets, const char *select,
                                cp_error *err)
+{
+    return cp_caseset_load_text_check(out, name, text, len, sets, n_sets, select, NULL, NULL,
+                                      err);
+}
+
+cp_status cp_caseset_load_text_check(cp_caseset *out, const char *name, const char *text,
+                                     size_t len, const char *const *sets, size_t n_sets,
+                                     const char *select, cp_caseset_check_fn check,
+                                     void *user, cp_error *err)
 {
     memset(out, 0, sizeof *out);
     if (!name || !text || text[len] != '\0')
@@ -1581,12 +1597,71 @@ cp_status cp_caseset_load_text(cp_caseset *out, const char *name, const char *te
     if (len > CP_INPUT_MAX_BYTES)
         return cp_error_set(err, CP_ERR_INPUT, "%s: case text of %zu bytes is larger than "
                                                "%zu MiB", name, len, CP_INPUT_MAX_BYTES >> 20);
-    return cio_load(out, name, text, len, sets, n_sets, select, err);
+    return cio_load(out, name, text, len, sets, n_sets, select, check, user, err);
+}
+
+/* The [sim] settings the sources give a case, from *def, into c->sim (c
+ * is scratch: nothing else of it is set). */
+static cp_status cio_plan_sim(cp_case *c, const cp_sim_opts *def, const char *path,
+                              const cio_source *src, size_t n_src, cp_error *err)
+{
+    c->sim = *def;
+    for (size_t s = 0; s < n_src; s++)
+        for (size_t i = 0; i < src[s].list->n; i++) {
+            const cio_assign *a = &src[s].list->v[i];
+            if (strcmp(a->key->section, "sim") != 0 || !cio_takes(&src[s], a))
+                continue;
+            if (cio_set(c, a->key, a->value, NULL, a->line, err) != CP_OK)
+                return cio_where(err, path ? path : "", a);
+        }
+    return CP_OK;
+}
+
+/* What cio_load is about to build (nb cases: the base, then every
+ * scenario or only), shown to check before anything is built. */
+static cp_status cio_plan(const cio_reader *r, const cio_list *cli, const char *path,
+                          const char *src_name, const char *base_name, size_t nb, int all,
+                          size_t only, cp_caseset_check_fn check, void *user, cp_error *err)
+{
+    const char **names = malloc(nb * sizeof *names);
+    cp_sim_opts *sim = malloc(nb * sizeof *sim);
+    cp_case *scratch = malloc(sizeof *scratch);
+    cp_status st = names && sim && scratch ? CP_OK
+                                           : cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+    cp_sim_opts def;
+    if (st == CP_OK) {
+        if (path)
+            cio_file_defaults(scratch);
+        else
+            cp_case_default(scratch);
+        def = scratch->sim;
+        cio_source base_src[2] = {{&r->base, 0, 0, NULL}, {cli, 0, 0, base_name}};
+        names[0] = base_name;
+        st = cio_plan_sim(scratch, &def, path, base_src, 2, err);
+        sim[0] = scratch->sim;
+    }
+    for (size_t j = 1; st == CP_OK && j < nb; j++) {
+        const cio_scenario *sc = &r->scen[all ? j - 1 : only];
+        cio_source src[3] = {{&r->base, 1, sc->inherit, NULL},
+                             {&sc->sets, 0, 0, NULL},
+                             {cli, 0, 0, sc->name}};
+        names[j] = sc->name;
+        st = cio_plan_sim(scratch, &def, path, src, 3, err);
+        sim[j] = scratch->sim;
+    }
+    if (st == CP_OK) {
+        cp_caseset_plan plan = {src_name, nb, names, sim};
+        st = check(&plan, user, err);
+    }
+    free(names);
+    free(sim);
+    free(scratch);
+    return st;
 }
 
 static cp_status cio_load(cp_caseset *out, const char *path, const char *text, size_t text_len,
                           const char *const *sets, size_t n_sets, const char *select,
-                          cp_error *err)
+                          cp_caseset_check_fn check, void *user, cp_error *err)
 {
     memset(out, 0, sizeof *out);
     cio_list cli;
@@ -1638,6 +1713,11 @@ static cp_status cio_load(cp_caseset *out, const char *path, const char *text, s
                           src_name, r.n_scen,
                           (double)(1 + r.n_scen) * (double)sizeof(cp_case) / (1024.0 * 1024.0 * 1024.0),
                           CP_CASESET_MAX_BUILT);
+    /* the command's own limits, before any case is built */
+    if (st == CP_OK && check)
+        st = cio_plan(&r, &cli, path, src_name, base_name,
+                      all ? 1 + r.n_scen : only == SIZE_MAX ? 1 : 2, all, only, check, user,
+                      err);
     if (st == CP_OK) {
         out->n = all ? 1 + r.n_scen : only == SIZE_MAX ? 1 : 2;
         out->cases = calloc(out->n, sizeof *out->cases);
@@ -1697,6 +1777,133 @@ const cp_case *cp_caseset_find(const cp_caseset *cs, const char *name)
         if (strcmp(cs->cases[i].name, name) == 0)
             return &cs->cases[i];
     return NULL;
+}
+
+/* ---- choosing cases by name ------------------------------------------------- */
+
+/* FNV-1a of len bytes of s (cio_hash for a name not ending in a NUL). */
+static size_t cio_hash_n(const char *s, size_t len)
+{
+    uint64_t h = 1469598103934665603u;
+    for (size_t i = 0; i < len; i++)
+        h = (h ^ (unsigned char)s[i]) * 1099511628211u;
+    return (size_t)h;
+}
+
+/* The names of a selection, hashed: slot[] holds index + 1 (0 empty), at
+ * most half full, linear probing (as cio_names). */
+typedef struct cio_sel_table {
+    const char *const *names;
+    size_t *slot;
+    size_t mask;
+    size_t probes;
+} cio_sel_table;
+
+/* Index of the len bytes at p among the names, or SIZE_MAX; with add, an
+ * absent name's index is entered (idx) and SIZE_MAX returned. */
+static size_t cio_sel_lookup(cio_sel_table *t, const char *p, size_t len, size_t add)
+{
+    for (size_t i = cio_hash_n(p, len) & t->mask;; i = (i + 1) & t->mask) {
+        t->probes++;
+        size_t k = t->slot[i];
+        if (!k) {
+            if (add != SIZE_MAX)
+                t->slot[i] = add + 1;
+            return SIZE_MAX;
+        }
+        const char *nm = t->names[k - 1];
+        if (strncmp(nm, p, len) == 0 && nm[len] == '\0')
+            return k - 1;
+    }
+}
+
+/* "a, b, c" for a message: the first names up to about 400 bytes, then
+ * how many more there are. */
+static void cio_sel_names_text(const char *const *names, size_t n, char *buf, size_t size)
+{
+    size_t off = 0, k = 0;
+    buf[0] = '\0';
+    for (; k < n && off < 400 && off + CP_NAME_MAX + 32 < size; k++) {
+        int w = snprintf(buf + off, size - off, "%s%s", k ? ", " : "", names[k]);
+        if (w < 0)
+            break;
+        off += (size_t)w;
+    }
+    if (k < n && off + 32 < size)
+        snprintf(buf + off, size - off, " and %zu more", n - k);
+}
+
+cp_status cp_case_select(const char *const *names, size_t n, const char *source,
+                         const char *const *lists, size_t n_lists, size_t *sel, size_t *n_sel,
+                         size_t *probes, cp_error *err)
+{
+    *n_sel = 0;
+    if (probes)
+        *probes = 0;
+    if (n_lists == 0) {
+        if (n == 0)
+            return cp_error_set(err, CP_ERR_INPUT, "%s: no case to select", source);
+        sel[0] = 0;
+        *n_sel = 1;
+        return CP_OK;
+    }
+    size_t cap = 64;
+    while (cap / 2 < n) {
+        if (cap > SIZE_MAX / 4 / sizeof(size_t))
+            return cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+        cap *= 2;
+    }
+    cio_sel_table t = {names, calloc(cap, sizeof(size_t)), cap - 1, 0};
+    unsigned char *seen = calloc(n ? n : 1, 1);
+    cp_status st = CP_OK;
+    if (!t.slot || !seen)
+        st = cp_error_set(err, CP_ERR_NOMEM, "out of memory");
+    for (size_t k = 0; st == CP_OK && k < n; k++)
+        cio_sel_lookup(&t, names[k], strlen(names[k]), k);
+    for (size_t l = 0; st == CP_OK && l < n_lists; l++) {
+        const char *p = lists[l];
+        for (;;) {
+            const char *e = strchr(p, ',');
+            size_t len = e ? (size_t)(e - p) : strlen(p);
+            while (len > 0 && *p == ' ') {
+                p++;
+                len--;
+            }
+            while (len > 0 && p[len - 1] == ' ')
+                len--;
+            if (len == 3 && memcmp(p, "all", 3) == 0) {
+                for (size_t k = 0; k < n; k++)
+                    if (!seen[k]) {
+                        seen[k] = 1;
+                        sel[(*n_sel)++] = k;
+                    }
+            } else {
+                size_t k = len ? cio_sel_lookup(&t, p, len, SIZE_MAX) : SIZE_MAX;
+                if (k == SIZE_MAX) {
+                    char text[512];
+                    cio_sel_names_text(names, n, text, sizeof text);
+                    st = cp_error_set(err, CP_ERR_INPUT,
+                                      "%s: no scenario named '%.*s' (scenarios: %s, or all)",
+                                      source, (int)(len > 200 ? 200 : len), p, text);
+                    break;
+                }
+                if (!seen[k]) {
+                    seen[k] = 1;
+                    sel[(*n_sel)++] = k;
+                }
+            }
+            if (!e)
+                break;
+            p = e + 1;
+        }
+    }
+    if (probes)
+        *probes = t.probes;
+    if (st != CP_OK)
+        *n_sel = 0;
+    free(t.slot);
+    free(seen);
+    return st;
 }
 
 /* ---- canonical text of a case ----------------------------------------------- */
