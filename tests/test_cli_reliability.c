@@ -377,6 +377,117 @@ static void budgets_before_any_case_is_built(void **state)
     expect("simulate large.ini --scenario s19999 --format csv", 0, NULL, NULL);
 }
 
+/* n copies of c. */
+static char *repeat(char c, size_t n)
+{
+    char *s = malloc(n + 1);
+    assert_non_null(s);
+    memset(s, c, n);
+    s[n] = '\0';
+    return s;
+}
+
+/* Text the report prints is printed whole or refused, never cut: who signs
+ * (--analyst, --credentials, --firm at most 159 characters and
+ * --case-number at most 63, the lengths of the case file's [report] keys,
+ * README "Errors"; the template's @analyst and @firm likewise), a case's
+ * notes wherever a template puts them, and --figures DIR. */
+static void report_texts_never_cut(void **state)
+{
+    (void)state;
+    char *a5000 = repeat('A', 5000), *a160 = repeat('A', 160);
+    char *a159 = repeat('A', 159), *c159 = repeat('C', 159), *f159 = repeat('F', 159);
+    char *n63 = repeat('7', 63), *n64 = repeat('7', 64);
+    char args[8000];
+    const struct {
+        const char *opt, *value, *limit;
+    } over[] = {
+        {"--analyst", a5000, "at most 159"}, {"--analyst", a160, "at most 159"},
+        {"--credentials", a160, "at most 159"}, {"--firm", a160, "at most 159"},
+        {"--case-number", n64, "at most 63"},
+    };
+    for (size_t i = 0; i < sizeof over / sizeof over[0]; i++) {
+        snprintf(args, sizeof args, "report %s '%s' -o long.pdf", over[i].opt, over[i].value);
+        expect(args, 2, over[i].opt, over[i].limit);
+        assert_false(exists_in("long.pdf"));
+    }
+    /* at the limits every character is there: the PDF's author is
+     * "analyst, credentials, firm" */
+    snprintf(args, sizeof args,
+             "report --analyst '%s' --credentials '%s' --firm '%s' --case-number '%s' -o long.pdf",
+             a159, c159, f159, n63);
+    expect(args, 0, NULL, NULL);
+    char cmd[1024], want[600];
+    snprintf(cmd, sizeof cmd, "pdfinfo '%s/long.pdf'", dir);
+    char *info = cp_test_run(cmd, NULL);
+    snprintf(want, sizeof want, "%s, %s, %s\n", a159, c159, f159);
+    if (!strstr(info, want))
+        print_error("pdfinfo: %s\n", info);
+    assert_non_null(strstr(info, want));
+    free(info);
+    snprintf(cmd, sizeof cmd, "pdftotext '%s/long.pdf' -", dir);
+    char *text = cp_test_run(cmd, NULL);
+    assert_non_null(strstr(text, n63));
+    free(text);
+
+    /* the template's signer likewise, naming its line */
+    char tmpl[400];
+    snprintf(tmpl, sizeof tmpl, "@firm ok\n@analyst %s\n@section scenarios\n@heading x\n", a160);
+    put("signer.tmpl", tmpl);
+    expect("report --template signer.tmpl -o long2.pdf", 2, "signer.tmpl:2:", "at most 159");
+    assert_false(exists_in("long2.pdf"));
+
+    /* notes of 331 words (some 2000 characters, within the 2047 of
+     * case.notes): whole in a paragraph; in the document's title (at most
+     * 511) the report fails instead of cutting them */
+    char notes[4096] = "";
+    size_t o = 0;
+    for (int w = 0; w < 330; w++)
+        o += (size_t)snprintf(notes + o, sizeof notes - o, "%sw%04d", w == 0 ? ""
+                              : w % 20 == 0 ? "\n  " : " ", w);
+    snprintf(notes + o, sizeof notes - o, " END");
+    char ini[8192];
+    snprintf(ini, sizeof ini,
+             "[case]\nname = base\nnotes = %s\n[struck]\nmass = 1287 kg\nspeed = 0\n"
+             "[striking]\nmass = 1637 kg\nspeed = 1.08 m/s\n[contact]\nk = 73 kN/m\n"
+             "cd = 96000\nd = 3\n", notes);
+    put("notes.ini", ini);
+    put("para.tmpl", "@section scenarios\n@heading {scenario.name}\nNotes: {scenario.notes}\n");
+    put("title.tmpl", "@document {scenario.notes}\n@section scenarios\n@heading x\n");
+    expect("report notes.ini --template para.tmpl -o notes.pdf", 0, NULL, NULL);
+    snprintf(cmd, sizeof cmd, "pdftotext '%s/notes.pdf' - | tr -s ' \\n' '  '", dir);
+    text = cp_test_run(cmd, NULL);
+    for (int w = 0; w < 330; w++) {
+        char word[16];
+        snprintf(word, sizeof word, "w%04d", w);
+        if (!strstr(text, word))
+            print_error("%s missing from the notes in the report\n", word);
+        assert_non_null(strstr(text, word));
+    }
+    assert_non_null(strstr(text, "w0329 END"));
+    free(text);
+    expect("report notes.ini --template title.tmpl -o notes2.pdf", 2, "nothing was cut", "511");
+    assert_false(exists_in("notes2.pdf"));
+
+    /* --figures DIR: DIR/NAME.png (NAME.png up to 163 characters) must fit
+     * a path of 4095 characters */
+    char figdir[4100];
+    o = 0;
+    for (int k = 0; k < 26; k++) /* 5 + 25 x 160 = 4005 characters */
+        o += (size_t)snprintf(figdir + o, sizeof figdir - o, "%s/", k ? a159 : "deep");
+    snprintf(args, sizeof args, "report --figures '%s' -o long3.pdf", figdir);
+    expect(args, 2, "--figures", "at most");
+    assert_false(exists_in("long3.pdf"));
+    assert_false(exists_in("deep"));
+    free(a5000);
+    free(a160);
+    free(a159);
+    free(c159);
+    free(f159);
+    free(n63);
+    free(n64);
+}
+
 /* JSON number at "key": of the first vehicle object named who. */
 static double vehicle_mass(const char *json, const char *who)
 {
@@ -547,6 +658,7 @@ int main(void)
         cmocka_unit_test(sampling_budget_checked_first),
         cmocka_unit_test(budgets_before_any_case_is_built),
         cmocka_unit_test(long_set_values_not_cut),
+        cmocka_unit_test(report_texts_never_cut),
         cmocka_unit_test(rkg_small_steps),
         cmocka_unit_test(replace_keeps_mode),
         cmocka_unit_test(template_cost_capped),

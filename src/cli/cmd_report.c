@@ -49,6 +49,12 @@ static void help(void)
            "PDF is byte-for-byte reproducible.\n");
 }
 
+/* A figure's file name in --figures DIR: its name (at most 159
+ * characters, report.c) and ".png" or ".pdf"; with the '/' the directory's
+ * name leaves room for it within CP_PATH_MAX. */
+#define REPORT_FIGNAME_MAX (159 + 4)
+#define REPORT_FIGDIR_MAX (CP_PATH_MAX - 1 - 1 - REPORT_FIGNAME_MAX)
+
 /* reports/<basename of case without extension>.pdf; *made is set when
  * reports/ was created here (removed again should the report fail). */
 static int default_output(const char *case_path, char *out, size_t n, int *made)
@@ -177,6 +183,32 @@ static int report_one(int argc, char **argv)
     }
     if ((out && !*out) || (figdir && !*figdir) || (tmpl_path && !*tmpl_path))
         return cp_cli_usage("report", "empty file name given to an option");
+    /* Texts the report prints whole: each at most as long as the case
+     * file's [report] key it stands for; longer is refused, never cut. */
+    const struct {
+        const char *opt, *value, *key;
+        size_t max;
+    } texts[] = {
+        {"--analyst", analyst, "analyst", CP_TITLE_MAX - 1},
+        {"--credentials", credentials, "credentials", CP_TITLE_MAX - 1},
+        {"--firm", firm, "firm", CP_TITLE_MAX - 1},
+        {"--case-number", case_number, "case_number", CP_NAME_MAX - 1},
+    };
+    for (size_t k = 0; k < sizeof texts / sizeof texts[0]; k++)
+        if (texts[k].value && strlen(texts[k].value) > texts[k].max)
+            return cp_cli_usage("report",
+                                "%s: the text is %zu characters long; at most %zu are allowed "
+                                "(as for [report] %s in a case file): nothing was cut, shorten it",
+                                texts[k].opt, strlen(texts[k].value), texts[k].max,
+                                texts[k].key);
+    /* DIR/NAME.png of every figure must fit a path (REPORT_FIGDIR_MAX) */
+    if (figdir && strlen(figdir) > REPORT_FIGDIR_MAX)
+        return cp_cli_usage("report",
+                            "--figures: the directory's name is %zu characters long; at most %d "
+                            "are allowed (a figure's file name of up to %d characters is added "
+                            "to it, within a path of %d)",
+                            strlen(figdir), REPORT_FIGDIR_MAX, REPORT_FIGNAME_MAX,
+                            CP_PATH_MAX - 1);
     if (out && strcmp(out, "-") == 0 && figdir)
         return cp_cli_usage("report", "-o - (standard output) takes no --figures: the "
                                       "figures are files; give -o FILE.pdf");
@@ -367,6 +399,23 @@ int cp_cmd_report(int argc, char **argv)
     if (rc != CP_EXIT_OK)
         return rc;
     const char *dir = out ? out : "reports";
+    /* every report's paths, before anything is made: each must fit */
+    for (size_t c = 0; c < np; c++) {
+        char stem[256], pdf[CP_PATH_MAX], figs[CP_PATH_MAX];
+        cp_cli_stem(paths[c], stem, sizeof stem);
+        int wp = snprintf(pdf, sizeof pdf, "%s/%s.pdf", dir, stem);
+        int wf = figdir ? snprintf(figs, sizeof figs, "%s/%s", figdir, stem) : 0;
+        int long_pdf = wp < 0 || (size_t)wp >= sizeof pdf;
+        if (long_pdf || wf < 0 || (figdir && (size_t)wf > REPORT_FIGDIR_MAX)) {
+            cp_cli_paths_free(paths, np);
+            return cp_cli_usage("report",
+                                "%s: the report of %s needs a path longer than %d "
+                                "characters (%s/%s%s): choose a shorter directory",
+                                long_pdf ? "-o" : "--figures", paths[c],
+                                long_pdf ? CP_PATH_MAX - 1 : REPORT_FIGDIR_MAX,
+                                long_pdf ? dir : figdir, stem, long_pdf ? ".pdf" : "/");
+        }
+    }
     cp_error err;
     if (cp_make_dirs(dir, NULL, &err) != CP_OK) {
         cp_cli_paths_free(paths, np);

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "crashpulse/fileio.h"
 #include "crashpulse/numfmt.h"
 
 /* Table 1 order first (v20, dv2, v10, dv1, dt, e, Pf), then the
@@ -614,12 +615,18 @@ static void expand_one(const cp_field_ctx *ctx, const ph *p, char *out, size_t n
         format_num(v, p->q->dim, p, p->q->unit, p->q->decimals, g, out, n);
 }
 
-void cp_field_expand(const cp_field_ctx *ctx, const char *text, char *out, size_t n)
+int cp_field_expand(const cp_field_ctx *ctx, const char *text, char *out, size_t n)
 {
     size_t o = 0;
+    int cut = 0;
     if (n == 0)
-        return;
-    for (const char *s = text; *s && o + 1 < n;) {
+        return text[0] != '\0';
+    const char *s = text;
+    while (*s && !cut) {
+        if (o + 1 >= n) {
+            cut = 1;
+            break;
+        }
         if ((s[0] == '{' && s[1] == '{') || (s[0] == '}' && s[1] == '}')) {
             out[o++] = *s;
             s += 2;
@@ -631,14 +638,18 @@ void cp_field_expand(const cp_field_ctx *ctx, const char *text, char *out, size_
             out[o++] = *s++;
             continue;
         }
-        char val[512];
+        /* the longest value: a case file's path as shown, or a case's notes */
+        char val[CP_PATH_MAX + 64];
         expand_one(ctx, &p, val, sizeof val);
         size_t vl = strlen(val);
-        if (vl > n - 1 - o)
+        if (vl > n - 1 - o) {
             vl = n - 1 - o;
+            cut = 1;
+        }
         memcpy(out + o, val, vl);
         o += vl;
         s = end + 1;
     }
     out[o] = '\0';
+    return cut;
 }

@@ -94,7 +94,11 @@ char *cp_field_number(double v, int decimals, char *buf, size_t n);
  * malformed braces). pages_ok: {page} and {pages} are allowed (headers and
  * footers). The message says which placeholder and why. */
 cp_status cp_field_check_text(const char *text, int pages_ok, cp_error *err);
-/* Replace the placeholders of text (checked before) into out; truncates to n. */
-void cp_field_expand(const cp_field_ctx *ctx, const char *text, char *out, size_t n);
+/* Replace the placeholders of text (checked before) into out (n bytes with
+ * the NUL). Returns 0, or 1 when the expansion did not fit: out then holds
+ * what did, and the caller must not use it as the whole text. Every single
+ * value fits (the longest, a case file's shown path or notes, is below
+ * CP_PATH_MAX + 64). */
+int cp_field_expand(const cp_field_ctx *ctx, const char *text, char *out, size_t n);
 
 #endif

@@ -73,7 +73,13 @@ static void expand(builder *b, const char *text, char *out, size_t n)
 {
     b->ctx.next_table = b->n_table + 1;
     b->ctx.next_figure = b->n_figure + 1;
-    cp_field_expand(&b->ctx, text ? text : "", out, n);
+    /* a text is printed whole or the report fails: never cut */
+    if (cp_field_expand(&b->ctx, text ? text : "", out, n) && b->st == CP_OK)
+        b->st = cp_error_set(b->err, CP_ERR_INPUT,
+                             "%s: the text \"%.60s\" expands to more than the %zu characters "
+                             "its place holds (a long case text, such as notes, in a title, "
+                             "caption, header or footer): nothing was cut; shorten it or put "
+                             "it in a paragraph", b->t->path, text, n - 1);
 }
 
 /* ---- formatting helpers --------------------------------------------------- */

@@ -380,6 +380,12 @@ static cp_status setting(parser *p, const char *name, const char *arg)
     if (p->sec)
         return perr(p, "@%s is a document setting and must come before the first @section",
                     name);
+    /* who signs is printed whole: as long as a case file's [report] key */
+    if ((strcmp(name, "analyst") == 0 || strcmp(name, "firm") == 0) &&
+        strlen(arg) > CP_TITLE_MAX - 1)
+        return perr(p, "@%s: the text is %zu characters long; at most %d are allowed (as for "
+                    "[report] %s in a case file): nothing was cut, shorten it",
+                    name, strlen(arg), CP_TITLE_MAX - 1, name);
     if (strcmp(name, "analyst") == 0)
         return set_string(p, &t->analyst, arg);
     if (strcmp(name, "firm") == 0)
