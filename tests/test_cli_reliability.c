@@ -12,6 +12,7 @@
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -488,6 +489,54 @@ static void report_texts_never_cut(void **state)
     free(n64);
 }
 
+/* A file size limit (ulimit -f, in 512-byte blocks: 20 is 10 KiB, less
+ * than any report or figure) stops a write. By default the kernel's
+ * SIGXFSZ ends the command (a shell shows 128 + SIGXFSZ); ignored, the
+ * write fails with EFBIG (exit 2). Either way no temporary file and no new
+ * output is left, and an earlier output keeps its content. */
+static void file_size_limit_leaves_nothing(void **state)
+{
+    (void)state;
+    char sub[512];
+    snprintf(sub, sizeof sub, "%s/fsz", dir);
+    assert_int_equal(mkdir(sub, 0755), 0);
+    put("fsz/r.pdf", "OLD");
+    static const struct {
+        const char *trap, *args;
+    } cmds[] = {
+        {"", "report -o fsz/r.pdf"},
+        {"", "plot --figure summary -o fsz/p.png"},
+        {"trap '' XFSZ; ", "report -o fsz/r.pdf"},
+        {"trap '' XFSZ; ", "plot --figure summary -o fsz/p.png"},
+    };
+    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+        char cmd[8192];
+        /* no core file from the default action */
+        snprintf(cmd, sizeof cmd, "cd '%s' && sh -c \"%sulimit -c 0; ulimit -f 20; exec '%s' %s\"",
+                 dir, cmds[i].trap, cp_test_bin(), cmds[i].args);
+        int st;
+        char *e;
+        char *out = cp_test_run_split(cmd, &st, &e);
+        int want = cmds[i].trap[0] ? 2 : 128 + SIGXFSZ;
+        if (st != want || hidden_files("fsz") != 0)
+            print_error("%s\n  exit %d (want %d), %d temporary files, stderr: %s\n", cmd, st,
+                        want, hidden_files("fsz"), e);
+        assert_int_equal(st, want);
+        if (cmds[i].trap[0])
+            assert_non_null(strstr(e, "File too large"));
+        assert_int_equal(hidden_files("fsz"), 0);
+        assert_false(exists_in("fsz/p.png"));
+        size_t n;
+        char *old = slurp_in("fsz/r.pdf", &n);
+        assert_non_null(old);
+        assert_int_equal(n, 3);
+        assert_memory_equal(old, "OLD", 3);
+        free(old);
+        free(out);
+        free(e);
+    }
+}
+
 /* JSON number at "key": of the first vehicle object named who. */
 static double vehicle_mass(const char *json, const char *who)
 {
@@ -659,6 +708,7 @@ int main(void)
         cmocka_unit_test(budgets_before_any_case_is_built),
         cmocka_unit_test(long_set_values_not_cut),
         cmocka_unit_test(report_texts_never_cut),
+        cmocka_unit_test(file_size_limit_leaves_nothing),
         cmocka_unit_test(rkg_small_steps),
         cmocka_unit_test(replace_keeps_mode),
         cmocka_unit_test(template_cost_capped),

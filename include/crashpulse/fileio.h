@@ -10,8 +10,10 @@
  * bits and, where permitted, its owner and group.
  *
  * Signals: after cp_atomic_install_signal_cleanup (the program calls it
- * first thing), SIGTERM, SIGINT and SIGHUP remove every temporary file that
- * exists at that moment and then end the process as the signal would have.
+ * first thing), SIGTERM, SIGINT, SIGHUP and SIGXFSZ (a write past the file
+ * size limit, ulimit -f) remove every temporary file that exists at that
+ * moment and then end the process as the signal would have. With SIGXFSZ
+ * ignored such a write fails (EFBIG) and the output is abandoned.
  * SIGKILL cannot be caught: it may leave a ".NAME.XXXXXX" file beside the
  * target, never a partial target.
  *
@@ -47,7 +49,7 @@ typedef struct cp_atomic {
     int finished;               /* complete on disk and closed (cp_atomic_finish) */
 } cp_atomic;
 
-/* Install the SIGTERM, SIGINT and SIGHUP handler that removes the
+/* Install the SIGTERM, SIGINT, SIGHUP and SIGXFSZ handler that removes the
  * temporary files of every cp_atomic not yet committed or aborted, then
  * re-raises the signal (default action). A signal the process inherited as
  * ignored stays ignored. Call once, before any thread starts. */

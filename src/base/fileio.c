@@ -28,7 +28,7 @@ static void dir_of(const char *path, char *dir, size_t n)
         snprintf(dir, n, "%.*s", (int)(slash - path), path);
 }
 
-/* ---- temporary files removed on SIGTERM, SIGINT, SIGHUP ------------------
+/* ---- temporary files removed on SIGTERM, SIGINT, SIGHUP, SIGXFSZ ---------
  *
  * The one piece of process-wide state in crashpulse: a fixed table of the
  * temporary files that exist right now, so that a signal handler can remove
@@ -84,7 +84,10 @@ static void tmp_on_signal(int sig)
 
 void cp_atomic_install_signal_cleanup(void)
 {
-    static const int sigs[] = {SIGTERM, SIGINT, SIGHUP};
+    /* SIGXFSZ: a write past the file size limit (ulimit -f); where it is
+     * ignored, the write fails with EFBIG instead, and the failed output
+     * is abandoned like any other */
+    static const int sigs[] = {SIGTERM, SIGINT, SIGHUP, SIGXFSZ};
     for (size_t i = 0; i < sizeof sigs / sizeof sigs[0]; i++) {
         struct sigaction old, sa;
         if (sigaction(sigs[i], NULL, &old) != 0 || old.sa_handler == SIG_IGN)
