@@ -72,7 +72,7 @@ TEST_SRC := $(sort $(wildcard tests/test_*.c))
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 # The fuzz harnesses (tests/fuzz/fuzz_NAME.c), one per parser; make test
 # replays each on its kept inputs (see "fuzzing" below).
-FUZZ_HARNESSES := case units template physics csv uncertainty
+FUZZ_HARNESSES := case units template physics csv uncertainty ev5 mme shard
 TEST_BIN += $(patsubst %,$(BUILD)/tests/fuzz_replay_%,$(FUZZ_HARNESSES))
 BENCH_SRC := $(sort $(wildcard bench/bench_*.c))
 BENCH_BIN := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
@@ -279,7 +279,7 @@ FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all
 # library macros (NAN, HPDF_REAL) and a vsnprintf passing its caller's format
 FUZZ_WARN := -Wno-unknown-warning-option -Wno-double-promotion -Wno-format-nonliteral
 
-$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_input.h $(LIB)
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_input.h tests/fuzz/fuzz_files.h tests/fuzz/fuzz_trace.h $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) -Itests $(CFLAGS) -fsanitize=fuzzer $< $(LIB) $(LDFLAGS) $(LDLIBS) -o $@
 
