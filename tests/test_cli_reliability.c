@@ -12,6 +12,7 @@
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -296,6 +297,246 @@ static void sampling_budget_checked_first(void **state)
            "sim.rkg_step", "1e+09 Runge-Kutta-Gill steps");
 }
 
+/* dir/name: the paper's base case, a scenario "broken" whose struck car
+ * has a negative mass (found only when that scenario is built), then n
+ * scenarios s0 ... */
+static void put_large(const char *name, size_t n)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    fputs("[case]\nname = base\n[struck]\nmass = 1287 kg\nspeed = 0\n"
+          "[striking]\nmass = 1637 kg\nspeed = 1.08 m/s\n"
+          "[contact]\nk = 73 kN/m\ncd = 96000\nd = 3\n"
+          "[scenario broken]\nstruck.mass = -5 kg\n", f);
+    for (size_t i = 0; i < n; i++)
+        fprintf(f, "[scenario s%zu]\nstruck.brake = 0.%zu\n", i, i % 10);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* Every command that runs cases checks its budgets on the case file's plan
+ * right after reading it, before any case is built: a refusal names the
+ * budget, never the negative mass that building the first scenario would
+ * find, and leaves no output. Each budget: samples (the default sim.end of
+ * 0.6 s at 0.1 ms is 6000 samples a case, far past 1e6 for 20002 cases;
+ * 100 s at 50 us is 2e6 for one), Runge-Kutta-Gill steps (0.6 s at 10 us
+ * is 6e4 a case, past 5e7 for 20002; 100 s at 1 us is 1e8 for one) and
+ * cases (two files of 33001 cases are more than 65536). */
+static void budgets_before_any_case_is_built(void **state)
+{
+    (void)state;
+    put_large("large.ini", 20000);
+    put_large("half1.ini", 32999);
+    put_large("half2.ini", 32999);
+#define RKG " --set sim.integrator=rkg --set sim.rkg_step=1e-5"
+#define RKG_LONG " --set sim.integrator=rkg --set sim.rkg_step=1e-6 --set sim.end=100"
+    static const struct {
+        const char *args, *text, *out;
+    } cmds[] = {
+        {"simulate large.ini --scenario all --format csv --set sim.sample=1e-4",
+         "time-history samples", NULL},
+        {"simulate large.ini --scenario broken --format csv --set sim.sample=5e-5 "
+         "--set sim.end=100", "2000000 time-history samples", NULL},
+        {"plot large.ini --scenario all --figure force --set sim.sample=1e-4 -o bud.png",
+         "time-history samples", "bud.png"},
+        {"report large.ini --set sim.sample=1e-4 -o bud.pdf", "time-history samples", "bud.pdf"},
+        {"figures large.ini -o bud-figs --set sim.sample=1e-4", "time-history samples", "bud-figs"},
+        {"check large.ini --baseline bud-base --update --figures --set sim.sample=1e-4",
+         "time-history samples", "bud-base"},
+        {"simulate large.ini --scenario all" RKG, "Runge-Kutta-Gill steps", NULL},
+        {"montecarlo large.ini --scenario all" RKG, "Runge-Kutta-Gill steps", NULL},
+        {"fit large.ini --scenario broken --dt 0.1 --e 0.3" RKG_LONG,
+         "1e+08 Runge-Kutta-Gill steps", NULL},
+        {"simulate half1.ini half2.ini --scenario all", "more than the 65536 cases", NULL},
+        {"check half1.ini half2.ini --baseline bud-base", "more than the 65536 cases", "bud-base"},
+    };
+#undef RKG
+#undef RKG_LONG
+    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+        int st;
+        char *e;
+        char *out = run(cmds[i].args, &st, &e, NULL);
+        if (st != 2 || !strstr(e, cmds[i].text) || strstr(e, "struck.mass"))
+            print_error("%s: exit %d, stderr %s (want 2, \"%s\")\n", cmds[i].args, st, e,
+                        cmds[i].text);
+        assert_int_equal(st, 2);
+        assert_non_null(strstr(e, cmds[i].text));
+        assert_null(strstr(e, "struck.mass"));
+        if (cmds[i].out && exists_in(cmds[i].out))
+            print_error("%s: left %s behind\n", cmds[i].args, cmds[i].out);
+        if (cmds[i].out)
+            assert_false(exists_in(cmds[i].out));
+        free(out);
+        free(e);
+    }
+    /* the paper's figures: 1e-6 s over the default 0.6 s is 6e5 samples a
+     * case, for every case of templates/brach2003.ini */
+    expect("figures -o pfigs --set sim.sample=1e-6", 2, "time-history samples", "sim.sample");
+    assert_false(exists_in("pfigs"));
+    /* within the budgets the same file runs, one scenario built */
+    expect("simulate large.ini --scenario s19999 --format csv", 0, NULL, NULL);
+}
+
+/* n copies of c. */
+static char *repeat(char c, size_t n)
+{
+    char *s = malloc(n + 1);
+    assert_non_null(s);
+    memset(s, c, n);
+    s[n] = '\0';
+    return s;
+}
+
+/* Text the report prints is printed whole or refused, never cut: who signs
+ * (--analyst, --credentials, --firm at most 159 characters and
+ * --case-number at most 63, the lengths of the case file's [report] keys,
+ * README "Errors"; the template's @analyst and @firm likewise), a case's
+ * notes wherever a template puts them, and --figures DIR. */
+static void report_texts_never_cut(void **state)
+{
+    (void)state;
+    char *a5000 = repeat('A', 5000), *a160 = repeat('A', 160);
+    char *a159 = repeat('A', 159), *c159 = repeat('C', 159), *f159 = repeat('F', 159);
+    char *n63 = repeat('7', 63), *n64 = repeat('7', 64);
+    char args[8000];
+    const struct {
+        const char *opt, *value, *limit;
+    } over[] = {
+        {"--analyst", a5000, "at most 159"}, {"--analyst", a160, "at most 159"},
+        {"--credentials", a160, "at most 159"}, {"--firm", a160, "at most 159"},
+        {"--case-number", n64, "at most 63"},
+    };
+    for (size_t i = 0; i < sizeof over / sizeof over[0]; i++) {
+        snprintf(args, sizeof args, "report %s '%s' -o long.pdf", over[i].opt, over[i].value);
+        expect(args, 2, over[i].opt, over[i].limit);
+        assert_false(exists_in("long.pdf"));
+    }
+    /* at the limits every character is there: the PDF's author is
+     * "analyst, credentials, firm" */
+    snprintf(args, sizeof args,
+             "report --analyst '%s' --credentials '%s' --firm '%s' --case-number '%s' -o long.pdf",
+             a159, c159, f159, n63);
+    expect(args, 0, NULL, NULL);
+    char cmd[1024], want[600];
+    snprintf(cmd, sizeof cmd, "pdfinfo '%s/long.pdf'", dir);
+    char *info = cp_test_run(cmd, NULL);
+    snprintf(want, sizeof want, "%s, %s, %s\n", a159, c159, f159);
+    if (!strstr(info, want))
+        print_error("pdfinfo: %s\n", info);
+    assert_non_null(strstr(info, want));
+    free(info);
+    snprintf(cmd, sizeof cmd, "pdftotext '%s/long.pdf' -", dir);
+    char *text = cp_test_run(cmd, NULL);
+    assert_non_null(strstr(text, n63));
+    free(text);
+
+    /* the template's signer likewise, naming its line */
+    char tmpl[400];
+    snprintf(tmpl, sizeof tmpl, "@firm ok\n@analyst %s\n@section scenarios\n@heading x\n", a160);
+    put("signer.tmpl", tmpl);
+    expect("report --template signer.tmpl -o long2.pdf", 2, "signer.tmpl:2:", "at most 159");
+    assert_false(exists_in("long2.pdf"));
+
+    /* notes of 331 words (some 2000 characters, within the 2047 of
+     * case.notes): whole in a paragraph; in the document's title (at most
+     * 511) the report fails instead of cutting them */
+    char notes[4096] = "";
+    size_t o = 0;
+    for (int w = 0; w < 330; w++)
+        o += (size_t)snprintf(notes + o, sizeof notes - o, "%sw%04d", w == 0 ? ""
+                              : w % 20 == 0 ? "\n  " : " ", w);
+    snprintf(notes + o, sizeof notes - o, " END");
+    char ini[8192];
+    snprintf(ini, sizeof ini,
+             "[case]\nname = base\nnotes = %s\n[struck]\nmass = 1287 kg\nspeed = 0\n"
+             "[striking]\nmass = 1637 kg\nspeed = 1.08 m/s\n[contact]\nk = 73 kN/m\n"
+             "cd = 96000\nd = 3\n", notes);
+    put("notes.ini", ini);
+    put("para.tmpl", "@section scenarios\n@heading {scenario.name}\nNotes: {scenario.notes}\n");
+    put("title.tmpl", "@document {scenario.notes}\n@section scenarios\n@heading x\n");
+    expect("report notes.ini --template para.tmpl -o notes.pdf", 0, NULL, NULL);
+    snprintf(cmd, sizeof cmd, "pdftotext '%s/notes.pdf' - | tr -s ' \\n' '  '", dir);
+    text = cp_test_run(cmd, NULL);
+    for (int w = 0; w < 330; w++) {
+        char word[16];
+        snprintf(word, sizeof word, "w%04d", w);
+        if (!strstr(text, word))
+            print_error("%s missing from the notes in the report\n", word);
+        assert_non_null(strstr(text, word));
+    }
+    assert_non_null(strstr(text, "w0329 END"));
+    free(text);
+    expect("report notes.ini --template title.tmpl -o notes2.pdf", 2, "nothing was cut", "511");
+    assert_false(exists_in("notes2.pdf"));
+
+    /* --figures DIR: DIR/NAME.png (NAME.png up to 163 characters) must fit
+     * a path of 4095 characters */
+    char figdir[4100];
+    o = 0;
+    for (int k = 0; k < 26; k++) /* 5 + 25 x 160 = 4005 characters */
+        o += (size_t)snprintf(figdir + o, sizeof figdir - o, "%s/", k ? a159 : "deep");
+    snprintf(args, sizeof args, "report --figures '%s' -o long3.pdf", figdir);
+    expect(args, 2, "--figures", "at most");
+    assert_false(exists_in("long3.pdf"));
+    assert_false(exists_in("deep"));
+    free(a5000);
+    free(a160);
+    free(a159);
+    free(c159);
+    free(f159);
+    free(n63);
+    free(n64);
+}
+
+/* A file size limit (ulimit -f, in 512-byte blocks: 20 is 10 KiB, less
+ * than any report or figure) stops a write. By default the kernel's
+ * SIGXFSZ ends the command (a shell shows 128 + SIGXFSZ); ignored, the
+ * write fails with EFBIG (exit 2). Either way no temporary file and no new
+ * output is left, and an earlier output keeps its content. */
+static void file_size_limit_leaves_nothing(void **state)
+{
+    (void)state;
+    char sub[512];
+    snprintf(sub, sizeof sub, "%s/fsz", dir);
+    assert_int_equal(mkdir(sub, 0755), 0);
+    put("fsz/r.pdf", "OLD");
+    static const struct {
+        const char *trap, *args;
+    } cmds[] = {
+        {"", "report -o fsz/r.pdf"},
+        {"", "plot --figure summary -o fsz/p.png"},
+        {"trap '' XFSZ; ", "report -o fsz/r.pdf"},
+        {"trap '' XFSZ; ", "plot --figure summary -o fsz/p.png"},
+    };
+    for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+        char cmd[8192];
+        /* no core file from the default action */
+        snprintf(cmd, sizeof cmd, "cd '%s' && sh -c \"%sulimit -c 0; ulimit -f 20; exec '%s' %s\"",
+                 dir, cmds[i].trap, cp_test_bin(), cmds[i].args);
+        int st;
+        char *e;
+        char *out = cp_test_run_split(cmd, &st, &e);
+        int want = cmds[i].trap[0] ? 2 : 128 + SIGXFSZ;
+        if (st != want || hidden_files("fsz") != 0)
+            print_error("%s\n  exit %d (want %d), %d temporary files, stderr: %s\n", cmd, st,
+                        want, hidden_files("fsz"), e);
+        assert_int_equal(st, want);
+        if (cmds[i].trap[0])
+            assert_non_null(strstr(e, "File too large"));
+        assert_int_equal(hidden_files("fsz"), 0);
+        assert_false(exists_in("fsz/p.png"));
+        size_t n;
+        char *old = slurp_in("fsz/r.pdf", &n);
+        assert_non_null(old);
+        assert_int_equal(n, 3);
+        assert_memory_equal(old, "OLD", 3);
+        free(old);
+        free(out);
+        free(e);
+    }
+}
+
 /* JSON number at "key": of the first vehicle object named who. */
 static double vehicle_mass(const char *json, const char *who)
 {
@@ -464,7 +705,10 @@ int main(void)
         cmocka_unit_test(inputs_that_are_not_case_files),
         cmocka_unit_test(one_scenario_is_built_alone),
         cmocka_unit_test(sampling_budget_checked_first),
+        cmocka_unit_test(budgets_before_any_case_is_built),
         cmocka_unit_test(long_set_values_not_cut),
+        cmocka_unit_test(report_texts_never_cut),
+        cmocka_unit_test(file_size_limit_leaves_nothing),
         cmocka_unit_test(rkg_small_steps),
         cmocka_unit_test(replace_keeps_mode),
         cmocka_unit_test(template_cost_capped),
