@@ -120,7 +120,7 @@ typedef struct cp_pulse {
      * unfiltered or filtered above CP_PULSE_DETECT_CFC whose peak is not
      * its CFC 60 copy's (peak and peak/average not comparable with a
      * model), later excursions left out of the pulse, no CFC 60 copy. */
-    int n_warn;
+    size_t n_warn;
     char warn[CP_PULSE_MAX_WARN][CP_PULSE_WARN_LEN];
 } cp_pulse;
 

@@ -98,7 +98,7 @@ typedef struct cp_tracefit {
     int poor;                    /* the model does not reproduce the test */
     unsigned weak;               /* bit (1 << CP_TF_*): a freed parameter not
                                     determined or at the edge of its range */
-    int n_warnings;
+    size_t n_warnings;
     char warnings[CP_TF_MAX_WARN][CP_TF_WARN_LEN];
 } cp_tracefit;
 

@@ -117,7 +117,7 @@ int cp_cli_fit_trace(const cp_case *c, const char *free_list, const char *vehicl
             if (fit.weak & (1u << i))
                 printf("%s\"%s\"", k++ ? ", " : "", cp_tracefit_param_name(i));
         printf("],\n  \"warnings\": [");
-        for (int i = 0; i < fit.n_warnings; i++) {
+        for (size_t i = 0; i < fit.n_warnings; i++) {
             printf("%s\n    ", i ? "," : "");
             json_string_print(fit.warnings[i]);
         }
@@ -172,11 +172,11 @@ int cp_cli_fit_trace(const cp_case *c, const char *free_list, const char *vehicl
             printf("judgement: good: the fitted model reproduces this test within the limits "
                    "(README \"Fitting the model to a measured pulse\")%s\n",
                    fit.weak ? ", but some parameters are not determined (below)" : "");
-        for (int i = 0; i < fit.n_warnings; i++)
+        for (size_t i = 0; i < fit.n_warnings; i++)
             printf("warning: %s\n", fit.warnings[i]);
-        for (int i = 0; i < m.have1 * m.p1.n_warn; i++)
+        for (size_t i = 0; m.have1 && i < m.p1.n_warn; i++)
             printf("warning: %s\n", m.p1.warn[i]);
-        for (int i = 0; i < m.have2 * m.p2.n_warn; i++)
+        for (size_t i = 0; m.have2 && i < m.p2.n_warn; i++)
             printf("warning: %s\n", m.p2.warn[i]);
     }
     if (st == CP_OK && (fflush(stdout) != 0 || ferror(stdout)))

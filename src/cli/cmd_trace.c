@@ -363,7 +363,7 @@ static void print_table(FILE *f, const cp_trace_source *src, const cp_pulse *p, 
                "end; average: (Δv(end) − Δv(start)) / duration; g = %g m/s²)\n",
             CP_PULSE_DETECT_CFC, 100.0 * CP_PULSE_THRESHOLD, 1e3 * CP_PULSE_HOLD, TR_G);
     for (size_t k = 0; k < n; k++)
-        for (int w = 0; w < p[k].n_warn; w++)
+        for (size_t w = 0; w < p[k].n_warn; w++)
             fprintf(f, "warning: %s\n", p[k].warn[w]);
     for (size_t k = 0; k < n; k++)
         if (p[k].truncated)
@@ -458,7 +458,7 @@ static int print_json(FILE *f, const cp_trace_source *src, const cp_pulse *p, si
         bad |= json_object_set_new(c, "peak_accel_cfc60", jnum(q->peak_ref));
         bad |= json_object_set_new(c, "later_excursions", json_integer((json_int_t)q->n_later));
         json_t *wl = json_array();
-        for (int w = 0; wl && w < q->n_warn; w++)
+        for (size_t w = 0; wl && w < q->n_warn; w++)
             bad |= json_array_append_new(wl, json_string(q->warn[w]));
         bad |= json_object_set_new(c, "warnings", wl ? wl : json_null());
         bad |= json_array_append_new(chs, c);

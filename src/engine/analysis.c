@@ -6,6 +6,7 @@
  */
 #include "crashpulse/analysis.h"
 #include "crashpulse/numfmt.h"
+#include "crashpulse/textlist.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -59,11 +60,10 @@ static void warn(cp_analysis *a, const char *fmt, ...)
 
 static void warn(cp_analysis *a, const char *fmt, ...)
 {
-    if (a->n_warnings >= CP_MAX_WARNINGS)
-        return;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(a->warnings[a->n_warnings++], CP_WARNING_MAX, fmt, ap);
+    cp_textlist_vadd(&a->warnings[0][0], CP_WARNING_MAX, CP_MAX_WARNINGS, &a->n_warnings, fmt,
+                     ap);
     va_end(ap);
 }
 
@@ -403,7 +403,7 @@ void cp_analysis_attach_measured(cp_analysis *a, cp_measured *m, unsigned filled
     /* what would mislead in the pulses' metrics: an unfiltered or lightly
      * filtered output, a later excursion left out of a pulse */
     for (int v = 0; v < 2; v++)
-        for (int w = 0; p[v] && w < p[v]->n_warn; w++)
+        for (size_t w = 0; p[v] && w < p[v]->n_warn; w++)
             warn(a, "Measured %s car: %s.", who[v], p[v]->warn[w]);
     if (m->have_pair && !m->pair.ended)
         warn(a,

@@ -1,6 +1,7 @@
 /* pulse.c — a measured pulse and its metrics (pulse.h, MODEL.md "Measured
  * pulses"). Every definition is stated in pulse.h and the README. */
 #include "crashpulse/pulse.h"
+#include "crashpulse/textlist.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -83,7 +84,7 @@ static size_t pretrigger_count(const cp_trace *tr)
     return k;
 }
 
-/* Add a warning to p (silently dropped past CP_PULSE_MAX_WARN). */
+/* Add a warning to p (past CP_PULSE_MAX_WARN the last says that more were raised). */
 static void pulse_warn(cp_pulse *p, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))
@@ -92,11 +93,9 @@ static void pulse_warn(cp_pulse *p, const char *fmt, ...)
 
 static void pulse_warn(cp_pulse *p, const char *fmt, ...)
 {
-    if (p->n_warn >= CP_PULSE_MAX_WARN)
-        return;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(p->warn[p->n_warn++], CP_PULSE_WARN_LEN, fmt, ap);
+    cp_textlist_vadd(&p->warn[0][0], CP_PULSE_WARN_LEN, CP_PULSE_MAX_WARN, &p->n_warn, fmt, ap);
     va_end(ap);
 }
 

@@ -5,6 +5,7 @@
  * samples). A parameter set the model refuses (an exponent out of range)
  * gets large residuals, so that the trust region steps back. */
 #include "crashpulse/tracefit.h"
+#include "crashpulse/textlist.h"
 
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_errno.h>
@@ -140,31 +141,13 @@ static void tf_warn(cp_tracefit *out, const char *fmt, ...)
 
 static void tf_warn(cp_tracefit *out, const char *fmt, ...)
 {
-    if (out->n_warnings >= CP_TF_MAX_WARN)
-        return;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(out->warnings[out->n_warnings++], CP_TF_WARN_LEN, fmt, ap);
+    cp_textlist_vadd(&out->warnings[0][0], CP_TF_WARN_LEN, CP_TF_MAX_WARN, &out->n_warnings, fmt,
+                     ap);
     va_end(ap);
 }
 
-/* Append to buf (size n) what printf would print. */
-static void tf_cat(char *buf, size_t n, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-
-static void tf_cat(char *buf, size_t n, const char *fmt, ...)
-{
-    size_t l = strlen(buf);
-    if (l + 1 >= n)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(buf + l, n - l, fmt, ap);
-    va_end(ap);
-}
 
 static double tf_rel(double model, double test)
 {
@@ -243,7 +226,7 @@ static cp_status tf_judge(const tf_ctx *x, const cp_run *r, cp_tracefit *out,
             /* a model pulse with nothing to measure (no acceleration of
              * this car at all) reproduces nothing */
             cp_pulse_free(&mp);
-            tf_cat(why, sizeof why, "%sthe fitted model's %s pulse cannot be measured (%s)",
+            cp_text_append(why, sizeof why, "%sthe fitted model's %s pulse cannot be measured (%s)",
                    why[0] ? "; " : "", who[k], merr.msg);
             continue;
         }
@@ -254,19 +237,19 @@ static cp_status tf_judge(const tf_ctx *x, const cp_run *r, cp_tracefit *out,
         const char *w = both ? who[k] : "";
         const char *sp = both ? " " : "";
         if (tf_rel(out->peak_model[k], out->peak_test[k]) > CP_TF_PEAK_MAX)
-            tf_cat(why, sizeof why, "%s%s%speak %.1f g against %.1f g measured, %.0f %% off "
+            cp_text_append(why, sizeof why, "%s%s%speak %.1f g against %.1f g measured, %.0f %% off "
                                     "(limit %.0f %%)",
                    why[0] ? "; " : "", w, sp, out->peak_model[k] / gn, out->peak_test[k] / gn,
                    100.0 * tf_rel(out->peak_model[k], out->peak_test[k]),
                    100.0 * CP_TF_PEAK_MAX);
         if (tf_rel(out->duration_model[k], out->duration_test[k]) > CP_TF_DURATION_MAX)
-            tf_cat(why, sizeof why, "%s%s%spulse duration %.4f s against %.4f s, %.0f %% off "
+            cp_text_append(why, sizeof why, "%s%s%spulse duration %.4f s against %.4f s, %.0f %% off "
                                     "(limit %.0f %%)",
                    why[0] ? "; " : "", w, sp, out->duration_model[k], out->duration_test[k],
                    100.0 * tf_rel(out->duration_model[k], out->duration_test[k]),
                    100.0 * CP_TF_DURATION_MAX);
         if (tf_rel(out->dv_model[k], out->dv_test[k]) > CP_TF_DV_MAX)
-            tf_cat(why, sizeof why, "%s%s%sΔv %.2f m/s against %.2f m/s, %.0f %% off (limit "
+            cp_text_append(why, sizeof why, "%s%s%sΔv %.2f m/s against %.2f m/s, %.0f %% off (limit "
                                     "%.0f %%)",
                    why[0] ? "; " : "", w, sp, out->dv_model[k], out->dv_test[k],
                    100.0 * tf_rel(out->dv_model[k], out->dv_test[k]), 100.0 * CP_TF_DV_MAX);
@@ -282,12 +265,12 @@ static cp_status tf_judge(const tf_ctx *x, const cp_run *r, cp_tracefit *out,
         snprintf(why, sizeof why, "%s%s%s", head, rest[0] ? "; " : "", rest);
     }
     if (out->dt_test_contact && tf_rel(out->dt, out->dt_test) > CP_TF_DT_MAX)
-        tf_cat(why, sizeof why, "%scontact duration %.4f s against %.4f s, %.0f %% off (limit "
+        cp_text_append(why, sizeof why, "%scontact duration %.4f s against %.4f s, %.0f %% off (limit "
                                 "%.0f %%)",
                why[0] ? "; " : "", out->dt, out->dt_test, 100.0 * tf_rel(out->dt, out->dt_test),
                100.0 * CP_TF_DT_MAX);
     if (isfinite(out->e_test) && fabs(out->e - out->e_test) > CP_TF_E_MAX)
-        tf_cat(why, sizeof why, "%se %.3f against %.3f measured (limit ± %.2f)",
+        cp_text_append(why, sizeof why, "%se %.3f against %.3f measured (limit ± %.2f)",
                why[0] ? "; " : "",
                out->e, out->e_test, CP_TF_E_MAX);
     /* the names of the freed parameters, for the sentence */
@@ -295,7 +278,7 @@ static cp_status tf_judge(const tf_ctx *x, const cp_run *r, cp_tracefit *out,
     int nf = (int)x->p, k2 = 0;
     for (size_t j = 0; j < x->p; j++) {
         int i = x->idx[j];
-        tf_cat(names, sizeof names, "%s%s", k2 == 0 ? "" : k2 == nf - 1 ? " and " : ", ",
+        cp_text_append(names, sizeof names, "%s%s", k2 == 0 ? "" : k2 == nf - 1 ? " and " : ", ",
                i == CP_TF_CD ? "c′d" : tf_names[i]);
         k2++;
     }

@@ -24,6 +24,7 @@
 #include "crashpulse/model.h"
 #include "crashpulse/numfmt.h"
 #include "crashpulse/spectrum.h"
+#include "crashpulse/textlist.h"
 
 #define LBF_N 4.4482216152605
 #define FT_M 0.3048
@@ -243,31 +244,13 @@ static void run_label(char *buf, size_t n, const cp_analysis *a, int dt)
         snprintf(buf, n, "%s", name_of(a));
 }
 
-/* Append printf text to a growing caption. */
-static void cat(char *buf, size_t n, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-
-static void cat(char *buf, size_t n, const char *fmt, ...)
-{
-    size_t len = strlen(buf);
-    if (len + 1 >= n)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(buf + len, n - len, fmt, ap);
-    va_end(ap);
-}
-
 static void caption_run(char *cap, size_t n, const cp_analysis *a, int with_name)
 {
     char b1[32], b2[32], b3[32], b4[32];
     const cp_run *r = &a->nonlinear;
     if (with_name)
-        cat(cap, n, "%s: ", name_of(a));
-    cat(cap, n, "Δt = %s s, e = %s, f₁ = %s, f₂ = %s", cp_fig_num(r->dt, 3, b1, sizeof b1),
+        cp_text_append(cap, n, "%s: ", name_of(a));
+    cp_text_append(cap, n, "Δt = %s s, e = %s, f₁ = %s, f₂ = %s", cp_fig_num(r->dt, 3, b1, sizeof b1),
         cp_fig_num(r->e, 3, b2, sizeof b2), cp_fig_num(a->input.struck.brake, 3, b3, sizeof b3),
         cp_fig_num(a->input.striking.brake, 3, b4, sizeof b4));
 }
@@ -277,11 +260,11 @@ static void caption_contact(char *cap, size_t n, const cp_analysis *a)
     char b1[32], b2[32], b3[32], b4[32], b5[32], b6[32];
     const cp_contact *k = &a->input.contact;
     if (k->a == 1.0 && k->b == 1.0 && k->c == 1.0)
-        cat(cap, n, "; k = %s kN/m, c′d = %s kN·s/m², a = b = c = 1, d = %s",
+        cp_text_append(cap, n, "; k = %s kN/m, c′d = %s kN·s/m², a = b = c = 1, d = %s",
             cp_fig_num(k->k / 1e3, 1, b1, sizeof b1), cp_fig_num(k->cd / 1e3, 1, b2, sizeof b2),
             cp_fig_num(k->d, 2, b3, sizeof b3));
     else
-        cat(cap, n, "; k = %s, c′d = %s (SI), a = %s, b = %s, c = %s, d = %s",
+        cp_text_append(cap, n, "; k = %s, c′d = %s (SI), a = %s, b = %s, c = %s, d = %s",
             cp_fig_num(k->k, 0, b1, sizeof b1), cp_fig_num(k->cd, 0, b2, sizeof b2),
             cp_fig_num(k->a, 2, b3, sizeof b3), cp_fig_num(k->b, 2, b4, sizeof b4),
             cp_fig_num(k->c, 2, b5, sizeof b5), cp_fig_num(k->d, 2, b6, sizeof b6));
@@ -941,24 +924,24 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
 {
     cap[0] = '\0';
     if (na == 1) {
-        cat(cap, n, "%s%s: ", title_of(a[0]),
+        cp_text_append(cap, n, "%s%s: ", title_of(a[0]),
             a[0]->input.overridden[0] ? " (overridden)" : "");
         caption_run(cap, n, a[0], 0);
         caption_contact(cap, n, a[0]);
-        cat(cap, n, ".");
+        cp_text_append(cap, n, ".");
     } else if (na == 2) {
         for (size_t i = 0; i < na; i++) {
             if (i)
-                cat(cap, n, "; ");
+                cp_text_append(cap, n, "; ");
             caption_run(cap, n, a[i], 1);
         }
         if (kind != CP_FIGURE_STRUCK_ACCEL_OVERLAY) {
-            cat(cap, n, ". Line styles: ");
+            cp_text_append(cap, n, ". Line styles: ");
             for (size_t i = 0; i < na; i++)
-                cat(cap, n, "%s%s %s", i ? ", " : "", name_of(a[i]),
+                cp_text_append(cap, n, "%s%s %s", i ? ", " : "", name_of(a[i]),
                     cp_line_style_name(look(o, i, 0).line));
         }
-        cat(cap, n, ".");
+        cp_text_append(cap, n, ".");
     } else {
         /* the legend tells the runs apart; the caption gives their numbers
          * (Δt is in the legend where the figure shows the pulse in time) */
@@ -966,23 +949,23 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
         int dt_in_legend = kind == CP_FIGURE_FORCE || kind == CP_FIGURE_ACCEL ||
                            kind == CP_FIGURE_VELOCITY || kind == CP_FIGURE_CRUSH ||
                            kind == CP_FIGURE_SUMMARY;
-        cat(cap, n, dt_in_legend ? "e, f₁, f₂ of each run (Δt in the legend): "
+        cp_text_append(cap, n, dt_in_legend ? "e, f₁, f₂ of each run (Δt in the legend): "
                                  : "Δt, e, f₁, f₂ of each run: ");
         for (size_t i = 0; i < na; i++) {
             const cp_run *r = &a[i]->nonlinear;
             /* no-break spaces (U+00A0) within a run's numbers: lines
              * break between runs */
-            cat(cap, n, "%s%s\u00a0", i ? "; " : "", name_of(a[i]));
+            cp_text_append(cap, n, "%s%s\u00a0", i ? "; " : "", name_of(a[i]));
             if (!dt_in_legend)
-                cat(cap, n, "%s\u00a0s,\u00a0", cp_fig_num(r->dt, 3, b1, sizeof b1));
-            cat(cap, n, "%s,\u00a0%s,\u00a0%s", cp_fig_num(r->e, 3, b2, sizeof b2),
+                cp_text_append(cap, n, "%s\u00a0s,\u00a0", cp_fig_num(r->dt, 3, b1, sizeof b1));
+            cp_text_append(cap, n, "%s,\u00a0%s,\u00a0%s", cp_fig_num(r->e, 3, b2, sizeof b2),
                 cp_fig_num(a[i]->input.struck.brake, 2, b3, sizeof b3),
                 cp_fig_num(a[i]->input.striking.brake, 2, b4, sizeof b4));
         }
-        cat(cap, n, ".");
+        cp_text_append(cap, n, ".");
     }
     if (kind == CP_FIGURE_SPECTRUM)
-        cat(cap, n, " Amplitude spectra A(f) = |∫ a(t) e^(−2πift) dt| from first contact (at "
+        cp_text_append(cap, n, " Amplitude spectra A(f) = |∫ a(t) e^(−2πift) dt| from first contact (at "
                     "0 Hz the speed change)%s.",
             a[0]->measured ? "; the measured accelerations unfiltered, bias removed" : "");
     for (size_t i = 0; i < na && kind != CP_FIGURE_CRUSH && kind != CP_FIGURE_HYSTERESIS &&
@@ -997,26 +980,26 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
             snprintf(f, sizeof f, "%s CFC %g", cp_j211_variant_name(q->variant), q->cfc);
         else
             snprintf(f, sizeof f, "unfiltered");
-        cat(cap, n, " Light lines: the measured test%s%s (", na > 1 ? " of " : "",
+        cp_text_append(cap, n, " Light lines: the measured test%s%s (", na > 1 ? " of " : "",
             na > 1 ? name_of(a[i]) : "");
         if (m->have1)
-            cat(cap, n, "struck car channel %s", m->p1.channel);
+            cp_text_append(cap, n, "struck car channel %s", m->p1.channel);
         if (m->have2)
-            cat(cap, n, "%sstriking car channel %s", m->have1 ? ", " : "", m->p2.channel);
-        cat(cap, n, "%s%s).", kind == CP_FIGURE_SPECTRUM ? "" : ", ",
+            cp_text_append(cap, n, "%sstriking car channel %s", m->have1 ? ", " : "", m->p2.channel);
+        cp_text_append(cap, n, "%s%s).", kind == CP_FIGURE_SPECTRUM ? "" : ", ",
             kind == CP_FIGURE_SPECTRUM ? "" : f);
     }
     if (kind == CP_FIGURE_FORCE && o->overlay_linear) {
         char b1[32], b2[32], b3[32], b4[32];
         const cp_linear *la = &a[0]->lin_a, *lb = &a[0]->lin_b;
         if (a[0]->have_lin_a)
-            cat(cap, n, " Linear A: k_L = %s kN/m, c_L = %s kN·s/m (Eq 2, 3: Δt = %s s, e = %s)%s.",
+            cp_text_append(cap, n, " Linear A: k_L = %s kN/m, c_L = %s kN·s/m (Eq 2, 3: Δt = %s s, e = %s)%s.",
                 cp_fig_num(la->k / 1e3, 1, b1, sizeof b1), cp_fig_num(la->c / 1e3, 2, b2, sizeof b2),
                 cp_fig_num(la->dt_nominal, 3, b3, sizeof b3), cp_fig_num(la->e_nominal, 3, b4, sizeof b4),
                 a[0]->lin_a_implausible ? ", not drawn: its force is implausible next to "
                                           "the nonlinear pulse" : "");
         if (a[0]->have_lin_b && !isfinite(lb->dt_nominal)) {
-            cat(cap, n,
+            cp_text_append(cap, n,
                 " Linear B: k_L = %s kN/m, c_L = %s kN·s/m (overdamped: Eq 2, 3 give no half "
                 "period)%s.",
                 cp_fig_num(lb->k / 1e3, 1, b1, sizeof b1), cp_fig_num(lb->c / 1e3, 2, b2, sizeof b2),
@@ -1024,22 +1007,22 @@ static void auto_caption(char *cap, size_t n, cp_figure_kind kind, const cp_anal
                                           "nonlinear pulse"
                                         : "");
         } else if (a[0]->have_lin_b) {
-            cat(cap, n,
+            cp_text_append(cap, n,
                 " Linear B: k_L = %s kN/m, c_L = %s kN·s/m (Eq 2, 3: Δt = %s s, e = %s",
                 cp_fig_num(lb->k / 1e3, 1, b1, sizeof b1), cp_fig_num(lb->c / 1e3, 2, b2, sizeof b2),
                 cp_fig_num(lb->dt_nominal, 3, b3, sizeof b3), cp_fig_num(lb->e_nominal, 3, b4, sizeof b4));
             const cp_published *pb = &a[0]->input.published;
             if (pb->lin_b_dt_nominal.set && pb->lin_b_e_nominal.set)
-                cat(cap, n, "; the paper gives %s s, %s",
+                cp_text_append(cap, n, "; the paper gives %s s, %s",
                     cp_fig_num(pb->lin_b_dt_nominal.value, 3, b1, sizeof b1),
                     cp_fig_num(pb->lin_b_e_nominal.value, 3, b2, sizeof b2));
-            cat(cap, n, ")%s.", a[0]->lin_b_implausible
+            cp_text_append(cap, n, ")%s.", a[0]->lin_b_implausible
                                     ? ", not drawn: its force is implausible next to the "
                                       "nonlinear pulse"
                                     : "");
         } else {
             /* the reason is a paragraph of its own in the report's notes */
-            cat(cap, n, " Linear B not found.");
+            cp_text_append(cap, n, " Linear B not found.");
         }
     }
 }

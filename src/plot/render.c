@@ -121,30 +121,6 @@ static void x_range(const cp_panel *p, double *lo, double *hi)
     *hi = mx;
 }
 
-/* y range of the data shown inside the x limits. */
-static void y_range(const cp_panel *p, double xlo, double xhi, double *lo, double *hi)
-{
-    double mn = HUGE_VAL, mx = -HUGE_VAL;
-    double tol = 1e-9 * (xhi - xlo);
-    for (size_t i = 0; i < p->n_series; i++) {
-        const cp_series *s = &p->series[i];
-        for (size_t k = 0; k < s->n; k++)
-            if (isfinite(s->x[k]) && isfinite(s->y[k]) && s->x[k] >= xlo - tol &&
-                s->x[k] <= xhi + tol) {
-                mn = fmin(mn, s->y[k]);
-                mx = fmax(mx, s->y[k]);
-            }
-    }
-    for (size_t i = 0; i < p->n_annots; i++)
-        if (p->annots[i].kind == CP_ANNOT_POINT && p->annots[i].x >= xlo - tol &&
-            p->annots[i].x <= xhi + tol) {
-            mn = fmin(mn, p->annots[i].y);
-            mx = fmax(mx, p->annots[i].y);
-        }
-    *lo = mn;
-    *hi = mx;
-}
-
 /* --- ticks ----------------------------------------------------------------- */
 
 static double max_label_width(cp_canvas *cv, const cp_ticks *t, double size)
@@ -203,7 +179,10 @@ static void make_ticks(cp_canvas *cv, panel_lay *pl, const fonts *f, double pw, 
         cp_ticks_auto_limits(pl->xdmin, pl->xdmax, p->x.margin, 1, &xlo, &xhi);
     }
     axis_ticks(cv, &p->x, xlo, xhi, pw, 3.0 * f->tick, 1, f->tick, &pl->xt);
-    y_range(p, xlo, xhi, &dmin, &dmax);
+    if (!cp_panel_y_data_range(p, xlo, xhi, &dmin, &dmax)) {
+        dmin = HUGE_VAL; /* no data: limits_of takes the default range */
+        dmax = -HUGE_VAL;
+    }
     limits_of(&p->y, dmin, dmax, &ylo, &yhi);
     axis_ticks(cv, &p->y, ylo, yhi, ph, 2.2 * f->tick, 0, f->tick, &pl->yt);
     if (p->y2_factor != 0.0) {

@@ -753,7 +753,7 @@ static void item_notes(builder *b, const cp_analysis *an)
                          q1, isfinite(tf->e_test) ? ", as are its contact duration and e" : "");
                 note(b, line);
             }
-            for (int w = 0; w < tf->n_warnings; w++)
+            for (size_t w = 0; w < tf->n_warnings; w++)
                 note(b, tf->warnings[w]);
         } else if (an->trace_fit_msg[0]) {
             snprintf(line, sizeof line,
