@@ -14,7 +14,11 @@
  * array is full the last one says so instead, so that no warning is lost
  * without a word; returns 0, or -1 when the array was already full. */
 int cp_textlist_vadd(char *slots, size_t len, size_t max, size_t *n, const char *fmt,
-                     va_list ap);
+                     va_list ap)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 5, 0)))
+#endif
+    ;
 
 /* Append to buf (size n, holding a string) what printf would print, cut
  * at the end of buf; returns 0, or -1 when it did not fit whole. */
