@@ -175,7 +175,9 @@ static void bad_shard_sets(void **state)
        "$BIN montecarlo case.ini --shard 1/3 --seed 7 -o seed7.shard && "
        "$BIN montecarlo case.ini --shard 1/2 -o half.shard && "
        "$BIN montecarlo case.ini --shard 1/3 --samples 50 -o n50.shard && "
-       "printf 'not a shard\\n' > junk.shard && head -c 300 b2.shard > cut.shard");
+       "printf 'not a shard\\n' > junk.shard && head -c 300 b2.shard > cut.shard && "
+       "sed 's/^shard 2 3$/shard 2 -1/' b2.shard > neg.shard && "
+       "sed 's/^shard 2 3$/shard 2 1000001/' b2.shard > many.shard");
     refused("$BIN merge b0.shard b1.shard b1.shard b2.shard --format json -o m.json 2>&1",
             "are both shard 1 of 3", "m.json");
     refused("$BIN merge b0.shard b2.shard --format json -o m.json 2>&1", "missing", "m.json");
@@ -187,6 +189,9 @@ static void bad_shard_sets(void **state)
     refused("$BIN merge b0.shard b1.shard junk.shard -o m.json 2>&1", "not a crashpulse Monte Carlo shard",
             "m.json");
     refused("$BIN merge b0.shard b1.shard cut.shard -o m.json 2>&1", "damaged", "m.json");
+    /* a shard count that is negative or above the most a run is split into */
+    refused("$BIN merge b0.shard b1.shard neg.shard -o m.json 2>&1", "damaged", "m.json");
+    refused("$BIN merge b0.shard b1.shard many.shard -o m.json 2>&1", "damaged", "m.json");
     refused("$BIN merge b0.shard b1.shard nosuch.shard -o m.json 2>&1", "nosuch.shard", "m.json");
     /* a shard index that is not below the count, a shard without -o */
     refused("$BIN montecarlo case.ini --shard 3/3 -o x.shard 2>&1", "below N", "x.shard");

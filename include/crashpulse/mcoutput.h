@@ -43,6 +43,10 @@ double cp_mc_input_shown(const cp_mc_result *r, size_t i, double si, char *unit,
 
 /* ---- shards ------------------------------------------------------------------- */
 
+/* The most shards a run is split into (montecarlo --shards, --shard I/N,
+ * and the count a shard file gives). */
+#define CP_MC_MAX_SHARDS 1000000u
+
 /* What makes shards of one run: shards merge only when all of these agree. */
 typedef struct cp_mc_shard_id {
     char run_sha256[65]; /* of everything that decides the samples: the case as run

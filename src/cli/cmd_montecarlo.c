@@ -333,7 +333,8 @@ static int find_shard(const char *shard, const char *shards, cp_cli_mc_opts *o)
                                 shard);
         memcpy(first, shard, (size_t)(slash - shard));
         first[slash - shard] = '\0';
-        if (parse_whole(first, 0, 1000000, &a) != 0 || parse_whole(slash + 1, 1, 1000000, &b) != 0)
+        if (parse_whole(first, 0, CP_MC_MAX_SHARDS, &a) != 0 ||
+            parse_whole(slash + 1, 1, CP_MC_MAX_SHARDS, &b) != 0)
             return cp_cli_usage("montecarlo", "--shard: expected I/N with whole numbers, found '%s'",
                                 shard);
         if (a >= b)
@@ -345,7 +346,7 @@ static int find_shard(const char *shard, const char *shards, cp_cli_mc_opts *o)
         return CP_EXIT_OK;
     }
     unsigned long long nshards = 0;
-    if (shards && parse_whole(shards, 1, 1000000, &nshards) != 0)
+    if (shards && parse_whole(shards, 1, CP_MC_MAX_SHARDS, &nshards) != 0)
         return cp_cli_usage("montecarlo", "--shards: expected a whole number from 1, found '%s'",
                             shards);
     const char *sid = getenv("SLURM_ARRAY_TASK_ID"), *scnt = getenv("SLURM_ARRAY_TASK_COUNT");
@@ -385,7 +386,7 @@ static int find_shard(const char *shard, const char *shards, cp_cli_mc_opts *o)
     }
     a -= offset;
     if (cnt && *cnt) {
-        if (parse_whole(cnt, 1, 1000000, &b) != 0) {
+        if (parse_whole(cnt, 1, CP_MC_MAX_SHARDS, &b) != 0) {
             fprintf(stderr, "crashpulse montecarlo: %s='%s' is not a shard count\n", cnt_name, cnt);
             return CP_EXIT_USAGE;
         }

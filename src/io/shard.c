@@ -437,8 +437,10 @@ static cp_status sh_read(const char *path, sh_file *out, cp_error *err)
     ok = sh_line(&p, end, line, sizeof line) && sscanf(line, "crashpulse %63s", out->version) == 1;
     ok = ok && sh_line(&p, end, line, sizeof line) &&
          sscanf(line, "run %64s", out->id.run_sha256) == 1 && strlen(out->id.run_sha256) == 64;
+    /* the count as montecarlo --shards takes it; a "-1", which %u reads as
+     * UINT_MAX, is refused here rather than sizing a table of shards */
     ok = ok && sh_line(&p, end, line, sizeof line) && sscanf(line, "shard %u %u", &idx, &cnt) == 2 &&
-         cnt >= 1 && idx < cnt;
+         strchr(line, '-') == NULL && cnt >= 1 && cnt <= CP_MC_MAX_SHARDS && idx < cnt;
     ok = ok && sh_line(&p, end, line, sizeof line) && sscanf(line, "scenarios %zu", &nsc) == 1 &&
          nsc >= 1 && nsc <= 100000;
     ok = ok && sh_line(&p, end, line, sizeof line) &&
