@@ -239,35 +239,6 @@ static void mo_tornado(FILE *f, const cp_mc_result *r, int o)
 static const int mo_key_outs[] = {CP_MC_DV1_PEAK, CP_MC_PEAK_ACCEL1, CP_MC_DV2, CP_MC_DT, CP_MC_E};
 #define MO_NKEY (sizeof mo_key_outs / sizeof mo_key_outs[0])
 
-/* One row per uncertain input, one column per key output: Spearman
- * correlations or Sobol indices (m[input][output]). */
-static void mo_input_table(FILE *f, const cp_mc_result *r,
-                           const double (*m)[CP_MC_NOUT])
-{
-    static const char *const kh[MO_NKEY] = {"Δv1 peak", "peak acc.1", "Δv2", "Δt", "e"};
-    char b[64];
-    fputs("  ", f);
-    mo_pad(f, "input", 18, 0);
-    for (size_t k = 0; k < MO_NKEY; k++)
-        mo_pad(f, kh[k], 12, 1);
-    fputc('\n', f);
-    for (size_t i = 0; i < r->spec.n; i++) {
-        fputs("  ", f);
-        mo_pad(f, cp_unc_key_name(r->spec.in[i].key), 18, 0);
-        for (size_t k = 0; k < MO_NKEY; k++) {
-            double v = m[i][mo_key_outs[k]];
-            if (isfinite(v))
-                snprintf(b, sizeof b, "%.3f", v);
-            else
-                snprintf(b, sizeof b, "%s", MO_DASH);
-            if (strcmp(b, "-0.000") == 0)
-                snprintf(b, sizeof b, "0.000");
-            mo_pad(f, b, 12, 1);
-        }
-        fputc('\n', f);
-    }
-}
-
 /* "0.990±0.052": an index and the half-width of its 95 % interval */
 static void mo_index(char *b, size_t n, double v, double se)
 {
@@ -283,23 +254,30 @@ static void mo_index(char *b, size_t n, double v, double se)
         snprintf(b, n, "%s", x);
 }
 
-/* Sobol indices m with their standard errors e, one row per input. */
-static void mo_sobol_table(FILE *f, const cp_mc_result *r, const double (*m)[CP_MC_NOUT],
+/* One row per uncertain input, one column per key output: Spearman
+ * correlations (e NULL) or Sobol indices with their standard errors e
+ * (m[input][output]). */
+static void mo_input_table(FILE *f, const cp_mc_result *r, const double (*m)[CP_MC_NOUT],
                            const double (*e)[CP_MC_NOUT])
 {
     static const char *const kh[MO_NKEY] = {"Δv1 peak", "peak acc.1", "Δv2", "Δt", "e"};
+    size_t w = e ? 14 : 12;
     char b[96];
     fputs("  ", f);
     mo_pad(f, "input", 18, 0);
     for (size_t k = 0; k < MO_NKEY; k++)
-        mo_pad(f, kh[k], 14, 1);
+        mo_pad(f, kh[k], w, 1);
     fputc('\n', f);
     for (size_t i = 0; i < r->spec.n; i++) {
         fputs("  ", f);
         mo_pad(f, cp_unc_key_name(r->spec.in[i].key), 18, 0);
         for (size_t k = 0; k < MO_NKEY; k++) {
-            mo_index(b, sizeof b, m[i][mo_key_outs[k]], e[i][mo_key_outs[k]]);
-            mo_pad(f, b, 14, 1);
+            int o = mo_key_outs[k];
+            if (e)
+                mo_index(b, sizeof b, m[i][o], e[i][o]);
+            else
+                cp_format_fixed(m[i][o], 3, 0, MO_DASH, b, sizeof b);
+            mo_pad(f, b, w, 1);
         }
         fputc('\n', f);
     }
@@ -368,16 +346,16 @@ static void mo_table_one(FILE *f, const cp_mc_result *r)
           "linearly (type 7).\n", f);
 
     fputs("\n  Spearman rank correlation of each input with the outputs\n", f);
-    mo_input_table(f, r, s->spearman);
+    mo_input_table(f, r, s->spearman, NULL);
     if (s->have_sobol) {
         fprintf(f, "\n  First-order Sobol indices S_i, each with the half-width of its 95 %% "
                    "confidence interval (1.96 standard errors)\n  (Saltelli 2010 estimator, "
                    "outputs centred by their mean; %zu samples of %zu runs each)\n",
                 s->sobol_n, r->spec.n + 2);
-        mo_sobol_table(f, r, s->sobol, s->sobol_se);
+        mo_input_table(f, r, s->sobol, s->sobol_se);
         fputs("\n  Total-order Sobol indices ST_i (Jansen estimator), with the half-width of "
               "their 95 % intervals\n", f);
-        mo_sobol_table(f, r, s->sobol_total, s->sobol_total_se);
+        mo_input_table(f, r, s->sobol_total, s->sobol_total_se);
         fputs("  An index is the share of an output's variance due to the input alone (S_i) or "
               "with its\n  interactions (ST_i). Estimates are not clamped to [0, 1]: a value "
               "outside it is sampling\n  error, as its interval shows.\n", f);
