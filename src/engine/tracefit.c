@@ -154,6 +154,21 @@ static double tf_rel(double model, double test)
     return test != 0.0 ? fabs(model - test) / fabs(test) : (double)INFINITY;
 }
 
+/* Append to why "[who ]name M unit against T unit[ measured], N % off
+ * (limit L %)" when the model's value is more than limit (relative) off
+ * the test's; values are shown divided by scale, with dec decimals. */
+static void tf_off(char *why, size_t n, const char *who, const char *name, double model,
+                     double test, double scale, int dec, const char *unit, const char *measured,
+                     double limit)
+{
+    double rel = tf_rel(model, test);
+    if (!(rel > limit))
+        return;
+    cp_text_append(why, n, "%s%s%s%s %.*f %s against %.*f %s%s, %.0f %% off (limit %.0f %%)",
+                   why[0] ? "; " : "", who, who[0] ? " " : "", name, dec, model / scale, unit,
+                   dec, test / scale, unit, measured, 100.0 * rel, 100.0 * limit);
+}
+
 /* The fitted model's pulse of car k (0, 1) measured as the test's pulse q:
  * its acceleration on q's sample grid from first contact, with q's
  * filter and first contact at 0. */
@@ -235,24 +250,12 @@ static cp_status tf_judge(const tf_ctx *x, const cp_run *r, cp_tracefit *out,
         out->dv_model[k] = mp.dv_end;
         cp_pulse_free(&mp);
         const char *w = both ? who[k] : "";
-        const char *sp = both ? " " : "";
-        if (tf_rel(out->peak_model[k], out->peak_test[k]) > CP_TF_PEAK_MAX)
-            cp_text_append(why, sizeof why, "%s%s%speak %.1f g against %.1f g measured, %.0f %% off "
-                                    "(limit %.0f %%)",
-                   why[0] ? "; " : "", w, sp, out->peak_model[k] / gn, out->peak_test[k] / gn,
-                   100.0 * tf_rel(out->peak_model[k], out->peak_test[k]),
-                   100.0 * CP_TF_PEAK_MAX);
-        if (tf_rel(out->duration_model[k], out->duration_test[k]) > CP_TF_DURATION_MAX)
-            cp_text_append(why, sizeof why, "%s%s%spulse duration %.4f s against %.4f s, %.0f %% off "
-                                    "(limit %.0f %%)",
-                   why[0] ? "; " : "", w, sp, out->duration_model[k], out->duration_test[k],
-                   100.0 * tf_rel(out->duration_model[k], out->duration_test[k]),
-                   100.0 * CP_TF_DURATION_MAX);
-        if (tf_rel(out->dv_model[k], out->dv_test[k]) > CP_TF_DV_MAX)
-            cp_text_append(why, sizeof why, "%s%s%sΔv %.2f m/s against %.2f m/s, %.0f %% off (limit "
-                                    "%.0f %%)",
-                   why[0] ? "; " : "", w, sp, out->dv_model[k], out->dv_test[k],
-                   100.0 * tf_rel(out->dv_model[k], out->dv_test[k]), 100.0 * CP_TF_DV_MAX);
+        tf_off(why, sizeof why, w, "peak", out->peak_model[k], out->peak_test[k], gn, 1, "g",
+                 " measured", CP_TF_PEAK_MAX);
+        tf_off(why, sizeof why, w, "pulse duration", out->duration_model[k],
+                 out->duration_test[k], 1.0, 4, "s", "", CP_TF_DURATION_MAX);
+        tf_off(why, sizeof why, w, "Δv", out->dv_model[k], out->dv_test[k], 1.0, 2, "m/s", "",
+                 CP_TF_DV_MAX);
     }
     out->rms_rel = pmax > 0.0 ? out->residual_rms_g * gn / pmax : (double)INFINITY;
     if (out->rms_rel > CP_TF_RMS_MAX) {

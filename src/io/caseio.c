@@ -377,13 +377,16 @@ typedef struct cio_names {
     size_t n;
 } cio_names;
 
-static size_t cio_hash(const char *s)
+/* FNV-1a of len bytes of s. */
+static size_t cio_hash_n(const char *s, size_t len)
 {
     uint64_t h = 1469598103934665603u;
-    for (; *s; s++)
-        h = (h ^ (unsigned char)*s) * 1099511628211u;
+    for (size_t i = 0; i < len; i++)
+        h = (h ^ (unsigned char)s[i]) * 1099511628211u;
     return (size_t)h;
 }
+
+static size_t cio_hash(const char *s) { return cio_hash_n(s, strlen(s)); }
 
 /* Index of name among scen[], or SIZE_MAX. */
 static size_t cio_names_find(const cio_names *t, const cio_scenario *scen, const char *name)
@@ -1782,15 +1785,6 @@ const cp_case *cp_caseset_find(const cp_caseset *cs, const char *name)
 }
 
 /* ---- choosing cases by name ------------------------------------------------- */
-
-/* FNV-1a of len bytes of s (cio_hash for a name not ending in a NUL). */
-static size_t cio_hash_n(const char *s, size_t len)
-{
-    uint64_t h = 1469598103934665603u;
-    for (size_t i = 0; i < len; i++)
-        h = (h ^ (unsigned char)s[i]) * 1099511628211u;
-    return (size_t)h;
-}
 
 /* The names of a selection, hashed: slot[] holds index + 1 (0 empty), at
  * most half full, linear probing (as cio_names). */
