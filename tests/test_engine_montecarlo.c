@@ -457,15 +457,15 @@ static void sobol_of_an_additive_model(void **state)
     cp_mc_samples_free(&s);
 }
 
-static void target_mode_and_failures(void **state)
+/* Target mode as in templates/brach2003-uncertainty.ini: dt from the
+ * scatter of the paper's Fig 2 (normal 0.133 s, sd 0.031 s, kept within
+ * 0.08-0.30 s), e uniform in 0.2-0.6; the distributions prepared. */
+static cp_unc_spec target_spec(long samples, unsigned long long seed)
 {
-    (void)state;
-    cp_case c = hc_case();
-    c.contact.d = 3.0;
     cp_unc_spec u;
     memset(&u, 0, sizeof u);
-    u.samples = 120;
-    u.seed = 11;
+    u.samples = samples;
+    u.seed = seed;
     u.n = 2;
     u.target_mode = 1;
     u.in[0].key = CP_UNC_TARGET_DT;
@@ -476,6 +476,16 @@ static void target_mode_and_failures(void **state)
     cp_error err;
     for (size_t i = 0; i < u.n; i++)
         assert_int_equal(cp_dist_prepare(&u.in[i].dist, &err), CP_OK);
+    return u;
+}
+
+static void target_mode_and_failures(void **state)
+{
+    (void)state;
+    cp_case c = hc_case();
+    c.contact.d = 3.0;
+    cp_unc_spec u = target_spec(120, 11);
+    cp_error err;
     cp_mc_samples s;
     assert_int_equal(cp_mc_samples_alloc(&s, 2, 0, 120, 0, &err), CP_OK);
     cp_mc_opts o;
@@ -526,21 +536,7 @@ static cp_unc_spec braked_targets(cp_case *c, long samples)
     *c = hc_case();
     c->contact.d = 3.0;
     c->struck.brake = 0.35;
-    cp_unc_spec u;
-    memset(&u, 0, sizeof u);
-    u.samples = samples;
-    u.seed = 20031;
-    u.n = 2;
-    u.target_mode = 1;
-    u.in[0].key = CP_UNC_TARGET_DT;
-    u.in[0].dist = (cp_dist){.kind = CP_DIST_NORMAL, .p = {0.133, 0.031}, .truncated = 1,
-                             .lo = 0.08, .hi = 0.3};
-    u.in[1].key = CP_UNC_TARGET_E;
-    u.in[1].dist = (cp_dist){.kind = CP_DIST_UNIFORM, .p = {0.2, 0.6}};
-    cp_error err;
-    for (size_t i = 0; i < u.n; i++)
-        assert_int_equal(cp_dist_prepare(&u.in[i].dist, &err), CP_OK);
-    return u;
+    return target_spec(samples, 20031);
 }
 
 /* Whether vehicle v of run r was held at rest when its first contact
@@ -746,20 +742,8 @@ static void sobol_indices_in_target_mode(void **state)
     (void)state;
     cp_case c = hc_case();
     c.contact.d = 3.0;
-    cp_unc_spec u;
-    memset(&u, 0, sizeof u);
-    u.samples = 2000;
-    u.seed = 20031;
-    u.n = 2;
-    u.target_mode = 1;
-    u.in[0].key = CP_UNC_TARGET_DT;
-    u.in[0].dist = (cp_dist){.kind = CP_DIST_NORMAL, .p = {0.133, 0.031}, .truncated = 1,
-                             .lo = 0.08, .hi = 0.3};
-    u.in[1].key = CP_UNC_TARGET_E;
-    u.in[1].dist = (cp_dist){.kind = CP_DIST_UNIFORM, .p = {0.2, 0.6}};
+    cp_unc_spec u = target_spec(2000, 20031);
     cp_error err;
-    for (size_t i = 0; i < u.n; i++)
-        assert_int_equal(cp_dist_prepare(&u.in[i].dist, &err), CP_OK);
     cp_mc_samples s;
     assert_int_equal(cp_mc_samples_alloc(&s, 2, 0, (size_t)u.samples, 1, &err), CP_OK);
     cp_mc_opts o;
